@@ -1,0 +1,26 @@
+# Warnings for the project's own targets only (third-party headers are included as SYSTEM).
+add_library(myoface_warnings INTERFACE)
+target_compile_options(myoface_warnings INTERFACE -Wall -Wextra -Wpedantic)
+if(MYOFACE_WERROR)
+  target_compile_options(myoface_warnings INTERFACE -Werror)
+endif()
+if(MYOFACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+install(TARGETS myoface_warnings EXPORT myofaceTargets)
+
+# myoface_add_test(NAME src... [LIBS libs...] [LABELS labels...])
+# One GoogleTest binary registered with CTest (tests discovered at build time, so a
+# cross build runs them through CMAKE_CROSSCOMPILING_EMULATOR).
+function(myoface_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main myoface_warnings)
+  target_compile_definitions(${name} PRIVATE
+    MYOFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MYOFACE_WATERS_DIR="${MYOFACE_WATERS_DIR}"
+    MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "${T_LABELS}"
+                       DISCOVERY_TIMEOUT 120)
+endfunction()

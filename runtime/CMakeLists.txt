@@ -1,0 +1,12 @@
+# myoface_runtime: rig model, compiled format, influence tables, deformation, interfaces.
+# Public headers include only the standard library (and solver/ headers, which are std-only).
+add_library(myoface_runtime
+  src/placeholder.cpp
+)
+add_library(myoface::runtime ALIAS myoface_runtime)
+target_include_directories(myoface_runtime PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(myoface_runtime PUBLIC myoface_solver PRIVATE myoface_warnings)
+install(TARGETS myoface_runtime EXPORT myofaceTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,35 @@
+#pragma once
+// FrameSource: where frames come from (camera, image files, Y4M video). Implementations
+// live in platform/; the run loop only sees this interface.
+#include "myoface/runtime/gray_view.h"
+#include "myoface/solver/status.h"
+
+namespace myoface {
+
+/// Outcome of asking a source for the next frame.
+enum class FrameResult {
+  kFrame,        ///< `view` holds a new frame.
+  kEnd,          ///< The sequence is over (files); cameras never end by themselves.
+  kSkipped,      ///< This frame was bad (named in the status); the source can go on.
+  kRetry,        ///< Nothing yet (timeout, stall); try again.
+  kFatal,        ///< The source is gone (camera unplugged); Close() and reopen or stop.
+};
+
+/// A source of grayscale frames: Open() -> Next()* -> Close(). Buffers are sized at Open()
+/// for the largest allowed frame; Next() does not allocate.
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Prepares the source; fails with a message saying what is wrong (no camera, no file...).
+  virtual Status Open() = 0;
+  /// Produces the next frame into `view`. On kSkipped/kFatal/kRetry, `why` says what happened.
+  virtual FrameResult Next(GrayView* view, Status* why) = 0;
+  /// Releases the device/files. Safe to call twice.
+  virtual void Close() = 0;
+  /// Human-readable description ("camera 0 (imx219) 640x480", "clip.y4m").
+  virtual const char* Describe() const = 0;
+  /// Frames the source had to drop (camera queue overrun), cumulative.
+  virtual uint64_t dropped_frames() const { return 0; }
+};
+
+}  // namespace myoface

@@ -1,0 +1,2 @@
+// Replaced by the runtime core (rig, influence tables, deformer).
+namespace myoface {}

@@ -1,0 +1,12 @@
+# myoface_solver: pure numerics (Eigen kept private to the .cpp files).
+add_library(myoface_solver
+  src/status.cpp
+  src/face_state.cpp
+)
+add_library(myoface::solver ALIAS myoface_solver)
+target_include_directories(myoface_solver PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(myoface_solver PRIVATE Eigen3::Eigen myoface_warnings)
+install(TARGETS myoface_solver EXPORT myofaceTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,11 @@
+# Test suite: one folder per area, each with its own CMakeLists.txt.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+if(MYOFACE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+foreach(area common runtime solver platform sinks tools rig integration soak bench fuzz)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,22 @@
+# Host-side tools: the `myoface` command line and the libraries behind its subcommands
+# (rig source loading and compiling, importers, generator, renderer, glTF export).
+find_package(CLI11 REQUIRED)
+foreach(part rigc riggen render)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
+
+# Every tools/cli/cmd_*.cpp is one subcommand; they self-register (see cli/command.h).
+file(GLOB MYOFACE_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+add_executable(myoface cli/main.cpp ${MYOFACE_CLI_COMMANDS})
+target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}")
+target_include_directories(myoface PRIVATE cli)
+target_link_libraries(myoface PRIVATE CLI11::CLI11 myoface_runtime myoface_warnings)
+# Libraries the subcommands need, linked only when their folder exists in this build.
+foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input myoface_platform_sinks)
+  if(TARGET ${lib})
+    target_link_libraries(myoface PRIVATE ${lib})
+  endif()
+endforeach()
+install(TARGETS myoface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs everything myoface needs to build, test and run on Debian 12 (as root), from
+# Debian's own packages only. Idempotent. Usage: tools/install-deps.sh [--cross]
+#   --cross   also the ARM cross toolchains, QEMU and the arm64/armhf target libraries
+#             (see tools/install-cross-deps.sh).
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+SUDO=""
+if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git ca-certificates
+  # core + platform libraries
+  libeigen3-dev libstb-dev libcamera-dev libdlib-dev libdlib-data
+  liboscpack-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libtinyobjloader-dev libtinygltf-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  liblo-tools ffmpeg python3-skimage
+  # fuzzing and sanitizers
+  clang libclang-rt-14-dev
+  # packaging
+  dpkg-dev file
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if [ "${1:-}" = "--cross" ]; then
+  "$(dirname "$0")/install-cross-deps.sh"
+fi
+echo "install-deps: all packages present"
