@@ -1,7 +1,15 @@
 # myoface_runtime: rig model, compiled format, influence tables, deformation, interfaces.
 # Public headers include only the standard library (and solver/ headers, which are std-only).
 add_library(myoface_runtime
-  src/placeholder.cpp
+  src/arena.cpp
+  src/deformer.cpp
+  src/muscle_kernels.cpp
+  src/rig.cpp
+  src/rig_compiler.cpp
+  src/rig_loader.cpp
+  src/rig_solver_binding.cpp
+  src/rig_source.cpp
+  src/rig_validate.cpp
 )
 add_library(myoface::runtime ALIAS myoface_runtime)
 target_include_directories(myoface_runtime PUBLIC

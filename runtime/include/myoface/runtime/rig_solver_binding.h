@@ -1,0 +1,57 @@
+#pragma once
+// RigSolverBinding: presents a loaded rig to the solver as a SolverModel (solver/ knows
+// nothing of rigs). It gathers the feature-point rows of the influence tables into the
+// arena at Init so that evaluating positions and the Jacobian per frame touches only L
+// points, not the mesh, and allocates nothing.
+#include <cstddef>
+
+#include "myoface/runtime/arena.h"
+#include "myoface/runtime/rig.h"
+#include "myoface/solver/solver_model.h"
+#include "myoface/solver/status.h"
+
+namespace myoface {
+
+/// Choices for the binding.
+struct RigSolverBindingOptions {
+  /// Pose-fit weight of feature points not marked rigid (rigid points get 1).
+  float nonrigid_weight = 0.1f;
+};
+
+/// Fills a SolverModel from a Rig and serves its evaluate callback.
+class RigSolverBinding {
+ public:
+  /// Arena bytes Init needs for `rig`.
+  static std::size_t ArenaBytes(const Rig& rig);
+
+  /// Builds the model: every feature point (landmark_index = its iBUG number or -1), rigid
+  /// weights, neutral positions, ranges, expressions (neutral = the one named "neutral"),
+  /// the AU table (each AU driven equally by the muscles listing it), the eye-closing
+  /// muscles (AU 45 or a name containing "blink"/"palpebral"; side from a _L/_R suffix,
+  /// both sides without one) and the jaw (a rotation muscle with AU 26 or 27).
+  /// `rig` must outlive the binding.
+  Status Init(const Rig& rig, Arena* arena, const RigSolverBindingOptions& options = {});
+
+  /// The model; valid after a successful Init, pointing into the arena.
+  const SolverModel& model() const { return model_; }
+
+  /// Feature positions (and Jacobian) at c: exactly the Deformer's kTables result at the
+  /// feature vertices; the Jacobian is exact for the linear kinds, chained through the
+  /// rotations that follow them, and the tangent of each rotation at its current angle.
+  void Evaluate(const float* c, float* xyz_out, float* jacobian_out) const;
+
+ private:
+  static void EvaluateThunk(const void* ctx, const float* c, float* xyz_out, float* jacobian_out);
+
+  const Rig* rig_ = nullptr;
+  SolverModel model_;
+  int num_points_ = 0;
+  int num_muscles_ = 0;
+  int num_rotations_ = 0;
+  const float* d_rows_ = nullptr;      // [L*M*3] displacement of point k for muscle m
+  const int* rotation_muscle_ = nullptr;  // [R] muscle index of each rotation, rig order
+  const float* rotation_w_ = nullptr;  // [R*L] weight of point k in rotation r
+  const float* rotation_axis_ = nullptr;  // [R*3] unit axes
+};
+
+}  // namespace myoface

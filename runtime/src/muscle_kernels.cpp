@@ -1,0 +1,157 @@
+#include "myoface/runtime/muscle_kernels.h"
+
+#include <cmath>
+
+namespace myoface {
+namespace {
+
+constexpr float kHalfPi = 1.57079632679489661923f;
+constexpr float kDegToRad = 0.01745329251994329577f;
+
+inline float Dot(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline void Sub(const float a[3], const float b[3], float o[3]) {
+  o[0] = a[0] - b[0];
+  o[1] = a[1] - b[1];
+  o[2] = a[2] - b[2];
+}
+inline void Cross(const float a[3], const float b[3], float o[3]) {
+  const float x = a[1] * b[2] - a[2] * b[1];
+  const float y = a[2] * b[0] - a[0] * b[2];
+  const float z = a[0] * b[1] - a[1] * b[0];
+  o[0] = x;
+  o[1] = y;
+  o[2] = z;
+}
+inline void Zero(float d[3]) { d[0] = d[1] = d[2] = 0.0f; }
+inline void Copy3(const Vec3f& s, float d[3]) {
+  d[0] = s[0];
+  d[1] = s[1];
+  d[2] = s[2];
+}
+
+}  // namespace
+
+MuscleParams MuscleParamsFrom(const MuscleSource& m) {
+  MuscleParams p;
+  p.kind = m.kind;
+  Copy3(m.attachment, p.attachment);
+  Copy3(m.insertion, p.insertion);
+  p.zone_deg = m.zone_deg;
+  p.fall_start = m.fall_start;
+  p.fall_end = m.fall_end;
+  p.radius = m.radius;
+  Copy3(m.center, p.center);
+  Copy3(m.axis_x, p.axis_x);
+  Copy3(m.normal, p.normal);
+  p.semi_a = m.semi_a;
+  p.semi_b = m.semi_b;
+  Copy3(m.pivot, p.pivot);
+  Copy3(m.axis, p.axis);
+  p.degrees_per_unit = m.degrees_per_unit;
+  return p;
+}
+
+void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
+  Zero(d);
+  float v[3], mv[3];
+  Sub(p, m.attachment, v);
+  Sub(m.insertion, m.attachment, mv);
+  const float dist = std::sqrt(Dot(v, v));
+  const float mlen = std::sqrt(Dot(mv, mv));
+  // At the attachment the direction towards it is undefined; the formula's r is 0 there.
+  if (!(dist > 0.0f) || !(mlen > 0.0f) || dist > m.fall_end) return;
+  const float cos_mu = Dot(v, mv) / (dist * mlen);
+  if (cos_mu < std::cos(m.zone_deg * kDegToRad)) return;  // mu > Omega: outside the zone
+  float r;
+  if (dist < m.fall_start) {
+    r = std::cos((1.0f - dist / m.fall_start) * kHalfPi);
+  } else {
+    r = std::cos((dist - m.fall_start) / (m.fall_end - m.fall_start) * kHalfPi);
+  }
+  const float s = -cos_mu * r / dist;  // (V1 - P)/|V1 - P| = -v/dist
+  d[0] = s * v[0];
+  d[1] = s * v[1];
+  d[2] = s * v[2];
+}
+
+void RadialMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
+  Zero(d);
+  float r[3];
+  Sub(p, m.attachment, r);
+  const float len = std::sqrt(Dot(r, r));
+  if (!(len <= m.radius) || !(m.radius > 0.0f)) return;
+  const float b = std::cos(kHalfPi * len / m.radius);
+  d[0] = b * (m.insertion[0] - m.attachment[0]);
+  d[1] = b * (m.insertion[1] - m.attachment[1]);
+  d[2] = b * (m.insertion[2] - m.attachment[2]);
+}
+
+void GeofaceMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
+  Zero(d);
+  float v[3], mv[3];
+  Sub(p, m.attachment, v);
+  Sub(m.insertion, m.attachment, mv);
+  const float dist = std::sqrt(Dot(v, v));
+  const float mlen = std::sqrt(Dot(mv, mv));
+  if (!(dist > 0.0f) || !(mlen > 0.0f) || dist > m.fall_end) return;
+  const float cos_mu = Dot(v, mv) / (dist * mlen);
+  const float cos_zone = std::cos(m.zone_deg * kDegToRad);
+  if (cos_mu < cos_zone) return;
+  float r = 1.0f;
+  if (dist >= m.fall_start) {
+    r = std::cos(kHalfPi * (dist - m.fall_start) / (m.fall_end - m.fall_start));
+  }
+  const float s = -(cos_mu / cos_zone - 1.0f) * r;  // times (A - P) = -v
+  d[0] = s * v[0];
+  d[1] = s * v[1];
+  d[2] = s * v[2];
+}
+
+void SphincterMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
+  Zero(d);
+  // In-plane frame: u = axis_x made perpendicular to the normal, v = n x u.
+  const float nlen = std::sqrt(Dot(m.normal, m.normal));
+  if (!(nlen > 0.0f) || !(m.semi_a > 0.0f) || !(m.semi_b > 0.0f)) return;
+  const float n[3] = {m.normal[0] / nlen, m.normal[1] / nlen, m.normal[2] / nlen};
+  const float an = Dot(m.axis_x, n);
+  float u[3] = {m.axis_x[0] - an * n[0], m.axis_x[1] - an * n[1], m.axis_x[2] - an * n[2]};
+  const float ulen = std::sqrt(Dot(u, u));
+  if (!(ulen > 0.0f)) return;
+  u[0] /= ulen;
+  u[1] /= ulen;
+  u[2] /= ulen;
+  float v[3];
+  Cross(n, u, v);
+  float q[3];
+  Sub(p, m.center, q);
+  const float dx = Dot(q, u), dy = Dot(q, v);
+  const float ex = dx / m.semi_a, ey = dy / m.semi_b;
+  const float e = std::sqrt(ex * ex + ey * ey);
+  if (!(e < 1.0f)) return;
+  const float s = -std::cos(e * kHalfPi);
+  for (int a = 0; a < 3; ++a) d[a] = s * (dx * u[a] + dy * v[a]);
+}
+
+void MuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
+  switch (m.kind) {
+    case MuscleKind::kLinear: LinearMuscleDisplacement(m, p, d); return;
+    case MuscleKind::kRadial: RadialMuscleDisplacement(m, p, d); return;
+    case MuscleKind::kGeoface: GeofaceMuscleDisplacement(m, p, d); return;
+    case MuscleKind::kSphincter: SphincterMuscleDisplacement(m, p, d); return;
+    case MuscleKind::kRotation: break;
+  }
+  Zero(d);
+}
+
+void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad,
+                 const float p[3], float out[3]) {
+  // Rodrigues: v' = v cos t + (k x v) sin t + k (k.v)(1 - cos t), v = p - pivot.
+  float v[3], kv[3];
+  Sub(p, pivot, v);
+  Cross(axis_unit, v, kv);
+  const float c = std::cos(angle_rad), s = std::sin(angle_rad);
+  const float kd = Dot(axis_unit, v) * (1.0f - c);
+  for (int a = 0; a < 3; ++a) out[a] = pivot[a] + v[a] * c + kv[a] * s + axis_unit[a] * kd;
+}
+
+}  // namespace myoface

@@ -1,2 +1,0 @@
-// Replaced by the runtime core (rig, influence tables, deformer).
-namespace myoface {}
