@@ -1,0 +1,42 @@
+#pragma once
+// FrameEncoder: turns one StreamFrame into the datagrams of one protocol.
+// Init (may allocate, validates names) -> Encode per frame (never allocates, never
+// writes NaN/Inf: non-finite inputs become 0 and are counted in the batch).
+#include <cstdint>
+#include <memory>
+
+#include "myoface/platform/sinks/datagram_batch.h"
+#include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/solver/status.h"
+
+namespace myoface::sinks {
+
+/// Options common to the encoders (each uses the ones that apply to it).
+struct EncoderOptions {
+  /// myoface: send /myoface/muscle_names + /myoface/expression_names on the first frame
+  /// and then every this many frames (0: only on the first frame).
+  int names_every_n_frames = 100;
+  /// myoface: also send /myoface/landmarks datagrams.
+  bool send_landmarks = false;
+  /// vmc: metres per rig model unit for the head position (rigs are in mm: 0.001).
+  float vmc_metres_per_model_unit = 0.001f;
+};
+
+/// Interface of the three protocol encoders.
+class FrameEncoder {
+ public:
+  virtual ~FrameEncoder() = default;
+  /// Checks the names against the fixed capacities and keeps the pointers.
+  virtual Status Init(const StreamNames& names, const EncoderOptions& options) = 0;
+  /// Encodes one frame into `out` (cleared first). Fails only on a bad frame (null
+  /// state, counts above the names given at init); never allocates.
+  virtual Status Encode(const StreamFrame& frame, DatagramBatch* out) = 0;
+  /// Which protocol this encoder speaks.
+  virtual Protocol protocol() const = 0;
+};
+
+/// Creates the encoder for `protocol` (allocates: init phase only).
+std::unique_ptr<FrameEncoder> CreateEncoder(Protocol protocol);
+
+}  // namespace myoface::sinks

@@ -1,0 +1,51 @@
+#pragma once
+// StreamFrame and StreamNames: the read-only view every sink consumes for one frame.
+// Non-owning pointers: the run loop owns the FaceState, Landmarks and the deformed rig,
+// the sinks only read them during the call, so nothing is copied or allocated.
+#include <cstdint>
+
+#include "myoface/solver/face_state.h"
+#include "myoface/solver/landmarks.h"
+#include "myoface/solver/status.h"
+
+namespace myoface::sinks {
+
+/// Number of iBUG-68 points the 3D landmark array carries.
+constexpr int kNum3dLandmarks = 68;
+
+/// Names that describe the columns of a FaceState, from the rig, given once at sink init.
+/// Arrays of NUL-terminated C strings owned by the caller; they must outlive the sink.
+struct StreamNames {
+  const char* rig_name = "";
+  int num_muscles = 0;
+  const char* const* muscle_names = nullptr;      ///< [num_muscles], rig order.
+  int num_expressions = 0;
+  const char* const* expression_names = nullptr;  ///< [num_expressions], rig order.
+};
+
+/// One frame as the sinks see it.
+struct StreamFrame {
+  const FaceState* state = nullptr;         ///< Required.
+  const Landmarks* landmarks = nullptr;     ///< Optional (null: no landmark data sent).
+  /// Optional: the 68 iBUG points on the deformed rig, pose-free model coordinates
+  /// (x right, y up, z towards the viewer, model units), xyz[k*3 + a]; null if unknown.
+  const float* points3d_model = nullptr;
+  /// Wall-clock capture time, seconds since the Unix epoch, for OSC timetags; 0 sends
+  /// the OSC "immediately" timetag instead.
+  double unix_time_s = 0;
+};
+
+}  // namespace myoface::sinks
+
+namespace myoface::sinks {
+
+/// Checks StreamNames against the fixed capacities: counts within limits.h, no null or
+/// over-long (>= kMaxNameBytes) name, no name containing ',' or a control character
+/// (they would break CSV headers). The message names the offending entry.
+Status ValidateStreamNames(const StreamNames& names);
+
+/// Checks that a frame fits the names given at init: state present, its muscle and
+/// expression counts equal to the names', action-unit count within kMaxActionUnits.
+Status ValidateStreamFrame(const StreamFrame& frame, const StreamNames& names);
+
+}  // namespace myoface::sinks

@@ -1,0 +1,37 @@
+#include "myoface/platform/sinks/protocol.h"
+
+#include <cstring>
+#include <initializer_list>
+
+namespace myoface::sinks {
+
+const char* ProtocolName(Protocol p) {
+  switch (p) {
+    case Protocol::kMyoface: return "myoface";
+    case Protocol::kVmc: return "vmc";
+    case Protocol::kOpenSeeFace: return "openseeface";
+  }
+  return "unknown";
+}
+
+bool ParseProtocol(const char* name, Protocol* out) {
+  if (name == nullptr) return false;
+  for (Protocol p : {Protocol::kMyoface, Protocol::kVmc, Protocol::kOpenSeeFace}) {
+    if (std::strcmp(name, ProtocolName(p)) == 0) {
+      *out = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+uint16_t DefaultPort(Protocol p) {
+  switch (p) {
+    case Protocol::kMyoface: return 9000;
+    case Protocol::kVmc: return 39539;
+    case Protocol::kOpenSeeFace: return 11573;
+  }
+  return 0;
+}
+
+}  // namespace myoface::sinks
