@@ -16,6 +16,12 @@ add_library(myoface_platform_sinks
   udp_sender.cpp
   udp_receiver.cpp
   udp_stream_sink.cpp
+  myoface_decoder.cpp
+  vmc_decoder.cpp
+  record_file.cpp
+  csv_record_writer.cpp
+  landmark_csv_writer.cpp
+  fap_writer.cpp
 )
 add_library(myoface::platform_sinks ALIAS myoface_platform_sinks)
 target_include_directories(myoface_platform_sinks PUBLIC

@@ -98,7 +98,32 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
   const int32_t main_flags = FlagsOf(frame, main_bad > 0);
   const int32_t plain_flags = FlagsOf(frame, false);
   try {
-    // 1. The main bundle. Its worst case (64 muscles, 16 expressions, 32 AUs, a 47-byte
+    // 1. Names first (so a receiver knows the columns before the values), on the first
+    // frame and every N frames: as many chunks as needed.
+    const bool names_due = seq == 0 || (options_.names_every_n_frames > 0 &&
+                                        seq % static_cast<uint32_t>(options_.names_every_n_frames) == 0);
+    if (names_due) {
+      struct List { const char* address; int total; const char* const* names; };
+      const List lists[2] = {{schema::kMuscleNames, names_.num_muscles, names_.muscle_names},
+                             {schema::kExpressionNames, names_.num_expressions, names_.expression_names}};
+      for (const List& l : lists) {
+        int next = 0;
+        do {
+          if (out->count >= kMaxDatagramsPerFrame) {
+            return Status::Error(StatusCode::kInternal, "myoface encoder: names need more than %d datagrams",
+                                 kMaxDatagramsPerFrame);
+          }
+          osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
+          p << osc::BeginBundle(tt);
+          WriteFrameMessage(p, seq, s, plain_flags, &bad);
+          std::size_t used = sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
+          next = WriteNamesChunk(p, l.address, l.total, l.names, next, kSafeDatagramBytes - used);
+          p << osc::EndBundle;
+          out->size[out->count++] = p.Size();
+        } while (next < l.total);
+      }
+    }
+    // 2. The main bundle. Its worst case (64 muscles, 16 expressions, 32 AUs, a 47-byte
     // label) is 1 044 bytes, under kSafeDatagramBytes, so it is never split.
     {
       osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
@@ -125,30 +150,6 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
         << Finite(s.eye_closure_right, &bad) << Finite(s.jaw_open, &bad) << osc::EndMessage;
       p << osc::EndBundle;
       out->size[out->count++] = p.Size();
-    }
-    // 2. Names, on the first frame and every N frames: as many chunks as needed.
-    const bool names_due = seq == 0 || (options_.names_every_n_frames > 0 &&
-                                        seq % static_cast<uint32_t>(options_.names_every_n_frames) == 0);
-    if (names_due) {
-      struct List { const char* address; int total; const char* const* names; };
-      const List lists[2] = {{schema::kMuscleNames, names_.num_muscles, names_.muscle_names},
-                             {schema::kExpressionNames, names_.num_expressions, names_.expression_names}};
-      for (const List& l : lists) {
-        int next = 0;
-        do {
-          if (out->count >= kMaxDatagramsPerFrame) {
-            return Status::Error(StatusCode::kInternal, "myoface encoder: names need more than %d datagrams",
-                                 kMaxDatagramsPerFrame);
-          }
-          osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
-          p << osc::BeginBundle(tt);
-          WriteFrameMessage(p, seq, s, plain_flags, &bad);
-          std::size_t used = sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
-          next = WriteNamesChunk(p, l.address, l.total, l.names, next, kSafeDatagramBytes - used);
-          p << osc::EndBundle;
-          out->size[out->count++] = p.Size();
-        } while (next < l.total);
-      }
     }
     // 3. Landmarks: (x px, y px, confidence) triples, chunked. A missing point (NaN or
     // confidence 0) goes out as (0, 0, 0): that is the convention, not a sanitisation.

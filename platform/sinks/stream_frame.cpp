@@ -43,6 +43,11 @@ Status ValidateStreamNames(const StreamNames& names) {
   MYOFACE_RETURN_IF_ERROR(CheckNameList("muscle", names.num_muscles, kMaxMuscles, names.muscle_names));
   MYOFACE_RETURN_IF_ERROR(CheckNameList("expression", names.num_expressions, kMaxExpressions,
                                         names.expression_names));
+  if (names.num_action_units < 0 || names.num_action_units > kMaxActionUnits ||
+      (names.num_action_units > 0 && names.au_numbers == nullptr)) {
+    return Status::Error(StatusCode::kInvalidArgument, "action unit count %d outside 0..%d or list null",
+                         names.num_action_units, kMaxActionUnits);
+  }
   if (names.rig_name == nullptr || std::strlen(names.rig_name) >= static_cast<std::size_t>(kMaxNameBytes)) {
     return Status::Error(StatusCode::kInvalidArgument, "rig name is null or longer than %d bytes",
                          kMaxNameBytes - 1);

@@ -21,6 +21,10 @@ struct StreamNames {
   const char* const* muscle_names = nullptr;      ///< [num_muscles], rig order.
   int num_expressions = 0;
   const char* const* expression_names = nullptr;  ///< [num_expressions], rig order.
+  /// Optional: the FACS numbers of the rig's action units (CSV columns AU<nn>); when 0,
+  /// the CSV writer takes them from the first frame's FaceState.
+  int num_action_units = 0;
+  const int* au_numbers = nullptr;                ///< [num_action_units]
 };
 
 /// One frame as the sinks see it.

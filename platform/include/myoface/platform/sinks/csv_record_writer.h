@@ -1,0 +1,49 @@
+#pragma once
+// CsvRecordWriter: `myoface run --record out.csv`. Header
+//   frame,time,success,yaw,pitch,roll,tx,ty,scale,<muscle names>,expr_<name>...,AU<nn>...
+// then one row per frame, formatted into a fixed buffer (no allocation per frame).
+// Pose angles in degrees, tx/ty in pixels, scale in pixels per model unit, floats with
+// 7 significant digits ("%.7g"), non-finite values as an empty cell.
+#include <cstddef>
+
+#include "myoface/platform/sinks/record_file.h"
+#include "myoface/platform/sinks/stream_frame.h"
+
+namespace myoface::sinks {
+
+/// Writer of the per-frame CSV record.
+class CsvRecordWriter {
+ public:
+  /// Bytes of one formatted row (fits 9 + 64 + 16 + 32 columns of 16 characters).
+  static constexpr std::size_t kMaxRowBytes = 4096;
+
+  /// Opens `path` (error naming it if it cannot be created) and checks the names.
+  /// The header is written with the first frame, when the AU columns are known.
+  Status Open(const char* path, const StreamNames& names, LogFn log = LogToStderr, void* log_ctx = nullptr);
+  /// Appends one row. Fails only when the frame does not fit the names; write errors
+  /// are counted in stats() and reported once.
+  Status Write(const FaceState& state);
+  /// Flushes buffered rows to the file.
+  void Flush() { file_.Flush(); }
+  /// Flushes and closes; error if any write failed.
+  Status Close();
+
+  const RecordStats& stats() const { return file_.stats(); }
+  uint64_t rows() const { return rows_; }
+
+  /// Formats the header line (with '\n') into buf; returns its length (0 if it does not fit).
+  std::size_t FormatHeader(char* buf, std::size_t capacity) const;
+  /// Formats one row (with '\n'); returns its length (0 if it does not fit).
+  std::size_t FormatRow(const FaceState& state, char* buf, std::size_t capacity) const;
+
+ private:
+  StreamNames names_;
+  int num_aus_ = 0;
+  int au_numbers_[kMaxActionUnits] = {};
+  bool header_written_ = false;
+  uint64_t rows_ = 0;
+  char row_[kMaxRowBytes];
+  RecordFile file_;
+};
+
+}  // namespace myoface::sinks

@@ -1,0 +1,65 @@
+#pragma once
+// RecordFile: an append-only output file with its own fixed buffer, for the CSV and FAP
+// recorders. Open may allocate nothing but the kernel's file; Append copies into the
+// buffer and writes it out with write(2) when full. A failing write (disk full, file
+// removed, I/O error) is reported once through the LogFn and then only counted: the
+// run keeps going, and later writes are retried (the disk may have space again).
+#include <cstddef>
+#include <cstdint>
+
+#include "myoface/platform/sinks/send_stats.h"
+#include "myoface/solver/status.h"
+
+namespace myoface::sinks {
+
+/// Bytes of a record file's path, NUL included.
+constexpr int kMaxRecordPathBytes = 512;
+
+/// Counters of a record file.
+struct RecordStats {
+  uint64_t bytes_written = 0;
+  uint64_t write_errors = 0;   ///< Failed write(2) calls.
+  uint64_t bytes_dropped = 0;  ///< Bytes lost to those failures.
+  int last_errno = 0;
+};
+
+/// A buffered append-only file.
+class RecordFile {
+ public:
+  static constexpr std::size_t kBufferBytes = 32 * 1024;
+
+  RecordFile() = default;
+  ~RecordFile();
+  RecordFile(const RecordFile&) = delete;
+  RecordFile& operator=(const RecordFile&) = delete;
+
+  /// Creates/truncates `path`. `what` names the recorder in messages ("csv record").
+  Status Open(const char* path, const char* what, LogFn log, void* log_ctx);
+  /// Appends bytes; flushes first when they would not fit. Never fails the caller.
+  void Append(const char* data, std::size_t size);
+  /// Writes the buffer out. Returns false if a write failed (already counted/logged).
+  bool Flush();
+  /// Overwrites bytes at `offset` (after flushing), e.g. a header's frame count.
+  bool WriteAt(std::size_t offset, const char* data, std::size_t size);
+  /// Flushes and closes; returns an error Status if any write ever failed.
+  Status Close();
+
+  bool is_open() const { return fd_ >= 0; }
+  const RecordStats& stats() const { return stats_; }
+  const char* path() const { return path_; }
+
+ private:
+  void Fail(int err, std::size_t dropped);
+
+  int fd_ = -1;
+  char path_[kMaxRecordPathBytes] = {};
+  const char* what_ = "record";
+  LogFn log_ = nullptr;
+  void* log_ctx_ = nullptr;
+  bool reported_ = false;
+  RecordStats stats_;
+  std::size_t used_ = 0;
+  char buffer_[kBufferBytes];
+};
+
+}  // namespace myoface::sinks
