@@ -2,6 +2,7 @@
 # Public headers include only the standard library (and solver/ headers, which are std-only).
 add_library(myoface_runtime
   src/arena.cpp
+  src/crc32.cpp
   src/deformer.cpp
   src/muscle_kernels.cpp
   src/rig.cpp
@@ -18,3 +19,8 @@ target_include_directories(myoface_runtime PUBLIC
 target_link_libraries(myoface_runtime PUBLIC myoface_solver PRIVATE myoface_warnings)
 install(TARGETS myoface_runtime EXPORT myofaceTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# The compiled-in default rig (bytes generated at build time; see default_rig/CMakeLists.txt).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/default_rig/CMakeLists.txt)
+  add_subdirectory(default_rig)
+endif()

@@ -1,5 +1,233 @@
 #include "myoface/runtime/rig_validate.h"
 
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "myoface/runtime/rig.h"
+#include "myoface/solver/limits.h"
+
+// Host-side check (it runs before compiling, never per frame), so it may use std containers.
 namespace myoface {
-Status ValidateRigSource(const RigSource&) { return Status::Ok(); }
+namespace {
+
+bool Finite3(const Vec3f& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+float Norm(const Vec3f& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+Status Bad(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+Status Bad(const char* fmt, ...) {
+  char buf[Status::kMaxMessage];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  return Status::Error(StatusCode::kInvalidArgument, "rig: %s", buf);
+}
+
+Status CheckName(const std::string& name, const char* what, size_t index) {
+  if (name.empty()) return Bad("%s %zu: empty name", what, index);
+  if (name.size() >= static_cast<size_t>(kMaxNameBytes))
+    return Bad("%s %zu \"%.40s...\": name is %zu bytes, the limit is %d", what, index, name.c_str(),
+               name.size(), kMaxNameBytes - 1);
+  if (name.find('\0') != std::string::npos) return Bad("%s %zu: name holds a NUL byte", what, index);
+  return Status::Ok();
+}
+
+Status CheckVec(const Vec3f& v, const char* muscle, const char* field) {
+  if (!Finite3(v))
+    return Bad("muscle \"%s\": %s = (%g, %g, %g) is not finite", muscle, field, v[0], v[1], v[2]);
+  return Status::Ok();
+}
+
+Status CheckMuscle(const MuscleSource& m, const std::unordered_map<std::string, size_t>& groups,
+                   const std::unordered_map<std::string, size_t>& muscles) {
+  const char* n = m.name.c_str();
+  if (static_cast<uint32_t>(m.kind) > static_cast<uint32_t>(MuscleKind::kRotation))
+    return Bad("muscle \"%s\": kind = %u is not a known kind", n, static_cast<unsigned>(m.kind));
+  if (!std::isfinite(m.range_lo) || !std::isfinite(m.range_hi) || !(m.range_lo < m.range_hi))
+    return Bad("muscle \"%s\": range = [%g, %g] must be finite with lo < hi", n, m.range_lo, m.range_hi);
+  if (m.action_units.size() > static_cast<size_t>(kMaxAusPerMuscle))
+    return Bad("muscle \"%s\": %zu action units, the limit is %d", n, m.action_units.size(),
+               kMaxAusPerMuscle);
+  for (size_t a = 0; a < m.action_units.size(); ++a) {
+    if (m.action_units[a] < 1 || m.action_units[a] > 99)
+      return Bad("muscle \"%s\": au[%zu] = %d is not a FACS action unit (1..99)", n, a, m.action_units[a]);
+    for (size_t b = 0; b < a; ++b)
+      if (m.action_units[b] == m.action_units[a])
+        return Bad("muscle \"%s\": au %d listed twice", n, m.action_units[a]);
+  }
+  if (!m.mirror_of.empty()) {
+    if (muscles.find(m.mirror_of) == muscles.end())
+      return Bad("muscle \"%s\": mirror_of = \"%s\" names no muscle", n, m.mirror_of.c_str());
+    if (m.mirror_of == m.name) return Bad("muscle \"%s\": mirror_of names the muscle itself", n);
+  }
+  if (static_cast<uint32_t>(m.group_mode) > static_cast<uint32_t>(GroupMode::kExclude))
+    return Bad("muscle \"%s\": group_mode = %u is not a known mode", n, static_cast<unsigned>(m.group_mode));
+  if (!m.group.empty() && groups.find(m.group) == groups.end())
+    return Bad("muscle \"%s\": group = \"%s\" names no vertex group", n, m.group.c_str());
+  if (m.group.empty() && m.group_mode != GroupMode::kNone)
+    return Bad("muscle \"%s\": group_mode is set but group is empty", n);
+
+  switch (m.kind) {
+    case MuscleKind::kLinear:
+    case MuscleKind::kGeoface:
+    case MuscleKind::kRadial: {
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.attachment, n, "attachment"));
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.insertion, n, "insertion"));
+      const Vec3f d{m.insertion[0] - m.attachment[0], m.insertion[1] - m.attachment[1],
+                    m.insertion[2] - m.attachment[2]};
+      if (!(Norm(d) > 0.0f))
+        return Bad("muscle \"%s\": zero length (attachment == insertion = (%g, %g, %g))", n,
+                   m.attachment[0], m.attachment[1], m.attachment[2]);
+      if (m.kind == MuscleKind::kRadial) {
+        if (!std::isfinite(m.radius) || !(m.radius > 0.0f))
+          return Bad("muscle \"%s\": radius = %g must be finite and > 0", n, m.radius);
+        break;
+      }
+      // geoface divides by cos(Omega), so its zone must stay below 90 degrees.
+      const float zone_max = m.kind == MuscleKind::kGeoface ? 90.0f : 180.0f;
+      if (!std::isfinite(m.zone_deg) || !(m.zone_deg > 0.0f) ||
+          (m.kind == MuscleKind::kGeoface ? !(m.zone_deg < zone_max) : !(m.zone_deg <= zone_max)))
+        return Bad("muscle \"%s\": zone_deg = %g must lie in (0, %g%c", n, m.zone_deg, zone_max,
+                   m.kind == MuscleKind::kGeoface ? ')' : ']');
+      if (!std::isfinite(m.fall_start) || m.fall_start < 0.0f)
+        return Bad("muscle \"%s\": fall_start = %g must be finite and >= 0", n, m.fall_start);
+      if (!std::isfinite(m.fall_end) || !(m.fall_end > m.fall_start))
+        return Bad("muscle \"%s\": fall_end = %g must be finite and > fall_start = %g", n, m.fall_end,
+                   m.fall_start);
+      break;
+    }
+    case MuscleKind::kSphincter: {
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.center, n, "center"));
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis_x, n, "axis_x"));
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.normal, n, "normal"));
+      const float nn = Norm(m.normal);
+      if (!(nn > 0.0f)) return Bad("muscle \"%s\": normal = (0, 0, 0)", n);
+      const float an = (m.axis_x[0] * m.normal[0] + m.axis_x[1] * m.normal[1] + m.axis_x[2] * m.normal[2]) / nn;
+      const Vec3f u{m.axis_x[0] - an * m.normal[0] / nn, m.axis_x[1] - an * m.normal[1] / nn,
+                    m.axis_x[2] - an * m.normal[2] / nn};
+      if (!(Norm(u) > 1e-6f * (Norm(m.axis_x) + 1e-30f)) || !(Norm(m.axis_x) > 0.0f))
+        return Bad("muscle \"%s\": axis_x = (%g, %g, %g) is zero or parallel to the normal", n,
+                   m.axis_x[0], m.axis_x[1], m.axis_x[2]);
+      if (!std::isfinite(m.semi_a) || !std::isfinite(m.semi_b) || !(m.semi_a > 0.0f) || !(m.semi_b > 0.0f))
+        return Bad("muscle \"%s\": semi_axes = [%g, %g] must be finite and > 0", n, m.semi_a, m.semi_b);
+      break;
+    }
+    case MuscleKind::kRotation: {
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.pivot, n, "pivot"));
+      MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis, n, "axis"));
+      if (!(Norm(m.axis) > 0.0f)) return Bad("muscle \"%s\": axis = (0, 0, 0)", n);
+      if (!std::isfinite(m.degrees_per_unit) || m.degrees_per_unit == 0.0f)
+        return Bad("muscle \"%s\": degrees_per_unit = %g must be finite and non-zero", n,
+                   m.degrees_per_unit);
+      if (m.group.empty()) return Bad("muscle \"%s\": a rotation needs a group (its vertex weights)", n);
+      if (m.group_mode == GroupMode::kExclude)
+        return Bad("muscle \"%s\": a rotation's group must have group_mode weight, not exclude", n);
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ValidateRigSource(const RigSource& rig) {
+  if (rig.name.size() >= static_cast<size_t>(kMaxNameBytes))
+    return Bad("name is %zu bytes, the limit is %d", rig.name.size(), kMaxNameBytes - 1);
+  if (rig.units.size() >= static_cast<size_t>(kMaxUnitsBytes))
+    return Bad("units = \"%.20s\" is %zu bytes, the limit is %d", rig.units.c_str(), rig.units.size(),
+               kMaxUnitsBytes - 1);
+  const size_t nv = rig.vertices.size();
+  if (nv == 0) return Bad("the mesh has no vertices");
+  if (nv > kMaxRigVertices) return Bad("%zu vertices, the limit is %u", nv, kMaxRigVertices);
+  if (rig.triangles.size() > kMaxRigTriangles)
+    return Bad("%zu triangles, the limit is %u", rig.triangles.size(), kMaxRigTriangles);
+  if (rig.muscles.empty()) return Bad("no muscles");
+  if (rig.muscles.size() > static_cast<size_t>(kMaxMuscles))
+    return Bad("%zu muscles, the limit is %d (kMaxMuscles)", rig.muscles.size(), kMaxMuscles);
+  if (rig.feature_points.size() > static_cast<size_t>(kMaxLandmarks))
+    return Bad("%zu feature points, the limit is %d (kMaxLandmarks)", rig.feature_points.size(), kMaxLandmarks);
+  if (rig.expressions.size() > static_cast<size_t>(kMaxExpressions))
+    return Bad("%zu expressions, the limit is %d (kMaxExpressions)", rig.expressions.size(), kMaxExpressions);
+  if (rig.groups.size() > static_cast<size_t>(kMaxVertexGroups))
+    return Bad("%zu vertex groups, the limit is %d", rig.groups.size(), kMaxVertexGroups);
+
+  for (size_t i = 0; i < nv; ++i)
+    if (!Finite3(rig.vertices[i]))
+      return Bad("vertex %zu = (%g, %g, %g) is not finite", i, rig.vertices[i][0], rig.vertices[i][1],
+                 rig.vertices[i][2]);
+  for (size_t t = 0; t < rig.triangles.size(); ++t) {
+    const auto& tri = rig.triangles[t];
+    for (int k = 0; k < 3; ++k)
+      if (tri[k] >= nv) return Bad("triangle %zu: vertex index %u out of range (%zu vertices)", t, tri[k], nv);
+    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
+      return Bad("triangle %zu: repeated vertex index (%u, %u, %u)", t, tri[0], tri[1], tri[2]);
+  }
+
+  std::unordered_map<std::string, size_t> groups;
+  for (size_t g = 0; g < rig.groups.size(); ++g) {
+    const auto& grp = rig.groups[g];
+    MYOFACE_RETURN_IF_ERROR(CheckName(grp.name, "vertex group", g));
+    if (!groups.emplace(grp.name, g).second) return Bad("vertex group \"%s\": duplicate name", grp.name.c_str());
+    std::unordered_set<uint32_t> seen;
+    for (size_t k = 0; k < grp.members.size(); ++k) {
+      const auto& mem = grp.members[k];
+      if (mem.first >= nv)
+        return Bad("vertex group \"%s\": member %zu: vertex %u out of range (%zu vertices)", grp.name.c_str(), k,
+                   mem.first, nv);
+      if (!std::isfinite(mem.second) || mem.second < 0.0f || mem.second > 1.0f)
+        return Bad("vertex group \"%s\": vertex %u: weight %g outside 0..1", grp.name.c_str(), mem.first, mem.second);
+      if (!seen.insert(mem.first).second)
+        return Bad("vertex group \"%s\": vertex %u listed twice", grp.name.c_str(), mem.first);
+    }
+  }
+
+  std::unordered_map<std::string, size_t> muscles;
+  for (size_t i = 0; i < rig.muscles.size(); ++i) {
+    MYOFACE_RETURN_IF_ERROR(CheckName(rig.muscles[i].name, "muscle", i));
+    if (!muscles.emplace(rig.muscles[i].name, i).second)
+      return Bad("muscle \"%s\": duplicate name", rig.muscles[i].name.c_str());
+  }
+  for (const auto& m : rig.muscles) MYOFACE_RETURN_IF_ERROR(CheckMuscle(m, groups, muscles));
+
+  std::unordered_set<std::string> fp_names;
+  std::unordered_set<int> ibugs;
+  for (size_t k = 0; k < rig.feature_points.size(); ++k) {
+    const auto& fp = rig.feature_points[k];
+    MYOFACE_RETURN_IF_ERROR(CheckName(fp.name, "feature point", k));
+    if (!fp_names.insert(fp.name).second) return Bad("feature point \"%s\": duplicate name", fp.name.c_str());
+    if (fp.vertex >= nv)
+      return Bad("feature point \"%s\": vertex = %u out of range (%zu vertices)", fp.name.c_str(), fp.vertex, nv);
+    if (fp.ibug < -1 || fp.ibug > 67)
+      return Bad("feature point \"%s\": ibug = %d is not -1 or 0..67", fp.name.c_str(), fp.ibug);
+    if (fp.ibug >= 0 && !ibugs.insert(fp.ibug).second)
+      return Bad("feature point \"%s\": ibug = %d is used by another feature point", fp.name.c_str(), fp.ibug);
+    if (fp.fdp.size() >= static_cast<size_t>(kMaxFdpBytes))
+      return Bad("feature point \"%s\": fdp = \"%.16s\" is longer than %d bytes", fp.name.c_str(), fp.fdp.c_str(),
+                 kMaxFdpBytes - 1);
+  }
+
+  std::unordered_set<std::string> ex_names;
+  for (size_t e = 0; e < rig.expressions.size(); ++e) {
+    const auto& ex = rig.expressions[e];
+    MYOFACE_RETURN_IF_ERROR(CheckName(ex.name, "expression", e));
+    if (!ex_names.insert(ex.name).second) return Bad("expression \"%s\": duplicate name", ex.name.c_str());
+    std::unordered_set<std::string> named;
+    for (const auto& kv : ex.contractions) {
+      auto it = muscles.find(kv.first);
+      if (it == muscles.end())
+        return Bad("expression \"%s\": muscle \"%s\" does not exist", ex.name.c_str(), kv.first.c_str());
+      if (!named.insert(kv.first).second)
+        return Bad("expression \"%s\": muscle \"%s\" given twice", ex.name.c_str(), kv.first.c_str());
+      const MuscleSource& m = rig.muscles[it->second];
+      if (!std::isfinite(kv.second) || kv.second < m.range_lo || kv.second > m.range_hi)
+        return Bad("expression \"%s\": muscle \"%s\" = %g outside its range [%g, %g]", ex.name.c_str(),
+                   kv.first.c_str(), kv.second, m.range_lo, m.range_hi);
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace myoface

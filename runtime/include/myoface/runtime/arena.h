@@ -52,6 +52,11 @@ class Arena {
   std::size_t peak() const { return peak_; }
   /// Forgets every allocation; pointers handed out before become invalid.
   void Reset() { used_ = 0; }
+  /// Drops the allocations made after `used()` returned `mark` (a failed multi-step
+  /// init uses this to leave the arena as it found it). A mark above used() is ignored.
+  void RewindTo(std::size_t mark) {
+    if (mark <= used_) used_ = mark;
+  }
 
   /// Bytes needed for `bytes` aligned to `align` after `offset` bytes are in use: lets
   /// sizing functions compute an arena size with the same rounding the arena applies.

@@ -21,6 +21,12 @@ struct RigSolverBindingOptions {
 /// Fills a SolverModel from a Rig and serves its evaluate callback.
 class RigSolverBinding {
  public:
+  /// An unbound binding; call Init.
+  RigSolverBinding() = default;
+  // The model's evaluate_ctx points at this object, so it must not be copied or moved.
+  RigSolverBinding(const RigSolverBinding&) = delete;
+  RigSolverBinding& operator=(const RigSolverBinding&) = delete;
+
   /// Arena bytes Init needs for `rig`.
   static std::size_t ArenaBytes(const Rig& rig);
 

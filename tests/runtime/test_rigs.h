@@ -1,0 +1,38 @@
+#pragma once
+// Small hand-made rigs for the runtime tests: a planar grid with a few extra vertices placed
+// on the muscles' zone borders, and helpers to compile and load them.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "myoface/runtime/arena.h"
+#include "myoface/runtime/rig.h"
+#include "myoface/runtime/rig_source.h"
+#include "myoface/solver/status.h"
+
+namespace myoface::test {
+
+/// n x n grid of vertices in the plane z = 0, spacing `step`, centred on the origin, with
+/// two triangles per cell.
+RigSource MakeGridRig(int n, float step);
+
+/// Appends a vertex and returns its index.
+uint32_t AddVertex(RigSource* rig, float x, float y, float z);
+
+/// The rig used by most tests: a 21 x 21 grid (step 0.5) plus border vertices, one muscle
+/// of every kind (linear, geoface, radial, sphincter, rotation), a weighted and an excluded
+/// group, feature points and expressions.
+RigSource MakeAllKindsRig();
+
+/// A compiled and loaded rig that owns its blob and arena.
+struct LoadedRig {
+  std::vector<uint8_t> blob;
+  std::vector<unsigned char> arena_buffer;
+  std::unique_ptr<Arena> arena;
+  const Rig* rig = nullptr;
+};
+
+/// Compiles and loads `src`; fails the calling test (ADD_FAILURE) and returns a null rig on error.
+LoadedRig CompileAndLoad(const RigSource& src, std::size_t extra_arena = 0);
+
+}  // namespace myoface::test
