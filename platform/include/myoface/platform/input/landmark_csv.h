@@ -1,0 +1,97 @@
+#pragma once
+// Landmark CSV sequences: landmarks from any tracker, one frame per row, so they can drive
+// the solver without images (and tests can run without dlib).
+//
+//   frame,x0,y0,x1,y1,...,x67,y67
+//   0,203.5,118.25,...
+//   1,,,204.0,119.0,...        <- empty (or "nan") = missing point
+//
+// The header fixes the point count (any count 1..kMaxLandmarks). Frame numbers must
+// increase. Reading and writing go through a fixed line buffer: no allocation per row.
+#include <cstdio>
+#include <string>
+
+#include "myoface/runtime/frame_source.h"
+#include "myoface/runtime/landmark_detector.h"
+#include "myoface/solver/landmarks.h"
+#include "myoface/solver/status.h"
+
+namespace myoface::platform {
+
+/// Longest CSV row accepted, bytes (128 points x 2 values x ~24 chars fit).
+constexpr int kMaxLandmarkCsvLine = 8192;
+
+/// Reads a landmark CSV row by row: Open() -> Next()* -> Close(), like a FrameSource.
+class LandmarkCsvSource {
+ public:
+  explicit LandmarkCsvSource(std::string path);
+  ~LandmarkCsvSource();
+  LandmarkCsvSource(const LandmarkCsvSource&) = delete;
+  LandmarkCsvSource& operator=(const LandmarkCsvSource&) = delete;
+
+  /// Opens the file and validates the header row.
+  Status Open();
+  /// Next row into `out`: kFrame; kEnd at end of file; kSkipped for a malformed row (`why`
+  /// names file and line; the next call goes on with the next row).
+  /// A row whose points are all missing gives out->success = false.
+  FrameResult Next(Landmarks* out, Status* why);
+  /// Closes the file. Safe to call twice.
+  void Close();
+  /// Points per row, from the header (valid after Open()).
+  int point_count() const { return point_count_; }
+  /// 1-based line number of the row last read (for messages).
+  int line_number() const { return line_; }
+  /// The file name.
+  const char* path() const { return path_.c_str(); }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  int point_count_ = 0;
+  int line_ = 0;
+  long long last_frame_ = -1;
+  char line_buffer_[kMaxLandmarkCsvLine + 2] = {};
+};
+
+/// A LandmarkDetector that ignores the image and returns the CSV row whose frame number
+/// matches the frame's (reading forward). A frame with no row gives success = false.
+class LandmarkFileDetector final : public LandmarkDetector {
+ public:
+  explicit LandmarkFileDetector(std::string path);
+  /// Opens the file (the size arguments are not needed).
+  Status Init(int max_width, int max_height) override;
+  /// The row for frame.frame; frames must be requested in increasing order.
+  Status Detect(const GrayView& frame, Landmarks* out) override;
+  /// Rewinds to the first row.
+  void Reset() override;
+
+ private:
+  LandmarkCsvSource source_;
+  Landmarks pending_;       // row read ahead (frame number greater than the last asked)
+  bool has_pending_ = false;
+  bool at_end_ = false;
+};
+
+/// Writes landmark rows in the same format. Open() writes the header.
+class LandmarkCsvWriter {
+ public:
+  LandmarkCsvWriter() = default;
+  ~LandmarkCsvWriter();
+  LandmarkCsvWriter(const LandmarkCsvWriter&) = delete;
+  LandmarkCsvWriter& operator=(const LandmarkCsvWriter&) = delete;
+
+  /// Creates `path` ("-" = standard output) for rows of `point_count` points.
+  Status Open(const char* path, int point_count);
+  /// Writes one row (frame = landmarks.frame). Missing (NaN) points, or all points when
+  /// landmarks.success is false, are written empty.
+  Status Write(const Landmarks& landmarks);
+  /// Flushes and closes. Returns an error if the data could not be written.
+  Status Close();
+
+ private:
+  std::FILE* file_ = nullptr;
+  bool owns_file_ = false;
+  int point_count_ = 0;
+};
+
+}  // namespace myoface::platform

@@ -1,0 +1,51 @@
+# myoface_platform_input: frame sources (stb_image stills, Y4M video, libcamera) and
+# landmark detectors (dlib with tracking, landmark files). libcamera and dlib are private
+# dependencies: no public header includes them, each sits behind a factory function.
+add_library(myoface_platform_input
+  src/image_source.cpp
+  src/y4m_header.cpp
+  src/y4m_source.cpp
+  src/landmark_pts.cpp
+  src/landmark_csv.cpp
+  src/camera_frame.cpp
+  src/frame_recycler.cpp
+)
+add_library(myoface::platform_input ALIAS myoface_platform_input)
+target_include_directories(myoface_platform_input PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/platform/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Only runtime's interface headers (FrameSource, LandmarkDetector, GrayView) are used, no
+# runtime code: take its include path, not the library, so this adapter library builds
+# (and its tests run) independently of the runtime's own sources.
+target_include_directories(myoface_platform_input PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>)
+target_link_libraries(myoface_platform_input PUBLIC myoface_solver PRIVATE myoface_warnings)
+
+# stb_image: Debian's libstb-dev ships a compiled libstb exporting the stbi_* symbols,
+# so we link it instead of compiling STB_IMAGE_IMPLEMENTATION ourselves.
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+target_link_libraries(myoface_platform_input PRIVATE PkgConfig::STB)
+
+if(MYOFACE_WITH_LIBCAMERA)
+  pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
+  target_sources(myoface_platform_input PRIVATE src/camera_source_libcamera.cpp)
+  target_link_libraries(myoface_platform_input PRIVATE PkgConfig::LIBCAMERA)
+  target_compile_definitions(myoface_platform_input PUBLIC MYOFACE_HAVE_LIBCAMERA=1)
+else()
+  target_sources(myoface_platform_input PRIVATE src/camera_source_absent.cpp)
+endif()
+
+if(MYOFACE_WITH_DLIB)
+  find_package(dlib REQUIRED)
+  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp)
+  target_link_libraries(myoface_platform_input PRIVATE dlib::dlib)
+  target_compile_definitions(myoface_platform_input PUBLIC MYOFACE_HAVE_DLIB=1)
+  # dlib is mostly templates instantiated in our own translation unit: without
+  # optimisation the HOG detector and shape predictor are 10-50x slower, so this one
+  # file is always optimised, whatever the build type.
+  set_source_files_properties(src/dlib_landmark_detector.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+else()
+  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector_absent.cpp)
+endif()
+
+install(TARGETS myoface_platform_input EXPORT myofaceTargets)

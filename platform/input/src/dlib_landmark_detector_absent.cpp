@@ -1,0 +1,32 @@
+// DlibLandmarkDetector stand-in for builds without dlib (MYOFACE_WITH_DLIB=OFF): the class
+// exists so callers need no #ifdef; Init() explains what is missing.
+#include "myoface/platform/input/dlib_landmark_detector.h"
+
+namespace myoface::platform {
+namespace {
+Status NotBuilt() {
+  return Status::Error(StatusCode::kUnavailable,
+                       "this myoface was built without dlib (MYOFACE_WITH_DLIB=OFF)");
+}
+}  // namespace
+
+struct DlibLandmarkDetector::Impl {
+  DlibDetectorStats stats;
+};
+
+DlibLandmarkDetector::DlibLandmarkDetector(DlibDetectorOptions) : impl_(std::make_unique<Impl>()) {}
+DlibLandmarkDetector::~DlibLandmarkDetector() = default;
+Status DlibLandmarkDetector::Init(int, int) { return NotBuilt(); }
+Status DlibLandmarkDetector::Detect(const GrayView&, Landmarks*) { return NotBuilt(); }
+void DlibLandmarkDetector::Reset() {}
+Status DlibLandmarkDetector::DetectFaces(const GrayView&, FaceBox*, float*, int, int* count) {
+  *count = 0;
+  return NotBuilt();
+}
+Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landmarks*) {
+  return NotBuilt();
+}
+const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
+bool DlibSupportBuiltIn() { return false; }
+
+}  // namespace myoface::platform

@@ -1,0 +1,177 @@
+// ImageSource: stb_image stills as a frame source. See image_source.h.
+#include "myoface/platform/input/image_source.h"
+
+#include <dirent.h>
+#include <glob.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+
+#include <stb_image.h>
+
+namespace myoface::platform {
+namespace {
+
+bool IsDirectory(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool IsRegularFile(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+bool HasGlobCharacters(const std::string& path) {
+  return path.find_first_of("*?[") != std::string::npos;
+}
+
+}  // namespace
+
+bool IsImageFileName(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos) return false;
+  std::string ext = path.substr(dot + 1);
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const char* const kExtensions[] = {"png", "jpg", "jpeg", "bmp", "pgm",
+                                            "ppm", "pnm", "tga"};
+  for (const char* e : kExtensions) {
+    if (ext == e) return true;
+  }
+  return false;
+}
+
+ImageSource::ImageSource(std::string path, ImageSourceOptions options)
+    : path_(std::move(path)), options_(options), describe_(path_) {}
+
+ImageSource::~ImageSource() { Close(); }
+
+Status ImageSource::Open() {
+  Close();
+  if (options_.max_width <= 0 || options_.max_height <= 0) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "image source %s: max size %dx%d must be positive", path_.c_str(),
+                         options_.max_width, options_.max_height);
+  }
+  files_.clear();
+  if (IsDirectory(path_)) {
+    DIR* dir = ::opendir(path_.c_str());
+    if (dir == nullptr) {
+      return Status::Error(StatusCode::kIoError, "image source: cannot read directory %s: %s",
+                           path_.c_str(), std::strerror(errno));
+    }
+    while (const dirent* entry = ::readdir(dir)) {
+      std::string full = path_ + "/" + entry->d_name;
+      if (IsImageFileName(entry->d_name) && IsRegularFile(full)) files_.push_back(full);
+    }
+    ::closedir(dir);
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty()) {
+      return Status::Error(StatusCode::kNotFound,
+                           "image source: directory %s holds no image files "
+                           "(.png .jpg .jpeg .bmp .pgm .ppm .pnm .tga)",
+                           path_.c_str());
+    }
+  } else if (HasGlobCharacters(path_) && !IsRegularFile(path_)) {
+    glob_t matches{};
+    const int rc = ::glob(path_.c_str(), 0, nullptr, &matches);
+    if (rc == 0) {
+      for (size_t i = 0; i < matches.gl_pathc; ++i) {
+        if (IsRegularFile(matches.gl_pathv[i])) files_.emplace_back(matches.gl_pathv[i]);
+      }
+    }
+    ::globfree(&matches);
+    std::sort(files_.begin(), files_.end());  // glob sorts too; be explicit about the order
+    if (files_.empty()) {
+      return Status::Error(StatusCode::kNotFound, "image source: no files match %s",
+                           path_.c_str());
+    }
+  } else {
+    if (!IsRegularFile(path_)) {
+      return Status::Error(StatusCode::kNotFound, "image source: no such file: %s",
+                           path_.c_str());
+    }
+    files_.push_back(path_);
+  }
+  pixels_.assign(static_cast<size_t>(options_.max_width) * static_cast<size_t>(options_.max_height),
+                 0);
+  next_index_ = 0;
+  frame_ = 0;
+  open_ = true;
+  describe_ = files_.size() == 1 ? files_[0]
+                                 : path_ + " (" + std::to_string(files_.size()) + " images)";
+  return Status::Ok();
+}
+
+FrameResult ImageSource::Next(GrayView* view, Status* why) {
+  if (!open_) {
+    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
+                                  path_.c_str());
+    return FrameResult::kFatal;
+  }
+  if (next_index_ >= files_.size()) {
+    if (!options_.loop) return FrameResult::kEnd;
+    next_index_ = 0;
+  }
+  const std::string& file = files_[next_index_++];
+  const uint64_t frame = frame_++;
+  // Check the size from the header first, so an oversized image is rejected without
+  // decoding (and without stb allocating width*height for it).
+  int w = 0, h = 0, channels = 0;
+  if (!stbi_info(file.c_str(), &w, &h, &channels)) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): cannot decode: %s",
+                           file.c_str(), static_cast<unsigned long long>(frame),
+                           stbi_failure_reason() ? stbi_failure_reason() : "unknown format");
+    }
+    return FrameResult::kSkipped;
+  }
+  if (w > options_.max_width || h > options_.max_height) {
+    if (why) {
+      *why = Status::Error(StatusCode::kOutOfMemory,
+                           "image %s (frame %llu) is %dx%d, larger than the maximum %dx%d",
+                           file.c_str(), static_cast<unsigned long long>(frame), w, h,
+                           options_.max_width, options_.max_height);
+    }
+    return FrameResult::kSkipped;
+  }
+  // desired_channels = 1: stb converts to luma itself ((77 R + 150 G + 29 B) >> 8).
+  int dw = 0, dh = 0, dc = 0;
+  stbi_uc* decoded = stbi_load(file.c_str(), &dw, &dh, &dc, 1);
+  if (decoded == nullptr) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): cannot decode: %s",
+                           file.c_str(), static_cast<unsigned long long>(frame),
+                           stbi_failure_reason() ? stbi_failure_reason() : "unknown error");
+    }
+    return FrameResult::kSkipped;
+  }
+  if (dw != w || dh != h) {  // the file changed between info and load
+    stbi_image_free(decoded);
+    if (why) {
+      *why = Status::Error(StatusCode::kCorrupt, "image %s (frame %llu): size changed while reading",
+                           file.c_str(), static_cast<unsigned long long>(frame));
+    }
+    return FrameResult::kSkipped;
+  }
+  std::memcpy(pixels_.data(), decoded, static_cast<size_t>(w) * static_cast<size_t>(h));
+  stbi_image_free(decoded);
+  view->data = pixels_.data();
+  view->width = w;
+  view->height = h;
+  view->stride_bytes = w;
+  view->frame = frame;
+  view->time_s = static_cast<double>(frame) * options_.frame_interval_s;
+  return FrameResult::kFrame;
+}
+
+void ImageSource::Close() {
+  open_ = false;
+  // Keep pixels_ allocated: a reopen reuses it (assign() does not shrink capacity).
+}
+
+const char* ImageSource::Describe() const { return describe_.c_str(); }
+
+}  // namespace myoface::platform

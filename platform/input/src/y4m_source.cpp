@@ -1,0 +1,138 @@
+// Y4mSource: YUV4MPEG2 reader. See y4m_source.h.
+#include "myoface/platform/input/y4m_source.h"
+
+#include <cerrno>
+#include <cstring>
+
+namespace myoface::platform {
+namespace {
+
+// Longest header/frame line accepted. Real headers are < 100 bytes; frame lines are
+// "FRAME" plus optional parameters ffmpeg never writes.
+constexpr size_t kMaxLine = 1024;
+
+// Reads one '\n'-terminated line into buf (NUL-terminated). Returns its length including
+// the '\n', 0 at clean end of file, or -1 if it is too long / unterminated.
+long ReadLine(std::FILE* file, char* buf, size_t cap) {
+  size_t n = 0;
+  int c = 0;
+  while ((c = std::fgetc(file)) != EOF) {
+    if (n + 1 >= cap) return -1;
+    buf[n++] = static_cast<char>(c);
+    if (c == '\n') break;
+  }
+  buf[n] = '\0';
+  if (n == 0) return 0;
+  return buf[n - 1] == '\n' ? static_cast<long>(n) : -1;
+}
+
+}  // namespace
+
+Y4mSource::Y4mSource(std::string path, Y4mSourceOptions options)
+    : path_(std::move(path)), options_(options), describe_(path_) {}
+
+Y4mSource::~Y4mSource() { Close(); }
+
+Status Y4mSource::Open() {
+  Close();
+  if (path_ == "-") {
+    file_ = stdin;
+    owns_file_ = false;
+  } else {
+    file_ = std::fopen(path_.c_str(), "rb");
+    owns_file_ = true;
+    if (file_ == nullptr) {
+      const int err = errno;
+      return Status::Error(err == ENOENT ? StatusCode::kNotFound : StatusCode::kIoError,
+                           "Y4M %s: cannot open: %s", path_.c_str(), std::strerror(err));
+    }
+  }
+  char line[kMaxLine];
+  const long n = ReadLine(file_, line, sizeof line);
+  if (n <= 0) {
+    Close();
+    return Status::Error(StatusCode::kParseError, "Y4M %s: %s", path_.c_str(),
+                         n == 0 ? "empty file" : "header line missing or longer than 1024 bytes");
+  }
+  Y4mHeader header;
+  Status st = ParseY4mHeader(line, static_cast<size_t>(n), path_.c_str(), &header);
+  if (!st.ok()) {
+    Close();
+    return st;
+  }
+  if (header.width > options_.max_width || header.height > options_.max_height) {
+    Close();
+    return Status::Error(StatusCode::kOutOfMemory,
+                         "Y4M %s: frames are %dx%d, larger than the maximum %dx%d", path_.c_str(),
+                         header.width, header.height, options_.max_width, options_.max_height);
+  }
+  header_ = header;
+  data_start_ = owns_file_ ? std::ftell(file_) : -1;
+  frame_buffer_.assign(header_.frame_bytes(), 0);
+  frame_ = 0;
+  ended_ = false;
+  char desc[64];
+  std::snprintf(desc, sizeof desc, " %dx%d", header_.width, header_.height);
+  describe_ = path_ + desc;
+  return Status::Ok();
+}
+
+FrameResult Y4mSource::Next(GrayView* view, Status* why) {
+  if (file_ == nullptr) {
+    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "Y4M %s is not open", path_.c_str());
+    return FrameResult::kFatal;
+  }
+  if (ended_) return FrameResult::kEnd;
+  char line[kMaxLine];
+  long n = ReadLine(file_, line, sizeof line);
+  if (n == 0 && options_.loop && data_start_ > 0 && frame_ > 0) {
+    std::fseek(file_, data_start_, SEEK_SET);
+    n = ReadLine(file_, line, sizeof line);
+  }
+  if (n == 0) {
+    ended_ = true;
+    return FrameResult::kEnd;
+  }
+  const unsigned long long frame = frame_;
+  if (n < 0 || std::strncmp(line, "FRAME", 5) != 0 || (line[5] != '\n' && line[5] != ' ')) {
+    ended_ = true;
+    if (why) {
+      *why = Status::Error(StatusCode::kCorrupt,
+                           "Y4M %s: frame %llu does not start with a FRAME line (stream out of "
+                           "sync or not 8-bit %dx%d)",
+                           path_.c_str(), frame, header_.width, header_.height);
+    }
+    return FrameResult::kFatal;
+  }
+  const size_t want = frame_buffer_.size();
+  const size_t got = std::fread(frame_buffer_.data(), 1, want, file_);
+  if (got != want) {
+    ended_ = true;  // a short read only happens at the end of the stream
+    if (why) {
+      *why = Status::Error(StatusCode::kCorrupt,
+                           "Y4M %s: frame %llu is truncated (%zu of %zu bytes)", path_.c_str(),
+                           frame, got, want);
+    }
+    return FrameResult::kSkipped;
+  }
+  ++frame_;
+  view->data = frame_buffer_.data();
+  view->width = header_.width;
+  view->height = header_.height;
+  view->stride_bytes = header_.width;
+  view->frame = frame;
+  view->time_s = header_.fps_num > 0
+                     ? static_cast<double>(frame) * header_.fps_den / header_.fps_num
+                     : 0.0;
+  return FrameResult::kFrame;
+}
+
+void Y4mSource::Close() {
+  if (file_ != nullptr && owns_file_) std::fclose(file_);
+  file_ = nullptr;
+  owns_file_ = false;
+}
+
+const char* Y4mSource::Describe() const { return describe_.c_str(); }
+
+}  // namespace myoface::platform

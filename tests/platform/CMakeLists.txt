@@ -1,0 +1,31 @@
+# Platform input tests: frame sources, landmark files, camera frame logic, dlib detector.
+if(NOT TARGET myoface_platform_input)
+  return()
+endif()
+find_program(MYOFACE_FFMPEG_EXECUTABLE ffmpeg)
+if(NOT MYOFACE_FFMPEG_EXECUTABLE)
+  set(MYOFACE_FFMPEG_EXECUTABLE "")  # tests that need ffmpeg skip
+endif()
+
+function(myoface_platform_test name)
+  foreach(src ${ARGN})
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+      return()  # a test file not written yet must not break everyone's configure
+    endif()
+  endforeach()
+  myoface_add_test(${name} ${ARGN} LIBS myoface_platform_input myoface_test_alloc LABELS unit platform)
+  target_compile_definitions(${name} PRIVATE MYOFACE_FFMPEG="${MYOFACE_FFMPEG_EXECUTABLE}")
+endfunction()
+
+myoface_platform_test(test_y4m_source y4m_source_test.cpp)
+myoface_platform_test(test_image_source image_source_test.cpp)
+myoface_platform_test(test_landmark_files landmark_files_test.cpp)
+myoface_platform_test(test_camera_frame camera_frame_test.cpp frame_recycler_test.cpp camera_source_test.cpp)
+myoface_platform_test(test_dlib_detector dlib_detector_test.cpp)
+
+if(MYOFACE_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_input.cpp)
+  add_executable(bench_input bench_input.cpp)
+  target_link_libraries(bench_input PRIVATE myoface_platform_input benchmark::benchmark myoface_warnings)
+  target_compile_definitions(bench_input PRIVATE MYOFACE_FFMPEG="${MYOFACE_FFMPEG_EXECUTABLE}"
+                                                 MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}")
+endif()

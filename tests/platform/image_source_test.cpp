@@ -1,0 +1,206 @@
+// Still-image source: decoded pixels against hand-written PGM/PPM bytes (and the same
+// pixels re-encoded as PNG/BMP/TGA by ffmpeg), directory/glob ordering, bad inputs.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "alloc_counter.h"
+#include "myoface/platform/input/image_source.h"
+#include "test_files.h"
+
+namespace myoface::platform {
+namespace {
+
+// A 5x3 binary PGM whose pixels are 10*i + marker.
+std::vector<uint8_t> Pgm(int width, int height, uint8_t marker) {
+  const std::string head = "P5\n" + std::to_string(width) + " " + std::to_string(height) + "\n255\n";
+  std::vector<uint8_t> bytes(head.begin(), head.end());
+  for (int i = 0; i < width * height; ++i) bytes.push_back(static_cast<uint8_t>((10 * i + marker) & 0xff));
+  return bytes;
+}
+
+TEST(ImageSource, PgmPixelsAreExact) {
+  const std::string dir = test::ScratchDir("pgm");
+  test::WriteBytes(dir + "/a.pgm", Pgm(5, 3, 7));
+  ImageSource source(dir + "/a.pgm");
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
+  ASSERT_EQ(view.width, 5);
+  ASSERT_EQ(view.height, 3);
+  for (int i = 0; i < 15; ++i) {
+    EXPECT_EQ(view.data[(i / 5) * view.stride_bytes + i % 5], 10 * i + 7) << i;
+  }
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kEnd);
+}
+
+TEST(ImageSource, PpmIsConvertedWithDocumentedLumaWeights) {
+  const std::string dir = test::ScratchDir("ppm");
+  // Two pixels: pure red 200 and (10, 100, 250). Gray = (77 R + 150 G + 29 B) >> 8.
+  std::string head = "P6\n2 1\n255\n";
+  std::vector<uint8_t> bytes(head.begin(), head.end());
+  for (uint8_t v : {200, 0, 0, 10, 100, 250}) bytes.push_back(v);
+  test::WriteBytes(dir + "/c.ppm", bytes);
+  ImageSource source(dir + "/c.ppm");
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
+  EXPECT_EQ(view.data[0], (77 * 200) >> 8);                       // 60
+  EXPECT_EQ(view.data[1], (77 * 10 + 150 * 100 + 29 * 250) >> 8);  // 89
+}
+
+TEST(ImageSource, PngBmpTgaFromFfmpegDecodeToTheSamePixels) {
+  if (!test::HaveFfmpeg()) GTEST_SKIP() << "ffmpeg not found at configure time";
+  const std::string dir = test::ScratchDir("formats");
+  test::WriteBytes(dir + "/src.pgm", Pgm(16, 8, 3));
+  // Gray PNG is lossless; BMP/TGA as 24-bit with R = G = B, whose luma is exact because
+  // the weights sum to 256.
+  ASSERT_TRUE(test::Ffmpeg("-i " + dir + "/src.pgm " + dir + "/x.png"));
+  ASSERT_TRUE(test::Ffmpeg("-i " + dir + "/src.pgm -pix_fmt bgr24 " + dir + "/x.bmp"));
+  ASSERT_TRUE(test::Ffmpeg("-i " + dir + "/src.pgm -pix_fmt bgr24 " + dir + "/x.tga"));
+  const std::vector<uint8_t> pgm = Pgm(16, 8, 3);
+  const uint8_t* expected = pgm.data() + pgm.size() - 16 * 8;
+  for (const char* name : {"x.png", "x.bmp", "x.tga"}) {
+    ImageSource source(dir + "/" + name);
+    ASSERT_TRUE(source.Open().ok()) << name;
+    GrayView view;
+    Status why;
+    ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << name << ": " << why.message();
+    ASSERT_EQ(view.width, 16);
+    ASSERT_EQ(view.height, 8);
+    for (int y = 0; y < 8; ++y) {
+      EXPECT_EQ(0, std::memcmp(view.data + y * view.stride_bytes, expected + y * 16, 16))
+          << name << " row " << y;
+    }
+  }
+}
+
+TEST(ImageSource, DirectoryIsSortedAndIgnoresOtherFiles) {
+  const std::string dir = test::ScratchDir("dir");
+  test::WriteBytes(dir + "/b.pgm", Pgm(4, 2, 2));
+  test::WriteBytes(dir + "/a.pgm", Pgm(4, 2, 1));
+  test::WriteBytes(dir + "/c.PGM", Pgm(4, 2, 3));
+  test::WriteText(dir + "/notes.txt", "not an image");
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  ASSERT_EQ(source.files().size(), 3u);
+  GrayView view;
+  Status why;
+  for (int marker = 1; marker <= 3; ++marker) {
+    ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
+    EXPECT_EQ(view.data[0], marker);
+    EXPECT_EQ(view.frame, static_cast<uint64_t>(marker - 1));
+  }
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kEnd);
+}
+
+TEST(ImageSource, GlobPattern) {
+  const std::string dir = test::ScratchDir("glob");
+  test::WriteBytes(dir + "/shot_2.pgm", Pgm(4, 2, 20));
+  test::WriteBytes(dir + "/shot_1.pgm", Pgm(4, 2, 10));
+  test::WriteBytes(dir + "/other.pgm", Pgm(4, 2, 99));
+  ImageSource source(dir + "/shot_*.pgm");
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 10);
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 20);
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kEnd);
+  ImageSource none(dir + "/nothing_*.png");
+  const Status st = none.Open();
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_NE(std::strstr(st.message(), "nothing_*.png"), nullptr);
+}
+
+TEST(ImageSource, OversizedImageIsSkippedNamingTheFileAndSequenceGoesOn) {
+  const std::string dir = test::ScratchDir("big");
+  test::WriteBytes(dir + "/1.pgm", Pgm(8, 8, 1));
+  test::WriteBytes(dir + "/2.pgm", Pgm(40, 8, 2));
+  test::WriteBytes(dir + "/3.pgm", Pgm(8, 8, 3));
+  ImageSourceOptions options;
+  options.max_width = 32;
+  options.max_height = 32;
+  ImageSource source(dir, options);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_EQ(why.code(), StatusCode::kOutOfMemory);
+  EXPECT_NE(std::strstr(why.message(), "2.pgm"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "40x8"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 3);
+}
+
+TEST(ImageSource, CorruptPngIsSkippedNamingTheFile) {
+  const std::string dir = test::ScratchDir("corrupt");
+  std::vector<uint8_t> png;
+  if (test::FileExists(test::AstronautPath())) {
+    png = test::ReadBytes(test::AstronautPath());
+    png.resize(2000);  // valid signature and header, truncated image data
+  } else {
+    const char sig[] = "\x89PNG\r\n\x1a\ngarbage";
+    png.assign(sig, sig + sizeof sig - 1);
+  }
+  test::WriteBytes(dir + "/a_cut.png", png);
+  test::WriteText(dir + "/b_text.png", "this is not a PNG at all");
+  test::WriteBytes(dir + "/c_good.pgm", Pgm(4, 4, 5));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_cut.png"), nullptr) << why.message();
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "b_text.png"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 5);
+}
+
+TEST(ImageSource, MissingFileFailsAtOpen) {
+  ImageSource source("/nonexistent/face.png");
+  const Status st = source.Open();
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_NE(std::strstr(st.message(), "/nonexistent/face.png"), nullptr);
+}
+
+// stb_image allocates while decoding; this measures it (documented in docs/platform.md)
+// and checks that it is bounded per image rather than growing.
+TEST(ImageSource, DecodeAllocationsAreBoundedPerImage) {
+  if (!test::FileExists(test::AstronautPath())) GTEST_SKIP() << "astronaut.png not installed";
+  ImageSourceOptions options;
+  options.loop = true;
+  ImageSource source(test::AstronautPath(), options);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  uint64_t counts[3];
+  for (uint64_t& c : counts) {
+    test::AllocCounter counter;
+    ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+    c = counter.count();
+  }
+  std::printf("[ info ] stb_image PNG decode 512x512 RGB: %llu allocations per image\n",
+              static_cast<unsigned long long>(counts[0]));
+  EXPECT_EQ(counts[0], counts[1]);
+  EXPECT_EQ(counts[1], counts[2]);
+  if (test::CountsMalloc()) {
+    EXPECT_LT(counts[0], 64u);
+  }
+}
+
+TEST(ImageSource, IsImageFileName) {
+  EXPECT_TRUE(IsImageFileName("a/b.JPG"));
+  EXPECT_TRUE(IsImageFileName("x.tga"));
+  EXPECT_FALSE(IsImageFileName("x.y4m"));
+  EXPECT_FALSE(IsImageFileName("png"));
+}
+
+}  // namespace
+}  // namespace myoface::platform
