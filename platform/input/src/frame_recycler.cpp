@@ -26,16 +26,16 @@ void FrameRecycler::OnCompleted(int slot, uint32_t sequence, bool ok) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (slot < 0 || slot >= buffer_count_) return;  // not ours: ignore rather than corrupt
+    // A gap in sequence numbers means the sensor ran with no buffer queued. Failed
+    // completions take part in the sequence too, so they are counted once (in failed_).
+    if (have_sequence_ && sequence > last_sequence_ + 1) dropped_ += sequence - last_sequence_ - 1;
+    if (!have_sequence_ || sequence > last_sequence_) last_sequence_ = sequence;
+    have_sequence_ = true;
     if (!ok) {
       ++failed_;
       if (failed_count_ < kMaxCameraBuffers) failed_slots_[failed_count_++] = slot;
-    } else {
-      if (have_sequence_ && sequence > last_sequence_ + 1) {
-        dropped_ += sequence - last_sequence_ - 1;  // the sensor ran with no buffer queued
-      }
-      if (!have_sequence_ || sequence > last_sequence_) last_sequence_ = sequence;
-      have_sequence_ = true;
-      if (completed_count_ < kMaxCameraBuffers) completed_[completed_count_++] = slot;
+    } else if (completed_count_ < kMaxCameraBuffers) {
+      completed_[completed_count_++] = slot;
     }
   }
   ready_.notify_one();

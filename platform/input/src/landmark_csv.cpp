@@ -105,7 +105,7 @@ Status LandmarkCsvSource::Open() {
       Close();
       return Status::Error(StatusCode::kParseError,
                            "%s:1: header column %d should be '%s', got '%.*s'", path_.c_str(),
-                           columns + 1, expected, static_cast<int>(len), p);
+                           columns + 2, expected, static_cast<int>(len), p);
     }
     ++columns;
     if (columns > 2 * kMaxLandmarks) {
