@@ -349,6 +349,10 @@ void DlibLandmarkDetector::Reset() { impl_->tracking = false; }
 
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
 
+void DlibLandmarkDetector::set_detect_threshold(double threshold) {
+  impl_->options.detect_threshold = threshold;
+}
+
 bool DlibSupportBuiltIn() { return true; }
 
 }  // namespace myoface::platform

@@ -27,6 +27,7 @@ Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landm
   return NotBuilt();
 }
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
+void DlibLandmarkDetector::set_detect_threshold(double) {}
 bool DlibSupportBuiltIn() { return false; }
 
 }  // namespace myoface::platform

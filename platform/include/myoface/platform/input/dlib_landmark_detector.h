@@ -71,6 +71,8 @@ class DlibLandmarkDetector final : public LandmarkDetector {
 
   /// Counters since Init().
   const DlibDetectorStats& stats() const;
+  /// Changes DlibDetectorOptions::detect_threshold after Init() (lower finds more, weaker faces).
+  void set_detect_threshold(double threshold);
 
  private:
   struct Impl;

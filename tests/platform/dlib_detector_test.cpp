@@ -1,0 +1,276 @@
+// dlib detector on a real photograph (skimage's public-domain NASA astronaut portrait):
+// where the primary face is, landmark order, the smile, and tracking on a clip made from
+// the photo with ffmpeg at test time. Skips when the photo, the model or dlib is absent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "alloc_counter.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/input/image_source.h"
+#include "myoface/platform/input/y4m_source.h"
+#include "test_files.h"
+
+namespace myoface::platform {
+namespace {
+
+// Her face in the 512x512 photo, read off a 3x enlarged crop with a 10 px grid by eye
+// (independent of dlib): the face, hairline to chin and cheek to cheek, lies within this
+// rectangle; pupils at about (202, 102) and (247, 102); nose tip about (227, 128); mouth
+// corners at y ~ 142; chin at y ~ 180.
+constexpr float kFaceLeft = 160, kFaceTop = 60, kFaceRight = 290, kFaceBottom = 200;
+constexpr float kEyesY = 102, kLeftPupilX = 202, kRightPupilX = 247, kNoseTipX = 227,
+                kNoseTipY = 128, kChinY = 180;
+
+float Mean(const Landmarks& lm, int from, int to, bool y) {
+  float s = 0;
+  for (int i = from; i <= to; ++i) s += y ? lm.y_px[i] : lm.x_px[i];
+  return s / static_cast<float>(to - from + 1);
+}
+
+class DlibAstronaut : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    if (!DlibSupportBuiltIn() || !test::FileExists(MYOFACE_DLIB_MODEL) ||
+        !test::FileExists(test::AstronautPath())) {
+      return;
+    }
+    DlibDetectorOptions options;
+    options.model_path = MYOFACE_DLIB_MODEL;
+    options.redetect_every = 0;  // only when lost: lets the tracking test count re-detections
+    detector_ = new DlibLandmarkDetector(options);
+    const Status st = detector_->Init(640, 640);
+    if (!st.ok()) {
+      std::fprintf(stderr, "dlib init failed: %s\n", st.message());
+      delete detector_;
+      detector_ = nullptr;
+    }
+    image_ = new ImageSource(test::AstronautPath());
+    if (!image_->Open().ok() || image_->Next(&photo_, &why_) != FrameResult::kFrame) photo_ = {};
+  }
+  static void TearDownTestSuite() {
+    delete detector_;
+    delete image_;
+    detector_ = nullptr;
+    image_ = nullptr;
+  }
+  void SetUp() override {
+    if (!DlibSupportBuiltIn()) GTEST_SKIP() << "built without dlib";
+    if (!test::FileExists(MYOFACE_DLIB_MODEL)) GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
+    if (!test::FileExists(test::AstronautPath())) GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
+    ASSERT_NE(detector_, nullptr);
+    ASSERT_FALSE(photo_.empty());
+    detector_->Reset();
+  }
+  static DlibLandmarkDetector* detector_;
+  static ImageSource* image_;
+  static GrayView photo_;
+  static Status why_;
+};
+DlibLandmarkDetector* DlibAstronaut::detector_ = nullptr;
+ImageSource* DlibAstronaut::image_ = nullptr;
+GrayView DlibAstronaut::photo_;
+Status DlibAstronaut::why_;
+
+TEST_F(DlibAstronaut, PrimaryFaceIsHerFaceChosenByScore) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  ASSERT_TRUE(lm.success);
+  EXPECT_FALSE(lm.tracked);
+  EXPECT_GT(lm.detection_score, 0.0f);
+  const FaceBox& b = lm.box;
+  std::printf("[ info ] box %.0f,%.0f %.0fx%.0f score %.3f\n", b.left, b.top, b.width, b.height,
+              lm.detection_score);
+  EXPECT_GE(b.left, kFaceLeft);
+  EXPECT_GE(b.top, kFaceTop);
+  EXPECT_LE(b.left + b.width, kFaceRight);
+  EXPECT_LE(b.top + b.height, kFaceBottom);
+  EXPECT_GT(b.width, 60.0f);  // a face, not a speck
+
+  // With a permissive threshold the detector also reports weaker boxes elsewhere (lower in
+  // the image, on the suit). The primary face must still be hers: the choice is by score,
+  // not by size.
+  detector_->set_detect_threshold(-1.0);
+  FaceBox boxes[kMaxDetectedFaces];
+  float scores[kMaxDetectedFaces];
+  int n = 0;
+  ASSERT_TRUE(detector_->DetectFaces(photo_, boxes, scores, kMaxDetectedFaces, &n).ok());
+  detector_->Reset();
+  Landmarks loose;
+  ASSERT_TRUE(detector_->Detect(photo_, &loose).ok());
+  detector_->set_detect_threshold(0.0);
+  ASSERT_GE(n, 2) << "expected a weaker second detection at threshold -1";
+  bool larger_elsewhere = false;
+  for (int i = 0; i < n; ++i) {
+    std::printf("[ info ] threshold -1: box %d at %.0f,%.0f %.0fx%.0f score %.3f\n", i, boxes[i].left,
+                boxes[i].top, boxes[i].width, boxes[i].height, scores[i]);
+    if (i > 0) {
+      EXPECT_LE(scores[i], scores[0]);
+      larger_elsewhere |= boxes[i].width > b.width && boxes[i].top > kFaceBottom - 40;
+    }
+  }
+  EXPECT_FLOAT_EQ(loose.box.left, b.left);  // still her face
+  EXPECT_FLOAT_EQ(loose.box.top, b.top);
+  EXPECT_TRUE(larger_elsewhere) << "the larger false detection on the suit was not reported";
+}
+
+TEST_F(DlibAstronaut, LandmarksAreInsideTheBoxInTheRightOrderAndShowTheSmile) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  ASSERT_TRUE(lm.success);
+  ASSERT_EQ(lm.count, 68);
+  // dlib's box is tight: the jaw line reaches a little beyond it, so allow 15% of its size.
+  const FaceBox& b = lm.box;
+  const float mx = 0.15f * b.width, my = 0.15f * b.height;
+  for (int i = 0; i < 68; ++i) {
+    EXPECT_GE(lm.x_px[i], b.left - mx) << i;
+    EXPECT_LE(lm.x_px[i], b.left + b.width + mx) << i;
+    EXPECT_GE(lm.y_px[i], b.top - my) << i;
+    EXPECT_LE(lm.y_px[i], b.top + b.height + my) << i;
+    EXPECT_FLOAT_EQ(lm.confidence[i], 1.0f) << i;
+  }
+  // iBUG-68: brows 17-26, nose 27-35 (tip 30), eyes 36-41 (image left) and 42-47, mouth 48-67.
+  const float eyes_y = Mean(lm, 36, 47, true), nose_tip_y = lm.y_px[30];
+  const float mouth_y = Mean(lm, 48, 67, true), brows_y = Mean(lm, 17, 26, true);
+  EXPECT_LT(brows_y, eyes_y);
+  EXPECT_LT(eyes_y, nose_tip_y);
+  EXPECT_LT(nose_tip_y, mouth_y);
+  EXPECT_LT(mouth_y, lm.y_px[8]);  // chin lowest
+  EXPECT_NEAR(eyes_y, kEyesY, 6.0f);
+  EXPECT_NEAR(Mean(lm, 36, 41, false), kLeftPupilX, 6.0f);
+  EXPECT_NEAR(Mean(lm, 42, 47, false), kRightPupilX, 6.0f);
+  EXPECT_NEAR(lm.x_px[30], kNoseTipX, 6.0f);
+  EXPECT_NEAR(nose_tip_y, kNoseTipY, 6.0f);
+  EXPECT_NEAR(lm.y_px[8], kChinY, 8.0f);
+  // Left/right: point 36 (outer corner of the eye on the image's left) left of 45, etc.
+  EXPECT_LT(Mean(lm, 36, 41, false), lm.x_px[30]);
+  EXPECT_GT(Mean(lm, 42, 47, false), lm.x_px[30]);
+  EXPECT_LT(lm.x_px[0], lm.x_px[16]);
+  EXPECT_LT(lm.x_px[48], lm.x_px[54]);
+  EXPECT_LT(lm.x_px[17], lm.x_px[26]);
+  // She smiles: both mouth corners are higher (smaller y) than the lower-lip centre.
+  EXPECT_LT(lm.y_px[48], lm.y_px[57]);
+  EXPECT_LT(lm.y_px[54], lm.y_px[57]);
+  std::printf("[ info ] corners y %.1f %.1f, lower lip y %.1f\n", lm.y_px[48], lm.y_px[54], lm.y_px[57]);
+}
+
+TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
+  if (!test::HaveFfmpeg()) GTEST_SKIP() << "ffmpeg not found at configure time";
+  const std::string dir = test::ScratchDir("track");
+  const std::string clip = dir + "/track.y4m";
+  constexpr int kFrames = 16;
+  // 2 px right + 1 px down per frame and a slow rotation (0.25 deg per frame).
+  ASSERT_TRUE(test::Ffmpeg(std::string("-loop 1 -i ") + test::AstronautPath() +
+                           " -vf \"rotate=a='0.0044*n':c=black,crop=448:448:'32+2*n':'32+n'\""
+                           " -frames:v " + std::to_string(kFrames) + " -pix_fmt gray " + clip));
+  Y4mSource source(clip);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  int frames = 0, tracked = 0;
+  const uint64_t detections_before = detector_->stats().detections;
+  float worst_mean = 0, worst_point = 0;
+  while (source.Next(&view, &why) == FrameResult::kFrame) {
+    Landmarks lm;
+    ASSERT_TRUE(detector_->Detect(view, &lm).ok());
+    ASSERT_TRUE(lm.success) << "frame " << frames;
+    tracked += lm.tracked ? 1 : 0;
+    // A fresh detection on the same frame, without touching the tracking state.
+    FaceBox boxes[kMaxDetectedFaces];
+    float scores[kMaxDetectedFaces];
+    int n = 0;
+    ASSERT_TRUE(detector_->DetectFaces(view, boxes, scores, kMaxDetectedFaces, &n).ok());
+    ASSERT_GE(n, 1) << "frame " << frames;
+    Landmarks fresh;
+    ASSERT_TRUE(detector_->PredictInBox(view, boxes[0], &fresh).ok());
+    float sum = 0, max = 0;
+    for (int i = 0; i < 68; ++i) {
+      const float d = std::hypot(lm.x_px[i] - fresh.x_px[i], lm.y_px[i] - fresh.y_px[i]);
+      sum += d;
+      max = std::max(max, d);
+    }
+    const float mean = sum / 68;
+    EXPECT_LE(mean, 2.0f) << "frame " << frames << " max " << max;
+    worst_mean = std::max(worst_mean, mean);
+    worst_point = std::max(worst_point, max);
+    ++frames;
+  }
+  EXPECT_EQ(frames, kFrames);
+  // Frame 0 detects; the rest should be tracked (re-detection only if the fit check fails).
+  EXPECT_GE(tracked, kFrames - 3);
+  std::printf("[ info ] %d frames, %d tracked, %llu detections; tracked vs fresh: worst mean %.2f px, "
+              "worst point %.2f px\n",
+              frames, tracked, static_cast<unsigned long long>(detector_->stats().detections - detections_before),
+              worst_mean, worst_point);
+}
+
+// dlib allocates inside the shape predictor (its result vector, feature buffers) and the
+// HOG pyramid. Measured here and documented in docs/platform.md; the counts must be
+// stable from frame to frame (no growth), and detection on a frame that was too big for
+// Init() is refused instead of reallocating.
+TEST_F(DlibAstronaut, PerFrameAllocationsAreMeasuredAndStable) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());  // detection + first tracking state
+  uint64_t track[3], detect[2];
+  for (uint64_t& c : track) {
+    test::AllocCounter counter;
+    ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+    ASSERT_TRUE(lm.tracked);
+    c = counter.count();
+  }
+  for (uint64_t& c : detect) {
+    detector_->Reset();
+    test::AllocCounter counter;
+    ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+    c = counter.count();
+  }
+  std::printf("[ info ] dlib allocations per frame: tracking %llu, full detection %llu\n",
+              static_cast<unsigned long long>(track[0]), static_cast<unsigned long long>(detect[0]));
+  EXPECT_EQ(track[0], track[1]);
+  EXPECT_EQ(track[1], track[2]);
+  EXPECT_EQ(detect[0], detect[1]);
+}
+
+TEST_F(DlibAstronaut, RefusesFramesLargerThanInit) {
+  std::vector<uint8_t> big(1000 * 700, 128);
+  GrayView v;
+  v.data = big.data();
+  v.width = 1000;
+  v.height = 700;
+  v.stride_bytes = 1000;
+  Landmarks lm;
+  const Status st = detector_->Detect(v, &lm);
+  EXPECT_EQ(st.code(), StatusCode::kOutOfMemory);
+  EXPECT_NE(std::strstr(st.message(), "1000x700"), nullptr) << st.message();
+}
+
+TEST_F(DlibAstronaut, NoFaceIsNotAnError) {
+  std::vector<uint8_t> flat(320 * 240, 90);
+  GrayView v;
+  v.data = flat.data();
+  v.width = 320;
+  v.height = 240;
+  v.stride_bytes = 320;
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(v, &lm).ok());
+  EXPECT_FALSE(lm.success);
+  EXPECT_TRUE(std::isnan(lm.x_px[0]));
+}
+
+TEST(DlibDetector, MissingModelIsAClearError) {
+  if (!DlibSupportBuiltIn()) GTEST_SKIP() << "built without dlib";
+  DlibDetectorOptions options;
+  options.model_path = "/nonexistent/model.dat";
+  DlibLandmarkDetector det(options);
+  const Status st = det.Init(640, 480);
+  EXPECT_EQ(st.code(), StatusCode::kNotFound);
+  EXPECT_NE(std::strstr(st.message(), "/nonexistent/model.dat"), nullptr) << st.message();
+  GrayView v;
+  Landmarks lm;
+  EXPECT_FALSE(det.Detect(v, &lm).ok());
+}
+
+}  // namespace
+}  // namespace myoface::platform
