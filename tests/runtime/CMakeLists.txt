@@ -7,3 +7,27 @@ myoface_add_test(test_runtime_kernels muscle_kernels_test.cpp LIBS myoface_test_
 myoface_add_test(test_runtime_validate rig_validate_test.cpp LIBS myoface_test_rigs LABELS unit)
 myoface_add_test(test_runtime_format rig_format_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
 myoface_add_test(test_runtime_deformer deformer_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
+myoface_add_test(test_runtime_binding rig_solver_binding_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
+
+# Header-lean: one generated TU per public runtime header (so each must be self-contained),
+# compiled by a target that sees only runtime/include and solver/include: it links no
+# myoface library, so no usage requirement can add Eigen's or anyone else's directory.
+file(GLOB_RECURSE MYOFACE_RUNTIME_HEADERS CONFIGURE_DEPENDS
+     RELATIVE ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR}/runtime/include/*.h)
+set(_lean_sources)
+foreach(h IN LISTS MYOFACE_RUNTIME_HEADERS)
+  string(MAKE_C_IDENTIFIER "${h}" _id)
+  set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_lean/${_id}.cpp)
+  file(CONFIGURE OUTPUT ${_tu} CONTENT "// Generated: ${h} alone, standard library only.
+#include \"${h}\"
+#if defined(EIGEN_WORLD_VERSION)
+#error \"${h} included Eigen\"
+#endif
+")
+  list(APPEND _lean_sources ${_tu})
+endforeach()
+add_executable(test_header_lean header_lean_test.cpp ${_lean_sources})
+target_include_directories(test_header_lean PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include
+                           ${PROJECT_SOURCE_DIR}/solver/include)
+target_link_libraries(test_header_lean PRIVATE GTest::gtest GTest::gtest_main myoface_warnings)
+gtest_discover_tests(test_header_lean DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit")
