@@ -132,9 +132,21 @@ void Deformer::ApplyRotations(const float* c, float* out) const {
     const float angle = c[i] * m.params.degrees_per_unit * kDegToRad;
     uint32_t n = 0;
     const VertexWeight* w = rig_->rotation_weights(i, &n);
+    // Rodrigues with the sine and cosine reused while the weight repeats: jaw and eyelid
+    // groups are mostly weight 1 with a short ramp, and the trig dominates the cost.
+    const float* pv = m.params.pivot;
+    float last_w = 0.0f, cs = 1.0f, sn = 0.0f;
     for (uint32_t j = 0; j < n; ++j) {
+      if (w[j].weight != last_w) {
+        last_w = w[j].weight;
+        cs = std::cos(angle * last_w);
+        sn = std::sin(angle * last_w);
+      }
       float* p = out + 3 * std::size_t{w[j].vertex};
-      RotatePoint(m.params.pivot, k, angle * w[j].weight, p, p);
+      const float v[3] = {p[0] - pv[0], p[1] - pv[1], p[2] - pv[2]};
+      const float kv[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
+      const float kd = (k[0] * v[0] + k[1] * v[1] + k[2] * v[2]) * (1.0f - cs);
+      for (int a = 0; a < 3; ++a) p[a] = pv[a] + v[a] * cs + kv[a] * sn + k[a] * kd;
     }
   }
 }

@@ -31,3 +31,14 @@ target_include_directories(test_header_lean PRIVATE ${PROJECT_SOURCE_DIR}/runtim
                            ${PROJECT_SOURCE_DIR}/solver/include)
 target_link_libraries(test_header_lean PRIVATE GTest::gtest GTest::gtest_main myoface_warnings)
 gtest_discover_tests(test_header_lean DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit")
+
+if(MYOFACE_BUILD_BENCHMARKS)
+  add_executable(bench_deform bench_deform.cpp)
+  target_link_libraries(bench_deform PRIVATE myoface_test_rigs benchmark::benchmark myoface_warnings)
+  target_compile_definitions(bench_deform PRIVATE MYOFACE_WATERS_DIR="${MYOFACE_WATERS_DIR}")
+  # The Waters rows need the Parke–Waters importer (tools/rigc); without it they report "absent".
+  if(TARGET myoface_rigc)
+    target_link_libraries(bench_deform PRIVATE myoface_rigc)
+    target_compile_definitions(bench_deform PRIVATE MYOFACE_BENCH_WATERS=1)
+  endif()
+endif()

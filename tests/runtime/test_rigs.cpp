@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "myoface/runtime/rig_compiler.h"
 #include "myoface/runtime/rig_loader.h"
@@ -138,6 +139,66 @@ RigSource MakeAllKindsRig() {
       {"smile", {{"linear_L", 0.8f}, {"geoface_R", 0.6f}}},
       {"open", {{"jaw", 1.0f}, {"sphincter", 0.3f}}},
   };
+  return rig;
+}
+
+RigSource MakeSyntheticFaceRig(int muscles, bool with_jaw, uint32_t seed) {
+  RigSource rig = MakeGridRig(45, 120.0f / 44.0f);
+  rig.name = "synthetic-face";
+  rig.units = "mm";
+  // Bend the sheet into a face-like dome (z towards the viewer).
+  for (auto& v : rig.vertices) v[2] = 40.0f - (v[0] * v[0] + v[1] * v[1]) / 180.0f;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> pos(-45.0f, 45.0f), ang(0.0f, 6.2831853f), u01(0.0f, 1.0f);
+  const auto surface = [](float x, float y) { return Vec3f{x, y, 40.0f - (x * x + y * y) / 180.0f}; };
+  for (int i = 0; i < muscles; ++i) {
+    MuscleSource m;
+    m.name = "m" + std::to_string(i);
+    const float x = pos(rng), y = pos(rng), a = ang(rng);
+    const int kind = i % 10;
+    if (kind < 6) {  // linear / geoface: bone end behind the skin, pulling along the surface
+      m.kind = kind < 4 ? MuscleKind::kLinear : MuscleKind::kGeoface;
+      const Vec3f ins = surface(x, y);
+      m.attachment = {x - 18.0f * std::cos(a), y - 18.0f * std::sin(a), ins[2] - 6.0f};
+      m.insertion = ins;
+      m.zone_deg = 35.0f + 20.0f * u01(rng);
+      m.fall_start = 8.0f;
+      m.fall_end = 28.0f + 8.0f * u01(rng);
+    } else if (kind < 8) {
+      m.kind = MuscleKind::kSphincter;
+      m.center = surface(x, y);
+      m.axis_x = {std::cos(a), std::sin(a), 0.0f};
+      m.normal = {0.0f, 0.0f, 1.0f};
+      m.semi_a = 14.0f + 6.0f * u01(rng);
+      m.semi_b = 7.0f + 4.0f * u01(rng);
+    } else {
+      m.kind = MuscleKind::kRadial;
+      m.attachment = surface(x, y);
+      m.insertion = {m.attachment[0], m.attachment[1] + 2.0f, m.attachment[2] + 1.0f};
+      m.radius = 12.0f + 5.0f * u01(rng);
+    }
+    rig.muscles.push_back(m);
+  }
+  if (with_jaw) {
+    VertexGroupSource jaw{"jaw", {}};
+    for (uint32_t v = 0; v < rig.vertices.size(); ++v) {
+      const float y = rig.vertices[v][1];
+      if (y < -20.0f) jaw.members.push_back({v, y < -30.0f ? 1.0f : (-20.0f - y) / 10.0f});
+    }
+    rig.groups.push_back(jaw);
+    MuscleSource j;
+    j.name = "jaw";
+    j.kind = MuscleKind::kRotation;
+    j.pivot = {0.0f, 10.0f, -40.0f};
+    j.axis = {1.0f, 0.0f, 0.0f};
+    j.degrees_per_unit = 20.0f;
+    j.group = "jaw";
+    j.action_units = {26};
+    rig.muscles.push_back(j);
+  }
+  for (int k = 0; k < 68; ++k)
+    rig.feature_points.push_back({"fp" + std::to_string(k), static_cast<uint32_t>((k * 29 + 300) % 2025), k, "",
+                                  k >= 27 && k <= 35});
   return rig;
 }
 

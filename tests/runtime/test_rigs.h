@@ -24,6 +24,12 @@ uint32_t AddVertex(RigSource* rig, float x, float y, float z);
 /// group, feature points and expressions.
 RigSource MakeAllKindsRig();
 
+/// A synthetic face-sized rig for benchmarks: a 45 x 45 (2025-vertex) curved sheet about
+/// 120 units wide, `muscles` muscles placed with a fixed seed (linear, geoface, sphincter and
+/// radial kinds; plus one jaw rotation when `with_jaw`). Each muscle reaches a few percent
+/// of the vertices, as on a real face.
+RigSource MakeSyntheticFaceRig(int muscles, bool with_jaw, uint32_t seed = 12345);
+
 /// A compiled and loaded rig that owns its blob and arena.
 struct LoadedRig {
   std::vector<uint8_t> blob;

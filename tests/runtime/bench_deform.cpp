@@ -1,0 +1,126 @@
+// Deformation speed: precomputed influence tables vs evaluating every muscle kernel per
+// frame (what the original Parke–Waters program did), on a synthetic 2025-vertex,
+// 30-muscle rig and, when the importer is built and the data is present, the Waters face.
+//
+//   build-core/tests/runtime/bench_deform --benchmark_min_time=0.2
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "myoface/runtime/deformer.h"
+#include "myoface/runtime/rig_solver_binding.h"
+#include "test_rigs.h"
+#if defined(MYOFACE_BENCH_WATERS)
+#include "myoface/rigc/waters_import.h"
+#endif
+
+namespace myoface {
+namespace {
+
+struct Setup {
+  test::LoadedRig loaded;
+  std::vector<unsigned char> scratch;
+  std::unique_ptr<Arena> arena;
+  Deformer deformer;
+  RigSolverBinding binding;
+  std::vector<float> c, xyz, normals;
+  bool ok = false;
+};
+
+std::unique_ptr<Setup> Make(const RigSource& src) {
+  auto s = std::make_unique<Setup>();
+  s->loaded = test::CompileAndLoad(src);
+  if (!s->loaded.rig) return s;
+  const Rig& rig = *s->loaded.rig;
+  s->scratch.resize(Deformer::ArenaBytes(rig) + RigSolverBinding::ArenaBytes(rig));
+  s->arena = std::make_unique<Arena>(s->scratch.data(), s->scratch.size());
+  if (!s->deformer.Init(rig, s->arena.get()).ok() || !s->binding.Init(rig, s->arena.get()).ok()) return s;
+  // Every muscle active (no zero-skipping shortcut in the figures).
+  s->c.resize(rig.num_muscles());
+  for (int i = 0; i < rig.num_muscles(); ++i) s->c[i] = 0.3f + 0.02f * static_cast<float>(i % 10);
+  s->xyz.resize(rig.num_vertices() * 3);
+  s->normals.resize(rig.num_vertices() * 3);
+  s->ok = true;
+  return s;
+}
+
+Setup* Synthetic(bool jaw) {
+  static std::unique_ptr<Setup> plain = Make(test::MakeSyntheticFaceRig(30, false));
+  static std::unique_ptr<Setup> with_jaw = Make(test::MakeSyntheticFaceRig(29, true));
+  return jaw ? with_jaw.get() : plain.get();
+}
+
+#if defined(MYOFACE_BENCH_WATERS)
+Setup* Waters() {
+  static std::unique_ptr<Setup> s = [] {
+    RigSource src;
+    const Status st = rigc::ImportWaters(MYOFACE_WATERS_DIR, &src);
+    if (!st.ok()) return std::make_unique<Setup>();
+    return Make(src);
+  }();
+  return s.get();
+}
+#else
+Setup* Waters() {
+  static Setup none;
+  return &none;
+}
+#endif
+
+void Run(benchmark::State& state, Setup* s, DeformMode mode, bool normals) {
+  if (!s->ok) {
+    state.SkipWithError("rig not available (Waters data or importer absent)");
+    return;
+  }
+  s->deformer.set_mode(mode);
+  for (auto _ : state) {
+    (void)s->deformer.Deform(s->c.data(), s->xyz.data(), normals ? s->normals.data() : nullptr);
+    benchmark::DoNotOptimize(s->xyz.data());
+    benchmark::ClobberMemory();
+  }
+  const Rig& rig = *s->loaded.rig;
+  state.counters["vertices"] = rig.num_vertices();
+  state.counters["muscles"] = rig.num_muscles();
+  state.counters["entries"] = rig.num_influence_entries();
+}
+
+void BM_Synthetic_Tables(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, false); }
+void BM_Synthetic_Direct(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kDirect, false); }
+void BM_Synthetic_Sequential(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kSequential, false); }
+void BM_Synthetic_TablesNormals(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, true); }
+void BM_SyntheticJaw_Tables(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kTables, false); }
+void BM_SyntheticJaw_Direct(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kDirect, false); }
+void BM_Waters_Tables(benchmark::State& st) { Run(st, Waters(), DeformMode::kTables, false); }
+void BM_Waters_Direct(benchmark::State& st) { Run(st, Waters(), DeformMode::kDirect, false); }
+void BM_Waters_Sequential(benchmark::State& st) { Run(st, Waters(), DeformMode::kSequential, false); }
+
+// The solver's per-iteration cost: 68 feature points, positions + Jacobian.
+void BM_Synthetic_FeatureJacobian(benchmark::State& state) {
+  Setup* s = Synthetic(true);
+  if (!s->ok) return state.SkipWithError("rig not available");
+  const SolverModel& m = s->binding.model();
+  std::vector<float> xyz(m.num_points * 3), J(m.num_points * 3 * m.num_muscles);
+  for (auto _ : state) {
+    m.evaluate(m.evaluate_ctx, s->c.data(), xyz.data(), J.data());
+    benchmark::DoNotOptimize(J.data());
+  }
+}
+
+BENCHMARK(BM_Synthetic_Tables);
+BENCHMARK(BM_Synthetic_Direct);
+BENCHMARK(BM_Synthetic_Sequential);
+BENCHMARK(BM_Synthetic_TablesNormals);
+BENCHMARK(BM_SyntheticJaw_Tables);
+BENCHMARK(BM_SyntheticJaw_Direct);
+BENCHMARK(BM_Waters_Tables);
+BENCHMARK(BM_Waters_Direct);
+BENCHMARK(BM_Waters_Sequential);
+BENCHMARK(BM_Synthetic_FeatureJacobian);
+
+}  // namespace
+}  // namespace myoface
+
+BENCHMARK_MAIN();
