@@ -1,0 +1,12 @@
+# Sink tests: encoders, decoders, UDP sender/receiver, CSV/FAP writers, and third-party
+# clients on loopback (oscdump from liblo-tools, `myoface receive`).
+find_library(SINKS_TEST_OSCPACK oscpack REQUIRED)
+find_path(SINKS_TEST_OSCPACK_INCLUDE oscpack/osc/OscOutboundPacketStream.h REQUIRED)
+find_program(OSCDUMP_EXECUTABLE oscdump)
+
+add_library(myoface_sinks_test_util STATIC sink_test_util.cpp)
+target_include_directories(myoface_sinks_test_util PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(myoface_sinks_test_util PUBLIC myoface_platform_sinks PRIVATE myoface_warnings)
+
+set(SINK_TEST_LIBS myoface_platform_sinks myoface_sinks_test_util myoface_test_alloc)
+myoface_add_test(test_sinks_encoders encoders_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
