@@ -171,12 +171,13 @@ TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
   Status why;
   int frames = 0, tracked = 0;
   const uint64_t detections_before = detector_->stats().detections;
-  float worst_mean = 0, worst_point = 0;
+  float worst_mean = 0, worst_point = 0, worst_corr = 1;
   while (source.Next(&view, &why) == FrameResult::kFrame) {
     Landmarks lm;
     ASSERT_TRUE(detector_->Detect(view, &lm).ok());
     ASSERT_TRUE(lm.success) << "frame " << frames;
     tracked += lm.tracked ? 1 : 0;
+    if (lm.tracked) worst_corr = std::min(worst_corr, detector_->last_appearance_correlation());
     // A fresh detection on the same frame, without touching the tracking state.
     FaceBox boxes[kMaxDetectedFaces];
     float scores[kMaxDetectedFaces];
@@ -201,16 +202,16 @@ TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
   // Frame 0 detects; the rest should be tracked (re-detection only if the fit check fails).
   EXPECT_GE(tracked, kFrames - 3);
   std::printf("[ info ] %d frames, %d tracked, %llu detections; tracked vs fresh: worst mean %.2f px, "
-              "worst point %.2f px\n",
+              "worst point %.2f px; lowest appearance correlation %.3f\n",
               frames, tracked, static_cast<unsigned long long>(detector_->stats().detections - detections_before),
-              worst_mean, worst_point);
+              worst_mean, worst_point, worst_corr);
 }
 
-// dlib allocates inside the shape predictor (its result vector, feature buffers) and the
-// HOG pyramid. Measured here and documented in docs/platform.md; the counts must be
-// stable from frame to frame (no growth), and detection on a frame that was too big for
-// Init() is refused instead of reallocating.
-TEST_F(DlibAstronaut, PerFrameAllocationsAreMeasuredAndStable) {
+// Tracking frames (shape predictor only, myoface's evaluation of the dlib model) make no
+// heap allocation. A full detection does: dlib's HOG pyramid allocates inside
+// scan_fhog_pyramid; that count is measured here (docs/platform.md) and must be stable from
+// frame to frame.
+TEST_F(DlibAstronaut, TrackingDoesNotAllocateDetectionAllocationsAreStable) {
   Landmarks lm;
   ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());  // detection + first tracking state
   uint64_t track[3], detect[2];
@@ -224,13 +225,79 @@ TEST_F(DlibAstronaut, PerFrameAllocationsAreMeasuredAndStable) {
     detector_->Reset();
     test::AllocCounter counter;
     ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+    ASSERT_FALSE(lm.tracked);
     c = counter.count();
   }
-  std::printf("[ info ] dlib allocations per frame: tracking %llu, full detection %llu\n",
+  std::printf("[ info ] allocations per frame: tracking %llu, full detection (dlib HOG) %llu\n",
               static_cast<unsigned long long>(track[0]), static_cast<unsigned long long>(detect[0]));
-  EXPECT_EQ(track[0], track[1]);
-  EXPECT_EQ(track[1], track[2]);
+  EXPECT_EQ(track[0], 0u);
+  EXPECT_EQ(track[1], 0u);
+  EXPECT_EQ(track[2], 0u);
   EXPECT_EQ(detect[0], detect[1]);
+}
+
+// myoface's allocation-free cascade must give dlib's own shape_predictor's answer (dlib
+// rounds its points to integers, so within 0.5 px plus rounding of sampled pixels).
+TEST_F(DlibAstronaut, CascadeMatchesDlibsOwnShapePredictor) {
+  DlibDetectorOptions options;
+  options.model_path = MYOFACE_DLIB_MODEL;
+  options.use_dlib_shape_predictor = true;
+  DlibLandmarkDetector reference(options);
+  ASSERT_TRUE(reference.Init(640, 640).ok());
+  Landmarks ours, theirs;
+  ASSERT_TRUE(detector_->Detect(photo_, &ours).ok());
+  // The same box through both predictors, plus boxes shifted off the detector's box.
+  for (const float shift : {0.0f, 3.0f, -5.0f}) {
+    FaceBox box = ours.box;
+    box.left += shift;
+    box.top -= shift;
+    ASSERT_TRUE(detector_->PredictInBox(photo_, box, &ours).ok());
+    ASSERT_TRUE(reference.PredictInBox(photo_, box, &theirs).ok());
+    float worst = 0;
+    for (int i = 0; i < 68; ++i) {
+      worst = std::max(worst, std::max(std::fabs(ours.x_px[i] - theirs.x_px[i]),
+                                       std::fabs(ours.y_px[i] - theirs.y_px[i])));
+    }
+    std::printf("[ info ] box shift %+.0f: largest difference to dlib's predictor %.3f px\n", shift, worst);
+    EXPECT_LE(worst, 0.75f) << "shift " << shift;
+  }
+}
+
+// When the face vanishes, the tracked shape fails the fit check (or the re-detection finds
+// nothing): the frame reports no face instead of a hallucinated one, and the next frame
+// with the face is a fresh detection.
+TEST_F(DlibAstronaut, LosingTheFaceForcesADetection) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  ASSERT_TRUE(lm.tracked);
+  std::vector<uint8_t> flat(static_cast<size_t>(photo_.stride_bytes) * photo_.height, 90);
+  GrayView blank = photo_;
+  blank.data = flat.data();
+  const uint64_t detections = detector_->stats().detections;
+  ASSERT_TRUE(detector_->Detect(blank, &lm).ok());
+  EXPECT_FALSE(lm.success);
+  EXPECT_EQ(detector_->stats().detections, detections + 1);
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  EXPECT_TRUE(lm.success);
+  EXPECT_FALSE(lm.tracked);
+}
+
+// A jump the tracker cannot follow (the face moves 100 px between frames): the fit check
+// must notice, and the re-detection must find the face at its new place.
+TEST_F(DlibAstronaut, AJumpIsCaughtAndRedetected) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  const float left = lm.box.left;
+  GrayView jumped = photo_;
+  jumped.data += 100;  // the same photo seen 100 px further right: the face moves left
+  jumped.width -= 100;
+  const uint64_t detections = detector_->stats().detections;
+  ASSERT_TRUE(detector_->Detect(jumped, &lm).ok());
+  ASSERT_TRUE(lm.success);
+  EXPECT_FALSE(lm.tracked);
+  EXPECT_EQ(detector_->stats().detections, detections + 1);
+  EXPECT_NEAR(lm.box.left, left - 100, 6.0f);
 }
 
 TEST_F(DlibAstronaut, RefusesFramesLargerThanInit) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <vector>
 
@@ -81,12 +82,174 @@ float AlignedShapeError(const float* ax, const float* ay, const float* bx, const
   return static_cast<float>(std::sqrt(err / n) / fb.scale);
 }
 
+// The 68-point model's cascade, run without allocating. dlib's shape_predictor::operator()
+// allocates on every call (about 335 blocks for this model: a std::vector of features, the
+// point vectors of find_similarity_transform in each of the 15 cascade levels, and the
+// result). The model file holds exactly the data below (dlib's serialisation, version 1),
+// so we read it into buffers sized once and evaluate dlib's own regression trees on it.
+// The arithmetic follows dlib/image_processing/shape_predictor.h step by step; the only
+// difference is that the final points are returned with sub-pixel precision instead of
+// being rounded to integers (the solver benefits from the extra precision).
+class CascadePredictor {
+ public:
+  Status Load(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return Status::Error(StatusCode::kNotFound, "dlib shape predictor %s: cannot open", path.c_str());
+    try {
+      int version = 0;
+      dlib::deserialize(version, in);
+      if (version != 1) {
+        return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: version %d, expected 1",
+                             path.c_str(), version);
+      }
+      dlib::deserialize(initial_shape_, in);
+      dlib::deserialize(forests_, in);
+      dlib::deserialize(anchor_idx_, in);
+      dlib::deserialize(deltas_, in);
+    } catch (const std::exception& e) {
+      return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s cannot be loaded: %s",
+                           path.c_str(), e.what());
+    }
+    if (initial_shape_.size() != 2 * kPoints || forests_.size() != anchor_idx_.size() ||
+        forests_.size() != deltas_.size()) {
+      return Status::Error(StatusCode::kCorrupt,
+                           "dlib shape predictor %s has %ld coordinates and %zu/%zu/%zu cascade "
+                           "levels; the iBUG-68 model is needed",
+                           path.c_str(), static_cast<long>(initial_shape_.size()), forests_.size(),
+                           anchor_idx_.size(), deltas_.size());
+    }
+    size_t features = 0;
+    for (size_t i = 0; i < deltas_.size(); ++i) {
+      if (anchor_idx_[i].size() != deltas_[i].size()) {
+        return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: level %zu is inconsistent",
+                             path.c_str(), i);
+      }
+      for (unsigned long a : anchor_idx_[i]) {
+        if (a >= static_cast<unsigned long>(kPoints)) {
+          return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: anchor %lu out of range",
+                               path.c_str(), a);
+        }
+      }
+      for (const auto& tree : forests_[i]) {
+        for (const auto& split : tree.splits) {
+          if (split.idx1 >= deltas_[i].size() || split.idx2 >= deltas_[i].size()) {
+            return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: split index out of range",
+                                 path.c_str());
+          }
+        }
+        for (const auto& leaf : tree.leaf_values) {
+          if (leaf.size() != 2 * kPoints) {
+            return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: leaf of size %ld",
+                                 path.c_str(), static_cast<long>(leaf.size()));
+          }
+        }
+      }
+      features = std::max(features, deltas_[i].size());
+    }
+    features_.assign(features, 0.0f);  // the one buffer every call reuses
+    return Status::Ok();
+  }
+
+  // Predicts the shape in the box (left, top, right, bottom: dlib's inclusive rectangle).
+  void Predict(const GrayView& img, long left, long top, long right, long bottom, float* x,
+               float* y) {
+    float shape[2 * kPoints];
+    for (int i = 0; i < 2 * kPoints; ++i) shape[i] = initial_shape_(i);
+    // unnormalizing_tform(rect): (0,0) -> top-left, (1,1) -> bottom-right.
+    const float sx = static_cast<float>(right - left), sy = static_cast<float>(bottom - top);
+    const float ox = static_cast<float>(left), oy = static_cast<float>(top);
+    for (size_t level = 0; level < forests_.size(); ++level) {
+      // find_tform_between_shapes(initial, current): the least-squares similarity (2x2 part).
+      float m00, m01, m10, m11;
+      Similarity(shape, &m00, &m01, &m10, &m11);
+      const auto& anchors = anchor_idx_[level];
+      const auto& deltas = deltas_[level];
+      for (size_t i = 0; i < deltas.size(); ++i) {
+        const float dx = deltas[i].x(), dy = deltas[i].y();
+        const unsigned long a = anchors[i];
+        const float u = m00 * dx + m01 * dy + shape[2 * a];
+        const float v = m10 * dx + m11 * dy + shape[2 * a + 1];
+        const long px = static_cast<long>(std::floor(ox + sx * u + 0.5f));
+        const long py = static_cast<long>(std::floor(oy + sy * v + 0.5f));
+        features_[i] = (px >= 0 && py >= 0 && px < img.width && py < img.height)
+                           ? static_cast<float>(img.data[py * img.stride_bytes + px])
+                           : 0.0f;
+      }
+      unsigned long leaf = 0;
+      for (const auto& tree : forests_[level]) {
+        const dlib::matrix<float, 0, 1>& delta = tree(features_, leaf);
+        const float* d = &delta(0);
+        for (int k = 0; k < 2 * kPoints; ++k) shape[k] += d[k];
+      }
+    }
+    for (int i = 0; i < kPoints; ++i) {
+      x[i] = ox + sx * shape[2 * i];
+      y[i] = oy + sy * shape[2 * i + 1];
+    }
+  }
+
+ /// Pixel intensities sampled by the last cascade level of the last Predict(), at points
+  /// anchored to the landmarks: an appearance signature of the face, used by the fit check.
+  const std::vector<float>& last_features() const { return features_; }
+  size_t last_feature_count() const { return deltas_.empty() ? 0 : deltas_.back().size(); }
+
+ private:
+  // Scaled rotation [m00 m01; m10 m11] taking the centred initial shape onto the centred
+  // current shape in the least-squares sense (Umeyama without reflection, in 2-D closed form).
+  void Similarity(const float* cur, float* m00, float* m01, float* m10, float* m11) const {
+    double icx = 0, icy = 0, ccx = 0, ccy = 0;
+    for (int i = 0; i < kPoints; ++i) {
+      icx += initial_shape_(2 * i);
+      icy += initial_shape_(2 * i + 1);
+      ccx += cur[2 * i];
+      ccy += cur[2 * i + 1];
+    }
+    icx /= kPoints;
+    icy /= kPoints;
+    ccx /= kPoints;
+    ccy /= kPoints;
+    double dot = 0, cross = 0, norm = 0;
+    for (int i = 0; i < kPoints; ++i) {
+      const double px = initial_shape_(2 * i) - icx, py = initial_shape_(2 * i + 1) - icy;
+      const double qx = cur[2 * i] - ccx, qy = cur[2 * i + 1] - ccy;
+      dot += px * qx + py * qy;
+      cross += px * qy - py * qx;
+      norm += px * px + py * py;
+    }
+    const double a = norm > 0 ? dot / norm : 1.0, b = norm > 0 ? cross / norm : 0.0;
+    *m00 = static_cast<float>(a);
+    *m01 = static_cast<float>(-b);
+    *m10 = static_cast<float>(b);
+    *m11 = static_cast<float>(a);
+  }
+
+  dlib::matrix<float, 0, 1> initial_shape_;
+  std::vector<std::vector<dlib::impl::regression_tree>> forests_;
+  std::vector<std::vector<unsigned long>> anchor_idx_;
+  std::vector<std::vector<dlib::vector<float, 2>>> deltas_;
+  std::vector<float> features_;
+};
+
+// Normalises v[0..n) to zero mean and unit norm into out; returns false for a flat patch.
+bool Normalise(const float* v, size_t n, float* out) {
+  double mean = 0;
+  for (size_t i = 0; i < n; ++i) mean += v[i];
+  mean /= static_cast<double>(n);
+  double sq = 0;
+  for (size_t i = 0; i < n; ++i) sq += (v[i] - mean) * (v[i] - mean);
+  if (sq < 1e-6 * static_cast<double>(n)) return false;
+  const double inv = 1.0 / std::sqrt(sq);
+  for (size_t i = 0; i < n; ++i) out[i] = static_cast<float>((v[i] - mean) * inv);
+  return true;
+}
+
 }  // namespace
 
 struct DlibLandmarkDetector::Impl {
   DlibDetectorOptions options;
   dlib::frontal_face_detector detector;
-  dlib::shape_predictor predictor;
+  CascadePredictor predictor;          // allocation-free (default)
+  dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
   int max_width = 0, max_height = 0;
   dlib::array2d<unsigned char> small;            // detection image, sized at Init()
@@ -99,6 +262,10 @@ struct DlibLandmarkDetector::Impl {
   float prev_x[kPoints] = {}, prev_y[kPoints] = {};
   float ref_x[kPoints] = {}, ref_y[kPoints] = {};  // shape at the last detection
   float prev_scale = 0;
+  // Appearance at the last detection: normalised last-level features (sized at Init()).
+  std::vector<float> ref_features, cur_features;
+  bool have_ref_features = false;
+  float last_correlation = 0;
   // Detector box relative to the landmarks' ShapeFrame at the last detection.
   float box_dx = 0, box_dy = 0, box_w = 0, box_h = 0;
 
@@ -157,19 +324,24 @@ struct DlibLandmarkDetector::Impl {
   }
 
   void Predict(const GrayView& frame, const FaceBox& box, Landmarks* out) {
-    const dlib::rectangle rect(static_cast<long>(std::lround(box.left)),
-                               static_cast<long>(std::lround(box.top)),
-                               static_cast<long>(std::lround(box.left + box.width - 1)),
-                               static_cast<long>(std::lround(box.top + box.height - 1)));
-    GrayViewImage img{&frame};
-    const dlib::full_object_detection shape = predictor(img, rect);
-    const int n = static_cast<int>(std::min<unsigned long>(shape.num_parts(), kMaxLandmarks));
-    out->count = n;
-    for (int i = 0; i < n; ++i) {
-      const dlib::point p = shape.part(static_cast<unsigned long>(i));
-      out->x_px[i] = static_cast<float>(p.x());
-      out->y_px[i] = static_cast<float>(p.y());
-      const bool inside = p.x() >= 0 && p.y() >= 0 && p.x() < frame.width && p.y() < frame.height;
+    const long left = std::lround(box.left), top = std::lround(box.top);
+    const long right = std::lround(box.left + box.width - 1);
+    const long bottom = std::lround(box.top + box.height - 1);
+    if (options.use_dlib_shape_predictor) {
+      GrayViewImage img{&frame};
+      const dlib::full_object_detection shape =
+          dlib_predictor(img, dlib::rectangle(left, top, right, bottom));
+      for (int i = 0; i < kPoints; ++i) {
+        out->x_px[i] = static_cast<float>(shape.part(static_cast<unsigned long>(i)).x());
+        out->y_px[i] = static_cast<float>(shape.part(static_cast<unsigned long>(i)).y());
+      }
+    } else {
+      predictor.Predict(frame, left, top, right, bottom, out->x_px, out->y_px);
+    }
+    out->count = kPoints;
+    for (int i = 0; i < kPoints; ++i) {
+      const bool inside = out->x_px[i] >= 0 && out->y_px[i] >= 0 && out->x_px[i] <= frame.width - 1 &&
+                          out->y_px[i] <= frame.height - 1;
       out->confidence[i] = inside ? 1.0f : 0.0f;
     }
     out->box = box;
@@ -195,6 +367,9 @@ struct DlibLandmarkDetector::Impl {
     const ShapeFrame f = FrameOf(prev_x, prev_y, kPoints);
     prev_scale = f.scale;
     if (detected) {
+      have_ref_features = !options.use_dlib_shape_predictor && !ref_features.empty() &&
+                          Normalise(predictor.last_features().data(), ref_features.size(),
+                                    ref_features.data());
       std::copy(prev_x, prev_x + kPoints, ref_x);
       std::copy(prev_y, prev_y + kPoints, ref_y);
       box_w = lm.box.width / f.scale;
@@ -221,17 +396,15 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
     return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d",
                          max_width, max_height);
   }
-  // dlib reports failures by exception; they stop here, as Status.
-  try {
-    dlib::deserialize(m.options.model_path) >> m.predictor;
-  } catch (const std::exception& e) {
-    return Status::Error(StatusCode::kNotFound, "dlib shape predictor %s cannot be loaded: %s",
-                         m.options.model_path.c_str(), e.what());
-  }
-  if (m.predictor.num_parts() != kPoints) {
-    return Status::Error(StatusCode::kCorrupt,
-                         "dlib shape predictor %s has %lu points; the iBUG-68 model is needed",
-                         m.options.model_path.c_str(), m.predictor.num_parts());
+  MYOFACE_RETURN_IF_ERROR(m.predictor.Load(m.options.model_path));
+  if (m.options.use_dlib_shape_predictor) {
+    // dlib reports failures by exception; they stop here, as Status.
+    try {
+      dlib::deserialize(m.options.model_path) >> m.dlib_predictor;
+    } catch (const std::exception& e) {
+      return Status::Error(StatusCode::kNotFound, "dlib shape predictor %s cannot be loaded: %s",
+                           m.options.model_path.c_str(), e.what());
+    }
   }
   m.detector = dlib::get_frontal_face_detector();
   m.max_width = max_width;
@@ -240,6 +413,8 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
   // size (and no downscale factor) ever makes dlib reallocate it.
   m.small.set_size(max_height, max_width);
   m.detections.reserve(64);
+  m.ref_features.assign(m.predictor.last_feature_count(), 0.0f);
+  m.cur_features.assign(m.predictor.last_feature_count(), 0.0f);
   m.stats = DlibDetectorStats{};
   m.tracking = false;
   m.ready = true;
@@ -298,7 +473,22 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
       const ShapeFrame f = FrameOf(out->x_px, out->y_px, kPoints);
       const float error = AlignedShapeError(m.ref_x, m.ref_y, out->x_px, out->y_px, kPoints);
       const float scale_change = m.prev_scale > 0 ? std::fabs(f.scale / m.prev_scale - 1.0f) : 1.0f;
-      if (error <= m.options.lost_shape_error && scale_change <= m.options.lost_scale_change) {
+      // Appearance: the pixels the last cascade level sampled (anchored to the landmarks)
+      // must still correlate with those at the last detection. The shape alone cannot tell:
+      // on a blank image the predictor still returns a plausible face.
+      bool looks_same = true;
+      if (m.have_ref_features) {
+        const size_t n = m.ref_features.size();
+        m.last_correlation = 0;
+        if (Normalise(m.predictor.last_features().data(), n, m.cur_features.data())) {
+          double c = 0;
+          for (size_t i = 0; i < n; ++i) c += m.ref_features[i] * m.cur_features[i];
+          m.last_correlation = static_cast<float>(c);
+        }
+        looks_same = m.last_correlation >= m.options.lost_appearance_correlation;
+      }
+      if (looks_same && error <= m.options.lost_shape_error &&
+          scale_change <= m.options.lost_scale_change) {
         out->success = true;
         out->tracked = true;
         m.Remember(*out, false);
@@ -348,6 +538,8 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
 void DlibLandmarkDetector::Reset() { impl_->tracking = false; }
 
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
+
+float DlibLandmarkDetector::last_appearance_correlation() const { return impl_->last_correlation; }
 
 void DlibLandmarkDetector::set_detect_threshold(double threshold) {
   impl_->options.detect_threshold = threshold;

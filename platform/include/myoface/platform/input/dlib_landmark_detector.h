@@ -7,7 +7,9 @@
 // relation to the landmarks as the detector's box had at the last detection) and only the
 // shape predictor runs. A full detection runs on the first frame, after Reset(), every
 // `redetect_every` frames, when the tracked box leaves the image, and when the fit check
-// says tracking is lost. The primary face is the detection with the highest HOG score.
+// says tracking is lost (shape no longer similar to the detected one, a jump in size, or
+// the face's appearance no longer correlating with the detected one). The primary face is
+// the detection with the highest HOG score.
 #include <memory>
 #include <string>
 
@@ -30,8 +32,15 @@ struct DlibDetectorOptions {
   /// Fit check: RMS distance of the similarity-aligned shape from the shape at the last
   /// detection, as a fraction of the face size. Larger means tracking is lost.
   float lost_shape_error = 0.12f;
+  /// Fit check: the pixels sampled by the predictor's last cascade level (anchored to the
+  /// landmarks) must correlate at least this much with those at the last detection.
+  float lost_appearance_correlation = 0.5f;
   /// Fit check: largest change of face size between frames (ratio - 1).
   float lost_scale_change = 0.25f;
+  /// Use dlib's own shape_predictor (allocates ~335 blocks per call, integer points)
+  /// instead of myoface's allocation-free evaluation of the same model (sub-pixel points).
+  /// For comparison and tests; costs a second copy of the model in memory.
+  bool use_dlib_shape_predictor = false;
 };
 
 /// Counters since Init().
@@ -71,6 +80,8 @@ class DlibLandmarkDetector final : public LandmarkDetector {
 
   /// Counters since Init().
   const DlibDetectorStats& stats() const;
+  /// Appearance correlation of the last tracked frame with the last detection (fit check).
+  float last_appearance_correlation() const;
   /// Changes DlibDetectorOptions::detect_threshold after Init() (lower finds more, weaker faces).
   void set_detect_threshold(double threshold);
 
