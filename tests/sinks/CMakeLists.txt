@@ -14,3 +14,5 @@ myoface_add_test(test_sinks_oscdump oscdump_test.cpp LIBS ${SINK_TEST_LIBS} LABE
 if(OSCDUMP_EXECUTABLE)
   target_compile_definitions(test_sinks_oscdump PRIVATE MYOFACE_OSCDUMP="${OSCDUMP_EXECUTABLE}")
 endif()
+myoface_add_test(test_sinks_openseeface openseeface_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
+myoface_add_test(test_sinks_udp udp_sender_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)

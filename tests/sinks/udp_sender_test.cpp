@@ -1,0 +1,237 @@
+// UDP destinations: loopback delivery (IPv4 and IPv6), closed port, a receiver that goes
+// away mid-run, no route, rate-limited logging, and no allocation per send. Traffic only
+// ever goes to loopback; the no-route case only uses connect(), which sends nothing.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.h"
+#include "myoface/platform/sinks/udp_receiver.h"
+#include "myoface/platform/sinks/udp_sender.h"
+#include "myoface/platform/sinks/udp_stream_sink.h"
+#include "sink_test_util.h"
+
+namespace myoface::sinks {
+namespace {
+
+TEST(ParseHostPort, AcceptsHostsAndBracketedIpv6) {
+  char host[64];
+  uint16_t port = 0;
+  ASSERT_TRUE(ParseHostPort("127.0.0.1:9000", host, sizeof host, &port).ok());
+  EXPECT_STREQ(host, "127.0.0.1");
+  EXPECT_EQ(port, 9000);
+  ASSERT_TRUE(ParseHostPort("[::1]:39539", host, sizeof host, &port).ok());
+  EXPECT_STREQ(host, "::1");
+  EXPECT_EQ(port, 39539);
+  ASSERT_TRUE(ParseHostPort("localhost:1", host, sizeof host, &port).ok());
+  for (const char* bad : {"", "localhost", "host:", "host:0", "host:65536", "host:12x", ":9000", "::1:9000",
+                          "[::1]9000", "[::1"}) {
+    Status st = ParseHostPort(bad, host, sizeof host, &port);
+    EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << "\"" << bad << "\"";
+  }
+  EXPECT_FALSE(ParseHostPort("averyveryverylonghostname:1", host, 8, &port).ok());
+}
+
+TEST(UdpSender, DeliversOnIpv4AndIpv6Loopback) {
+  for (const char* addr : {"127.0.0.1", "::1"}) {
+    UdpReceiver rx;
+    Status st = rx.Bind(addr, 0);
+    if (!st.ok() && std::strcmp(addr, "::1") == 0) GTEST_SKIP() << "no IPv6 loopback: " << st.message();
+    ASSERT_TRUE(st.ok()) << st.message();
+    std::string dest = std::strchr(addr, ':') ? "[" + std::string(addr) + "]:" : std::string(addr) + ":";
+    dest += std::to_string(rx.port());
+    UdpSender tx;
+    ASSERT_TRUE(tx.Open(dest.c_str(), nullptr).ok()) << dest;
+    EXPECT_TRUE(tx.connected());
+    const uint8_t msg[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+    ASSERT_TRUE(tx.Send(msg, sizeof msg));
+    uint8_t buf[64];
+    size_t n = 0;
+    ASSERT_EQ(rx.Receive(buf, sizeof buf, &n, 5000), ReceiveResult::kDatagram) << dest;
+    ASSERT_EQ(n, 8u);
+    EXPECT_EQ(std::memcmp(buf, msg, 8), 0);
+    EXPECT_EQ(tx.stats().datagrams_sent, 1u);
+    EXPECT_EQ(tx.stats().bytes_sent, 8u);
+  }
+}
+
+TEST(UdpSender, ClosedPortIsCountedAsRefused) {
+  const uint16_t port = test::FreeUdpPort();  // nothing listens there any more
+  UdpSender tx;
+  ASSERT_TRUE(tx.Open(("127.0.0.1:" + std::to_string(port)).c_str(), nullptr).ok());
+  const uint8_t msg[4] = {0, 0, 0, 1};
+  for (int i = 0; i < 20; ++i) tx.Send(msg, sizeof msg);
+  // Loopback delivers the ICMP port-unreachable before the next send, which then fails.
+  EXPECT_GE(tx.stats().count(SendErrorKind::kRefused), 5u);
+  EXPECT_EQ(tx.stats().datagrams_sent + tx.stats().total_errors(), 20u);
+  EXPECT_EQ(tx.stats().last_errno, ECONNREFUSED);
+}
+
+TEST(UdpSender, ReceiverVanishingMidRunIsCountedAndTheSinkKeepsGoing) {
+  test::TestRig rig;
+  auto rx = std::make_unique<UdpReceiver>();
+  ASSERT_TRUE(rx->Bind("127.0.0.1", 0).ok());
+  const std::string dest = "127.0.0.1:" + std::to_string(rx->port());
+  UdpSinkConfig cfg;
+  cfg.protocol = Protocol::kVmc;
+  cfg.destination = dest.c_str();
+  std::vector<std::string> logged;
+  SendErrorLog log([](void* ctx, const char* line) { static_cast<std::vector<std::string>*>(ctx)->push_back(line); },
+                   &logged, 1000.0);
+  UdpStreamSink sink;
+  ASSERT_TRUE(sink.Init(cfg, rig.names(), &log).ok());
+  uint8_t buf[2048];
+  for (int n = 0; n < 5; ++n) {
+    FaceState s = test::MakeState(rig, n);
+    ASSERT_TRUE(sink.Send({&s, nullptr, nullptr, 0}).ok());
+    size_t size;
+    ASSERT_EQ(rx->Receive(buf, sizeof buf, &size, 5000), ReceiveResult::kDatagram);
+  }
+  rx.reset();  // the receiver goes away
+  for (int n = 5; n < 30; ++n) {
+    FaceState s = test::MakeState(rig, n);
+    ASSERT_TRUE(sink.Send({&s, nullptr, nullptr, 0}).ok()) << "network errors never fail the frame";
+  }
+  EXPECT_EQ(sink.frames(), 30u);
+  EXPECT_EQ(sink.stats().datagrams_sent, 5u + (25u - sink.stats().total_errors()));
+  EXPECT_GE(sink.stats().count(SendErrorKind::kRefused), 5u);
+  ASSERT_EQ(logged.size(), 1u) << "one line per kind per interval";
+  EXPECT_NE(logged[0].find("refused"), std::string::npos) << logged[0];
+  EXPECT_NE(logged[0].find(dest), std::string::npos) << logged[0];
+}
+
+/// True if the kernel has no route to addr (connect() on UDP asks the routing table and
+/// sends nothing).
+bool KernelRejectsWithoutSending(const char* v6addr) {
+  int fd = ::socket(AF_INET6, SOCK_DGRAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in6 a{};
+  a.sin6_family = AF_INET6;
+  a.sin6_port = htons(9);
+  ::inet_pton(AF_INET6, v6addr, &a.sin6_addr);
+  int rc = ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  int err = errno;
+  ::close(fd);
+  return rc != 0 && (err == ENETUNREACH || err == EHOSTUNREACH);
+}
+
+TEST(UdpSender, UnroutableDestinationIsCountedNotFatal) {
+  // Documentation prefixes (RFC 3849, RFC 6666 discard): used only if the kernel says
+  // it has no route for them, so no packet ever leaves the machine.
+  const char* candidate = nullptr;
+  for (const char* a : {"2001:db8::1", "100::1"}) {
+    if (KernelRejectsWithoutSending(a)) {
+      candidate = a;
+      break;
+    }
+  }
+  if (candidate == nullptr) {
+    GTEST_SKIP() << "this machine has a default IPv6 route, so no address is unroutable without sending "
+                    "traffic off the host; not sending to a non-loopback address";
+  }
+  UdpSender tx;
+  ASSERT_TRUE(tx.Open((std::string("[") + candidate + "]:9").c_str(), nullptr).ok());
+  EXPECT_FALSE(tx.connected());
+  const uint8_t msg[4] = {};
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(tx.Send(msg, sizeof msg));
+  EXPECT_EQ(tx.stats().datagrams_sent, 0u);
+  EXPECT_GE(tx.stats().count(SendErrorKind::kNetUnreachable) + tx.stats().count(SendErrorKind::kHostUnreachable), 10u);
+}
+
+TEST(SendErrors, ErrnoClassification) {
+  EXPECT_EQ(ClassifySendErrno(ECONNREFUSED), SendErrorKind::kRefused);
+  EXPECT_EQ(ClassifySendErrno(ENETUNREACH), SendErrorKind::kNetUnreachable);
+  EXPECT_EQ(ClassifySendErrno(EHOSTUNREACH), SendErrorKind::kHostUnreachable);
+  EXPECT_EQ(ClassifySendErrno(EAGAIN), SendErrorKind::kBufferFull);
+  EXPECT_EQ(ClassifySendErrno(ENOBUFS), SendErrorKind::kBufferFull);
+  EXPECT_EQ(ClassifySendErrno(EMSGSIZE), SendErrorKind::kTooLong);
+  EXPECT_EQ(ClassifySendErrno(EACCES), SendErrorKind::kOther);
+}
+
+double g_fake_now = 0;
+double FakeClock() { return g_fake_now; }
+
+TEST(SendErrors, LogIsRateLimitedPerKind) {
+  std::vector<std::string> lines;
+  SendErrorLog log([](void* ctx, const char* l) { static_cast<std::vector<std::string>*>(ctx)->push_back(l); },
+                   &lines, 5.0, FakeClock);
+  g_fake_now = 100.0;
+  for (int i = 0; i < 100; ++i) log.Report("h:1", SendErrorKind::kRefused, ECONNREFUSED);
+  ASSERT_EQ(lines.size(), 1u);
+  EXPECT_NE(lines[0].find("1 time(s)"), std::string::npos) << lines[0];
+  log.Report("h:1", SendErrorKind::kBufferFull, ENOBUFS);  // another kind: its own budget
+  ASSERT_EQ(lines.size(), 2u);
+  g_fake_now = 104.9;
+  log.Report("h:1", SendErrorKind::kRefused, ECONNREFUSED);
+  EXPECT_EQ(lines.size(), 2u);
+  g_fake_now = 105.1;
+  log.Report("h:1", SendErrorKind::kRefused, ECONNREFUSED);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[2].find("101 time(s)"), std::string::npos) << lines[2];  // 99 + 1 + 1
+  EXPECT_EQ(log.lines(), 3u);
+}
+
+TEST(UdpSender, NeverBlocksWhenTheReceiverDoesNotRead) {
+  UdpReceiver rx;  // bound, never read: its queue fills and the kernel drops the rest
+  ASSERT_TRUE(rx.Bind("127.0.0.1", 0).ok());
+  UdpSender tx;
+  ASSERT_TRUE(tx.Open(("127.0.0.1:" + std::to_string(rx.port())).c_str(), nullptr).ok());
+  static uint8_t msg[1400] = {};
+  for (int i = 0; i < 5000; ++i) tx.Send(msg, sizeof msg);  // a blocking socket would hang here
+  EXPECT_EQ(tx.stats().datagrams_sent + tx.stats().total_errors(), 5000u);
+}
+
+TEST(UdpSender, SendAllocatesNothing) {
+  test::TestRig rig;
+  UdpReceiver rx;
+  ASSERT_TRUE(rx.Bind("127.0.0.1", 0).ok());
+  const std::string dest = "127.0.0.1:" + std::to_string(rx.port());
+  const uint16_t closed = test::FreeUdpPort();
+  const std::string dead = "127.0.0.1:" + std::to_string(closed);
+  SendErrorLog log(nullptr);
+  for (Protocol p : {Protocol::kMyoface, Protocol::kVmc, Protocol::kOpenSeeFace}) {
+    for (const std::string* d : {&dest, &dead}) {
+      UdpSinkConfig cfg;
+      cfg.protocol = p;
+      cfg.destination = d->c_str();
+      cfg.encoder.send_landmarks = true;
+      UdpStreamSink sink;
+      ASSERT_TRUE(sink.Init(cfg, rig.names(), &log).ok());
+      FaceState s = test::MakeState(rig, 1);
+      Landmarks lm = test::MakeLandmarks(1);
+      ASSERT_TRUE(sink.Send({&s, &lm, nullptr, 0}).ok());  // warm-up (first-frame names)
+      uint64_t allocations;
+      {
+        myoface::test::AllocCounter counter;
+        for (int n = 0; n < 20; ++n) (void)sink.Send({&s, &lm, nullptr, 0});
+        allocations = counter.count();
+      }
+      EXPECT_EQ(allocations, 0u) << ProtocolName(p) << " to " << *d;
+    }
+  }
+}
+
+TEST(UdpReceiver, ReportsOversizeDatagramsAsTruncated) {
+  UdpReceiver rx;
+  ASSERT_TRUE(rx.Bind("127.0.0.1", 0).ok());
+  UdpSender tx;
+  ASSERT_TRUE(tx.Open(("127.0.0.1:" + std::to_string(rx.port())).c_str(), nullptr).ok());
+  uint8_t big[600] = {};
+  ASSERT_TRUE(tx.Send(big, sizeof big));
+  uint8_t buf[100];
+  size_t n = 0;
+  EXPECT_EQ(rx.Receive(buf, sizeof buf, &n, 5000), ReceiveResult::kTruncated);
+  EXPECT_EQ(n, 600u);
+  EXPECT_EQ(rx.Receive(buf, sizeof buf, &n, 10), ReceiveResult::kTimeout);
+}
+
+}  // namespace
+}  // namespace myoface::sinks
