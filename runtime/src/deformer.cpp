@@ -132,21 +132,30 @@ void Deformer::ApplyRotations(const float* c, float* out) const {
     const float angle = c[i] * m.params.degrees_per_unit * kDegToRad;
     uint32_t n = 0;
     const VertexWeight* w = rig_->rotation_weights(i, &n);
-    // Rodrigues with the sine and cosine reused while the weight repeats: jaw and eyelid
-    // groups are mostly weight 1 with a short ramp, and the trig dominates the cost.
+    // Rodrigues as a matrix, rebuilt only when the weight changes: jaw and eyelid groups are
+    // mostly weight 1 with a short ramp, so the trig and the matrix are paid a few times.
     const float* pv = m.params.pivot;
-    float last_w = 0.0f, cs = 1.0f, sn = 0.0f;
+    float last_w = 0.0f;
+    float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     for (uint32_t j = 0; j < n; ++j) {
       if (w[j].weight != last_w) {
         last_w = w[j].weight;
-        cs = std::cos(angle * last_w);
-        sn = std::sin(angle * last_w);
+        const float t = angle * last_w, c = std::cos(t), s = std::sin(t), v = 1.0f - c;
+        R[0] = c + k[0] * k[0] * v;
+        R[1] = k[0] * k[1] * v - k[2] * s;
+        R[2] = k[0] * k[2] * v + k[1] * s;
+        R[3] = k[1] * k[0] * v + k[2] * s;
+        R[4] = c + k[1] * k[1] * v;
+        R[5] = k[1] * k[2] * v - k[0] * s;
+        R[6] = k[2] * k[0] * v - k[1] * s;
+        R[7] = k[2] * k[1] * v + k[0] * s;
+        R[8] = c + k[2] * k[2] * v;
       }
       float* p = out + 3 * std::size_t{w[j].vertex};
-      const float v[3] = {p[0] - pv[0], p[1] - pv[1], p[2] - pv[2]};
-      const float kv[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
-      const float kd = (k[0] * v[0] + k[1] * v[1] + k[2] * v[2]) * (1.0f - cs);
-      for (int a = 0; a < 3; ++a) p[a] = pv[a] + v[a] * cs + kv[a] * sn + k[a] * kd;
+      const float x = p[0] - pv[0], y = p[1] - pv[1], z = p[2] - pv[2];
+      p[0] = pv[0] + R[0] * x + R[1] * y + R[2] * z;
+      p[1] = pv[1] + R[3] * x + R[4] * y + R[5] * z;
+      p[2] = pv[2] + R[6] * x + R[7] * y + R[8] * z;
     }
   }
 }

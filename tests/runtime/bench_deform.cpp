@@ -5,6 +5,7 @@
 //   build-core/tests/runtime/bench_deform --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -85,6 +86,38 @@ void Run(benchmark::State& state, Setup* s, DeformMode mode, bool normals) {
   state.counters["vertices"] = rig.num_vertices();
   state.counters["muscles"] = rig.num_muscles();
   state.counters["entries"] = rig.num_influence_entries();
+  state.counters["blob_bytes"] = static_cast<double>(s->loaded.blob.size());
+  state.counters["rig_arena_bytes"] = static_cast<double>(rig.arena_bytes());
+}
+
+// Not a speed figure: how far the runtime's linear model (tables) is from the original
+// program's sequential one, per Waters expression (docs/deformation.md quotes these).
+void BM_Waters_ModeDifference(benchmark::State& state) {
+  Setup* s = Waters();
+  if (!s->ok) return state.SkipWithError("rig not available (Waters data or importer absent)");
+  const Rig& rig = *s->loaded.rig;
+  const int e = static_cast<int>(state.range(0));
+  if (e >= rig.num_expressions()) return state.SkipWithError("no such expression");
+  std::vector<float> seq(s->xyz.size());
+  for (auto _ : state) {
+    s->deformer.set_mode(DeformMode::kTables);
+    (void)s->deformer.Deform(rig.expression_contractions(e), s->xyz.data());
+    s->deformer.set_mode(DeformMode::kSequential);
+    (void)s->deformer.Deform(rig.expression_contractions(e), seq.data());
+  }
+  double max_diff = 0, max_disp = 0;
+  for (uint32_t v = 0; v < rig.num_vertices(); ++v) {
+    double dd = 0, dm = 0;
+    for (int a = 0; a < 3; ++a) {
+      dd += std::pow(double(s->xyz[3 * v + a]) - rig.neutral_xyz()[3 * v + a], 2);
+      dm += std::pow(double(s->xyz[3 * v + a]) - seq[3 * v + a], 2);
+    }
+    max_disp = std::max(max_disp, std::sqrt(dd));
+    max_diff = std::max(max_diff, std::sqrt(dm));
+  }
+  state.SetLabel(rig.expression(e).name);
+  state.counters["max_tables_minus_sequential"] = max_diff;
+  state.counters["max_displacement"] = max_disp;
 }
 
 void BM_Synthetic_Tables(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, false); }
@@ -119,6 +152,7 @@ BENCHMARK(BM_Waters_Tables);
 BENCHMARK(BM_Waters_Direct);
 BENCHMARK(BM_Waters_Sequential);
 BENCHMARK(BM_Synthetic_FeatureJacobian);
+BENCHMARK(BM_Waters_ModeDifference)->DenseRange(0, 5)->Iterations(1);
 
 }  // namespace
 }  // namespace myoface

@@ -217,6 +217,24 @@ TEST(Deformer, SequentialModeAppliesMusclesToMovedVertices) {
   EXPECT_GT(max_diff, 1e-3) << "the overlapping muscles should make the two modes differ";
 }
 
+// With one muscle active there is nothing "already moved": sequential equals tables, which
+// checks that the sequential mode applies group weights and exclusions the same way.
+TEST(Deformer, SequentialWithOneMuscleEqualsTablesIncludingGroups) {
+  const RigSource src = test::MakeAllKindsRig();
+  Posed p;
+  Prepare(src, &p);
+  std::vector<float> seq(src.vertices.size() * 3), tab(seq.size());
+  for (int i : {0, 1, 2, 3, 5}) {
+    std::vector<float> c(src.muscles.size(), 0.0f);
+    c[i] = 0.9f;
+    p.deformer.set_mode(DeformMode::kSequential);
+    ASSERT_TRUE(p.deformer.Deform(c.data(), seq.data()).ok());
+    p.deformer.set_mode(DeformMode::kTables);
+    ASSERT_TRUE(p.deformer.Deform(c.data(), tab.data()).ok());
+    for (size_t k = 0; k < seq.size(); ++k) ASSERT_NEAR(seq[k], tab[k], 1e-6) << src.muscles[i].name << " " << k;
+  }
+}
+
 TEST(Deformer, NormalsAreAreaWeightedUnitVectors) {
   const RigSource src = test::MakeGridRig(5, 1.0f);
   RigSource rig = src;
