@@ -18,3 +18,4 @@ myoface_add_test(test_sinks_openseeface openseeface_test.cpp LIBS ${SINK_TEST_LI
 myoface_add_test(test_sinks_udp udp_sender_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
 myoface_add_test(test_sinks_decoders decoders_test.cpp LIBS ${SINK_TEST_LIBS} ${SINKS_TEST_OSCPACK} LABELS unit sinks)
 target_include_directories(test_sinks_decoders SYSTEM PRIVATE ${SINKS_TEST_OSCPACK_INCLUDE})
+myoface_add_test(test_sinks_records records_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
