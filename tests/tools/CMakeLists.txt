@@ -11,3 +11,10 @@ myoface_add_test(test_waters_import waters_import_test.cpp
   LIBS myoface_rigc LABELS unit tools waters)
 myoface_add_test(test_waters_conformance waters_conformance_test.cpp
   LIBS myoface_rigc LABELS tools waters conformance)
+myoface_add_test(test_rig_roundtrip rig_roundtrip_test.cpp
+  LIBS myoface_rigc myoface_default_rig LABELS unit tools)
+if(TARGET myoface)
+  myoface_add_test(test_cli_rig cli_test.cpp LIBS myoface_rigc LABELS tools cli)
+  target_compile_definitions(test_cli_rig PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
+  add_dependencies(test_cli_rig myoface)
+endif()
