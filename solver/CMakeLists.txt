@@ -2,6 +2,13 @@
 add_library(myoface_solver
   src/status.cpp
   src/face_state.cpp
+  src/box_qp.cpp
+  src/weak_perspective_pose.cpp
+  src/expression_fit.cpp
+  src/one_euro_filter.cpp
+  src/person_calibration.cpp
+  src/contraction_solver.cpp
+  src/solver_accuracy.cpp
 )
 add_library(myoface::solver ALIAS myoface_solver)
 target_include_directories(myoface_solver PUBLIC

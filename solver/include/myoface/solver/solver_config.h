@@ -1,0 +1,74 @@
+#pragma once
+// SolverConfig: every tunable of the ContractionSolver, with the defaults the docs quote
+// (docs/solver.md). Validated once by ContractionSolver::Init.
+#include <cstdint>
+
+namespace myoface {
+
+/// How contractions are computed from landmarks.
+enum class SolverMethod : uint8_t {
+  /// Weak-perspective pose + bounded regularised least squares over all feature points,
+  /// alternated a fixed number of times (the default).
+  kBoundedLeastSquares = 0,
+  /// The seed paper's eq. (4): one feature point per muscle, c_i = projection of that
+  /// point's displacement onto its per-unit displacement b_ij * m_i, after a 2D
+  /// similarity normalisation. No bounds, no 3D pose. A baseline for comparisons.
+  kPaperEq4 = 1,
+};
+
+/// Short fixed name of a method ("lsq", "eq4").
+const char* SolverMethodName(SolverMethod method);
+
+/// The One Euro filter (Casiez, Roussel & Vogel, CHI 2012) applied to the solver's
+/// outputs: contractions, pose quaternion, translation and scale.
+struct SmoothingConfig {
+  bool enabled = true;          ///< false: outputs are the raw per-frame solution.
+  float min_cutoff_hz = 1.5f;   ///< Cutoff at rest; lower = less jitter, more lag.
+  float beta = 0.05f;           ///< Speed coefficient; higher = less lag on fast motion.
+  float d_cutoff_hz = 1.0f;     ///< Cutoff of the derivative estimate.
+};
+
+/// Solver tunables.
+struct SolverConfig {
+  SolverMethod method = SolverMethod::kBoundedLeastSquares;
+  /// Landmarks per frame the rig's landmark_index refers to (68 for iBUG/dlib). A frame
+  /// with a different count is rejected (InvalidReason::kCountMismatch).
+  int landmark_count = 68;
+  /// Ridge weight on each contraction normalised by its range: lambda * (c_m / range_m)^2,
+  /// in model units^2 (the residual is measured in model units, not pixels).
+  float lambda = 1e-3f;
+  /// Temporal weight mu * ((c_m - c_prev_m) / range_m)^2 towards the previous frame
+  /// (same units as lambda; a muscle's own data term is ~10..1000, so 5 is a mild pull).
+  float mu = 5.0f;
+  /// Iterations per frame after the initial rigid-weighted pose step; each re-evaluates
+  /// the model at the current contractions (re-linearising rotation kinds).
+  int alternations = 3;
+  /// true: each iteration solves contractions and a pose increment together (joint
+  /// Gauss-Newton, converges in 2-3 iterations); false: contractions alone, alternated
+  /// with a rigid-weighted pose step (block coordinate descent, slower to converge).
+  bool joint_pose = true;
+  /// Iterations stop early once a step changes no contraction by more than this fraction
+  /// of its range and the pose by less than this (radians, relative scale, model units).
+  float convergence_tol = 1e-4f;
+  /// Gauss-Newton iterations of the pose step in each alternation.
+  int pose_iterations = 3;
+  /// Iteration cap of the bounded least-squares (active-set) solve.
+  int qp_max_iterations = 200;
+  /// Fewer valid landmarks than this -> InvalidReason::kTooFewLandmarks.
+  int min_valid_landmarks = 10;
+  /// Landmark spread (smaller side of the bounding box, and the minor axis) below this,
+  /// in pixels -> InvalidReason::kDegenerateLandmarks.
+  float min_face_size_px = 8.0f;
+  /// After the last valid frame the held state stays for hold_time_s, then decays
+  /// linearly to neutral over decay_time_s.
+  float hold_time_s = 0.5f;
+  float decay_time_s = 1.0f;
+  /// Frame interval assumed when timestamps do not increase.
+  float default_frame_dt_s = 1.0f / 30.0f;
+  /// Per-muscle calibration gains are kept within [min_gain, max_gain].
+  float min_gain = 0.25f;
+  float max_gain = 4.0f;
+  SmoothingConfig smoothing;
+};
+
+}  // namespace myoface

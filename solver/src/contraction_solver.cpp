@@ -1,0 +1,880 @@
+#include "myoface/solver/contraction_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "box_qp.h"
+#include "eigen_types.h"
+#include "expression_fit.h"
+#include "myoface/solver/one_euro_filter.h"
+#include "weak_perspective_pose.h"
+
+namespace myoface {
+
+using solver_detail::BoxQp;
+using solver_detail::ExpressionFit;
+using solver_detail::MatM;
+using solver_detail::PoseFitInput;
+using solver_detail::VecM;
+using solver_detail::WeakPose;
+
+const char* SolverMethodName(SolverMethod method) {
+  switch (method) {
+    case SolverMethod::kBoundedLeastSquares: return "lsq";
+    case SolverMethod::kPaperEq4: return "eq4";
+  }
+  return "unknown";
+}
+
+namespace {
+
+// Model axes: x to the subject's left (image right when frontal), y up, z out of the face
+// towards the camera. Camera axes: x right, y down, z forward. A frontal face therefore
+// has R(model->camera) = diag(1, -1, -1); head yaw/pitch/roll are measured from it.
+const Eigen::Matrix3f kFrontal = Eigen::Vector3f(1.0f, -1.0f, -1.0f).asDiagonal();
+
+constexpr float kRadToDeg = 57.2957795130823f;
+
+void PoseToHeadPose(const WeakPose& pose, HeadPose* out) {
+  Eigen::Quaternionf q(pose.R);
+  q.normalize();
+  out->quat_wxyz[0] = q.w();
+  out->quat_wxyz[1] = q.x();
+  out->quat_wxyz[2] = q.y();
+  out->quat_wxyz[3] = q.z();
+  // R = F * Ry(yaw) * Rx(pitch) * Rz(roll)  (F = kFrontal, model axes).
+  const Eigen::Matrix3f h = kFrontal * pose.R;
+  const float sp = std::max(-1.0f, std::min(1.0f, -h(1, 2)));
+  out->pitch_deg = std::asin(sp) * kRadToDeg;
+  out->yaw_deg = std::atan2(h(0, 2), h(2, 2)) * kRadToDeg;
+  out->roll_deg = std::atan2(h(1, 0), h(1, 1)) * kRadToDeg;
+  out->tx_px = pose.t.x();
+  out->ty_px = pose.t.y();
+  out->scale = pose.s;
+}
+
+bool Finite(float v) { return std::isfinite(v); }
+
+}  // namespace
+
+struct ContractionSolver::Impl {
+  SolverModel model;
+  SolverConfig config;
+  int L = 0, M = 0;
+
+  // Per-muscle constants.
+  float lo[kMaxMuscles] = {}, hi[kMaxMuscles] = {}, range[kMaxMuscles] = {},
+        rest[kMaxMuscles] = {};
+  // Bounds of the QP unknowns: the muscle ranges, then +-inf for the pose increment.
+  float x_lo[solver_detail::kMaxUnknowns] = {}, x_hi[solver_detail::kMaxUnknowns] = {};
+  float rigid_weight[kMaxLandmarks] = {};
+
+  // Calibration.
+  PersonCalibration calibration;
+  float gain[kMaxMuscles] = {};
+
+  // Frame inputs, over the n_used valid feature points.
+  int n_used = 0;
+  int used_point[kMaxLandmarks] = {};
+  float u[kMaxLandmarks] = {}, v[kMaxLandmarks] = {};
+  float w_fit[kMaxLandmarks] = {};   // confidence: weight in the contraction step
+  float w_pose[kMaxLandmarks] = {};  // confidence * rigid weight: weight in the pose step
+  float w_eq4[kMaxLandmarks] = {};   // eq. (4) normalisation: rigid points only
+
+  // Model evaluation.
+  float c_eval[kMaxMuscles] = {};
+  float xyz[kMaxLandmarks * 3] = {};
+  float jac[kMaxLandmarks * 3 * kMaxMuscles] = {};
+
+  // Contraction step.
+  MatM H;
+  VecM g, c;
+  BoxQp qp;
+
+  // Eq. (4) baseline: the feature point and its per-unit xy displacement per muscle.
+  int eq4_point[kMaxMuscles] = {};
+  float eq4_dir[kMaxMuscles * 2] = {};
+
+  ExpressionFit expressions;
+
+  SolverStats stats;
+  // Result of the last SolveFrame.
+  float c_out[kMaxMuscles] = {};
+  WeakPose pose;
+  float residual_px = 0.0f;
+
+  // Temporal state.
+  bool has_prev = false;   // prev_c / prev_pose are from a recent valid frame
+  float prev_c[kMaxMuscles] = {};
+  WeakPose prev_pose;
+  bool has_last_valid = false;
+  double last_valid_time = 0.0;
+  double last_time = 0.0;
+  bool has_last_time = false;
+  FaceState last_valid;
+  OneEuroFilter filter_c[kMaxMuscles];
+  OneEuroFilter filter_q[4], filter_t[2], filter_s;
+  bool filters_primed = false;
+  float last_q[4] = {1, 0, 0, 0};
+
+  PoseFitInput PoseInput(const float* weights) const {
+    PoseFitInput in;
+    in.n = n_used;
+    in.point = used_point;
+    in.xyz = xyz;
+    in.u = u;
+    in.v = v;
+    in.w = weights;
+    return in;
+  }
+
+  void ResetTemporal() {
+    has_prev = false;
+    has_last_valid = false;
+    has_last_time = false;
+    filters_primed = false;
+    for (int m = 0; m < M; ++m) filter_c[m].Reset();
+    for (auto& f : filter_q) f.Reset();
+    for (auto& f : filter_t) f.Reset();
+    filter_s.Reset();
+  }
+
+  void ConfigureFilters() {
+    const SmoothingConfig& s = config.smoothing;
+    for (int m = 0; m < kMaxMuscles; ++m) filter_c[m].Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+    for (auto& f : filter_q) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+    for (auto& f : filter_t) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+    filter_s.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+  }
+
+  // Calls the model and adds the person's neutral offsets (c_raw = c_out / gain).
+  void Evaluate(const float* c_output_units, bool with_jacobian) {
+    for (int m = 0; m < M; ++m) c_eval[m] = c_output_units[m] / gain[m];
+    model.evaluate(model.evaluate_ctx, c_eval, xyz, with_jacobian ? jac : nullptr);
+    if (calibration.has_neutral) {
+      for (int i = 0; i < 3 * L; ++i) xyz[i] += calibration.neutral_offset[i];
+    }
+  }
+
+  // Checks the frame and gathers the valid feature points.
+  InvalidReason Gather(const Landmarks& lm) {
+    n_used = 0;
+    if (!lm.success) return InvalidReason::kNoFace;
+    if (lm.count != config.landmark_count) return InvalidReason::kCountMismatch;
+    for (int k = 0; k < L; ++k) {
+      const int li = model.landmark_index[k];
+      if (li < 0) continue;
+      const float conf = lm.confidence[li];
+      const float x = lm.x_px[li], y = lm.y_px[li];
+      if (!Finite(conf)) return InvalidReason::kNonFiniteLandmarks;
+      if (conf <= 0.0f) continue;  // a missing point (NaN coordinates allowed here)
+      if (!Finite(x) || !Finite(y)) return InvalidReason::kNonFiniteLandmarks;
+      used_point[n_used] = k;
+      u[n_used] = x;
+      v[n_used] = y;
+      w_fit[n_used] = std::min(conf, 1.0f);
+      w_pose[n_used] = w_fit[n_used] * rigid_weight[k];
+      ++n_used;
+    }
+    if (n_used < config.min_valid_landmarks) return InvalidReason::kTooFewLandmarks;
+    // Spread: bounding box and the minor axis of the point cloud.
+    float xmin = u[0], xmax = u[0], ymin = v[0], ymax = v[0];
+    double mx = 0, my = 0;
+    for (int i = 0; i < n_used; ++i) {
+      xmin = std::min(xmin, u[i]);
+      xmax = std::max(xmax, u[i]);
+      ymin = std::min(ymin, v[i]);
+      ymax = std::max(ymax, v[i]);
+      mx += u[i];
+      my += v[i];
+    }
+    mx /= n_used;
+    my /= n_used;
+    double sxx = 0, syy = 0, sxy = 0;
+    for (int i = 0; i < n_used; ++i) {
+      const double dx = u[i] - mx, dy = v[i] - my;
+      sxx += dx * dx;
+      syy += dy * dy;
+      sxy += dx * dy;
+    }
+    sxx /= n_used;
+    syy /= n_used;
+    sxy /= n_used;
+    const double tr = 0.5 * (sxx + syy);
+    const double minor_var = tr - std::sqrt(std::max(0.0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
+    const float size = config.min_face_size_px;
+    if (std::min(xmax - xmin, ymax - ymin) < size || !(std::sqrt(std::max(0.0, minor_var)) >= 0.25 * size)) {
+      return InvalidReason::kDegenerateLandmarks;
+    }
+    // The pose fit needs some weight on the rigid points.
+    float wp = 0.0f;
+    for (int i = 0; i < n_used; ++i) wp += w_pose[i];
+    if (!(wp > 0.0f)) {
+      for (int i = 0; i < n_used; ++i) w_pose[i] = w_fit[i];
+    }
+    return InvalidReason::kNone;
+  }
+
+  // Pose + bounded least squares. A rigid-weighted pose step starts each frame; then each
+  // of the fixed number of iterations re-evaluates the model at the current c (rotation
+  // kinds re-linearised) and solves the bounded problem, either for the contractions and a
+  // pose increment together (joint Gauss-Newton, the default) or for the contractions
+  // alone followed by another pose step (plain alternation). Reads prev_* when use_prev.
+  InvalidReason SolveLeastSquares(bool use_prev) {
+    stats = SolverStats();
+    for (int m = 0; m < M; ++m) c_out[m] = use_prev ? prev_c[m] : rest[m];
+    if (use_prev) pose = prev_pose;
+    Evaluate(c_out, true);
+    if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
+      return InvalidReason::kDegenerateLandmarks;
+    }
+    solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
+    const float mu = use_prev ? config.mu : 0.0f;
+    const bool joint = config.joint_pose;
+    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
+    for (int it = 0; it < config.alternations; ++it) {
+      if (!(pose.s > 0.0f) || !pose.R.allFinite() || !pose.t.allFinite()) {
+        return InvalidReason::kSolverFailed;
+      }
+      BuildSystem(joint, mu);
+      c.resize(nx);
+      for (int m = 0; m < M; ++m) c[m] = c_out[m];
+      for (int j = M; j < nx; ++j) c[j] = 0.0f;
+      stats.qp_iterations += qp.Solve(H, g, x_lo, x_hi, &c, config.qp_max_iterations).iterations;
+      stats.iterations = it + 1;
+      float change = 0.0f;  // largest contraction change as a fraction of its range
+      for (int m = 0; m < M; ++m) {
+        change = std::max(change, std::fabs(c[m] - c_out[m]) / range[m]);
+        c_out[m] = c[m];
+      }
+      if (joint) {
+        // Pose increment: rotation w (left), relative scale, shift in model units.
+        const Eigen::Vector3f w(c[M], c[M + 1], c[M + 2]);
+        const float angle = w.norm();
+        if (angle > 0.0f) pose.R = Eigen::AngleAxisf(angle, w / angle).toRotationMatrix() * pose.R;
+        pose.t += pose.s * Eigen::Vector2f(c[M + 4], c[M + 5]);
+        pose.s *= 1.0f + c[M + 3];
+        Eigen::Quaternionf q(pose.R);
+        pose.R = q.normalized().toRotationMatrix();
+      }
+      // Converged (Gauss-Newton step below tolerance): the remaining iterations would not
+      // move the answer, so stop early (the usual case when warm-started from a frame).
+      float pose_step = 0.0f;
+      if (joint) {
+        pose_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(),
+                             std::max(std::fabs(c[M + 3]), std::fabs(c[M + 4]) + std::fabs(c[M + 5])));
+      }
+      const bool converged = change < config.convergence_tol && pose_step < config.convergence_tol;
+      const bool last = converged || it + 1 == config.alternations;
+      Evaluate(c_out, !last || !joint);
+      if (!joint) solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
+      if (last) break;
+    }
+    return InvalidReason::kNone;
+  }
+
+  // The normal equations of the linearised system at (c_out, pose), residuals in model
+  // units. Per used point k the two image rows are
+  //   a = sqrt(w) [R2 J_k / gain | P_k],   target sqrt(w) ((u - t)/s - R2 X_k) + a_c . c_cur
+  // with P_k the derivative of the projection by the pose increment (joint only). A muscle
+  // moves only the points near it, so each point's rows are gathered over the muscles
+  // whose Jacobian entries there are non-zero and H = sum a'a is accumulated from those
+  // short rows: the cost is sum_k (nnz_k + 6)^2 instead of 2L (M + 6)^2.
+  void BuildSystem(bool joint, float mu) {
+    const int np = joint ? solver_detail::kPoseUnknowns : 0;
+    const int nx = M + np;
+    const float inv_s = 1.0f / pose.s;
+    const Eigen::Matrix3f& R = pose.R;
+    H.setZero(nx, nx);
+    g.setZero(nx);
+    int idx[solver_detail::kMaxUnknowns];
+    float rx[solver_detail::kMaxUnknowns], ry[solver_detail::kMaxUnknowns];
+    for (int i = 0; i < n_used; ++i) {
+      const int k = used_point[i];
+      const float sw = std::sqrt(w_fit[i]);
+      const float* X = xyz + 3 * k;
+      const float* J0 = jac + (3 * k + 0) * M;
+      const float* J1 = jac + (3 * k + 1) * M;
+      const float* J2 = jac + (3 * k + 2) * M;
+      int n = 0;
+      float ax = 0.0f, ay = 0.0f;  // a_c . c_cur
+      for (int m = 0; m < M; ++m) {
+        if (J0[m] == 0.0f && J1[m] == 0.0f && J2[m] == 0.0f) continue;
+        const float sc = sw / gain[m];
+        idx[n] = m;
+        rx[n] = (R(0, 0) * J0[m] + R(0, 1) * J1[m] + R(0, 2) * J2[m]) * sc;
+        ry[n] = (R(1, 0) * J0[m] + R(1, 1) * J1[m] + R(1, 2) * J2[m]) * sc;
+        ax += rx[n] * c_out[m];
+        ay += ry[n] * c_out[m];
+        ++n;
+      }
+      const Eigen::Vector3f Y = R * Eigen::Vector3f(X[0], X[1], X[2]);
+      if (joint) {
+        // d(w x Y)/dw rows x, y; d(Y)/d(relative scale); d/d(shift).
+        const float px[6] = {0.0f, Y.z(), -Y.y(), Y.x(), 1.0f, 0.0f};
+        const float py[6] = {-Y.z(), 0.0f, Y.x(), Y.y(), 0.0f, 1.0f};
+        for (int j = 0; j < 6; ++j) {
+          idx[n] = M + j;
+          rx[n] = sw * px[j];
+          ry[n] = sw * py[j];
+          ++n;
+        }
+      }
+      const float bx = sw * ((u[i] - pose.t.x()) * inv_s - Y.x()) + ax;
+      const float by = sw * ((v[i] - pose.t.y()) * inv_s - Y.y()) + ay;
+      // idx is ascending, so (idx[a], idx[b]) with b <= a is in the lower triangle.
+      for (int a = 0; a < n; ++a) {
+        float* col_base = H.data();
+        const float xa = rx[a], ya = ry[a];
+        for (int bb = 0; bb <= a; ++bb) col_base[idx[bb] * nx + idx[a]] += xa * rx[bb] + ya * ry[bb];
+        g[idx[a]] += xa * bx + ya * by;
+      }
+    }
+    for (int m = 0; m < M; ++m) {
+      const float inv_r2 = 1.0f / (range[m] * range[m]);
+      H(m, m) += (config.lambda + mu) * inv_r2;
+      if (mu > 0.0f) g[m] += mu * inv_r2 * prev_c[m];
+    }
+    // A whisper of damping on the pose increment keeps H definite with few points.
+    for (int j = M; j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
+    H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+  }
+
+  // The seed paper's eq. (4) after a 2D similarity normalisation onto the neutral.
+  InvalidReason SolveEq4() {
+    for (int m = 0; m < M; ++m) c_out[m] = 0.0f;
+    Evaluate(c_out, false);  // the (person's) neutral
+    float s = 0.0f, theta = 0.0f;
+    Eigen::Vector2f t;
+    // The size/position normalisation uses the rigid points only (rigid weight >= 0.5),
+    // so the expression being measured does not shift it; all points if too few.
+    int rigid = 0;
+    for (int i = 0; i < n_used; ++i) {
+      w_eq4[i] = rigid_weight[used_point[i]] >= 0.5f ? w_fit[i] : 0.0f;
+      rigid += w_eq4[i] > 0.0f;
+    }
+    if (rigid < 3) {
+      for (int i = 0; i < n_used; ++i) w_eq4[i] = w_fit[i];
+    }
+    if (!solver_detail::FitSimilarity2d(PoseInput(w_eq4), &s, &theta, &t)) {
+      return InvalidReason::kDegenerateLandmarks;
+    }
+    const Eigen::Rotation2Df inv_rot(-theta);
+    int slot_of_point[kMaxLandmarks];
+    for (int k = 0; k < L; ++k) slot_of_point[k] = -1;
+    for (int i = 0; i < n_used; ++i) slot_of_point[used_point[i]] = i;
+    for (int m = 0; m < M; ++m) {
+      const int k = eq4_point[m];
+      const int i = k >= 0 ? slot_of_point[k] : -1;
+      if (i < 0) continue;
+      const Eigen::Vector2f q = inv_rot * (Eigen::Vector2f(u[i], v[i]) - t) / s;  // (x, -y)
+      const float dx = q.x() - xyz[3 * k], dy = -q.y() - xyz[3 * k + 1];
+      const float* d = eq4_dir + 2 * m;
+      const float raw = (dx * d[0] + dy * d[1]) / (d[0] * d[0] + d[1] * d[1]);
+      c_out[m] = raw * gain[m];
+    }
+    const float ct = std::cos(theta), st = std::sin(theta);
+    pose.R << ct, st, 0.0f, st, -ct, 0.0f, 0.0f, 0.0f, -1.0f;
+    pose.s = s;
+    pose.t = t;
+    Evaluate(c_out, false);
+    return InvalidReason::kNone;
+  }
+
+  float Residual() const {
+    double sum = 0.0;
+    for (int i = 0; i < n_used; ++i) {
+      const float* X = xyz + 3 * used_point[i];
+      const Eigen::Vector3f Y = pose.R * Eigen::Vector3f(X[0], X[1], X[2]);
+      const double du = pose.s * Y.x() + pose.t.x() - u[i];
+      const double dv = pose.s * Y.y() + pose.t.y() - v[i];
+      sum += du * du + dv * dv;
+    }
+    return n_used > 0 ? static_cast<float>(std::sqrt(sum / n_used)) : 0.0f;
+  }
+
+  InvalidReason SolveFrame(const Landmarks& lm, bool use_prev) {
+    const InvalidReason reason = Gather(lm);
+    if (reason != InvalidReason::kNone) return reason;
+    const InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveLeastSquares(use_prev);
+    if (r != InvalidReason::kNone) return r;
+    residual_px = Residual();
+    bool finite = Finite(residual_px) && Finite(pose.s) && pose.R.allFinite() && pose.t.allFinite();
+    for (int m = 0; m < M; ++m) finite = finite && Finite(c_out[m]);
+    return finite ? InvalidReason::kNone : InvalidReason::kSolverFailed;
+  }
+
+  static float Normalised(float c, float rest_value, float hi_value) {
+    const float span = hi_value - rest_value;
+    if (!(span > 0.0f)) return 0.0f;
+    return std::max(0.0f, std::min(1.0f, (c - rest_value) / span));
+  }
+
+  // Expression weights, AUs and the eye/jaw scalars from state->contraction.
+  void FillDerived(FaceState* st) {
+    const float* cc = st->contraction;
+    st->num_expressions = model.num_expressions;
+    expressions.Fit(cc, st->expression_weight, &st->top_expression, &st->top_confidence);
+    st->num_action_units = model.num_action_units;
+    for (int a = 0; a < model.num_action_units; ++a) {
+      const float* share = model.au_from_muscle + a * M;
+      float sum = 0.0f;
+      for (int m = 0; m < M; ++m) {
+        if (share[m] != 0.0f) sum += share[m] * Normalised(cc[m], rest[m], hi[m]);
+      }
+      st->au_number[a] = model.au_number[a];
+      st->au_intensity[a] = std::max(0.0f, std::min(1.0f, sum));
+    }
+    auto scalar = [&](int m) { return m >= 0 ? Normalised(cc[m], rest[m], hi[m]) : 0.0f; };
+    st->eye_closure_left = scalar(model.eye_close_muscle_left);
+    st->eye_closure_right = scalar(model.eye_close_muscle_right);
+    st->jaw_open = scalar(model.jaw_open_muscle);
+  }
+
+  // A frame that could not be solved: the held, decaying last valid state (or neutral).
+  void Hold(const Landmarks& lm, InvalidReason reason, FaceState* st) {
+    if (has_last_valid) {
+      *st = last_valid;
+      const double age = lm.time_s - last_valid_time;
+      float f = 1.0f;
+      if (age > config.hold_time_s) {
+        f = config.decay_time_s > 0.0f
+                ? static_cast<float>(1.0 - (age - config.hold_time_s) / config.decay_time_s)
+                : 0.0f;
+        f = std::max(0.0f, std::min(1.0f, f));
+      }
+      for (int m = 0; m < M; ++m) st->contraction[m] = rest[m] + f * (last_valid.contraction[m] - rest[m]);
+      st->holding = true;
+    } else {
+      *st = FaceState();
+      for (int m = 0; m < M; ++m) st->contraction[m] = rest[m];
+      st->num_muscles = M;
+      st->holding = false;
+    }
+    st->frame = lm.frame;
+    st->time_s = lm.time_s;
+    st->valid = false;
+    st->reason = reason;
+    st->calibrated = calibration.has_neutral;
+    FillDerived(st);
+  }
+
+  void Smooth(float dt, bool fresh) {
+    if (fresh || !filters_primed) {
+      for (int m = 0; m < M; ++m) filter_c[m].Reset();
+      for (auto& f : filter_q) f.Reset();
+      for (auto& f : filter_t) f.Reset();
+      filter_s.Reset();
+      filters_primed = true;
+    }
+    for (int m = 0; m < M; ++m) c_out[m] = filter_c[m].Filter(c_out[m], dt);
+    Eigen::Quaternionf q(pose.R);
+    // q and -q are the same rotation: keep the sign continuous so the filter does not
+    // average across the double cover.
+    if (q.w() * last_q[0] + q.x() * last_q[1] + q.y() * last_q[2] + q.z() * last_q[3] < 0.0f) {
+      q.coeffs() = -q.coeffs();
+    }
+    const float qin[4] = {q.w(), q.x(), q.y(), q.z()};
+    float qf[4];
+    for (int i = 0; i < 4; ++i) qf[i] = filter_q[i].Filter(qin[i], dt);
+    Eigen::Quaternionf qs(qf[0], qf[1], qf[2], qf[3]);
+    if (qs.norm() > 1e-6f) {
+      qs.normalize();
+      pose.R = qs.toRotationMatrix();
+      for (int i = 0; i < 4; ++i) last_q[i] = qf[i];
+    }
+    pose.t.x() = filter_t[0].Filter(pose.t.x(), dt);
+    pose.t.y() = filter_t[1].Filter(pose.t.y(), dt);
+    pose.s = filter_s.Filter(pose.s, dt);
+  }
+};
+
+ContractionSolver::ContractionSolver() = default;
+ContractionSolver::~ContractionSolver() = default;
+ContractionSolver::ContractionSolver(ContractionSolver&&) noexcept = default;
+ContractionSolver& ContractionSolver::operator=(ContractionSolver&&) noexcept = default;
+
+bool ContractionSolver::initialized() const { return impl_ != nullptr; }
+
+const SolverConfig& ContractionSolver::config() const {
+  static const SolverConfig kDefault;
+  return impl_ ? impl_->config : kDefault;
+}
+
+SolverStats ContractionSolver::last_stats() const { return impl_ ? impl_->stats : SolverStats(); }
+
+const PersonCalibration& ContractionSolver::calibration() const {
+  static const PersonCalibration kNone;
+  return impl_ ? impl_->calibration : kNone;
+}
+
+namespace {
+
+Status ValidateConfig(const SolverConfig& c) {
+  auto bad = [](const char* field, double value, const char* want) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver config: %s = %g, must be %s", field,
+                         value, want);
+  };
+  if (c.method != SolverMethod::kBoundedLeastSquares && c.method != SolverMethod::kPaperEq4) {
+    return bad("method", static_cast<int>(c.method), "lsq (0) or eq4 (1)");
+  }
+  if (c.landmark_count < 1 || c.landmark_count > kMaxLandmarks) return bad("landmark_count", c.landmark_count, "1..kMaxLandmarks (128)");
+  if (!(c.lambda >= 0.0f) || !Finite(c.lambda)) return bad("lambda", c.lambda, "finite and >= 0");
+  if (!(c.mu >= 0.0f) || !Finite(c.mu)) return bad("mu", c.mu, "finite and >= 0");
+  if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");
+  if (c.pose_iterations < 1 || c.pose_iterations > 50) return bad("pose_iterations", c.pose_iterations, "1..50");
+  if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol)) return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
+  if (c.qp_max_iterations < 1 || c.qp_max_iterations > 100000) return bad("qp_max_iterations", c.qp_max_iterations, "1..100000");
+  if (c.min_valid_landmarks < 4) return bad("min_valid_landmarks", c.min_valid_landmarks, ">= 4 (the pose needs 4 points)");
+  if (!(c.min_face_size_px > 0.0f) || !Finite(c.min_face_size_px)) return bad("min_face_size_px", c.min_face_size_px, "> 0");
+  if (!(c.hold_time_s >= 0.0f) || !Finite(c.hold_time_s)) return bad("hold_time_s", c.hold_time_s, ">= 0");
+  if (!(c.decay_time_s >= 0.0f) || !Finite(c.decay_time_s)) return bad("decay_time_s", c.decay_time_s, ">= 0");
+  if (!(c.default_frame_dt_s > 0.0f) || !Finite(c.default_frame_dt_s)) return bad("default_frame_dt_s", c.default_frame_dt_s, "> 0");
+  if (!(c.min_gain > 0.0f) || !(c.max_gain >= c.min_gain) || !Finite(c.max_gain)) return bad("min_gain/max_gain", c.min_gain, "0 < min_gain <= max_gain");
+  const SmoothingConfig& s = c.smoothing;
+  if (!(s.min_cutoff_hz > 0.0f) || !Finite(s.min_cutoff_hz)) return bad("smoothing.min_cutoff_hz", s.min_cutoff_hz, "> 0");
+  if (!(s.beta >= 0.0f) || !Finite(s.beta)) return bad("smoothing.beta", s.beta, ">= 0");
+  if (!(s.d_cutoff_hz > 0.0f) || !Finite(s.d_cutoff_hz)) return bad("smoothing.d_cutoff_hz", s.d_cutoff_hz, "> 0");
+  return Status::Ok();
+}
+
+Status ValidateModel(const SolverModel& m, const SolverConfig& config) {
+  if (m.num_points < 1 || m.num_points > kMaxLandmarks) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_points = %d, must be 1..%d", m.num_points, kMaxLandmarks);
+  }
+  if (m.num_muscles < 1 || m.num_muscles > kMaxMuscles) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_muscles = %d, must be 1..%d", m.num_muscles, kMaxMuscles);
+  }
+  if (!m.landmark_index || !m.neutral_xyz || !m.lo || !m.hi || !m.evaluate) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: null %s", !m.landmark_index ? "landmark_index" : !m.neutral_xyz ? "neutral_xyz"
+                         : !m.lo ? "lo" : !m.hi ? "hi" : "evaluate");
+  }
+  int mapped = 0;
+  for (int k = 0; k < m.num_points; ++k) {
+    const int li = m.landmark_index[k];
+    if (li < -1 || li >= config.landmark_count) {
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: landmark_index[%d] = %d, must be -1..%d (landmark_count - 1)", k, li,
+                           config.landmark_count - 1);
+    }
+    if (li >= 0) ++mapped;
+    for (int a = 0; a < 3; ++a) {
+      if (!Finite(m.neutral_xyz[3 * k + a])) {
+        return Status::Error(StatusCode::kInvalidArgument, "solver model: neutral_xyz[%d] is not finite", 3 * k + a);
+      }
+    }
+    if (m.rigid_weight && (!Finite(m.rigid_weight[k]) || m.rigid_weight[k] < 0.0f)) {
+      return Status::Error(StatusCode::kInvalidArgument, "solver model: rigid_weight[%d] = %g, must be finite and >= 0", k,
+                           static_cast<double>(m.rigid_weight[k]));
+    }
+  }
+  if (mapped < config.min_valid_landmarks) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: only %d feature points map to landmarks, config.min_valid_landmarks = %d", mapped,
+                         config.min_valid_landmarks);
+  }
+  for (int i = 0; i < m.num_muscles; ++i) {
+    if (!Finite(m.lo[i]) || !Finite(m.hi[i]) || !(m.lo[i] < m.hi[i])) {
+      return Status::Error(StatusCode::kInvalidArgument, "solver model: muscle %d range [%g, %g] must be finite with lo < hi", i,
+                           static_cast<double>(m.lo[i]), static_cast<double>(m.hi[i]));
+    }
+  }
+  if (m.num_expressions < 0 || m.num_expressions > kMaxExpressions || (m.num_expressions > 0 && !m.expression_c)) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_expressions = %d (max %d) or null expression_c",
+                         m.num_expressions, kMaxExpressions);
+  }
+  if (m.neutral_expression < -1 || m.neutral_expression >= m.num_expressions) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: neutral_expression = %d out of range", m.neutral_expression);
+  }
+  for (int i = 0; i < m.num_expressions * m.num_muscles; ++i) {
+    if (!Finite(m.expression_c[i])) {
+      return Status::Error(StatusCode::kInvalidArgument, "solver model: expression %d muscle %d is not finite",
+                           i / m.num_muscles, i % m.num_muscles);
+    }
+  }
+  if (m.num_action_units < 0 || m.num_action_units > kMaxActionUnits ||
+      (m.num_action_units > 0 && (!m.au_number || !m.au_from_muscle))) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_action_units = %d (max %d) or null AU arrays",
+                         m.num_action_units, kMaxActionUnits);
+  }
+  for (int i = 0; i < m.num_action_units * m.num_muscles; ++i) {
+    if (!Finite(m.au_from_muscle[i]) || m.au_from_muscle[i] < 0.0f) {
+      return Status::Error(StatusCode::kInvalidArgument, "solver model: au_from_muscle[%d] must be finite and >= 0", i);
+    }
+  }
+  const int specials[3] = {m.eye_close_muscle_left, m.eye_close_muscle_right, m.jaw_open_muscle};
+  for (int s : specials) {
+    if (s < -1 || s >= m.num_muscles) {
+      return Status::Error(StatusCode::kInvalidArgument, "solver model: eye/jaw muscle index %d out of range", s);
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& config) {
+  MYOFACE_RETURN_IF_ERROR(ValidateConfig(config));
+  MYOFACE_RETURN_IF_ERROR(ValidateModel(model, config));
+  auto impl = std::make_unique<Impl>();
+  Impl& s = *impl;
+  s.model = model;
+  s.config = config;
+  s.L = model.num_points;
+  s.M = model.num_muscles;
+  for (int m = 0; m < s.M; ++m) {
+    s.lo[m] = model.lo[m];
+    s.hi[m] = model.hi[m];
+    s.range[m] = model.hi[m] - model.lo[m];
+    s.rest[m] = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
+    s.gain[m] = 1.0f;
+    s.x_lo[m] = s.lo[m];
+    s.x_hi[m] = s.hi[m];
+  }
+  for (int j = s.M; j < s.M + solver_detail::kPoseUnknowns; ++j) {
+    s.x_lo[j] = -INFINITY;
+    s.x_hi[j] = INFINITY;
+  }
+  for (int k = 0; k < s.L; ++k) s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
+  s.calibration.num_points = s.L;
+  s.calibration.num_muscles = s.M;
+  for (int m = 0; m < kMaxMuscles; ++m) s.calibration.gain[m] = 1.0f;
+  // Size every workspace to its maximum now, so no frame ever grows one.
+  s.H.resize(solver_detail::kMaxUnknowns, solver_detail::kMaxUnknowns);
+  s.g.resize(solver_detail::kMaxUnknowns);
+  s.c.resize(solver_detail::kMaxUnknowns);
+  s.expressions.Init(model, s.range);
+  s.ConfigureFilters();
+  // Eq. (4): each muscle's feature point is the mapped point it moves most (in the image
+  // plane of a frontal view), at rest.
+  s.Evaluate(s.rest, true);
+  for (int m = 0; m < s.M; ++m) {
+    s.eq4_point[m] = -1;
+    float best = 1e-12f;
+    for (int k = 0; k < s.L; ++k) {
+      if (model.landmark_index[k] < 0) continue;
+      const float dx = s.jac[(3 * k) * s.M + m], dy = s.jac[(3 * k + 1) * s.M + m];
+      const float n2 = dx * dx + dy * dy;
+      if (n2 > best) {
+        best = n2;
+        s.eq4_point[m] = k;
+        s.eq4_dir[2 * m] = dx;
+        s.eq4_dir[2 * m + 1] = dy;
+      }
+    }
+  }
+  impl_ = std::move(impl);
+  return Status::Ok();
+}
+
+void ContractionSolver::Reset() {
+  if (impl_) impl_->ResetTemporal();
+}
+
+Status ContractionSolver::SetCalibration(const PersonCalibration& cal) {
+  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: SetCalibration before Init");
+  Impl& s = *impl_;
+  if (cal.num_points != s.L || cal.num_muscles != s.M) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "calibration is for %d points / %d muscles, the rig has %d / %d", cal.num_points,
+                         cal.num_muscles, s.L, s.M);
+  }
+  for (int i = 0; i < 3 * s.L; ++i) {
+    if (cal.has_neutral && !Finite(cal.neutral_offset[i])) {
+      return Status::Error(StatusCode::kInvalidArgument, "calibration: neutral_offset[%d] is not finite", i);
+    }
+  }
+  for (int m = 0; m < s.M; ++m) {
+    if (cal.has_gains && (!Finite(cal.gain[m]) || !(cal.gain[m] > 0.0f))) {
+      return Status::Error(StatusCode::kInvalidArgument, "calibration: gain[%d] = %g must be > 0", m,
+                           static_cast<double>(cal.gain[m]));
+    }
+  }
+  s.calibration = cal;
+  for (int m = 0; m < s.M; ++m) s.gain[m] = cal.has_gains ? cal.gain[m] : 1.0f;
+  s.ResetTemporal();
+  return Status::Ok();
+}
+
+void ContractionSolver::ClearCalibration() {
+  if (!impl_) return;
+  Impl& s = *impl_;
+  s.calibration = PersonCalibration();
+  s.calibration.num_points = s.L;
+  s.calibration.num_muscles = s.M;
+  for (int m = 0; m < kMaxMuscles; ++m) s.calibration.gain[m] = 1.0f;
+  for (int m = 0; m < s.M; ++m) s.gain[m] = 1.0f;
+  s.ResetTemporal();
+}
+
+Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out) {
+  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateNeutral before Init");
+  if (!frames || num_frames < 1 || !out) {
+    return Status::Error(StatusCode::kInvalidArgument, "CalibrateNeutral: need frames (got %d) and an output", num_frames);
+  }
+  Impl& s = *impl_;
+  const PersonCalibration saved = s.calibration;
+  // Offsets so far (pass 0: none), refined by a second pass that fits the pose to the
+  // person's neutral rather than to the model's.
+  std::vector<float> offset(3 * s.L, 0.0f);
+  std::vector<float> samples;
+  std::vector<float> column;
+  int used_frames = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    s.calibration.has_neutral = true;
+    for (int i = 0; i < 3 * s.L; ++i) s.calibration.neutral_offset[i] = offset[i];
+    samples.assign(static_cast<size_t>(num_frames) * 3 * s.L, NAN);
+    used_frames = 0;
+    for (int f = 0; f < num_frames; ++f) {
+      if (s.Gather(frames[f]) != InvalidReason::kNone) continue;
+      s.Evaluate(s.rest, false);
+      WeakPose pose;
+      if (!solver_detail::FitAffinePose(s.PoseInput(s.w_pose), &pose)) continue;
+      solver_detail::RefinePose(s.PoseInput(s.w_pose), 10, &pose);
+      for (int i = 0; i < s.n_used; ++i) {
+        const int k = s.used_point[i];
+        const float* X = s.xyz + 3 * k;
+        const Eigen::Vector3f Y = pose.R * Eigen::Vector3f(X[0], X[1], X[2]);
+        const float ru = (s.u[i] - (pose.s * Y.x() + pose.t.x())) / pose.s;
+        const float rv = (s.v[i] - (pose.s * Y.y() + pose.t.y())) / pose.s;
+        // Back into model axes within the image plane (depth is not observable).
+        const Eigen::Vector3f o = pose.R.row(0).transpose() * ru + pose.R.row(1).transpose() * rv;
+        for (int a = 0; a < 3; ++a) samples[(static_cast<size_t>(f) * s.L + k) * 3 + a] = o[a];
+      }
+      ++used_frames;
+    }
+    if (used_frames == 0) break;
+    // Per-coordinate median: robust to blinks and tracker glitches in a few frames.
+    for (int i = 0; i < 3 * s.L; ++i) {
+      column.clear();
+      for (int f = 0; f < num_frames; ++f) {
+        const float x = samples[static_cast<size_t>(f) * 3 * s.L + i];
+        if (Finite(x)) column.push_back(x);
+      }
+      if (column.empty()) continue;
+      const size_t mid = column.size() / 2;
+      std::nth_element(column.begin(), column.begin() + mid, column.end());
+      float med = column[mid];
+      if (column.size() % 2 == 0) {
+        med = 0.5f * (med + *std::max_element(column.begin(), column.begin() + mid));
+      }
+      offset[i] += med;
+    }
+  }
+  s.calibration = saved;
+  if (used_frames == 0) {
+    return Status::Error(StatusCode::kInvalidArgument, "CalibrateNeutral: none of the %d frames is usable", num_frames);
+  }
+  out->num_points = s.L;
+  out->num_muscles = s.M;
+  out->has_neutral = true;
+  out->neutral_frames = used_frames;
+  for (int i = 0; i < 3 * s.L; ++i) out->neutral_offset[i] = offset[i];
+  if (!out->has_gains) {
+    for (int m = 0; m < kMaxMuscles; ++m) out->gain[m] = 1.0f;
+  }
+  return Status::Ok();
+}
+
+Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* expression_index, int num_frames,
+                                         PersonCalibration* cal) {
+  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateGains before Init");
+  if (!frames || !expression_index || num_frames < 1 || !cal) {
+    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: need frames (got %d), labels and a calibration",
+                         num_frames);
+  }
+  Impl& s = *impl_;
+  if (cal->num_points != s.L || cal->num_muscles != s.M) {
+    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: calibration is for %d points / %d muscles, rig has %d / %d",
+                         cal->num_points, cal->num_muscles, s.L, s.M);
+  }
+  const PersonCalibration saved = s.calibration;
+  const SolverMethod saved_method = s.config.method;
+  PersonCalibration unit = *cal;
+  unit.has_gains = false;
+  for (int m = 0; m < kMaxMuscles; ++m) unit.gain[m] = 1.0f;
+  MYOFACE_RETURN_IF_ERROR(SetCalibration(unit));
+  s.config.method = SolverMethod::kBoundedLeastSquares;
+  double num[kMaxMuscles] = {}, den[kMaxMuscles] = {};
+  int solved = 0;
+  Status status;
+  for (int f = 0; f < num_frames; ++f) {
+    const int e = expression_index[f];
+    if (e < 0 || e >= s.model.num_expressions) {
+      status = Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: frame %d expression index %d not in 0..%d", f, e,
+                             s.model.num_expressions - 1);
+      break;
+    }
+    if (s.SolveFrame(frames[f], false) != InvalidReason::kNone) continue;
+    const float* target = s.model.expression_c + e * s.M;
+    for (int m = 0; m < s.M; ++m) {
+      num[m] += static_cast<double>(target[m]) * s.c_out[m];
+      den[m] += static_cast<double>(s.c_out[m]) * s.c_out[m];
+    }
+    ++solved;
+  }
+  s.config.method = saved_method;
+  MYOFACE_RETURN_IF_ERROR(SetCalibration(saved));
+  if (!status.ok()) return status;
+  if (solved == 0) {
+    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: none of the %d frames could be solved", num_frames);
+  }
+  for (int m = 0; m < kMaxMuscles; ++m) cal->gain[m] = 1.0f;
+  for (int m = 0; m < s.M; ++m) {
+    // A muscle the posed frames barely moved (relative to its range) keeps gain 1.
+    const double floor = 1e-4 * s.range[m] * s.range[m];
+    if (den[m] > floor && num[m] > 0.0) {
+      cal->gain[m] = std::max(s.config.min_gain, std::min(s.config.max_gain, static_cast<float>(num[m] / den[m])));
+    }
+  }
+  cal->has_gains = true;
+  return Status::Ok();
+}
+
+Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
+  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: Solve before Init");
+  if (!state) return Status::Error(StatusCode::kInvalidArgument, "solver: null FaceState");
+  Impl& s = *impl_;
+  // Time since the last frame (for the filter) and since the last valid one (hold/decay).
+  float dt = s.config.default_frame_dt_s;
+  if (s.has_last_time && lm.time_s > s.last_time) dt = static_cast<float>(lm.time_s - s.last_time);
+  s.last_time = lm.time_s;
+  s.has_last_time = true;
+  const bool recent = s.has_last_valid && s.has_prev &&
+                      (lm.time_s - s.last_valid_time) <= s.config.hold_time_s + 1e-9;
+  const InvalidReason reason = s.SolveFrame(lm, recent);
+  if (reason != InvalidReason::kNone) {
+    s.Hold(lm, reason, state);
+    return Status::Ok();
+  }
+  // The unsmoothed solution is the next frame's prior and pose start.
+  for (int m = 0; m < s.M; ++m) s.prev_c[m] = s.c_out[m];
+  s.prev_pose = s.pose;
+  s.has_prev = true;
+  if (s.config.smoothing.enabled) s.Smooth(dt, !recent);
+
+  FaceState& st = *state;
+  st = FaceState();
+  st.frame = lm.frame;
+  st.time_s = lm.time_s;
+  st.valid = true;
+  st.holding = false;
+  st.reason = InvalidReason::kNone;
+  st.calibrated = s.calibration.has_neutral;
+  PoseToHeadPose(s.pose, &st.pose);
+  st.residual_px = s.residual_px;
+  st.num_muscles = s.M;
+  for (int m = 0; m < s.M; ++m) st.contraction[m] = s.c_out[m];
+  s.FillDerived(&st);
+  s.last_valid = st;
+  s.last_valid_time = lm.time_s;
+  s.has_last_valid = true;
+  return Status::Ok();
+}
+
+}  // namespace myoface
