@@ -24,3 +24,9 @@ if(TARGET myoface)
   target_compile_definitions(test_sinks_receive_cli PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
   add_dependencies(test_sinks_receive_cli myoface)
 endif()
+
+if(MYOFACE_BUILD_BENCHMARKS)
+  add_executable(bench_sinks bench_sinks.cpp)
+  target_link_libraries(bench_sinks PRIVATE myoface_platform_sinks myoface_sinks_test_util benchmark::benchmark
+                        myoface_warnings)
+endif()
