@@ -1,0 +1,13 @@
+# myoface_render: software rasteriser (z-buffer, Gouraud/Lambert, wireframe, overlays,
+# PNG via stb_image_write), rig rendering and contact sheets, glTF 2.0 export (tinygltf).
+add_library(myoface_render STATIC
+  src/gltf_export.cpp
+  src/png_writer.cpp
+  src/rasterizer.cpp
+  src/rig_observability.cpp
+  src/rig_render.cpp
+  src/text.cpp
+)
+target_include_directories(myoface_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+find_package(TinyGLTF REQUIRED)
+target_link_libraries(myoface_render PUBLIC myoface_runtime PRIVATE TinyGLTF::TinyGLTF Eigen3::Eigen myoface_warnings)

@@ -1,0 +1,32 @@
+// PNG output through stb_image_write (Debian libstb-dev). The implementation is compiled
+// here with static linkage so it cannot clash with another copy elsewhere in a binary.
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#define STB_IMAGE_WRITE_STATIC
+#if defined(__GNUC__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-function"
+#endif
+#include <stb/stb_image_write.h>
+#if defined(__GNUC__)
+#pragma GCC diagnostic pop
+#endif
+
+#include "myoface/render/rasterizer.h"
+
+namespace myoface::render {
+
+Status WritePng(const RgbImage& image, const std::string& path) {
+  if (image.width <= 0 || image.height <= 0 ||
+      image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3) {
+    return Status::Error(StatusCode::kInvalidArgument, "png: image %dx%d has %zu bytes",
+                         image.width, image.height, image.rgb.size());
+  }
+  if (!stbi_write_png(path.c_str(), image.width, image.height, 3, image.rgb.data(),
+                      image.width * 3)) {
+    return Status::Error(StatusCode::kIoError, "png: cannot write %s", path.c_str());
+  }
+  return Status::Ok();
+}
+
+}  // namespace myoface::render
