@@ -9,6 +9,7 @@ add_library(myoface_platform_input
   src/landmark_csv.cpp
   src/camera_frame.cpp
   src/frame_recycler.cpp
+  src/frame_source_factory.cpp
 )
 add_library(myoface::platform_input ALIAS myoface_platform_input)
 target_include_directories(myoface_platform_input PUBLIC

@@ -266,6 +266,7 @@ struct DlibLandmarkDetector::Impl {
   std::vector<float> ref_features, cur_features;
   bool have_ref_features = false;
   float last_correlation = 0;
+  float last_score = 0;
   // Detector box relative to the landmarks' ShapeFrame at the last detection.
   float box_dx = 0, box_dy = 0, box_w = 0, box_h = 0;
 
@@ -491,6 +492,7 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
           scale_change <= m.options.lost_scale_change) {
         out->success = true;
         out->tracked = true;
+        out->detection_score = m.last_score;  // the detection this track descends from
         m.Remember(*out, false);
         ++m.frames_since_detection;
         ++m.stats.tracked;
@@ -531,6 +533,7 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
   out->success = true;
   out->tracked = false;
   out->detection_score = static_cast<float>(best.detection_confidence);
+  m.last_score = out->detection_score;
   m.Remember(*out, true);
   return Status::Ok();
 }

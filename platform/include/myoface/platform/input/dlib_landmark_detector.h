@@ -56,7 +56,8 @@ struct DlibDetectorStats {
 /// Most faces DetectFaces() reports.
 constexpr int kMaxDetectedFaces = 16;
 
-/// See the file comment. Per-point confidence: dlib gives none; a point inside the image
+/// See the file comment. Landmarks::detection_score is the HOG score of the detection; on
+/// tracked frames, that of the detection the track started from. Per-point confidence: dlib gives none; a point inside the image
 /// gets 1.0 and a point the predictor placed outside it gets 0.0 (docs/platform.md).
 class DlibLandmarkDetector final : public LandmarkDetector {
  public:

@@ -1,0 +1,173 @@
+// bench_input: per-frame cost of the platform input path.
+//   detect      full HOG detection + landmarks (dlib), 512x512 photo and 640x480 frame
+//   track       tracking frame: shape predictor only (myoface's allocation-free cascade)
+//   dlib_own    the same prediction through dlib's own shape_predictor, for comparison
+//   y4m         a 640x480 Y4M frame read from disk; and read + tracking
+//   png         stb_image decode of the 512x512 RGB photo
+// The 640x480 clip is made from the astronaut photo with ffmpeg at start-up.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+
+#include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/input/image_source.h"
+#include "myoface/platform/input/y4m_source.h"
+
+namespace {
+
+using namespace myoface;
+using namespace myoface::platform;
+
+const char* kPhoto = "/usr/lib/python3/dist-packages/skimage/data/astronaut.png";
+
+std::string Clip640() {
+  static std::string path;
+  if (!path.empty()) return path;
+  const std::string p = "/tmp/myoface_bench_input_640x480.y4m";
+  const std::string cmd = std::string(MYOFACE_FFMPEG) + " -nostdin -loglevel error -y -loop 1 -i " +
+                          kPhoto +
+                          " -vf \"scale=384:384,pad=700:480:158:48:black,crop=640:480:'30+n':0\" -frames:v 30 "
+                          "-pix_fmt gray " + p;
+  if (std::string(MYOFACE_FFMPEG).empty() || std::system(cmd.c_str()) != 0) return "";
+  path = p;
+  return path;
+}
+
+struct Photo {
+  ImageSource source{kPhoto};
+  GrayView view;
+  bool ok = false;
+  Photo() {
+    Status why;
+    ok = source.Open().ok() && source.Next(&view, &why) == FrameResult::kFrame;
+  }
+};
+
+Photo& ThePhoto() {
+  static Photo p;
+  return p;
+}
+
+DlibLandmarkDetector* Detector(bool dlib_own) {
+  static std::unique_ptr<DlibLandmarkDetector> ours, theirs;
+  auto& d = dlib_own ? theirs : ours;
+  if (!d) {
+    DlibDetectorOptions options;
+    options.model_path = MYOFACE_DLIB_MODEL;
+    options.redetect_every = 0;
+    options.use_dlib_shape_predictor = dlib_own;
+    d = std::make_unique<DlibLandmarkDetector>(options);
+    if (!d->Init(640, 640).ok()) d.reset();
+  }
+  return d.get();
+}
+
+void BM_DetectPhoto512(benchmark::State& state) {
+  auto* det = Detector(false);
+  if (!det || !ThePhoto().ok) return state.SkipWithError("no dlib model or photo");
+  Landmarks lm;
+  for (auto _ : state) {
+    det->Reset();
+    det->Detect(ThePhoto().view, &lm);
+    benchmark::DoNotOptimize(lm.x_px[0]);
+  }
+  if (!lm.success) state.SkipWithError("no face");
+}
+BENCHMARK(BM_DetectPhoto512)->Unit(benchmark::kMillisecond);
+
+void BM_Detect640x480(benchmark::State& state) {
+  auto* det = Detector(false);
+  const std::string clip = Clip640();
+  if (!det || clip.empty()) return state.SkipWithError("no dlib model or ffmpeg");
+  Y4mSource src(clip);
+  GrayView v;
+  Status why;
+  if (!src.Open().ok() || src.Next(&v, &why) != FrameResult::kFrame) return state.SkipWithError("clip");
+  Landmarks lm;
+  for (auto _ : state) {
+    det->Reset();
+    det->Detect(v, &lm);
+    benchmark::DoNotOptimize(lm.x_px[0]);
+  }
+  if (!lm.success) state.SkipWithError("no face");
+}
+BENCHMARK(BM_Detect640x480)->Unit(benchmark::kMillisecond);
+
+void TrackOn(benchmark::State& state, bool dlib_own) {
+  auto* det = Detector(dlib_own);
+  if (!det || !ThePhoto().ok) return state.SkipWithError("no dlib model or photo");
+  Landmarks lm;
+  det->Reset();
+  det->Detect(ThePhoto().view, &lm);
+  for (auto _ : state) {
+    det->Detect(ThePhoto().view, &lm);
+    benchmark::DoNotOptimize(lm.x_px[0]);
+  }
+  if (!lm.tracked) state.SkipWithError("did not track");
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+void BM_Track(benchmark::State& state) { TrackOn(state, false); }
+void BM_TrackDlibOwnPredictor(benchmark::State& state) { TrackOn(state, true); }
+BENCHMARK(BM_Track)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrackDlibOwnPredictor)->Unit(benchmark::kMicrosecond);
+
+void BM_Y4mNext640x480(benchmark::State& state) {
+  const std::string clip = Clip640();
+  if (clip.empty()) return state.SkipWithError("no ffmpeg");
+  Y4mSourceOptions options;
+  options.loop = true;
+  Y4mSource src(clip, options);
+  if (!src.Open().ok()) return state.SkipWithError("clip");
+  GrayView v;
+  Status why;
+  for (auto _ : state) {
+    src.Next(&v, &why);
+    benchmark::DoNotOptimize(v.data);
+  }
+}
+BENCHMARK(BM_Y4mNext640x480)->Unit(benchmark::kMicrosecond);
+
+void BM_Y4mPlusTrack640x480(benchmark::State& state) {
+  auto* det = Detector(false);
+  const std::string clip = Clip640();
+  if (!det || clip.empty()) return state.SkipWithError("no dlib model or ffmpeg");
+  Y4mSourceOptions options;
+  options.loop = true;
+  Y4mSource src(clip, options);
+  if (!src.Open().ok()) return state.SkipWithError("clip");
+  GrayView v;
+  Status why;
+  Landmarks lm;
+  det->Reset();
+  uint64_t tracked = 0, frames = 0;
+  for (auto _ : state) {
+    src.Next(&v, &why);
+    det->Detect(v, &lm);
+    tracked += lm.tracked ? 1 : 0;
+    ++frames;
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["tracked_share"] = frames ? static_cast<double>(tracked) / static_cast<double>(frames) : 0;
+}
+BENCHMARK(BM_Y4mPlusTrack640x480)->Unit(benchmark::kMicrosecond);
+
+void BM_DecodePng512(benchmark::State& state) {
+  ImageSourceOptions options;
+  options.loop = true;
+  ImageSource src(kPhoto, options);
+  if (!src.Open().ok()) return state.SkipWithError("no photo");
+  GrayView v;
+  Status why;
+  for (auto _ : state) {
+    src.Next(&v, &why);
+    benchmark::DoNotOptimize(v.data);
+  }
+}
+BENCHMARK(BM_DecodePng512)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
