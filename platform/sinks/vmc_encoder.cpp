@@ -1,4 +1,4 @@
-// The VMC protocol encoder (performer -> marionette). One bundle per frame, about 600
+// The VMC protocol encoder (performer -> marionette). One bundle per frame, 640
 // bytes: /VMC/Ext/OK, /VMC/Ext/T, /VMC/Ext/Bone/Pos, 12 x /VMC/Ext/Blend/Val, Apply.
 #include "myoface/platform/sinks/vmc_encoder.h"
 

@@ -150,6 +150,9 @@ TEST(MyofaceEncoder, WorstCaseSizesSplitUnderTheMtu) {
     ASSERT_TRUE(dec.Decode(batch->data[i], batch->size[i], d.get()).ok());
     landmark_points += d->has_landmarks ? d->landmark_n : 0;
     states += d->has_state ? 1 : 0;
+    if (d->has_state) {
+      EXPECT_EQ(batch->size[i], 1044u) << "the documented worst-case main bundle";
+    }
   }
   EXPECT_EQ(states, 1);
   EXPECT_EQ(landmark_points, kMaxLandmarks);
@@ -240,6 +243,7 @@ TEST(Encoders, NonFiniteInputNeverReachesTheWire) {
   ASSERT_TRUE(ve.Encode(f, batch.get()).ok());
   EXPECT_GT(batch->nonfinite_replaced, 0);
   ASSERT_EQ(batch->count, 1);
+  EXPECT_EQ(batch->size[0], 640u) << "documented VMC bundle size";
   EXPECT_FALSE(HasNonFiniteWord(batch->data[0], batch->size[0]));
   auto v = std::make_unique<VmcDatagram>();
   EXPECT_TRUE(DecodeVmc(batch->data[0], batch->size[0], v.get()).ok());
