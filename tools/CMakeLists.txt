@@ -7,14 +7,23 @@ foreach(part rigc riggen render)
   endif()
 endforeach()
 
+if(TARGET myoface_platform_input AND TARGET myoface_platform_sinks AND TARGET myoface_render)
+  add_subdirectory(run)
+endif()
+
 # Every tools/cli/cmd_*.cpp is one subcommand; they self-register (see cli/command.h).
 file(GLOB MYOFACE_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+if(NOT TARGET myoface_run)
+  # `run` needs the platform layer and the renderer; a core-only build has no main job.
+  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(run|calibrate)\\.cpp$")
+endif()
 add_executable(myoface cli/main.cpp ${MYOFACE_CLI_COMMANDS})
 target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}")
 target_include_directories(myoface PRIVATE cli)
 target_link_libraries(myoface PRIVATE CLI11::CLI11 myoface_runtime myoface_warnings)
 # Libraries the subcommands need, linked only when their folder exists in this build.
-foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input myoface_platform_sinks)
+foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input myoface_platform_sinks
+            myoface_run)
   if(TARGET ${lib})
     target_link_libraries(myoface PRIVATE ${lib})
   endif()

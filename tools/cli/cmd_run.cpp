@@ -1,0 +1,223 @@
+// `myoface run`: the main job. Frame source -> landmarks -> solver -> deformation ->
+// sinks (UDP in three protocols, CSV, FAP, preview PNGs). See docs/architecture.md.
+//
+// Exit codes: 0 the input ended / --max-frames reached; 1 a runtime failure (source lost
+// for good, unreadable input); 2 a usage or configuration error (nothing ran);
+// 130 stopped by SIGINT/SIGTERM after a clean shutdown.
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "command.h"
+#include "myoface/platform/input/camera_source.h"
+#include "rig_loading.h"
+#include "run_loop.h"
+#include "run_options.h"
+
+namespace {
+
+using myoface::Status;
+using myoface::run::RunOptions;
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnSignal(int) { g_stop = 1; }
+
+struct RunArgs {
+  RunOptions opts;
+  std::string config;
+  std::vector<std::string> udp;
+  std::vector<std::string> protocols;
+  std::string smoothing = "on";
+  std::string on_source_loss;
+};
+
+int Execute(RunArgs& a, CLI::App* cmd) {
+  using namespace myoface::cli;
+  RunOptions& o = a.opts;
+  // The config file is read first into a fresh options struct; then every option given on
+  // the command line is applied over it.
+  if (!a.config.empty()) {
+    RunOptions from_file;
+    Status st = myoface::run::LoadRunConfig(a.config, &from_file);
+    if (!st.ok()) {
+      std::fprintf(stderr, "myoface run: %s\n", st.message());
+      return kExitUsage;
+    }
+    RunOptions cli = o;
+    o = from_file;
+    auto given = [&](const char* name) { return cmd->count(name) > 0; };
+    if (given("--camera")) { o.camera = cli.camera; o.camera_given = true; }
+    if (given("--input")) o.input = cli.input;
+    if (given("--landmarks")) o.landmarks = cli.landmarks;
+    if (given("--rig")) o.rig = cli.rig;
+    if (given("--calibrate-neutral")) o.calibrate_neutral = cli.calibrate_neutral;
+    if (given("--calibration")) o.calibration = cli.calibration;
+    if (given("--record")) o.record_csv = cli.record_csv;
+    if (given("--record-landmarks")) o.record_landmarks = cli.record_landmarks;
+    if (given("--fap")) o.fap = cli.fap;
+    if (given("--preview")) o.preview_dir = cli.preview_dir;
+    if (given("--preview-every")) o.preview_every = cli.preview_every;
+    if (given("--send-landmarks")) o.send_landmarks = cli.send_landmarks;
+    if (given("--min-cutoff")) o.min_cutoff = cli.min_cutoff;
+    if (given("--beta")) o.beta = cli.beta;
+    if (given("--hold")) o.hold_seconds = cli.hold_seconds;
+    if (given("--method")) o.method = cli.method;
+    if (given("--dlib-model")) o.dlib_model = cli.dlib_model;
+    if (given("--redetect-every")) o.redetect_every = cli.redetect_every;
+    if (given("--threads")) o.threads = cli.threads;
+    if (given("--max-frames")) o.max_frames = cli.max_frames;
+    if (given("--quiet")) o.quiet = cli.quiet;
+    if (given("--width")) o.camera_width = cli.camera_width;
+    if (given("--height")) o.camera_height = cli.camera_height;
+    if (given("--fps")) o.camera_fps = cli.camera_fps;
+    if (given("--retry-max")) o.retry_max = cli.retry_max;
+    if (given("--retry-backoff")) o.retry_backoff_s = cli.retry_backoff_s;
+    if (given("--status-every")) o.status_every_s = cli.status_every_s;
+    if (given("--smoothing")) o.smoothing = a.smoothing == "on";
+    if (!a.udp.empty()) o.udp.clear();
+  } else {
+    o.smoothing = a.smoothing == "on";
+  }
+  if (cmd->count("--camera")) o.camera_given = true;
+  if (o.camera_given && o.camera.empty()) o.camera = "0";
+  if (!a.on_source_loss.empty())
+    o.on_source_loss = a.on_source_loss == "stop" ? myoface::run::SourceLossPolicy::kStop
+                                                  : myoface::run::SourceLossPolicy::kRetry;
+  // --udp HOST:PORT, each with the --protocol at the same position (or the last one given,
+  // or myoface when none).
+  for (std::size_t i = 0; i < a.udp.size(); ++i) {
+    myoface::run::UdpTarget t;
+    Status st = myoface::run::ParseHostPort(a.udp[i], &t.host, &t.port);
+    if (!st.ok()) {
+      std::fprintf(stderr, "myoface run: --udp %s\n", st.message());
+      return kExitUsage;
+    }
+    if (i < a.protocols.size()) t.protocol = a.protocols[i];
+    else if (!a.protocols.empty()) t.protocol = a.protocols.back();
+    o.udp.push_back(t);
+  }
+  if (a.protocols.size() > a.udp.size() && !a.udp.empty()) {
+    std::fprintf(stderr, "myoface run: more --protocol than --udp options\n");
+    return kExitUsage;
+  }
+  Status st = myoface::run::ValidateRunOptions(o);
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface run: %s\n", st.message());
+    return kExitUsage;
+  }
+  // No input named: camera 0 if there is one, else say how to give an input.
+  if (!o.camera_given && o.input.empty() && o.landmarks.empty()) {
+    std::vector<myoface::platform::CameraInfo> cams;
+    if (myoface::platform::CameraSupportBuiltIn() && myoface::platform::ListCameras(&cams).ok() && !cams.empty()) {
+      o.camera = "0";
+      o.camera_given = true;
+    } else {
+      std::fprintf(stderr,
+                   "myoface run: no input given and no camera found.\n"
+                   "  give one of: --camera INDEX|ID, --input FILE|DIR|GLOB|clip.y4m, "
+                   "--landmarks file.csv|file.pts\n");
+      return kExitUsage;
+    }
+  }
+
+  myoface::rigc::LoadedRig rig;
+  st = myoface::cli::LoadCommandRig(o.rig, &rig);
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface run: %s\n", st.message());
+    return kExitUsage;
+  }
+  myoface::run::RunLoop loop;
+  st = loop.Init(o, *rig.rig());
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface run: %s\n", st.message());
+    return st.code() == myoface::StatusCode::kInvalidArgument ? kExitUsage : kExitError;
+  }
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof(sa));
+  sa.sa_handler = OnSignal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  // A receiver that vanishes must never kill us through SIGPIPE (UDP does not raise it,
+  // but a --record path on a FIFO could).
+  std::signal(SIGPIPE, SIG_IGN);
+
+  myoface::run::RunEnd end = loop.Run(&g_stop);
+  loop.PrintSummary(stdout);
+  std::fflush(stdout);
+  switch (end) {
+    case myoface::run::RunEnd::kInputEnded:
+    case myoface::run::RunEnd::kMaxFrames: return kExitOk;
+    case myoface::run::RunEnd::kSignal: return kExitInterrupted;
+    case myoface::run::RunEnd::kSourceLost:
+    case myoface::run::RunEnd::kError:
+      std::fprintf(stderr, "myoface run: %s\n", loop.end_status().message());
+      return kExitError;
+  }
+  return kExitError;
+}
+
+void Setup(CLI::App& app, int* exit_code) {
+  auto args = std::make_shared<RunArgs>();
+  RunOptions& o = args->opts;
+  CLI::App* cmd = app.add_subcommand(
+      "run", "Track a face and stream muscle contractions, head pose and expressions");
+  cmd->add_option("--config", args->config, "TOML config file (command line overrides it)")
+      ->check(CLI::ExistingFile);
+  auto* in = cmd->add_option_group("input", "Where frames come from (one of)");
+  in->add_option("--camera", o.camera, "Camera index or libcamera id (default: camera 0)")
+      ->expected(0, 1);
+  in->add_option("--input", o.input, "Image file, directory, glob, or .y4m video");
+  in->add_option("--landmarks", o.landmarks, "Landmark file (.csv sequence or .pts), no detection");
+  cmd->add_option("--width", o.camera_width, "Camera width")->capture_default_str();
+  cmd->add_option("--height", o.camera_height, "Camera height")->capture_default_str();
+  cmd->add_option("--fps", o.camera_fps, "Camera frame rate (also the rate of landmark files)")
+      ->capture_default_str();
+  myoface::cli::AddRigOption(cmd, &o.rig);
+  cmd->add_option("--calibrate-neutral", o.calibrate_neutral,
+                  "Take the first N frames with a face as the person's neutral");
+  cmd->add_option("--calibration", o.calibration, "Load a saved calibration (myoface calibrate)");
+  cmd->add_option("--udp", args->udp, "Stream to HOST:PORT (repeatable)");
+  cmd->add_option("--protocol", args->protocols,
+                  "Protocol of the --udp at the same position: myoface | vmc | openseeface")
+      ->check(CLI::IsMember({"myoface", "vmc", "openseeface"}));
+  cmd->add_flag("--send-landmarks", o.send_landmarks, "Add /myoface/landmarks to the myoface stream");
+  cmd->add_option("--record", o.record_csv, "Write one CSV row per frame");
+  cmd->add_option("--record-landmarks", o.record_landmarks, "Write the landmarks as CSV");
+  cmd->add_option("--fap", o.fap, "Write an MPEG-4 FAP file");
+  cmd->add_option("--preview", o.preview_dir, "Write preview PNGs into this directory");
+  cmd->add_option("--preview-every", o.preview_every, "Preview every N frames")
+      ->capture_default_str();
+  cmd->add_option("--smoothing", args->smoothing, "One Euro smoothing on|off")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  cmd->add_option("--min-cutoff", o.min_cutoff, "One Euro minimum cut-off, Hz")->capture_default_str();
+  cmd->add_option("--beta", o.beta, "One Euro speed coefficient")->capture_default_str();
+  cmd->add_option("--hold", o.hold_seconds, "Hold the last face this long, then relax, s")
+      ->capture_default_str();
+  cmd->add_option("--method", o.method, "Solver: lsq (bounded least squares) | eq4 (the paper's)")
+      ->check(CLI::IsMember({"lsq", "eq4"}))
+      ->capture_default_str();
+  cmd->add_option("--dlib-model", o.dlib_model, "dlib 68-point shape predictor")
+      ->capture_default_str();
+  cmd->add_option("--redetect-every", o.redetect_every, "Full face detection every N frames")
+      ->capture_default_str();
+  cmd->add_option("--threads", o.threads, "1 = single-threaded, 2..4 = pipelined stages")
+      ->check(CLI::Range(1, 4))
+      ->capture_default_str();
+  cmd->add_option("--max-frames", o.max_frames, "Stop after N frames (0 = no limit)");
+  cmd->add_option("--on-source-loss", args->on_source_loss, "retry | stop when the camera is lost")
+      ->check(CLI::IsMember({"retry", "stop"}));
+  cmd->add_option("--retry-max", o.retry_max, "Reopen attempts after a loss")->capture_default_str();
+  cmd->add_option("--retry-backoff", o.retry_backoff_s, "First back-off, s (doubles, max 8 s)")
+      ->capture_default_str();
+  cmd->add_option("--status-every", o.status_every_s, "Log line interval when not on a TTY, s")
+      ->capture_default_str();
+  cmd->add_flag("--quiet,-q", o.quiet, "No status line");
+  cmd->callback([args, cmd, exit_code] { *exit_code = Execute(*args, cmd); });
+}
+
+}  // namespace
+
+MYOFACE_COMMAND("run", Setup);

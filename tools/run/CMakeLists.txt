@@ -1,0 +1,13 @@
+# myoface_run: the main loop of `myoface run` (and its options/config), as a library so
+# tests can drive it with injected sources (fault injection) and check its outputs.
+find_package(tomlplusplus REQUIRED)
+add_library(myoface_run STATIC
+  run_config.cpp
+  run_loop.cpp
+  file_sinks.cpp
+  preview_writer.cpp
+)
+target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(myoface_run
+  PUBLIC myoface_runtime myoface_platform_input myoface_platform_sinks myoface_render
+  PRIVATE tomlplusplus::tomlplusplus myoface_warnings)

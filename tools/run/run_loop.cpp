@@ -1,0 +1,544 @@
+#include "run_loop.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstring>
+#include <ctime>
+#include <string>
+#include <thread>
+
+#include "file_sinks.h"
+#include "myoface/platform/input/camera_source.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/input/image_source.h"
+#include "myoface/platform/input/landmark_csv.h"
+#include "myoface/platform/input/landmark_pts.h"
+#include "myoface/platform/input/y4m_source.h"
+#include "myoface/platform/sinks/udp_stream_sink.h"
+#include "preview_writer.h"
+
+namespace myoface::run {
+
+using namespace myoface::platform;
+
+namespace {
+
+bool EndsWith(const std::string& s, const char* suffix) {
+  std::size_t n = std::strlen(suffix);
+  if (s.size() < n) return false;
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + i])) != suffix[i]) return false;
+  return true;
+}
+
+double UnixNow() {
+  timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+sinks::Protocol ProtocolFromName(const std::string& name) {
+  sinks::Protocol p = sinks::Protocol::kMyoface;
+  sinks::ParseProtocol(name.c_str(), &p);  // validated by ValidateRunOptions
+  return p;
+}
+
+}  // namespace
+
+/// Landmarks from a file instead of a detector: a CSV sequence or one .pts frame.
+class RunLoop::LandmarkFeed {
+ public:
+  explicit LandmarkFeed(std::string path) : path_(std::move(path)), csv_(path_) {}
+  Status Open() {
+    if (EndsWith(path_, ".pts")) {
+      pts_ = true;
+      MYOFACE_RETURN_IF_ERROR(ReadPts(path_.c_str(), &pts_frame_));
+      pts_frame_.success = true;
+      return Status::Ok();
+    }
+    return csv_.Open();
+  }
+  FrameResult Next(Landmarks* out, Status* why) {
+    if (pts_) {
+      if (pts_served_) return FrameResult::kEnd;
+      pts_served_ = true;
+      *out = pts_frame_;
+      return FrameResult::kFrame;
+    }
+    return csv_.Next(out, why);
+  }
+  const char* path() const { return path_.c_str(); }
+
+ private:
+  std::string path_;
+  LandmarkCsvSource csv_;
+  bool pts_ = false;
+  bool pts_served_ = false;
+  Landmarks pts_frame_;
+};
+
+RunLoop::RunLoop() : times_(std::make_unique<StageTimes>()) {}
+RunLoop::~RunLoop() {
+  if (source_) source_->Close();
+}
+
+void RunLoop::Log(const char* fmt, ...) {
+  // Rate limit: a broken input must not flood a board's journal. At most 5 lines per
+  // second; the number suppressed is reported with the next line that gets through.
+  double now = NowSeconds();
+  if (now - last_log_s_ < 0.2) {
+    ++suppressed_logs_;
+    return;
+  }
+  last_log_s_ = now;
+  char line[512];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(line, sizeof(line), fmt, ap);
+  va_end(ap);
+  if (tty_ && !opts_.quiet) std::fputs("\r\033[K", stderr);
+  if (suppressed_logs_) {
+    std::fprintf(stderr, "myoface: %s (%llu similar messages suppressed)\n", line,
+                 static_cast<unsigned long long>(suppressed_logs_));
+    suppressed_logs_ = 0;
+  } else {
+    std::fprintf(stderr, "myoface: %s\n", line);
+  }
+}
+
+Status RunLoop::Init(const RunOptions& options, const Rig& rig,
+                     std::unique_ptr<FrameSource> source,
+                     std::unique_ptr<LandmarkDetector> detector) {
+  opts_ = options;
+  rig_ = &rig;
+  tty_ = isatty(STDERR_FILENO) != 0;
+  MYOFACE_RETURN_IF_ERROR(ValidateRunOptions(opts_));
+
+  // --- runtime: arena for the solver binding and the deformer -----------------------
+  std::size_t arena_size = RigSolverBinding::ArenaBytes(rig) + Deformer::ArenaBytes(rig) + 256;
+  arena_bytes_.assign(arena_size, 0);
+  arena_ = std::make_unique<Arena>(arena_bytes_.data(), arena_bytes_.size());
+  MYOFACE_RETURN_IF_ERROR(binding_.Init(rig, arena_.get()));
+  MYOFACE_RETURN_IF_ERROR(deformer_.Init(rig, arena_.get()));
+  deformed_.assign(static_cast<std::size_t>(rig.num_vertices()) * 3, 0.0f);
+  std::copy(rig.neutral_xyz(), rig.neutral_xyz() + deformed_.size(), deformed_.begin());
+  ibug_vertex_.assign(68, -1);
+  for (int k = 0; k < rig.num_feature_points(); ++k) {
+    int ib = rig.feature_point(k).ibug;
+    if (ib >= 0 && ib < 68) ibug_vertex_[ib] = static_cast<int>(rig.feature_point(k).vertex);
+  }
+  points3d_.assign(68 * 3, 0.0f);
+
+  // --- solver --------------------------------------------------------------------
+  SolverConfig sc;
+  sc.method = opts_.method == "eq4" ? SolverMethod::kPaperEq4 : SolverMethod::kBoundedLeastSquares;
+  sc.smoothing.enabled = opts_.smoothing;
+  sc.smoothing.min_cutoff_hz = static_cast<float>(opts_.min_cutoff);
+  sc.smoothing.beta = static_cast<float>(opts_.beta);
+  sc.hold_time_s = static_cast<float>(opts_.hold_seconds);
+  MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), sc));
+  if (!opts_.calibration.empty()) {
+    std::FILE* f = std::fopen(opts_.calibration.c_str(), "rb");
+    if (!f)
+      return Status::Error(StatusCode::kNotFound, "calibration file %s: %s",
+                           opts_.calibration.c_str(), std::strerror(errno));
+    std::string text;
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+      text.append(buf, n);
+      if (text.size() > kMaxCalibrationTextBytes) break;
+    }
+    std::fclose(f);
+    if (text.size() > kMaxCalibrationTextBytes)
+      return Status::Error(StatusCode::kParseError, "calibration file %s: larger than %zu bytes",
+                           opts_.calibration.c_str(), kMaxCalibrationTextBytes);
+    PersonCalibration cal;
+    Status st = ParseCalibration(text.data(), text.size(), &cal);
+    if (!st.ok())
+      return Status::Error(st.code(), "calibration file %s: %s", opts_.calibration.c_str(),
+                           st.message());
+    st = solver_.SetCalibration(cal);
+    if (!st.ok())
+      return Status::Error(st.code(), "calibration file %s: %s", opts_.calibration.c_str(),
+                           st.message());
+    calib_done_ = true;
+  }
+  if (opts_.calibrate_neutral > 0) {
+    calib_frames_.resize(static_cast<std::size_t>(opts_.calibrate_neutral));
+  }
+
+  // --- names for the sinks --------------------------------------------------------
+  for (int m = 0; m < rig.num_muscles(); ++m) muscle_names_.push_back(rig.muscle(m).name);
+  for (int e = 0; e < rig.num_expressions(); ++e)
+    expression_names_.push_back(rig.expression(e).name);
+  sinks::StreamNames names;
+  names.rig_name = rig.name();
+  names.num_muscles = rig.num_muscles();
+  names.muscle_names = muscle_names_.data();
+  names.num_expressions = rig.num_expressions();
+  names.expression_names = expression_names_.data();
+
+  // --- input ----------------------------------------------------------------------
+  if (!opts_.landmarks.empty()) {
+    feed_ = std::make_unique<LandmarkFeed>(opts_.landmarks);
+    MYOFACE_RETURN_IF_ERROR(feed_->Open());
+  } else {
+    if (source) {
+      source_ = std::move(source);
+    } else if (!opts_.input.empty()) {
+      if (EndsWith(opts_.input, ".y4m")) {
+        Y4mSourceOptions yo;
+        yo.max_width = opts_.max_width;
+        yo.max_height = opts_.max_height;
+        source_ = std::make_unique<Y4mSource>(opts_.input, yo);
+      } else {
+        ImageSourceOptions io;
+        io.max_width = opts_.max_width;
+        io.max_height = opts_.max_height;
+        source_ = std::make_unique<ImageSource>(opts_.input, io);
+      }
+    } else {
+      CameraSourceOptions co;
+      const std::string& cam = opts_.camera;
+      bool numeric = !cam.empty() && std::all_of(cam.begin(), cam.end(), ::isdigit);
+      if (numeric) co.camera_index = std::atoi(cam.c_str());
+      else co.camera_id = cam;
+      co.width = opts_.camera_width;
+      co.height = opts_.camera_height;
+      co.fps = opts_.camera_fps;
+      co.max_width = opts_.max_width;
+      co.max_height = opts_.max_height;
+      source_ = MakeCameraSource(co);
+      if (!source_)
+        return Status::Error(StatusCode::kUnavailable,
+                             "this build has no camera support (libcamera); give --input FILE "
+                             "or --landmarks FILE");
+    }
+    MYOFACE_RETURN_IF_ERROR(source_->Open());
+    if (detector) {
+      detector_ = std::move(detector);
+    } else {
+      if (!DlibSupportBuiltIn())
+        return Status::Error(StatusCode::kUnavailable,
+                             "this build has no landmark detector (dlib); give --landmarks FILE");
+      DlibDetectorOptions dopt;
+      dopt.model_path = opts_.dlib_model;
+      dopt.redetect_every = opts_.redetect_every;
+      detector_ = std::make_unique<DlibLandmarkDetector>(dopt);
+    }
+    MYOFACE_RETURN_IF_ERROR(detector_->Init(opts_.max_width, opts_.max_height));
+  }
+
+  // --- sinks ----------------------------------------------------------------------
+  send_log_ = std::make_unique<sinks::SendErrorLog>();
+  for (const UdpTarget& t : opts_.udp) {
+    auto sink = std::make_unique<sinks::UdpStreamSink>();
+    sinks::UdpSinkConfig cfg;
+    cfg.protocol = ProtocolFromName(t.protocol);
+    std::string dest = t.host.find(':') != std::string::npos
+                           ? "[" + t.host + "]:" + std::to_string(t.port)
+                           : t.host + ":" + std::to_string(t.port);
+    cfg.destination = dest.c_str();
+    cfg.encoder.send_landmarks = opts_.send_landmarks;
+    Status st = sink->Init(cfg, names, send_log_.get());
+    if (!st.ok())
+      return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), t.protocol.c_str(),
+                           st.message());
+    udp_.push_back(std::move(sink));
+  }
+  files_ = std::make_unique<FileSinks>();
+  files_->Init(opts_, rig, names, [this](const char* msg) { Log("%s", msg); });
+  if (!opts_.preview_dir.empty()) {
+    preview_ = std::make_unique<PreviewWriter>();
+    Status st = preview_->Init(opts_.preview_dir, rig, opts_.max_width, opts_.max_height);
+    if (!st.ok()) {
+      // A preview that cannot be written must not stop the stream (robustness table).
+      Log("--preview disabled: %s", st.message());
+      preview_.reset();
+      ++counters_.file_errors;
+    }
+  }
+  start_s_ = last_status_s_ = NowSeconds();
+  return Status::Ok();
+}
+
+RunLoop::Step RunLoop::ReadAndDetect(double* t_read, double* t_lmk) {
+  double t0 = NowSeconds();
+  Status why;
+  if (feed_) {
+    FrameResult r = feed_->Next(&landmarks_, &why);
+    *t_read = NowSeconds() - t0;
+    *t_lmk = 0;
+    switch (r) {
+      case FrameResult::kFrame: break;
+      case FrameResult::kEnd: return Step::kEnd;
+      case FrameResult::kSkipped:
+        ++counters_.skipped;
+        Log("%s: %s", feed_->path(), why.message());
+        return Step::kNoFrame;
+      case FrameResult::kRetry: return Step::kNoFrame;
+      case FrameResult::kFatal:
+        end_status_ = why;
+        return Step::kError;
+    }
+    // Landmark files give no time base; count frames at the configured rate.
+    landmarks_.frame = counters_.frames;
+    landmarks_.time_s = counters_.frames / std::max(1.0, opts_.camera_fps);
+    ++counters_.frames;
+    return Step::kFrame;
+  }
+  FrameResult r = source_->Next(&view_, &why);
+  double t1 = NowSeconds();
+  *t_read = t1 - t0;
+  switch (r) {
+    case FrameResult::kFrame: break;
+    case FrameResult::kEnd: return Step::kEnd;
+    case FrameResult::kSkipped:
+      ++counters_.skipped;
+      Log("%s: %s", source_->Describe(), why.message());
+      return Step::kNoFrame;
+    case FrameResult::kRetry: return Step::kNoFrame;
+    case FrameResult::kFatal:
+      end_status_ = why;
+      return Step::kLost;
+  }
+  ++counters_.frames;
+  Status st = detector_->Detect(view_, &landmarks_);
+  *t_lmk = NowSeconds() - t1;
+  if (!st.ok()) {
+    Log("frame %llu: landmarks: %s", static_cast<unsigned long long>(view_.frame), st.message());
+    landmarks_.success = false;
+  }
+  landmarks_.frame = view_.frame;
+  landmarks_.time_s = view_.time_s;
+  return Step::kFrame;
+}
+
+void RunLoop::MaybeCalibrate() {
+  if (calib_done_ || calib_frames_.empty() || !landmarks_.success) return;
+  calib_frames_[static_cast<std::size_t>(calib_collected_++)] = landmarks_;
+  if (calib_collected_ < static_cast<int>(calib_frames_.size())) return;
+  // One-off set-up work at the end of the calibration window (not a per-frame cost).
+  PersonCalibration cal;
+  Status st = solver_.CalibrateNeutral(calib_frames_.data(), calib_collected_, &cal);
+  if (st.ok()) st = solver_.SetCalibration(cal);
+  if (st.ok()) {
+    Log("calibrated the neutral face from %d frames", calib_collected_);
+  } else {
+    Log("neutral calibration failed (%s); continuing with the model neutral", st.message());
+  }
+  calib_done_ = true;
+}
+
+void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
+  if (landmarks_.success) {
+    ++counters_.faces;
+    if (landmarks_.tracked) ++counters_.tracked;
+  }
+  MaybeCalibrate();
+  double t2 = NowSeconds();
+  Status st = solver_.Solve(landmarks_, &state_);
+  if (!st.ok()) {
+    Log("solver: %s", st.message());
+    state_.valid = false;
+  }
+  if (state_.valid) {
+    ++counters_.solved;
+    last_valid_ = state_;
+  } else if (landmarks_.success) {
+    ++counters_.invalid;
+  }
+  double t3 = NowSeconds();
+  // The solver holds the last valid state and decays it to neutral; the mesh follows
+  // what is streamed, so a lost face relaxes smoothly instead of freezing.
+  Status ds = deformer_.Deform(state_.contraction, deformed_.data());
+  if (!ds.ok()) Log("deform: %s", ds.message());
+  for (int k = 0; k < 68; ++k) {
+    int v = ibug_vertex_[k];
+    for (int a = 0; a < 3; ++a)
+      points3d_[k * 3 + a] = v >= 0 ? deformed_[static_cast<std::size_t>(v) * 3 + a] : 0.0f;
+  }
+  double t4 = NowSeconds();
+
+  sinks::StreamFrame frame;
+  frame.state = &state_;
+  frame.landmarks = &landmarks_;
+  frame.points3d_model = points3d_.data();
+  frame.unix_time_s = UnixNow();
+  uint64_t packets = 0, errors = 0;
+  for (auto& sink : udp_) {
+    Status ss = sink->Send(frame);
+    if (!ss.ok()) Log("%s: %s", sink->destination(), ss.message());
+    packets += sink->stats().datagrams_sent;
+    errors += sink->stats().total_errors();
+  }
+  counters_.packets = packets;
+  counters_.send_errors = errors;
+  files_->Write(frame, landmarks_);
+  if (preview_ && (counters_.frames - 1) % static_cast<uint64_t>(opts_.preview_every) == 0) {
+    Status ps = preview_->Write(feed_ ? nullptr : &view_, landmarks_, state_, deformed_.data());
+    if (!ps.ok()) {
+      ++counters_.file_errors;
+      Log("preview: %s", ps.message());
+    }
+  }
+  counters_.file_errors = std::max(counters_.file_errors, files_->errors());
+  double t5 = NowSeconds();
+  times_->Add(kRead, t_read);
+  times_->Add(kLandmarks, t_lmk);
+  times_->Add(kSolve, t3 - t2);
+  times_->Add(kDeform, t4 - t3);
+  times_->Add(kSinks, t5 - t4);
+  times_->Add(kTotal, t5 - t0);
+}
+
+bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop) {
+  if (opts_.on_source_loss == SourceLossPolicy::kStop) {
+    Log("%s lost: %s; stopping (run.on_source_loss = stop)", source_->Describe(),
+        end_status_.message());
+    return false;
+  }
+  double backoff = opts_.retry_backoff_s;
+  for (int attempt = 1; attempt <= opts_.retry_max; ++attempt) {
+    source_->Close();
+    Log("%s lost: %s; retry %d/%d in %.1f s", source_->Describe(), end_status_.message(),
+        attempt, opts_.retry_max, backoff);
+    double until = NowSeconds() + backoff;
+    while (NowSeconds() < until) {
+      if (stop && *stop) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ++counters_.source_retries;
+    Status st = source_->Open();
+    if (st.ok()) {
+      detector_->Reset();
+      Log("%s reopened", source_->Describe());
+      return true;
+    }
+    end_status_ = st;
+    backoff = std::min(backoff * 2, 8.0);
+  }
+  Log("%s: giving up after %d retries", source_->Describe(), opts_.retry_max);
+  return false;
+}
+
+RunEnd RunLoop::Run(volatile std::sig_atomic_t* stop) {
+  for (;;) {
+    if (stop && *stop) {
+      StatusLine(true);
+      return RunEnd::kSignal;
+    }
+    if (opts_.max_frames > 0 && counters_.frames >= static_cast<uint64_t>(opts_.max_frames)) {
+      StatusLine(true);
+      return RunEnd::kMaxFrames;
+    }
+    double t0 = NowSeconds();
+    double t_read = 0, t_lmk = 0;
+    Step s = ReadAndDetect(&t_read, &t_lmk);
+    if (s == Step::kEnd) {
+      StatusLine(true);
+      return RunEnd::kInputEnded;
+    }
+    if (s == Step::kError) {
+      StatusLine(true);
+      return RunEnd::kError;
+    }
+    if (s == Step::kLost) {
+      if (!ReopenSource(stop)) {
+        StatusLine(true);
+        return (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
+      }
+      continue;
+    }
+    if (s == Step::kNoFrame) continue;
+    SolveAndEmit(t0, t_read, t_lmk);
+    StatusLine(false);
+  }
+}
+
+void RunLoop::StatusLine(bool final_line) {
+  if (opts_.quiet) return;
+  double now = NowSeconds();
+  double interval = tty_ ? 0.25 : opts_.status_every_s;
+  if (!final_line && now - last_status_s_ < interval) return;
+  last_status_s_ = now;
+  double elapsed = std::max(1e-9, now - start_s_);
+  char line[400];
+  std::snprintf(line, sizeof(line),
+                "frame %llu  %.1f fps  read %.2f  lmk %.2f  solve %.3f  deform %.3f  send %.3f ms"
+                "  face %s  packets %llu  send errors %llu",
+                static_cast<unsigned long long>(counters_.frames), counters_.frames / elapsed,
+                times_->ema(kRead) * 1e3, times_->ema(kLandmarks) * 1e3, times_->ema(kSolve) * 1e3,
+                times_->ema(kDeform) * 1e3, times_->ema(kSinks) * 1e3,
+                !landmarks_.success ? "none" : (landmarks_.tracked ? "tracked" : "detected"),
+                static_cast<unsigned long long>(counters_.packets),
+                static_cast<unsigned long long>(counters_.send_errors));
+  if (tty_) {
+    std::fprintf(stderr, "\r\033[K%s", line);
+    if (final_line) std::fputc('\n', stderr);
+  } else {
+    std::fprintf(stderr, "myoface: %s\n", line);
+  }
+  std::fflush(stderr);
+}
+
+void RunLoop::PrintSummary(std::FILE* out) {
+  files_->Close();  // flush, so the byte counts below are final
+  std::fflush(stderr);
+  double elapsed = std::max(1e-9, NowSeconds() - start_s_);
+  std::fprintf(out, "summary: %llu frames in %.2f s (%.1f fps), face found on %llu (%llu tracked), "
+               "solved %llu, rejected %llu, skipped %llu\n",
+               static_cast<unsigned long long>(counters_.frames), elapsed,
+               counters_.frames / elapsed, static_cast<unsigned long long>(counters_.faces),
+               static_cast<unsigned long long>(counters_.tracked),
+               static_cast<unsigned long long>(counters_.solved),
+               static_cast<unsigned long long>(counters_.invalid),
+               static_cast<unsigned long long>(counters_.skipped));
+  std::fprintf(out, "latency per frame (ms):");
+  for (int s = 0; s < kNumStages; ++s)
+    std::fprintf(out, "  %s %.3f (p99 %.3f)", StageName(s), times_->Quantile(s, 0.5) * 1e3,
+                 times_->Quantile(s, 0.99) * 1e3);
+  std::fprintf(out, "\n");
+  for (auto& sink : udp_) {
+    const auto& st = sink->stats();
+    std::fprintf(out, "udp %s (%s): %llu frames, %llu datagrams sent, %llu failed\n",
+                 sink->destination(), sinks::ProtocolName(sink->protocol()),
+                 static_cast<unsigned long long>(sink->frames()),
+                 static_cast<unsigned long long>(st.datagrams_sent),
+                 static_cast<unsigned long long>(st.total_errors()));
+  }
+  files_->PrintSummary(out);
+  const FaceState& s = last_valid_;
+  if (!s.valid) {
+    std::fprintf(out, "no face was solved\n");
+    return;
+  }
+  std::fprintf(out, "last face (frame %llu): yaw %.1f pitch %.1f roll %.1f deg, scale %.2f px/unit, "
+               "fit residual %.2f px%s\n",
+               static_cast<unsigned long long>(s.frame), s.pose.yaw_deg, s.pose.pitch_deg,
+               s.pose.roll_deg, s.pose.scale, s.residual_px,
+               s.calibrated ? ", calibrated neutral" : ", model neutral (uncalibrated)");
+  const char* top = s.top_expression >= 0 && s.top_expression < rig_->num_expressions()
+                        ? rig_->expression(s.top_expression).name
+                        : "neutral";
+  std::fprintf(out, "top expression: %s (confidence %.2f)\n", top, s.top_confidence);
+  // Strongest muscles by contraction relative to range.
+  int order[kMaxMuscles];
+  int m = s.num_muscles;
+  for (int i = 0; i < m; ++i) order[i] = i;
+  auto rel = [&](int i) {
+    const RigMuscle& mu = rig_->muscle(i);
+    return s.contraction[i] / std::max(1e-6f, mu.range_hi - mu.range_lo);
+  };
+  std::sort(order, order + m, [&](int a, int b) { return rel(a) > rel(b); });
+  std::fprintf(out, "strongest muscles:");
+  for (int i = 0; i < std::min(m, 5); ++i)
+    std::fprintf(out, "  %s %.2f", rig_->muscle(order[i]).name, s.contraction[order[i]]);
+  std::fprintf(out, "\n");
+}
+
+}  // namespace myoface::run

@@ -1,0 +1,140 @@
+#pragma once
+// RunLoop: the main job of `myoface run`, one process:
+//   frame source -> landmarks -> solver -> deformation -> sinks
+// Init() builds every component and sizes every buffer from the options and the rig;
+// RunFrame() then does one frame without allocating (the sinks, solver and deformer
+// are allocation-free; dlib's own allocations are measured separately, see
+// docs/performance.md). Errors on a frame are counted and logged at a limited rate;
+// the loop keeps the last good state and goes on.
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <vector>
+
+#include "myoface/runtime/deformer.h"
+#include "myoface/runtime/frame_source.h"
+#include "myoface/runtime/landmark_detector.h"
+#include "myoface/runtime/rig.h"
+#include "myoface/runtime/rig_solver_binding.h"
+#include "myoface/solver/contraction_solver.h"
+#include "run_options.h"
+#include "stage_timer.h"
+
+namespace myoface::sinks {
+class UdpStreamSink;
+class SendErrorLog;
+}  // namespace myoface::sinks
+
+namespace myoface::run {
+
+class FileSinks;
+class PreviewWriter;
+
+/// Counters reported in the status line and the summary.
+struct RunCounters {
+  uint64_t frames = 0;          ///< Frames read from the source.
+  uint64_t faces = 0;           ///< Frames with a face found.
+  uint64_t tracked = 0;         ///< ... of which by tracking.
+  uint64_t solved = 0;          ///< Frames the solver marked valid.
+  uint64_t skipped = 0;         ///< Bad frames the source skipped.
+  uint64_t invalid = 0;         ///< Frames the solver rejected (NaN, too few points, ...).
+  uint64_t source_retries = 0;  ///< Re-opens of a lost source.
+  uint64_t packets = 0;         ///< Datagrams handed to the network.
+  uint64_t send_errors = 0;     ///< Datagrams the network refused.
+  uint64_t file_errors = 0;     ///< Failed writes of --record/--fap/--preview.
+};
+
+/// Why Run() returned.
+enum class RunEnd { kInputEnded, kMaxFrames, kSignal, kSourceLost, kError };
+
+/// The main loop of `myoface run`.
+class RunLoop {
+ public:
+  RunLoop();
+  ~RunLoop();
+  RunLoop(const RunLoop&) = delete;
+  RunLoop& operator=(const RunLoop&) = delete;
+
+  /// Builds source, detector, solver, deformer and sinks. `rig` must outlive the loop.
+  /// `source` / `detector` may be given (tests inject doubles); null = built from options.
+  Status Init(const RunOptions& options, const Rig& rig,
+              std::unique_ptr<FrameSource> source = nullptr,
+              std::unique_ptr<LandmarkDetector> detector = nullptr);
+
+  /// Runs until the input ends, max_frames, *stop becomes non-zero, or the source is lost
+  /// for good. Prints the status line (unless quiet) to `log`.
+  RunEnd Run(volatile std::sig_atomic_t* stop);
+
+  /// Prints the end-of-run summary (counters, latencies, the last face found).
+  void PrintSummary(std::FILE* out);
+
+  /// The latest state (valid or held).
+  const FaceState& state() const { return state_; }
+  /// The last valid state seen (valid == false if none yet).
+  const FaceState& last_valid() const { return last_valid_; }
+  /// Counters so far.
+  const RunCounters& counters() const { return counters_; }
+  /// Latency statistics.
+  StageTimes& times() { return *times_; }
+  /// The error that ended the run (RunEnd::kError / kSourceLost).
+  const Status& end_status() const { return end_status_; }
+  /// Deformed vertices of the last frame [V*3].
+  const float* deformed_xyz() const { return deformed_.data(); }
+
+ private:
+  enum class Step { kFrame, kNoFrame, kEnd, kLost, kError };
+  Step ReadAndDetect(double* t_read, double* t_lmk);
+  void SolveAndEmit(double t0, double t_read, double t_lmk);
+  bool ReopenSource(volatile std::sig_atomic_t* stop);
+  void StatusLine(bool final_line);
+  void Log(const char* fmt, ...)
+#if defined(__GNUC__)
+      __attribute__((format(printf, 2, 3)))
+#endif
+      ;
+  void MaybeCalibrate();
+
+  RunOptions opts_;
+  const Rig* rig_ = nullptr;
+  std::unique_ptr<FrameSource> source_;
+  std::unique_ptr<LandmarkDetector> detector_;
+  class LandmarkFeed;  // --landmarks: frames from a file, no image
+  std::unique_ptr<LandmarkFeed> feed_;
+
+  RigSolverBinding binding_;
+  ContractionSolver solver_;
+  std::vector<uint8_t> arena_bytes_;
+  std::unique_ptr<Arena> arena_;
+  Deformer deformer_;
+  std::vector<float> deformed_;
+  std::vector<float> points3d_;  // [68*3] deformed iBUG points, model frame
+  std::vector<int> ibug_vertex_; // [68] vertex of each iBUG point or -1
+
+  std::unique_ptr<sinks::SendErrorLog> send_log_;
+  std::vector<std::unique_ptr<sinks::UdpStreamSink>> udp_;
+  std::unique_ptr<FileSinks> files_;
+  std::unique_ptr<PreviewWriter> preview_;
+  std::vector<const char*> muscle_names_;
+  std::vector<const char*> expression_names_;
+
+  // calibration (--calibrate-neutral N): neutral frames collected at start
+  std::vector<Landmarks> calib_frames_;
+  int calib_collected_ = 0;
+  bool calib_done_ = false;
+
+  GrayView view_;
+  Landmarks landmarks_;
+  FaceState state_;
+  FaceState last_valid_;
+  RunCounters counters_;
+  std::unique_ptr<StageTimes> times_;
+  Status end_status_;
+  double start_s_ = 0;
+  double last_status_s_ = 0;
+  double last_log_s_ = 0;
+  uint64_t suppressed_logs_ = 0;
+  bool tty_ = false;
+};
+
+}  // namespace myoface::run

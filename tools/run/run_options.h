@@ -1,0 +1,80 @@
+#pragma once
+// RunOptions: every setting of `myoface run`, filled from a TOML config file first and
+// then from the command line (which overrides it). Host-side: std::string is fine here,
+// it is parsed once at start-up.
+#include <string>
+#include <vector>
+
+#include "myoface/solver/status.h"
+
+namespace myoface::run {
+
+/// One UDP destination.
+struct UdpTarget {
+  std::string host;          ///< Name or address.
+  int port = 0;              ///< 1..65535.
+  std::string protocol = "myoface";  ///< myoface | vmc | openseeface.
+};
+
+/// What to do when a camera disappears or fails.
+enum class SourceLossPolicy { kRetry, kStop };
+
+/// All options of `myoface run`.
+struct RunOptions {
+  // input (exactly one of camera / input / landmarks; none = camera 0 if present)
+  std::string camera;        ///< Index ("0") or libcamera id; "" = not chosen.
+  bool camera_given = false;
+  std::string input;         ///< Image file, directory, glob or .y4m clip.
+  std::string landmarks;     ///< .csv or .pts landmark file (skips detection).
+  int camera_width = 640, camera_height = 480;
+  double camera_fps = 30;
+  int max_width = 1920, max_height = 1080;  ///< Largest accepted frame.
+
+  std::string rig;           ///< .myo or rig JSON; "" = the compiled-in default rig.
+
+  // calibration
+  int calibrate_neutral = 0; ///< First N valid frames are the person's neutral.
+  std::string calibration;   ///< Saved calibration file to load.
+
+  // sinks
+  std::vector<UdpTarget> udp;
+  std::string record_csv;
+  std::string record_landmarks;
+  std::string fap;
+  std::string preview_dir;
+  int preview_every = 30;
+  bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
+
+  // solver
+  bool smoothing = true;
+  double min_cutoff = 1.0;   ///< One Euro filter: Hz.
+  double beta = 0.05;        ///< One Euro filter: speed coefficient.
+  double hold_seconds = 1.0; ///< Keep the last valid state this long, then decay to neutral.
+  std::string method = "lsq";  ///< lsq | eq4 (the seed paper's eq. (4) baseline).
+
+  // detector
+  std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  int redetect_every = 30;
+
+  // run loop
+  int threads = 1;           ///< 1 = single-threaded; 2..4 = pipelined stages.
+  long max_frames = 0;       ///< 0 = until the input ends / a signal.
+  bool quiet = false;
+  double status_every_s = 1.0;
+  SourceLossPolicy on_source_loss = SourceLossPolicy::kRetry;
+  int retry_max = 10;        ///< Reopen attempts before giving up (kRetry).
+  double retry_backoff_s = 0.5;  ///< First back-off; doubles per attempt, capped at 8 s.
+  bool realtime = false;     ///< Pace file inputs at the clip's frame rate.
+};
+
+/// Reads a TOML config file into `opts` (keys absent from the file keep their values).
+/// Unknown keys, wrong types and out-of-range values are errors naming the key.
+Status LoadRunConfig(const std::string& path, RunOptions* opts);
+
+/// Checks cross-field consistency and ranges after command line + config are merged.
+Status ValidateRunOptions(const RunOptions& opts);
+
+/// Parses "HOST:PORT" (IPv6 as "[addr]:port") into host and port.
+Status ParseHostPort(const std::string& text, std::string* host, int* port);
+
+}  // namespace myoface::run
