@@ -40,6 +40,12 @@ else()
   set(MYOFACE_QEMU_PREFIX "/usr/${MYOFACE_TRIPLE}")
 endif()
 
+# GNUInstallDirs picks the Debian multiarch library directory (lib/<triple>) only for
+# native builds; a cross build for Debian/Raspberry Pi OS wants it too, so that the .deb
+# and `cmake --install` put libraries, CMake and pkg-config files where the target's
+# multiarch linker and pkg-config look. A -DCMAKE_INSTALL_LIBDIR=... still wins.
+set(CMAKE_INSTALL_LIBDIR "lib/${MYOFACE_TRIPLE}" CACHE PATH "Object code libraries (multiarch)")
+
 set(CMAKE_C_FLAGS_INIT "${MYOFACE_ARM_FLAGS}")
 set(CMAKE_CXX_FLAGS_INIT "${MYOFACE_ARM_FLAGS}")
 

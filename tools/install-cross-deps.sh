@@ -17,7 +17,9 @@ for a in "${arches[@]}"; do
       pkgs+=(g++-aarch64-linux-gnu
              libcamera-dev:arm64 libdlib-dev:arm64 libstb-dev:arm64 liboscpack-dev:arm64
              libtomlplusplus-dev:arm64 libtinyobjloader-dev:arm64 libtinygltf-dev:arm64
-             libgtest-dev:arm64 libgmock-dev:arm64) ;;
+             libgtest-dev:arm64 libgmock-dev:arm64
+             # dlib's CMake config links these by path; libdlib-dev does not depend on them.
+             libjpeg62-turbo-dev:arm64 libblas-dev:arm64 liblapack-dev:arm64) ;;
     armhf)
       pkgs+=(g++-arm-linux-gnueabihf libgtest-dev:armhf libgmock-dev:armhf) ;;
     *) echo "install-cross-deps: unknown architecture '$a' (arm64 or armhf)" >&2; exit 2 ;;
