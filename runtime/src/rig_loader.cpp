@@ -105,8 +105,9 @@ Status CheckMuscleRecord(const RigMuscle& m, uint32_t i, const Layout& l) {
   if (kind > static_cast<uint32_t>(MuscleKind::kRotation))
     return Corrupt("section muscles: muscle %u \"%s\": kind %u unknown", i, m.name, kind);
   // Every float of the parameter block must be finite (the struct is floats after `kind`).
-  const float* pf = &p.attachment[0];
   constexpr int kParamFloats = static_cast<int>((sizeof(MuscleParams) - sizeof(MuscleKind)) / sizeof(float));
+  float pf[kParamFloats];
+  std::memcpy(pf, reinterpret_cast<const unsigned char*>(&p) + sizeof(MuscleKind), sizeof pf);
   if (!FiniteN(pf, kParamFloats)) return Corrupt("section muscles: muscle %u \"%s\": non-finite parameter", i, m.name);
   if (!Finite(m.range_lo) || !Finite(m.range_hi) || !(m.range_lo < m.range_hi))
     return Corrupt("section muscles: muscle %u \"%s\": range [%g, %g]", i, m.name, m.range_lo, m.range_hi);
