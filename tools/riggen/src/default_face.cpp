@@ -461,8 +461,8 @@ void Builder::MakeMuscles() {
   // Linear muscles of the subject's left side (x > 0); the right side is the mirror.
   // Contraction unit: 1 = at most 1 mm of skin travel (the linear kernel's scale).
   const LinearSpec specs[] = {
-      {"frontalis_medial", 1, 14, 104, 4, 17, 56, 22, 8, 8, "eyes_and_cavity"},
-      {"frontalis_lateral", 2, 42, 100, 4, 46, 56, 22, 8, 8, "eyes_and_cavity"},
+      {"frontalis_medial", 1, 16, 104, 4, 20, 56, 30, 8, 8, "eyes_and_cavity"},
+      {"frontalis_lateral", 2, 40, 100, 4, 44, 56, 30, 8, 8, "eyes_and_cavity"},
       {"corrugator", 4, 6, 42, 6, 28, 58, 30, 10, 10, "eyes_and_cavity"},
       {"orbicularis_oculi_orbital", 6, 17, 33, 6, 44, 20, 40, 12, 10, "fixed_and_upper_lid_"},
       {"levator_labii_superioris_alaeque_nasi", 9, 10, 44, 3, 15, 2, 18, 14, 8,

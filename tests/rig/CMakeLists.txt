@@ -1,0 +1,9 @@
+# The default face rig, the renderer and the glTF export (tools/riggen, tools/render).
+if(TARGET myoface_riggen AND TARGET myoface_render AND TARGET myoface_rigc)
+  find_package(TinyGLTF REQUIRED)
+  myoface_add_test(test_default_rig default_rig_test.cpp
+                   LIBS myoface_riggen myoface_render myoface_rigc LABELS unit)
+  myoface_add_test(test_renderer renderer_test.cpp LIBS myoface_render myoface_rigc LABELS unit)
+  myoface_add_test(test_gltf_export gltf_export_test.cpp
+                   LIBS myoface_render myoface_rigc TinyGLTF::TinyGLTF LABELS unit)
+endif()
