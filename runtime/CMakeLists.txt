@@ -17,6 +17,9 @@ target_include_directories(myoface_runtime PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(myoface_runtime PUBLIC myoface_solver PRIVATE myoface_warnings)
+# Installed as myoface::runtime, the same name the in-tree alias gives, so downstream code
+# reads the same after find_package(myoface).
+set_target_properties(myoface_runtime PROPERTIES EXPORT_NAME runtime)
 install(TARGETS myoface_runtime EXPORT myofaceTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
