@@ -7,3 +7,8 @@ if(TARGET myoface_riggen AND TARGET myoface_render AND TARGET myoface_rigc)
   myoface_add_test(test_gltf_export gltf_export_test.cpp
                    LIBS myoface_render myoface_rigc TinyGLTF::TinyGLTF LABELS unit)
 endif()
+if(TARGET myoface)
+  myoface_add_test(test_cli_render cli_render_test.cpp LABELS tools cli)
+  target_compile_definitions(test_cli_render PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
+  add_dependencies(test_cli_render myoface)
+endif()

@@ -38,6 +38,10 @@ int Run(const Options& o) {
   std::printf("  %u vertices, %u triangles, %d muscles, %d feature points (%d iBUG, %d FDP, %d rigid), %d expressions\n",
               rig.num_vertices(), rig.num_triangles(), rig.num_muscles(), rig.num_feature_points(),
               ibug, fdp, rigid, rig.num_expressions());
+  if (ibug == 0) {
+    std::printf("no iBUG-68 feature points: the landmark observability does not apply\n");
+    return cli::kExitOk;
+  }
   render::ObservabilityReport rep;
   st = render::ComputeObservability(rig, &rep);
   if (!st.ok()) {
