@@ -99,7 +99,8 @@ std::size_t RigSolverBinding::ArenaBytes(const Rig& rig) {
   int aus[kMaxActionUnits];
   const std::size_t A = static_cast<std::size_t>(CollectAus(rig, aus, kMaxActionUnits));
   const std::size_t ints = L + A + R, floats = L + 3 * L + 2 * M + A * M + L * M * 3 + R * L + R * 3;
-  // Each array may need up to 3 bytes of padding (4-byte alignment); 10 arrays.
+  // All 11 arrays hold 4-byte elements: only the first can need padding (up to 3 bytes);
+  // the slack below is generous on purpose.
   return ints * sizeof(int) + floats * sizeof(float) + 10 * 4;
 }
 

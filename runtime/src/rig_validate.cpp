@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -164,6 +165,24 @@ Status ValidateRigSource(const RigSource& rig) {
       if (tri[k] >= nv) return Bad("triangle %zu: vertex index %u out of range (%zu vertices)", t, tri[k], nv);
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
       return Bad("triangle %zu: repeated vertex index (%u, %u, %u)", t, tri[0], tri[1], tri[2]);
+  }
+  {
+    // The same three vertices twice (in any order or winding) double-count in the normals
+    // and usually mean a mirroring or welding bug in whatever made the mesh.
+    std::unordered_map<uint64_t, size_t> first;  // key of the sorted triple -> triangle
+    first.reserve(rig.triangles.size());
+    for (size_t t = 0; t < rig.triangles.size(); ++t) {
+      uint32_t a = rig.triangles[t][0], b = rig.triangles[t][1], c = rig.triangles[t][2];
+      if (a > b) std::swap(a, b);
+      if (b > c) std::swap(b, c);
+      if (a > b) std::swap(a, b);
+      // Vertex indices are < 2^20 here (checked above), so three fit in 60 bits.
+      const uint64_t key = (uint64_t{a} << 40) | (uint64_t{b} << 20) | uint64_t{c};
+      auto ins = first.emplace(key, t);
+      if (!ins.second)
+        return Bad("triangle %zu: same vertices (%u, %u, %u) as triangle %zu", t, rig.triangles[t][0],
+                   rig.triangles[t][1], rig.triangles[t][2], ins.first->second);
+    }
   }
 
   std::unordered_map<std::string, size_t> groups;

@@ -48,6 +48,7 @@ TEST(RigValidate, RejectsEachMistakeWithANamedMessage) {
       {"nan vertex", [nan](RigSource* r) { r->vertices[7][1] = nan; }, {"vertex 7", "not finite"}},
       {"triangle index", [](RigSource* r) { r->triangles[3][2] = 100000; }, {"triangle 3", "100000"}},
       {"triangle repeat", [](RigSource* r) { r->triangles[5] = {4, 9, 4}; }, {"triangle 5", "repeated"}},
+      {"duplicate triangle", [](RigSource* r) { r->triangles.push_back({r->triangles[4][2], r->triangles[4][1], r->triangles[4][0]}); }, {"same vertices", "triangle 4"}},
       {"zero length", [](RigSource* r) { r->muscles[0].insertion = r->muscles[0].attachment; }, {"linear_L", "zero length"}},
       {"fall_end <= fall_start", [](RigSource* r) { r->muscles[1].fall_end = 2.0f; }, {"geoface_R", "fall_end", "2"}},
       {"geoface zone 90", [](RigSource* r) { r->muscles[1].zone_deg = 90.0f; }, {"geoface_R", "zone_deg", "90"}},
