@@ -73,6 +73,27 @@ std::vector<float> RigVertexColors(const Rig& rig) {
     std::copy(c, c + 3, &rgb[3 * v]);
   }
   const float* x = rig.neutral_xyz();
+  // Lips: skin inside the outer-lip contour (iBUG 48-59, frontal projection) is tinted.
+  std::vector<int> lip(12, -1);
+  for (int k = 0; k < rig.num_feature_points(); ++k) {
+    const int ib = rig.feature_point(k).ibug;
+    if (ib >= 48 && ib <= 59) lip[ib - 48] = static_cast<int>(rig.feature_point(k).vertex);
+  }
+  if (std::find(lip.begin(), lip.end(), -1) == lip.end()) {
+    const float lip_rgb[3] = {0.78f, 0.45f, 0.45f};
+    for (uint32_t v = 0; v < nv; ++v) {
+      if (comp[v] != largest) continue;
+      // Even-odd point-in-polygon test in (x, y).
+      bool in = false;
+      const float px = x[3 * v], py = x[3 * v + 1];
+      for (int i = 0, j = 11; i < 12; j = i++) {
+        const float xi = x[3 * lip[i]], yi = x[3 * lip[i] + 1];
+        const float xj = x[3 * lip[j]], yj = x[3 * lip[j] + 1];
+        if ((yi > py) != (yj > py) && px < (xj - xi) * (py - yi) / (yj - yi) + xi) in = !in;
+      }
+      if (in) std::copy(lip_rgb, lip_rgb + 3, &rgb[3 * v]);
+    }
+  }
   for (int k = 0; k < rig.num_feature_points(); ++k) {
     const RigFeaturePoint& f = rig.feature_point(k);
     if (!IsPupil(f) || comp[f.vertex] == largest) continue;

@@ -1,7 +1,8 @@
 #pragma once
-// Rendering a loaded rig: poses it with the runtime's Deformer, colours it (skin; the
-// separate eyeball components white with an iris around their pupil feature point; other
-// separate components, like a mouth cavity, dark), and draws optional wireframe, muscle
+// Rendering a loaded rig: poses it with the runtime's Deformer, colours it (skin; lips
+// inside the iBUG 48-59 contour; the separate eyeball components white with an iris
+// around their pupil feature point; other separate components, like a mouth cavity,
+// dark), and draws optional wireframe, muscle
 // and feature-point overlays. Also tiles several expressions into a labelled contact sheet.
 #include <string>
 #include <vector>
