@@ -11,12 +11,10 @@
 #include <thread>
 
 #include "file_sinks.h"
-#include "myoface/platform/input/camera_source.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
-#include "myoface/platform/input/image_source.h"
+#include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
-#include "myoface/platform/input/y4m_source.h"
 #include "myoface/platform/sinks/udp_stream_sink.h"
 #include "preview_writer.h"
 
@@ -89,7 +87,7 @@ void RunLoop::Log(const char* fmt, ...) {
   // Rate limit: a broken input must not flood a board's journal. At most 5 lines per
   // second; the number suppressed is reported with the next line that gets through.
   double now = NowSeconds();
-  if (now - last_log_s_ < 0.2) {
+  if (running_ && now - last_log_s_ < 0.2) {
     ++suppressed_logs_;
     return;
   }
@@ -189,34 +187,21 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   } else {
     if (source) {
       source_ = std::move(source);
-    } else if (!opts_.input.empty()) {
-      if (EndsWith(opts_.input, ".y4m")) {
-        Y4mSourceOptions yo;
-        yo.max_width = opts_.max_width;
-        yo.max_height = opts_.max_height;
-        source_ = std::make_unique<Y4mSource>(opts_.input, yo);
-      } else {
-        ImageSourceOptions io;
-        io.max_width = opts_.max_width;
-        io.max_height = opts_.max_height;
-        source_ = std::make_unique<ImageSource>(opts_.input, io);
-      }
     } else {
-      CameraSourceOptions co;
-      const std::string& cam = opts_.camera;
-      bool numeric = !cam.empty() && std::all_of(cam.begin(), cam.end(), ::isdigit);
-      if (numeric) co.camera_index = std::atoi(cam.c_str());
-      else co.camera_id = cam;
-      co.width = opts_.camera_width;
-      co.height = opts_.camera_height;
-      co.fps = opts_.camera_fps;
-      co.max_width = opts_.max_width;
-      co.max_height = opts_.max_height;
-      source_ = MakeCameraSource(co);
+      // --input and --camera share the platform's source syntax (frame_source_factory.h).
+      FrameSourceOptions fo;
+      fo.max_width = opts_.max_width;
+      fo.max_height = opts_.max_height;
+      fo.width = opts_.camera_width;
+      fo.height = opts_.camera_height;
+      fo.fps = opts_.camera_fps;
+      std::string spec = !opts_.input.empty() ? opts_.input : "camera:" + opts_.camera;
+      source_ = MakeFrameSource(spec, fo);
       if (!source_)
         return Status::Error(StatusCode::kUnavailable,
-                             "this build has no camera support (libcamera); give --input FILE "
-                             "or --landmarks FILE");
+                             "%s: this build has no camera support (libcamera); give --input "
+                             "FILE or --landmarks FILE",
+                             spec.c_str());
     }
     MYOFACE_RETURN_IF_ERROR(source_->Open());
     if (detector) {
@@ -259,10 +244,12 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
       // A preview that cannot be written must not stop the stream (robustness table).
       Log("--preview disabled: %s", st.message());
       preview_.reset();
-      ++counters_.file_errors;
+      ++preview_errors_;
     }
   }
+  counters_.file_errors = preview_errors_ + files_->errors();
   start_s_ = last_status_s_ = NowSeconds();
+  running_ = true;  // from here on, log lines are rate-limited
   return Status::Ok();
 }
 
@@ -382,11 +369,11 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
   if (preview_ && (counters_.frames - 1) % static_cast<uint64_t>(opts_.preview_every) == 0) {
     Status ps = preview_->Write(feed_ ? nullptr : &view_, landmarks_, state_, deformed_.data());
     if (!ps.ok()) {
-      ++counters_.file_errors;
+      ++preview_errors_;
       Log("preview: %s", ps.message());
     }
   }
-  counters_.file_errors = std::max(counters_.file_errors, files_->errors());
+  counters_.file_errors = preview_errors_ + files_->errors();
   double t5 = NowSeconds();
   times_->Add(kRead, t_read);
   times_->Add(kLandmarks, t_lmk);

@@ -66,6 +66,9 @@ class RunLoop {
   /// for good. Prints the status line (unless quiet) to `log`.
   RunEnd Run(volatile std::sig_atomic_t* stop);
 
+  /// Changes the frame limit (0 = none), e.g. to run on after a first Run() returned.
+  void set_max_frames(long n) { opts_.max_frames = n; }
+
   /// Prints the end-of-run summary (counters, latencies, the last face found).
   void PrintSummary(std::FILE* out);
 
@@ -134,6 +137,8 @@ class RunLoop {
   double last_status_s_ = 0;
   double last_log_s_ = 0;
   uint64_t suppressed_logs_ = 0;
+  uint64_t preview_errors_ = 0;
+  bool running_ = false;
   bool tty_ = false;
 };
 
