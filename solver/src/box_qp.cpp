@@ -9,35 +9,27 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
   VecM& x = *x_io;
   const int n = static_cast<int>(H.rows());
   Result result;
-  // Feasible start: clamp the warm start; variables on a bound start active.
   for (int i = 0; i < n; ++i) {
-    float v = x[i];
-    if (!std::isfinite(v)) v = 0.0f;
-    if (v <= lo[i]) {
-      v = lo[i];
-      state_[i] = kAtLo;
-    } else if (v >= hi[i]) {
-      v = hi[i];
-      state_[i] = kAtHi;
-    } else {
-      state_[i] = kFree;
-    }
-    x[i] = v;
+    const float v = std::isfinite(x[i]) ? x[i] : 0.0f;
+    state_[i] = v <= lo[i] ? kAtLo : v >= hi[i] ? kAtHi : kFree;
   }
-  // Tolerance on multipliers, relative to the problem's scale, so that rounding noise does
-  // not make the method release and re-add the same bound forever.
+  // Multiplier tolerance relative to the problem's scale, so rounding noise on a bound
+  // variable's gradient does not count as a violation.
   const float scale = H.diagonal().cwiseAbs().maxCoeff() + g.cwiseAbs().maxCoeff() + 1e-30f;
   const float kkt_tol = 1e-6f * scale;
+  int best_infeasible = n + 1;
+  int backup_steps = 3;  // full switches allowed without progress before Murty's rule
 
   for (int iter = 0; iter < max_iterations; ++iter) {
     result.iterations = iter + 1;
+    // Bound variables take their bound; the free ones solve H_FF x_F = g_F - H_FB x_B.
     int nf = 0;
     for (int i = 0; i < n; ++i) {
-      if (state_[i] == kFree) free_index_[nf++] = i;
+      if (state_[i] == kAtLo) x[i] = lo[i];
+      else if (state_[i] == kAtHi) x[i] = hi[i];
+      else free_index_[nf++] = i;
     }
-    bool reached_subproblem_minimum = true;
     if (nf > 0) {
-      // Equality-constrained subproblem: H_FF x_F = g_F - H_FB x_B.
       h_ff_.resize(nf, nf);
       rhs_.resize(nf);
       for (int a = 0; a < nf; ++a) {
@@ -50,66 +42,53 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
         for (int b = 0; b <= a; ++b) h_ff_(a, b) = H(ia, free_index_[b]);
       }
       llt_.compute(h_ff_);  // reads the lower triangle only
-      if (llt_.info() != Eigen::Success) return result;
-      llt_.solveInPlace(rhs_);  // rhs_ now holds the subproblem minimiser x_F*
-      // Step from x_F towards x_F*; stop at the first bound crossed.
-      float alpha = 1.0f;
-      int blocking = -1;
-      bool blocking_hi = false;
-      for (int a = 0; a < nf; ++a) {
-        const int i = free_index_[a];
-        const float p = rhs_[a] - x[i];
-        if (p < 0.0f && rhs_[a] < lo[i]) {
-          const float t = (lo[i] - x[i]) / p;
-          if (t < alpha) {
-            alpha = t;
-            blocking = i;
-            blocking_hi = false;
-          }
-        } else if (p > 0.0f && rhs_[a] > hi[i]) {
-          const float t = (hi[i] - x[i]) / p;
-          if (t < alpha) {
-            alpha = t;
-            blocking = i;
-            blocking_hi = true;
-          }
-        }
-      }
-      if (alpha < 0.0f) alpha = 0.0f;
-      for (int a = 0; a < nf; ++a) {
-        const int i = free_index_[a];
-        x[i] += alpha * (rhs_[a] - x[i]);
-      }
-      if (blocking >= 0) {
-        x[blocking] = blocking_hi ? hi[blocking] : lo[blocking];
-        state_[blocking] = blocking_hi ? kAtHi : kAtLo;
-        reached_subproblem_minimum = false;
-      }
+      if (llt_.info() != Eigen::Success) break;
+      llt_.solveInPlace(rhs_);
+      for (int a = 0; a < nf; ++a) x[free_index_[a]] = rhs_[a];
     }
-    if (!reached_subproblem_minimum) continue;
-    // At the subproblem minimiser: check the multipliers of the active bounds. The
-    // gradient Hx - g must point out of the box at each active bound.
-    grad_.noalias() = H.leftCols(n) * x;
-    grad_ -= g;
-    // Release every bound whose multiplier has the wrong sign (not only the worst one):
-    // from a warm start several muscles typically switch on or off together, and freeing
-    // them in one step saves a factorisation per muscle. Any that should stay bound are
-    // re-added by the step-to-boundary above, and the loop ends only at a KKT point.
-    int released = 0;
+    // KKT violations: free outside the box, or bound with the gradient pointing inwards.
+    int infeasible = 0, last = -1;
     for (int i = 0; i < n; ++i) {
-      float violation = 0.0f;
-      if (state_[i] == kAtLo) violation = -grad_[i];  // wants to increase
-      if (state_[i] == kAtHi) violation = grad_[i];   // wants to decrease
-      if (violation > kkt_tol) {
-        state_[i] = kFree;
-        ++released;
+      bool bad = false;
+      if (state_[i] == kFree) {
+        bad = x[i] < lo[i] || x[i] > hi[i];
+      } else {
+        float gi = -g[i];
+        for (int j = 0; j < n; ++j) gi += H(i, j) * x[j];
+        bad = state_[i] == kAtLo ? gi < -kkt_tol : gi > kkt_tol;
+      }
+      if (bad) {
+        ++infeasible;
+        last = i;
+        violated_[i] = true;
+      } else {
+        violated_[i] = false;
       }
     }
-    if (released == 0) {
+    if (infeasible == 0) {
       result.converged = true;
       return result;
     }
+    auto flip = [&](int i) {
+      if (state_[i] == kFree) {
+        state_[i] = x[i] < lo[i] ? kAtLo : kAtHi;
+      } else {
+        state_[i] = kFree;
+      }
+    };
+    if (infeasible < best_infeasible) {
+      best_infeasible = infeasible;
+      backup_steps = 3;
+      for (int i = 0; i < n; ++i) if (violated_[i]) flip(i);
+    } else if (backup_steps > 0) {
+      --backup_steps;
+      for (int i = 0; i < n; ++i) if (violated_[i]) flip(i);
+    } else {
+      flip(last);  // Murty: only the largest-index violator
+    }
   }
+  // Not converged within the cap: return a feasible point.
+  for (int i = 0; i < n; ++i) x[i] = std::fmin(std::fmax(x[i], lo[i]), hi[i]);
   return result;
 }
 

@@ -1,12 +1,17 @@
 #pragma once
 // BoxQp: exact solver for the small box-constrained convex quadratic program
 //   minimise 0.5 x'Hx - g'x   subject to lo <= x <= hi,   H symmetric positive definite,
-// by the primal active-set method (Nocedal & Wright, Numerical Optimization, §16.5). Each
-// iteration solves the equality-constrained problem on the free variables with a Cholesky
-// factorisation, then either steps to the first bound it would cross (adding it to the
-// active set) or, at the subproblem's minimiser, releases the bounds whose multipliers have
-// the wrong sign. It terminates at the KKT point, which for a convex problem is the
-// global minimiser, so the answer is exact, unlike clamping an unconstrained solution.
+// by block principal pivoting (Judice & Pires, "A block principal pivoting algorithm for
+// large-scale strictly monotone linear complementarity problems", Computers & OR 1994,
+// in its box-constrained form). Each iteration fixes a guess of which variables sit on
+// which bound, solves the equality-constrained problem on the others with a Cholesky
+// factorisation, and then switches *every* variable that violates the KKT conditions (a
+// free one outside its box, or a bound one whose multiplier has the wrong sign). When
+// switching all of them stops reducing their number, Murty's single-switch rule takes
+// over for a few steps, which guarantees finite termination. It stops only at the KKT
+// point, which for a convex problem is the global minimiser: exact, unlike clamping an
+// unconstrained solution, and (unlike the one-bound-at-a-time active-set method) it needs
+// few factorisations when many contractions switch on or off between frames.
 #include <Eigen/Cholesky>
 
 #include "eigen_types.h"
@@ -18,12 +23,13 @@ class BoxQp {
  public:
   /// Result of one solve.
   struct Result {
-    int iterations = 0;
-    bool converged = false;  ///< KKT conditions hold (else x is feasible but not optimal).
+    int iterations = 0;      ///< Factorisations done.
+    bool converged = false;  ///< KKT conditions hold (else x is clamped feasible, not optimal).
   };
 
-  /// Solves the QP of dimension n = H.rows(). `x` is the warm start on entry (clamped
-  /// into the box) and the minimiser on exit. lo/hi may be +-infinity.
+  /// Solves the QP of dimension n = H.rows() (H full symmetric). `x` is the warm start on
+  /// entry (a variable on or beyond a bound starts on it) and the minimiser on exit.
+  /// lo/hi may be +-infinity.
   Result Solve(const MatM& H, const VecM& g, const float* lo, const float* hi, VecM* x,
                int max_iterations);
 
@@ -33,7 +39,7 @@ class BoxQp {
   int free_index_[kMaxUnknowns] = {};
   MatM h_ff_;
   VecM rhs_;
-  VecM grad_;
+  bool violated_[kMaxUnknowns] = {};
   Eigen::LLT<MatM> llt_;
 };
 

@@ -95,6 +95,11 @@ struct ContractionSolver::Impl {
   VecM g, c;
   BoxQp qp;
 
+  // Sparsity of the Jacobian: the muscles that move point k are
+  // nz_muscles[nz_start[k] .. nz_start[k+1]), ascending (probed at Init).
+  int nz_start[kMaxLandmarks + 1] = {};
+  int nz_muscles[kMaxLandmarks * kMaxMuscles] = {};
+
   // Eq. (4) baseline: the feature point and its per-unit xy displacement per muscle.
   int eq4_point[kMaxMuscles] = {};
   float eq4_dir[kMaxMuscles * 2] = {};
@@ -232,7 +237,9 @@ struct ContractionSolver::Impl {
     if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
       return InvalidReason::kDegenerateLandmarks;
     }
-    solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
+    // Rigid-weighted pose start. From the previous frame's pose one step suffices: the
+    // joint iterations below refine the pose anyway.
+    solver_detail::RefinePose(PoseInput(w_pose), use_prev ? 1 : config.pose_iterations, &pose);
     const float mu = use_prev ? config.mu : 0.0f;
     const bool joint = config.joint_pose;
     const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
@@ -285,14 +292,20 @@ struct ContractionSolver::Impl {
   // whose Jacobian entries there are non-zero and H = sum a'a is accumulated from those
   // short rows: the cost is sum_k (nnz_k + 6)^2 instead of 2L (M + 6)^2.
   void BuildSystem(bool joint, float mu) {
-    const int np = joint ? solver_detail::kPoseUnknowns : 0;
-    const int nx = M + np;
+    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
     const float inv_s = 1.0f / pose.s;
     const Eigen::Matrix3f& R = pose.R;
     H.setZero(nx, nx);
     g.setZero(nx);
-    int idx[solver_detail::kMaxUnknowns];
-    float rx[solver_detail::kMaxUnknowns], ry[solver_detail::kMaxUnknowns];
+    // The pose block (6 x 6, dense for every point) and the muscle-pose cross block are
+    // accumulated in small dense buffers; only the sparse muscle-muscle block scatters.
+    using Vec6 = Eigen::Matrix<float, 6, 1>;
+    Eigen::Matrix<float, 6, 6> hpp = Eigen::Matrix<float, 6, 6>::Zero();
+    Vec6 gp = Vec6::Zero();
+    Eigen::Matrix<float, 6, kMaxMuscles> hpc;
+    hpc.leftCols(M).setZero();
+    float rx[kMaxMuscles], ry[kMaxMuscles];
+    float* Hd = H.data();
     for (int i = 0; i < n_used; ++i) {
       const int k = used_point[i];
       const float sw = std::sqrt(w_fit[i]);
@@ -300,39 +313,43 @@ struct ContractionSolver::Impl {
       const float* J0 = jac + (3 * k + 0) * M;
       const float* J1 = jac + (3 * k + 1) * M;
       const float* J2 = jac + (3 * k + 2) * M;
-      int n = 0;
+      const int* nz = nz_muscles + nz_start[k];
+      const int n = nz_start[k + 1] - nz_start[k];
       float ax = 0.0f, ay = 0.0f;  // a_c . c_cur
-      for (int m = 0; m < M; ++m) {
-        if (J0[m] == 0.0f && J1[m] == 0.0f && J2[m] == 0.0f) continue;
+      for (int j = 0; j < n; ++j) {
+        const int m = nz[j];
         const float sc = sw / gain[m];
-        idx[n] = m;
-        rx[n] = (R(0, 0) * J0[m] + R(0, 1) * J1[m] + R(0, 2) * J2[m]) * sc;
-        ry[n] = (R(1, 0) * J0[m] + R(1, 1) * J1[m] + R(1, 2) * J2[m]) * sc;
-        ax += rx[n] * c_out[m];
-        ay += ry[n] * c_out[m];
-        ++n;
+        rx[j] = (R(0, 0) * J0[m] + R(0, 1) * J1[m] + R(0, 2) * J2[m]) * sc;
+        ry[j] = (R(1, 0) * J0[m] + R(1, 1) * J1[m] + R(1, 2) * J2[m]) * sc;
+        ax += rx[j] * c_out[m];
+        ay += ry[j] * c_out[m];
       }
       const Eigen::Vector3f Y = R * Eigen::Vector3f(X[0], X[1], X[2]);
-      if (joint) {
-        // d(w x Y)/dw rows x, y; d(Y)/d(relative scale); d/d(shift).
-        const float px[6] = {0.0f, Y.z(), -Y.y(), Y.x(), 1.0f, 0.0f};
-        const float py[6] = {-Y.z(), 0.0f, Y.x(), Y.y(), 0.0f, 1.0f};
-        for (int j = 0; j < 6; ++j) {
-          idx[n] = M + j;
-          rx[n] = sw * px[j];
-          ry[n] = sw * py[j];
-          ++n;
-        }
-      }
       const float bx = sw * ((u[i] - pose.t.x()) * inv_s - Y.x()) + ax;
       const float by = sw * ((v[i] - pose.t.y()) * inv_s - Y.y()) + ay;
-      // idx is ascending, so (idx[a], idx[b]) with b <= a is in the lower triangle.
+      // nz is ascending, so (nz[a], nz[b]) with b <= a is in the lower triangle.
       for (int a = 0; a < n; ++a) {
-        float* col_base = H.data();
         const float xa = rx[a], ya = ry[a];
-        for (int bb = 0; bb <= a; ++bb) col_base[idx[bb] * nx + idx[a]] += xa * rx[bb] + ya * ry[bb];
-        g[idx[a]] += xa * bx + ya * by;
+        float* col = Hd + nz[a];
+        for (int bb = 0; bb <= a; ++bb) col[nz[bb] * nx] += xa * rx[bb] + ya * ry[bb];
+        g[nz[a]] += xa * bx + ya * by;
       }
+      if (joint) {
+        // d(w x Y)/dw rows x, y; d(Y)/d(relative scale); d/d(shift).
+        Vec6 px, py;
+        px << 0.0f, Y.z(), -Y.y(), Y.x(), 1.0f, 0.0f;
+        py << -Y.z(), 0.0f, Y.x(), Y.y(), 0.0f, 1.0f;
+        px *= sw;
+        py *= sw;
+        hpp.noalias() += px * px.transpose() + py * py.transpose();
+        gp += px * bx + py * by;
+        for (int a = 0; a < n; ++a) hpc.col(nz[a]) += px * rx[a] + py * ry[a];
+      }
+    }
+    if (joint) {
+      H.block(M, M, 6, 6) = hpp;
+      H.block(M, 0, 6, M) = hpc.leftCols(M);
+      g.segment(M, 6) = gp;
     }
     for (int m = 0; m < M; ++m) {
       const float inv_r2 = 1.0f / (range[m] * range[m]);
@@ -650,6 +667,34 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   s.c.resize(solver_detail::kMaxUnknowns);
   s.expressions.Init(model, s.range);
   s.ConfigureFilters();
+  // Jacobian sparsity: an entry counts as structurally non-zero if it is non-zero at rest,
+  // at either bound or half-way; kinds whose support does not depend on c (all of the
+  // rig's: linear displacement fields and weighted rotations) are captured exactly.
+  {
+    std::vector<unsigned char> used(static_cast<size_t>(s.L) * s.M, 0);
+    float probe[kMaxMuscles];
+    for (int p = 0; p < 4; ++p) {
+      for (int m = 0; m < s.M; ++m) {
+        probe[m] = p == 0 ? s.rest[m] : p == 1 ? s.lo[m] : p == 2 ? s.hi[m] : 0.5f * (s.lo[m] + s.hi[m]);
+      }
+      s.Evaluate(probe, true);
+      for (int k = 0; k < s.L; ++k) {
+        for (int m = 0; m < s.M; ++m) {
+          for (int a = 0; a < 3; ++a) {
+            if (s.jac[(3 * k + a) * s.M + m] != 0.0f) used[static_cast<size_t>(k) * s.M + m] = 1;
+          }
+        }
+      }
+    }
+    int count = 0;
+    for (int k = 0; k < s.L; ++k) {
+      s.nz_start[k] = count;
+      for (int m = 0; m < s.M; ++m) {
+        if (used[static_cast<size_t>(k) * s.M + m]) s.nz_muscles[count++] = m;
+      }
+    }
+    s.nz_start[s.L] = count;
+  }
   // Eq. (4): each muscle's feature point is the mapped point it moves most (in the image
   // plane of a frontal view), at rest.
   s.Evaluate(s.rest, true);

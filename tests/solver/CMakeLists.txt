@@ -41,3 +41,9 @@ if(MYOFACE_BUILD_BENCHMARKS)
   target_link_libraries(bench_solver PRIVATE myoface_test_synthetic_face myoface_test_alloc
                         Eigen3::Eigen benchmark::benchmark myoface_warnings)
 endif()
+
+# The same accuracy checks on the project's default rig through the core's binding.
+if(TARGET myoface_runtime AND TARGET myoface_default_rig)
+  myoface_add_test(test_solver_default_rig solver_default_rig_test.cpp
+                   LIBS myoface_runtime myoface_default_rig myoface_solver LABELS unit)
+endif()

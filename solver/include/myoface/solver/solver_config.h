@@ -49,7 +49,7 @@ struct SolverConfig {
   bool joint_pose = true;
   /// Iterations stop early once a step changes no contraction by more than this fraction
   /// of its range and the pose by less than this (radians, relative scale, model units).
-  float convergence_tol = 1e-4f;
+  float convergence_tol = 1e-3f;
   /// Gauss-Newton iterations of the pose step in each alternation.
   int pose_iterations = 3;
   /// Iteration cap of the bounded least-squares (active-set) solve.
