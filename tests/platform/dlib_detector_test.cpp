@@ -300,6 +300,37 @@ TEST_F(DlibAstronaut, AJumpIsCaughtAndRedetected) {
   EXPECT_NEAR(lm.box.left, left - 100, 6.0f);
 }
 
+TEST_F(DlibAstronaut, RedetectsEveryNFramesWhenAsked) {
+  detector_->set_redetect_every(4);
+  Landmarks lm;
+  bool tracked[10];
+  for (bool& t : tracked) {
+    ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+    ASSERT_TRUE(lm.success);
+    t = lm.tracked;
+  }
+  detector_->set_redetect_every(0);
+  // Frame 0 detects, 1-4 track, 5 detects (4 frames since the detection), 6-9 track.
+  const bool expected[10] = {false, true, true, true, true, false, true, true, true, true};
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(tracked[i], expected[i]) << "frame " << i;
+}
+
+// The face leaves the image (the next frame ends at x = 200, left of her nose, as if she
+// had moved out over the right edge): the tracked box's centre is outside the image, so
+// the detector re-detects instead of predicting.
+TEST_F(DlibAstronaut, FaceLeavingTheImageForcesADetection) {
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  GrayView right = photo_;
+  right.width = 200;  // same rows and stride, narrower image
+  const uint64_t left_before = detector_->stats().left_frame;
+  const uint64_t detections = detector_->stats().detections;
+  ASSERT_TRUE(detector_->Detect(right, &lm).ok());
+  EXPECT_FALSE(lm.tracked);
+  EXPECT_EQ(detector_->stats().left_frame, left_before + 1);
+  EXPECT_EQ(detector_->stats().detections, detections + 1);
+}
+
 TEST_F(DlibAstronaut, RefusesFramesLargerThanInit) {
   std::vector<uint8_t> big(1000 * 700, 128);
   GrayView v;

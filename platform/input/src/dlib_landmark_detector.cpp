@@ -544,6 +544,8 @@ const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->sta
 
 float DlibLandmarkDetector::last_appearance_correlation() const { return impl_->last_correlation; }
 
+void DlibLandmarkDetector::set_redetect_every(int frames) { impl_->options.redetect_every = frames; }
+
 void DlibLandmarkDetector::set_detect_threshold(double threshold) {
   impl_->options.detect_threshold = threshold;
 }

@@ -28,6 +28,7 @@ Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landm
 }
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
 void DlibLandmarkDetector::set_detect_threshold(double) {}
+void DlibLandmarkDetector::set_redetect_every(int) {}
 float DlibLandmarkDetector::last_appearance_correlation() const { return 0.0f; }
 bool DlibSupportBuiltIn() { return false; }
 

@@ -83,6 +83,8 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   const DlibDetectorStats& stats() const;
   /// Appearance correlation of the last tracked frame with the last detection (fit check).
   float last_appearance_correlation() const;
+  /// Changes DlibDetectorOptions::redetect_every after Init().
+  void set_redetect_every(int frames);
   /// Changes DlibDetectorOptions::detect_threshold after Init() (lower finds more, weaker faces).
   void set_detect_threshold(double threshold);
 
