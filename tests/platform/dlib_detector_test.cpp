@@ -193,7 +193,8 @@ TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
       max = std::max(max, d);
     }
     const float mean = sum / 68;
-    EXPECT_LE(mean, 2.0f) << "frame " << frames << " max " << max;
+    // Every point within 2 px of the fresh detection's (measured worst: 1.41 px).
+    EXPECT_LE(max, 2.0f) << "frame " << frames << " mean " << mean;
     worst_mean = std::max(worst_mean, mean);
     worst_point = std::max(worst_point, max);
     ++frames;
