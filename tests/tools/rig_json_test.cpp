@@ -188,7 +188,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadField{"/expressions/0/contractions/lin", "1.5", "range"},
         BadField{"/expressions/0/contractions/ghost", "0.5", "\"ghost\""},
         BadField{"/expressions/0/contractions/lin", "\"half\"", "\"half\""},
-        BadField{"/expressions/1/name", "\"smile\"", "duplicate"}));
+        BadField{"/expressions/1/name", "\"smile\"", "duplicate"},
+        BadField{"/feature_points/0/fdp", "\"10.10.10\"", "longer than"},
+        BadField{"/units", "\"millimetres-long\"", "longer than"},
+        BadField{"/muscles/0/au", "[1, 2, 3, 4, 5, 6, 7, 8, 9]", "limit"}));
+
+// Semantic checks live in the runtime's ValidateRigSource(); the loader runs it and
+// prefixes the file name.
+TEST(RigJsonValidation, ZeroLengthMuscleIsRejectedWithFileAndMuscle) {
+  Json doc = ValidRig();
+  doc["muscles"][0]["insertion"] = doc["muscles"][0]["attachment"];
+  RigSource rig;
+  Status st = ParseRigJson(doc.dump(), "degenerate.json", &rig);
+  ASSERT_FALSE(st.ok());
+  const std::string msg = st.message();
+  EXPECT_NE(msg.find("degenerate.json"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("lin"), std::string::npos) << msg;
+}
 
 TEST_F(RigJsonTest, InvalidJsonSyntaxNamesFileAndLine) {
   RigSource rig;

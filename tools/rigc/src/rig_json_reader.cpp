@@ -14,6 +14,7 @@
 
 #include "myoface/rigc/obj_mesh.h"
 #include "myoface/rigc/rig_json.h"
+#include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_validate.h"
 #include "myoface/solver/limits.h"
 
@@ -326,7 +327,7 @@ Status ReadMuscle(const Reader& r, const Json& m, const std::string& ptr, Muscle
   MYOFACE_RETURN_IF_ERROR(r.Find(m, ptr, "au", false, &f));
   if (f) {
     const std::string p = Child(ptr, "au");
-    MYOFACE_RETURN_IF_ERROR(r.Array(*f, p, 16));
+    MYOFACE_RETURN_IF_ERROR(r.Array(*f, p, kMaxAusPerMuscle));
     for (size_t i = 0; i < f->size(); ++i) {
       long long au = 0;
       MYOFACE_RETURN_IF_ERROR(r.Integer((*f)[i], Child(p, i), 1, 99, &au));
@@ -417,7 +418,9 @@ Status ReadFeaturePoint(const Reader& r, const Json& j, const std::string& ptr,
   }
   MYOFACE_RETURN_IF_ERROR(r.Find(j, ptr, "fdp", false, &f));
   if (f) MYOFACE_RETURN_IF_ERROR(r.String(*f, Child(ptr, "fdp"), &out->fdp));
-  if (out->fdp.size() >= 16) return r.Fail(Child(ptr, "fdp"), "FDP label too long");
+  if (out->fdp.size() >= static_cast<size_t>(kMaxFdpBytes))
+    return r.Fail(Child(ptr, "fdp"), "FDP label \"%.20s\" is longer than %d bytes",
+                  out->fdp.c_str(), kMaxFdpBytes - 1);
   MYOFACE_RETURN_IF_ERROR(r.Find(j, ptr, "rigid", false, &f));
   if (f) {
     if (!f->is_boolean())
@@ -482,6 +485,9 @@ Status ReadDocument(const Reader& r, const Json& doc, RigSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.String(*f, "/name", &out->name, true));
   MYOFACE_RETURN_IF_ERROR(r.Find(doc, "", "units", false, &f));
   if (f) MYOFACE_RETURN_IF_ERROR(r.String(*f, "/units", &out->units));
+  if (out->units.size() >= static_cast<size_t>(kMaxUnitsBytes))
+    return r.Fail("/units", "\"%.20s\" is longer than %d bytes", out->units.c_str(),
+                  kMaxUnitsBytes - 1);
 
   MYOFACE_RETURN_IF_ERROR(r.Find(doc, "", "mesh", true, &f));
   MYOFACE_RETURN_IF_ERROR(ReadMesh(r, *f, "/mesh", out));
