@@ -1,6 +1,7 @@
 // Deformation speed: precomputed influence tables vs evaluating every muscle kernel per
 // frame (what the original Parke–Waters program did), on a synthetic 2025-vertex,
-// 30-muscle rig and, when the importer is built and the data is present, the Waters face.
+// 30-muscle rig, the compiled-in default rig and, when the importer is built and the data
+// is present, the Waters face.
 //
 //   build-core/tests/runtime/bench_deform --benchmark_min_time=0.2
 #include <benchmark/benchmark.h>
@@ -17,6 +18,10 @@
 #if defined(MYOFACE_BENCH_WATERS)
 #include "myoface/rigc/waters_import.h"
 #endif
+#if defined(MYOFACE_BENCH_DEFAULT_RIG)
+#include "myoface/runtime/default_rig.h"
+#include "myoface/runtime/rig_loader.h"
+#endif
 
 namespace myoface {
 namespace {
@@ -31,9 +36,16 @@ struct Setup {
   bool ok = false;
 };
 
+// Finishes a Setup whose rig is loaded: deformer, binding, buffers, contractions.
+std::unique_ptr<Setup> Finish(std::unique_ptr<Setup> s);
+
 std::unique_ptr<Setup> Make(const RigSource& src) {
   auto s = std::make_unique<Setup>();
   s->loaded = test::CompileAndLoad(src);
+  return Finish(std::move(s));
+}
+
+std::unique_ptr<Setup> Finish(std::unique_ptr<Setup> s) {
   if (!s->loaded.rig) return s;
   const Rig& rig = *s->loaded.rig;
   s->scratch.resize(Deformer::ArenaBytes(rig) + RigSolverBinding::ArenaBytes(rig));
@@ -66,6 +78,30 @@ Setup* Waters() {
 }
 #else
 Setup* Waters() {
+  static Setup none;
+  return &none;
+}
+#endif
+
+#if defined(MYOFACE_BENCH_DEFAULT_RIG)
+// The rig compiled into the library (models/default/rig.json when present).
+Setup* DefaultRig() {
+  static std::unique_ptr<Setup> s = [] {
+    auto d = std::make_unique<Setup>();
+    std::size_t size = 0;
+    const uint8_t* blob = DefaultRigBlob(&size);
+    d->loaded.blob.assign(blob, blob + size);
+    std::size_t bytes = 0;
+    if (!RigArenaBytes(blob, size, &bytes).ok()) return d;
+    d->loaded.arena_buffer.resize(bytes);
+    d->loaded.arena = std::make_unique<Arena>(d->loaded.arena_buffer.data(), bytes);
+    if (!LoadRig(d->loaded.blob.data(), size, d->loaded.arena.get(), &d->loaded.rig).ok()) d->loaded.rig = nullptr;
+    return Finish(std::move(d));
+  }();
+  return s.get();
+}
+#else
+Setup* DefaultRig() {
   static Setup none;
   return &none;
 }
@@ -126,6 +162,9 @@ void BM_Synthetic_Sequential(benchmark::State& st) { Run(st, Synthetic(false), D
 void BM_Synthetic_TablesNormals(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, true); }
 void BM_SyntheticJaw_Tables(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kTables, false); }
 void BM_SyntheticJaw_Direct(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kDirect, false); }
+void BM_Default_Tables(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kTables, false); }
+void BM_Default_Direct(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kDirect, false); }
+void BM_Default_Sequential(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kSequential, false); }
 void BM_Waters_Tables(benchmark::State& st) { Run(st, Waters(), DeformMode::kTables, false); }
 void BM_Waters_Direct(benchmark::State& st) { Run(st, Waters(), DeformMode::kDirect, false); }
 void BM_Waters_Sequential(benchmark::State& st) { Run(st, Waters(), DeformMode::kSequential, false); }
@@ -148,6 +187,9 @@ BENCHMARK(BM_Synthetic_Sequential);
 BENCHMARK(BM_Synthetic_TablesNormals);
 BENCHMARK(BM_SyntheticJaw_Tables);
 BENCHMARK(BM_SyntheticJaw_Direct);
+BENCHMARK(BM_Default_Tables);
+BENCHMARK(BM_Default_Direct);
+BENCHMARK(BM_Default_Sequential);
 BENCHMARK(BM_Waters_Tables);
 BENCHMARK(BM_Waters_Direct);
 BENCHMARK(BM_Waters_Sequential);
