@@ -1,17 +1,37 @@
 #!/usr/bin/env bash
-# Builds and runs the whole myoface test suite, stage by stage, printing how long each took.
-# This is the README's test command and what CI runs. Stages (all by default):
-#   native   Release build with warnings as errors, every CTest test
-# Usage: tools/run-tests.sh [stage...]
+# Builds and runs the whole myoface test suite, stage by stage, and prints how long each
+# stage took. This is the README's test command and exactly what CI runs (.ci/run).
+#
+#   tools/run-tests.sh [stage...]          (all stages by default, in this order)
+#     native   Release build, warnings as errors, every CTest test (unit, integration,
+#              soak, packaging, ...)
+#     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
+#     fuzz     libFuzzer targets for every parser (clang), FUZZ_SECONDS each (default 15)
+#     aarch64  cross build for 64-bit Raspberry Pi OS (libcamera + dlib), whole suite
+#              under qemu-aarch64
+#     armhf    cross build for 32-bit Raspberry Pi OS (runtime + solver), their tests
+#              under qemu-arm
+# Environment: JOBS (default nproc), FUZZ_SECONDS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-$(nproc)}"
+export JOBS
+FUZZ_SECONDS="${FUZZ_SECONDS:-15}"
 stages=("$@")
-[ "${#stages[@]}" -gt 0 ] || stages=(native)
+[ "${#stages[@]}" -gt 0 ] || stages=(native asan fuzz aarch64 armhf)
 
+t_install=$SECONDS
 tools/install-deps.sh
+for s in "${stages[@]}"; do
+  case "$s" in aarch64) need_cross+=(arm64) ;; armhf) need_cross+=(armhf) ;; esac
+done
+if [ -n "${need_cross[*]:-}" ]; then tools/install-cross-deps.sh "${need_cross[@]}"; fi
+t_install=$((SECONDS - t_install))
 
+LOG_DIR=$(mktemp -d)
 declare -A took
+# ctest's own summary lines, one per stage that ran tests, summed at the end.
+count_tests() { tee -a "$LOG_DIR/ctest.log"; }
 run_stage() {
   local name=$1; shift
   local t0=$SECONDS
@@ -24,11 +44,39 @@ run_stage() {
 stage_native() {
   cmake --preset ci -G Ninja
   cmake --build --preset ci -j"$JOBS"
-  ctest --preset ci -j"$JOBS"
+  ctest --preset ci -j"$JOBS" | count_tests
 }
 
+stage_asan() {
+  # The soak test runs a reduced frame count under ASan (see tests/soak); everything
+  # else is the same suite as native. Benchmarks are not built here.
+  cmake --preset asan -G Ninja
+  cmake --build --preset asan -j"$JOBS"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+    ctest --preset asan -j"$JOBS" | count_tests
+}
+
+stage_fuzz() {
+  cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DMYOFACE_FUZZ=ON \
+    -DMYOFACE_BUILD_BENCHMARKS=OFF -DMYOFACE_WITH_DLIB=OFF
+  cmake --build build-fuzz -j"$JOBS" --target fuzzers
+  tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz
+}
+
+stage_aarch64() { tools/cross-build.sh aarch64 host configure build test package | count_tests; }
+stage_armhf() { tools/cross-build.sh armhf host configure build test | count_tests; }
+
+for s in "${stages[@]}"; do
+  declare -F "stage_$s" > /dev/null || { echo "run-tests: unknown stage '$s'" >&2; exit 2; }
+done
 for s in "${stages[@]}"; do
   run_stage "$s" "stage_$s"
 done
-echo "=== stage times ==="
+echo "=== stage times (2 cores: $(nproc)) ==="
+printf '%-10s %5d s\n' install "$t_install"
 for s in "${stages[@]}"; do printf '%-10s %5d s\n' "$s" "${took[$s]}"; done
+# "NN% tests passed, F tests failed out of T" per ctest run -> one closing line.
+awk '/tests passed, [0-9]+ tests? failed out of [0-9]+/ {
+       for (i = 1; i <= NF; i++) { if ($i == "failed") f += $(i-2); if ($i == "of") t += $(i+1) }
+     } END { printf "%d passed, %d failed\n", t - f, f }' "$LOG_DIR/ctest.log"
