@@ -10,7 +10,8 @@ namespace myoface {
 /// Checks counts against limits.h and the format limits in rig.h, indices in range,
 /// finite numbers, per-kind parameters (zero-length muscles, fall_end > fall_start,
 /// zone angles, radii, semi-axes, rotation axis and group), group and mirror names,
-/// duplicate names, triangles with repeated indices, feature points and expressions
+/// duplicate names, triangles with repeated indices or the same vertices as another
+/// triangle, feature points and expressions
 /// (unknown muscle names, values outside the muscle's range). Returns kInvalidArgument
 /// naming the item (muscle/feature point/expression name or index), field and value.
 Status ValidateRigSource(const RigSource& rig);
