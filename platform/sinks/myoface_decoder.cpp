@@ -111,6 +111,10 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
     return Status::Error(StatusCode::kParseError, "myoface: datagram size %zu is not a multiple of 4 "
                          "(or above 64 KiB)", size);
   }
+  // Nested bundles are rejected below; checking framing one level deep is enough here.
+  if (!osc_read::BundleFramingOk(data, size, 1)) {
+    return BAD("myoface: bundle element sizes do not add up (negative, unaligned or too long)");
+  }
   try {
     osc::ReceivedPacket packet(reinterpret_cast<const char*>(data), static_cast<osc::osc_bundle_element_size_t>(size));
     if (!packet.IsBundle()) return BAD("myoface: datagram is a bare message, expected a bundle");
@@ -122,7 +126,9 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       if (el->IsBundle()) return BAD("myoface: nested bundle");
       osc::ReceivedMessage m(*el);
       const char* address = m.AddressPattern();
-      const char* tags = m.TypeTags();
+      // oscpack leaves the address null for a zero-length element (the framing allows it).
+      if (address == nullptr || address[0] != '/') return BAD("myoface: element without an OSC address");
+      const char* tags = osc_read::TagsOrEmpty(m.TypeTags());
       const std::size_t ntags = static_cast<std::size_t>(m.ArgumentCount());
       if (!seen_frame) {
         if (std::strcmp(address, schema::kFrame) != 0) {

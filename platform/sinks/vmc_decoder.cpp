@@ -25,7 +25,9 @@ Status Floats(osc::ReceivedMessageArgumentIterator& it, int n, float* out, const
 
 Status DecodeMessage(const osc::ReceivedMessage& m, VmcDatagram* out) {
   const char* address = m.AddressPattern();
-  const char* tags = m.TypeTags();
+  // oscpack leaves the address null for a zero-length element (the framing allows it).
+  if (address == nullptr || address[0] != '/') return BAD("vmc: element without an OSC address");
+  const char* tags = osc_read::TagsOrEmpty(m.TypeTags());
   const std::size_t ntags = static_cast<std::size_t>(m.ArgumentCount());
   auto it = m.ArgumentsBegin();
   if (std::strcmp(address, "/VMC/Ext/Blend/Val") == 0) {
@@ -94,6 +96,10 @@ Status DecodeVmc(const uint8_t* data, std::size_t size, VmcDatagram* out) {
   *out = VmcDatagram{};
   if (data == nullptr || size == 0) return BAD("vmc: empty datagram");
   if (size % 4 != 0 || size > 65536) return BAD("vmc: datagram size %zu is not a multiple of 4 (or above 64 KiB)", size);
+  if (!osc_read::BundleFramingOk(data, size, kMaxBundleDepth)) {
+    return BAD("vmc: bundle element sizes do not add up (negative, unaligned or too long), "
+               "or bundles nested deeper than %d", kMaxBundleDepth);
+  }
   try {
     osc::ReceivedPacket packet(reinterpret_cast<const char*>(data), static_cast<osc::osc_bundle_element_size_t>(size));
     if (packet.IsBundle()) {

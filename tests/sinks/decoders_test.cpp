@@ -110,7 +110,27 @@ TEST(MyofaceDecoder, RejectsHandMadeMalformedDatagrams) {
   }
   EXPECT_NE(Reject({}).find("empty"), std::string::npos);
   EXPECT_NE(Reject({'#', 'b', 'u'}).find("multiple of 4"), std::string::npos);
-  EXPECT_NE(Reject({'#', 'b', 'u', 'n', 'd', 'l', 'e', 0}).find("malformed"), std::string::npos);
+  EXPECT_FALSE(Reject({'#', 'b', 'u', 'n', 'd', 'l', 'e', 0}).empty()) << "bundle without its timetag";
+}
+
+/// "#bundle\0", an immediate timetag, then one element of the given raw size word and
+/// `payload` bytes of zeros.
+Bytes BundleWithElementSize(uint32_t size_word, size_t payload) {
+  Bytes b = {'#', 'b', 'u', 'n', 'd', 'l', 'e', 0, 0, 0, 0, 0, 0, 0, 0, 1};
+  for (int i = 3; i >= 0; --i) b.push_back(static_cast<uint8_t>(size_word >> (8 * i)));
+  b.resize(b.size() + payload, 0);
+  return b;
+}
+
+TEST(Decoders, CraftedBundleFramingIsRejected) {
+  // Regressions: a zero-length element (oscpack leaves its address null), a negative
+  // element size (oscpack 1.1.0 loops forever on it), an unaligned and an over-long one.
+  auto vd = std::make_unique<VmcDatagram>();
+  for (const Bytes& b : {BundleWithElementSize(0, 0), BundleWithElementSize(0xfffffffcu, 8),
+                         BundleWithElementSize(6, 8), BundleWithElementSize(64, 8)}) {
+    EXPECT_FALSE(Reject(b).empty()) << "myoface accepted a crafted bundle of " << b.size() << " bytes";
+    EXPECT_FALSE(DecodeVmc(b.data(), b.size(), vd.get()).ok());
+  }
 }
 
 TEST(VmcDecoder, RejectsWrongTypeTagsAndGarbage) {

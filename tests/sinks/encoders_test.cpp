@@ -116,9 +116,10 @@ TEST(MyofaceEncoder, WorstCaseSizesSplitUnderTheMtu) {
   static char names[kMaxMuscles][kMaxNameBytes];
   static const char* ptrs[kMaxMuscles];
   for (int i = 0; i < kMaxMuscles; ++i) {
-    std::memset(names[i], 'a' + (i % 26), kMaxNameBytes - 1);
-    std::snprintf(names[i], 8, "m%02d_", i);
-    names[i][std::strlen(names[i])] = 'x';
+    std::memset(names[i], 'a' + (i % 26), kMaxNameBytes - 1);  // 47 letters, unique by prefix
+    names[i][0] = 'm';
+    names[i][1] = static_cast<char>('0' + i / 10);
+    names[i][2] = static_cast<char>('0' + i % 10);
     names[i][kMaxNameBytes - 1] = '\0';
     ptrs[i] = names[i];
   }

@@ -219,6 +219,49 @@ TEST(UdpSender, SendAllocatesNothing) {
   }
 }
 
+TEST(UdpStreamSink, SeveralDestinationsInOneRun) {
+  // One run feeding three receivers, one per protocol, with one shared log; a fourth
+  // destination is a closed port and only costs its own counters.
+  test::TestRig rig;
+  UdpReceiver rx[3];
+  UdpStreamSink sinks[4];
+  const Protocol protocols[4] = {Protocol::kMyoface, Protocol::kVmc, Protocol::kOpenSeeFace, Protocol::kVmc};
+  std::string dests[4];
+  SendErrorLog log(nullptr);
+  for (int i = 0; i < 4; ++i) {
+    if (i < 3) {
+      ASSERT_TRUE(rx[i].Bind("127.0.0.1", 0).ok());
+      dests[i] = "127.0.0.1:" + std::to_string(rx[i].port());
+    } else {
+      dests[i] = "127.0.0.1:" + std::to_string(test::FreeUdpPort());
+    }
+    UdpSinkConfig cfg;
+    cfg.protocol = protocols[i];
+    cfg.destination = dests[i].c_str();
+    ASSERT_TRUE(sinks[i].Init(cfg, rig.names(), &log).ok());
+    EXPECT_STREQ(sinks[i].destination(), dests[i].c_str());
+  }
+  for (int n = 0; n < 5; ++n) {
+    FaceState s = test::MakeState(rig, n);
+    for (auto& sink : sinks) ASSERT_TRUE(sink.Send({&s, nullptr, nullptr, 0}).ok());
+  }
+  const size_t sizes[3] = {0, 640, 1785};  // myoface sizes vary (names on frame 0)
+  uint8_t buf[2048];
+  for (int i = 0; i < 3; ++i) {
+    int got = 0;
+    size_t n = 0;
+    while (rx[i].Receive(buf, sizeof buf, &n, 200) == ReceiveResult::kDatagram) {
+      ++got;
+      if (sizes[i] != 0) {
+        EXPECT_EQ(n, sizes[i]) << ProtocolName(protocols[i]);
+      }
+    }
+    EXPECT_EQ(got, i == 0 ? 5 + 2 : 5) << ProtocolName(protocols[i]);
+    EXPECT_EQ(sinks[i].stats().total_errors(), 0u);
+  }
+  EXPECT_GE(sinks[3].stats().count(SendErrorKind::kRefused), 1u);
+}
+
 TEST(UdpReceiver, ReportsOversizeDatagramsAsTruncated) {
   UdpReceiver rx;
   ASSERT_TRUE(rx.Bind("127.0.0.1", 0).ok());
