@@ -23,11 +23,16 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
   for (int iter = 0; iter < max_iterations; ++iter) {
     result.iterations = iter + 1;
     // Bound variables take their bound; the free ones solve H_FF x_F = g_F - H_FB x_B.
-    int nf = 0;
+    // Most bound contractions sit at a bound of 0 (rest), so only the non-zero bound values
+    // enter the right-hand side: keep their indices.
+    int nf = 0, nb = 0;
     for (int i = 0; i < n; ++i) {
-      if (state_[i] == kAtLo) x[i] = lo[i];
-      else if (state_[i] == kAtHi) x[i] = hi[i];
-      else free_index_[nf++] = i;
+      if (state_[i] == kFree) {
+        free_index_[nf++] = i;
+        continue;
+      }
+      x[i] = state_[i] == kAtLo ? lo[i] : hi[i];
+      if (x[i] != 0.0f) nonzero_index_[nb++] = i;
     }
     if (nf > 0) {
       h_ff_.resize(nf, nf);
@@ -35,9 +40,7 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
       for (int a = 0; a < nf; ++a) {
         const int ia = free_index_[a];
         float r = g[ia];
-        for (int j = 0; j < n; ++j) {
-          if (state_[j] != kFree) r -= H(ia, j) * x[j];
-        }
+        for (int q = 0; q < nb; ++q) r -= H(ia, nonzero_index_[q]) * x[nonzero_index_[q]];
         rhs_[a] = r;
         for (int b = 0; b <= a; ++b) h_ff_(a, b) = H(ia, free_index_[b]);
       }
@@ -47,6 +50,11 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
       for (int a = 0; a < nf; ++a) x[free_index_[a]] = rhs_[a];
     }
     // KKT violations: free outside the box, or bound with the gradient pointing inwards.
+    // The gradient (Hx - g) of a bound variable needs only the non-zero entries of x.
+    int nnz = 0;
+    for (int i = 0; i < n; ++i) {
+      if (x[i] != 0.0f) nonzero_index_[nnz++] = i;
+    }
     int infeasible = 0, last = -1;
     for (int i = 0; i < n; ++i) {
       bool bad = false;
@@ -54,7 +62,7 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
         bad = x[i] < lo[i] || x[i] > hi[i];
       } else {
         float gi = -g[i];
-        for (int j = 0; j < n; ++j) gi += H(i, j) * x[j];
+        for (int q = 0; q < nnz; ++q) gi += H(i, nonzero_index_[q]) * x[nonzero_index_[q]];
         bad = state_[i] == kAtLo ? gi < -kkt_tol : gi > kkt_tol;
       }
       if (bad) {

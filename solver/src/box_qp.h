@@ -37,6 +37,7 @@ class BoxQp {
   enum State : unsigned char { kFree = 0, kAtLo = 1, kAtHi = 2 };
   State state_[kMaxUnknowns] = {};
   int free_index_[kMaxUnknowns] = {};
+  int nonzero_index_[kMaxUnknowns] = {};
   MatM h_ff_;
   VecM rhs_;
   bool violated_[kMaxUnknowns] = {};
