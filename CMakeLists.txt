@@ -19,6 +19,7 @@ option(MYOFACE_WITH_LIBCAMERA "Build the libcamera frame source" ON)
 option(MYOFACE_WITH_DLIB "Build the dlib landmark detector" ON)
 option(MYOFACE_WERROR "Treat warnings as errors (CI)" OFF)
 option(MYOFACE_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+option(MYOFACE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; instruments the whole build)" OFF)
 set(MYOFACE_WATERS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference/waters-face"
     CACHE PATH "Parke-Waters reference data for conformance tests")
 set(MYOFACE_DLIB_MODEL "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"
@@ -26,6 +27,7 @@ set(MYOFACE_DLIB_MODEL "/usr/share/dlib/shape_predictor_68_face_landmarks.dat"
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MyofaceWarnings)
+include(MyofaceFuzz)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig)

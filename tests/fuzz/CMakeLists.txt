@@ -1,0 +1,72 @@
+# Fuzz targets, one per parser that reads outside data (docs/fuzzing.md).
+#   MYOFACE_FUZZ=ON (clang): fuzz_<name> are libFuzzer binaries; tools/fuzz.sh runs them.
+#   otherwise:               fuzz_replay_<name> run the same target code once over every
+#                            file of corpus/<name>/ as a CTest test (label fuzz-replay), so
+#                            the seeds and regression inputs are checked in every build.
+add_library(myoface_fuzz_support STATIC fuzz_input_file.cpp)
+target_link_libraries(myoface_fuzz_support PRIVATE myoface_warnings)
+
+set(MYOFACE_FUZZ_CORPUS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+set_property(GLOBAL PROPERTY MYOFACE_FUZZERS "")
+
+# myoface_add_fuzzer(<name> SOURCES src... LIBS libs...)
+function(myoface_add_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  if(MYOFACE_FUZZ)
+    set(target fuzz_${name})
+    add_executable(${target} ${F_SOURCES})
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  else()
+    set(target fuzz_replay_${name})
+    add_executable(${target} ${F_SOURCES} fuzz_replay_main.cpp)
+    add_test(NAME ${target} COMMAND ${target} ${MYOFACE_FUZZ_CORPUS_DIR}/${name})
+    set_tests_properties(${target} PROPERTIES LABELS "fuzz-replay" TIMEOUT 120)
+  endif()
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE ${F_LIBS} myoface_fuzz_support myoface_warnings)
+  set_property(GLOBAL APPEND PROPERTY MYOFACE_FUZZERS ${target})
+endfunction()
+
+myoface_add_fuzzer(myo_loader SOURCES fuzz_myo_loader.cpp LIBS myoface_runtime)
+
+if(TARGET myoface_platform_input)
+  myoface_add_fuzzer(pts_reader SOURCES fuzz_pts_reader.cpp LIBS myoface_platform_input)
+  myoface_add_fuzzer(landmark_csv SOURCES fuzz_landmark_csv.cpp LIBS myoface_platform_input)
+  myoface_add_fuzzer(y4m SOURCES fuzz_y4m.cpp LIBS myoface_platform_input)
+  # stb_image compiled from the system header into the target (instrumented decoder).
+  pkg_check_modules(FUZZ_STB REQUIRED stb)
+  myoface_add_fuzzer(image_source SOURCES fuzz_image_source.cpp stb_image_instrumented.cpp
+                     LIBS myoface_platform_input)
+  set(_image_target fuzz_replay_image_source)
+  if(MYOFACE_FUZZ)
+    set(_image_target fuzz_image_source)
+  endif()
+  target_include_directories(${_image_target} SYSTEM PRIVATE ${FUZZ_STB_INCLUDE_DIRS})
+endif()
+
+if(TARGET myoface_platform_sinks)
+  myoface_add_fuzzer(myoface_decoder SOURCES fuzz_myoface_decoder.cpp LIBS myoface_platform_sinks)
+  myoface_add_fuzzer(vmc_decoder SOURCES fuzz_vmc_decoder.cpp LIBS myoface_platform_sinks)
+  myoface_add_fuzzer(openseeface_decoder SOURCES fuzz_openseeface_decoder.cpp
+                     LIBS myoface_platform_sinks)
+endif()
+
+# Regression tests for the bugs the fuzzers found, in ordinary builds (label fuzz-replay).
+if(NOT MYOFACE_FUZZ AND TARGET myoface_platform_sinks)
+  myoface_add_test(fuzz_decoder_regression_test decoder_regression_test.cpp
+                   LIBS myoface_platform_sinks LABELS fuzz-replay)
+endif()
+
+# One target that builds every fuzzer (or replayer) of this configuration.
+get_property(_fuzzers GLOBAL PROPERTY MYOFACE_FUZZERS)
+add_custom_target(fuzzers DEPENDS ${_fuzzers})
+
+# The program that wrote the decoder seeds from the project's own encoders (run by hand,
+# see docs/fuzzing.md); not part of the fuzz build.
+if(NOT MYOFACE_FUZZ AND TARGET myoface_platform_sinks
+   AND EXISTS ${PROJECT_SOURCE_DIR}/tests/sinks/sink_test_util.cpp)
+  add_executable(fuzz_make_decoder_seeds make_decoder_seeds.cpp
+                 ${PROJECT_SOURCE_DIR}/tests/sinks/sink_test_util.cpp)
+  target_include_directories(fuzz_make_decoder_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/sinks)
+  target_link_libraries(fuzz_make_decoder_seeds PRIVATE myoface_platform_sinks myoface_warnings)
+endif()
