@@ -7,3 +7,17 @@ myoface_add_test(test_run_config run_config_test.cpp LIBS myoface_run LABELS uni
 myoface_add_test(test_run_loop run_loop_test.cpp
   LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
 target_include_directories(test_run_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(TARGET myoface AND TARGET myoface_sinks_test_util)
+  find_program(RUN_TEST_OSCDUMP oscdump)
+  myoface_add_test(test_run_cli run_cli_test.cpp
+    LIBS myoface_rigc myoface_default_rig myoface_runtime myoface_sinks_test_util LABELS integration)
+  target_include_directories(test_run_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_run_cli PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
+  if(RUN_TEST_OSCDUMP)
+    target_compile_definitions(test_run_cli PRIVATE MYOFACE_OSCDUMP="${RUN_TEST_OSCDUMP}")
+  endif()
+  add_dependencies(test_run_cli myoface)
+endif()
+myoface_add_test(test_run_pipeline pipeline_test.cpp
+  LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
+target_include_directories(test_run_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,13 +1,15 @@
 # myoface_run: the main loop of `myoface run` (and its options/config), as a library so
 # tests can drive it with injected sources (fault injection) and check its outputs.
 find_package(tomlplusplus REQUIRED)
+find_package(Threads REQUIRED)
 add_library(myoface_run STATIC
   run_config.cpp
   run_loop.cpp
+  pipelined_run.cpp
   file_sinks.cpp
   preview_writer.cpp
 )
 target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(myoface_run
-  PUBLIC myoface_runtime myoface_platform_input myoface_platform_sinks myoface_render
+  PUBLIC myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks myoface_render
   PRIVATE tomlplusplus::tomlplusplus myoface_warnings)

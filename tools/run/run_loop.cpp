@@ -16,6 +16,7 @@
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
 #include "myoface/platform/sinks/udp_stream_sink.h"
+#include "pipelined_frame.h"
 #include "preview_writer.h"
 
 namespace myoface::run {
@@ -86,6 +87,9 @@ RunLoop::~RunLoop() {
 void RunLoop::Log(const char* fmt, ...) {
   // Rate limit: a broken input must not flood a board's journal. At most 5 lines per
   // second; the number suppressed is reported with the next line that gets through.
+  // Both pipeline stages log; the lock keeps the rate limiter's state consistent (a
+  // std::mutex lock does not allocate).
+  std::lock_guard<std::mutex> lock(log_mutex_);
   double now = NowSeconds();
   if (running_ && now - last_log_s_ < 0.2) {
     ++suppressed_logs_;
@@ -112,6 +116,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
                      std::unique_ptr<LandmarkDetector> detector) {
   opts_ = options;
   rig_ = &rig;
+  const bool injected_source = source != nullptr;
   tty_ = isatty(STDERR_FILENO) != 0;
   MYOFACE_RETURN_IF_ERROR(ValidateRunOptions(opts_));
 
@@ -248,23 +253,36 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     }
   }
   counters_.file_errors = preview_errors_ + files_->errors();
+
+  // --- pipelined mode -------------------------------------------------------------
+  if (opts_.threads >= 2) {
+    pipe_ = std::make_unique<Pipeline>();
+    if (preview_) {
+      for (std::size_t i = 0; i < kPipelineDepth; ++i)
+        pipe_->ring.slot(i).pixels.assign(
+            static_cast<std::size_t>(opts_.max_width) * static_cast<std::size_t>(opts_.max_height), 0);
+    }
+    // A camera keeps producing whether or not we keep up: drop. A file waits: lossless.
+    drop_when_slow_ = !injected_source && opts_.input.empty() && opts_.landmarks.empty();
+  }
   start_s_ = last_status_s_ = NowSeconds();
   running_ = true;  // from here on, log lines are rate-limited
   return Status::Ok();
 }
 
-RunLoop::Step RunLoop::ReadAndDetect(double* t_read, double* t_lmk) {
+RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_read,
+                                     double* t_lmk) {
   double t0 = NowSeconds();
   Status why;
   if (feed_) {
-    FrameResult r = feed_->Next(&landmarks_, &why);
+    FrameResult r = feed_->Next(lm, &why);
     *t_read = NowSeconds() - t0;
     *t_lmk = 0;
     switch (r) {
       case FrameResult::kFrame: break;
       case FrameResult::kEnd: return Step::kEnd;
       case FrameResult::kSkipped:
-        ++counters_.skipped;
+        ++c->skipped;
         Log("%s: %s", feed_->path(), why.message());
         return Step::kNoFrame;
       case FrameResult::kRetry: return Step::kNoFrame;
@@ -273,19 +291,19 @@ RunLoop::Step RunLoop::ReadAndDetect(double* t_read, double* t_lmk) {
         return Step::kError;
     }
     // Landmark files give no time base; count frames at the configured rate.
-    landmarks_.frame = counters_.frames;
-    landmarks_.time_s = counters_.frames / std::max(1.0, opts_.camera_fps);
-    ++counters_.frames;
+    lm->frame = c->frames;
+    lm->time_s = c->frames / std::max(1.0, opts_.camera_fps);
+    ++c->frames;
     return Step::kFrame;
   }
-  FrameResult r = source_->Next(&view_, &why);
+  FrameResult r = source_->Next(view, &why);
   double t1 = NowSeconds();
   *t_read = t1 - t0;
   switch (r) {
     case FrameResult::kFrame: break;
     case FrameResult::kEnd: return Step::kEnd;
     case FrameResult::kSkipped:
-      ++counters_.skipped;
+      ++c->skipped;
       Log("%s: %s", source_->Describe(), why.message());
       return Step::kNoFrame;
     case FrameResult::kRetry: return Step::kNoFrame;
@@ -293,15 +311,15 @@ RunLoop::Step RunLoop::ReadAndDetect(double* t_read, double* t_lmk) {
       end_status_ = why;
       return Step::kLost;
   }
-  ++counters_.frames;
-  Status st = detector_->Detect(view_, &landmarks_);
+  ++c->frames;
+  Status st = detector_->Detect(*view, lm);
   *t_lmk = NowSeconds() - t1;
   if (!st.ok()) {
-    Log("frame %llu: landmarks: %s", static_cast<unsigned long long>(view_.frame), st.message());
-    landmarks_.success = false;
+    Log("frame %llu: landmarks: %s", static_cast<unsigned long long>(view->frame), st.message());
+    lm->success = false;
   }
-  landmarks_.frame = view_.frame;
-  landmarks_.time_s = view_.time_s;
+  lm->frame = view->frame;
+  lm->time_s = view->time_s;
   return Step::kFrame;
 }
 
@@ -383,7 +401,7 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
   times_->Add(kTotal, t5 - t0);
 }
 
-bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop) {
+bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c) {
   if (opts_.on_source_loss == SourceLossPolicy::kStop) {
     Log("%s lost: %s; stopping (run.on_source_loss = stop)", source_->Describe(),
         end_status_.message());
@@ -399,7 +417,7 @@ bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop) {
       if (stop && *stop) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    ++counters_.source_retries;
+    ++c->source_retries;
     Status st = source_->Open();
     if (st.ok()) {
       detector_->Reset();
@@ -414,6 +432,7 @@ bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop) {
 }
 
 RunEnd RunLoop::Run(volatile std::sig_atomic_t* stop) {
+  if (opts_.threads >= 2) return RunPipelined(stop);
   for (;;) {
     if (stop && *stop) {
       StatusLine(true);
@@ -425,7 +444,7 @@ RunEnd RunLoop::Run(volatile std::sig_atomic_t* stop) {
     }
     double t0 = NowSeconds();
     double t_read = 0, t_lmk = 0;
-    Step s = ReadAndDetect(&t_read, &t_lmk);
+    Step s = ReadAndDetect(&view_, &landmarks_, &counters_, &t_read, &t_lmk);
     if (s == Step::kEnd) {
       StatusLine(true);
       return RunEnd::kInputEnded;
@@ -435,7 +454,7 @@ RunEnd RunLoop::Run(volatile std::sig_atomic_t* stop) {
       return RunEnd::kError;
     }
     if (s == Step::kLost) {
-      if (!ReopenSource(stop)) {
+      if (!ReopenSource(stop, &counters_)) {
         StatusLine(true);
         return (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
       }
@@ -489,6 +508,15 @@ void RunLoop::PrintSummary(std::FILE* out) {
   for (int s = 0; s < kNumStages; ++s)
     std::fprintf(out, "  %s %.3f (p99 %.3f)", StageName(s), times_->Quantile(s, 0.5) * 1e3,
                  times_->Quantile(s, 0.99) * 1e3);
+  std::fprintf(out, "\n");
+  // "total" runs from the start of the frame read to the last datagram handed to the
+  // kernel; in the pipelined mode it includes the wait in the ring.
+  std::fprintf(out, "latency capture -> packet sent (ms): median %.3f, p99 %.3f; threads %d",
+               times_->Quantile(kTotal, 0.5) * 1e3, times_->Quantile(kTotal, 0.99) * 1e3,
+               opts_.threads >= 2 ? 2 : 1);
+  if (opts_.threads >= 2)
+    std::fprintf(out, " (%s when slow), dropped %llu", drop_when_slow_ ? "drop" : "back-pressure",
+                 static_cast<unsigned long long>(counters_.dropped));
   std::fprintf(out, "\n");
   for (auto& sink : udp_) {
     const auto& st = sink->stats();

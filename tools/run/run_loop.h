@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "myoface/runtime/deformer.h"
@@ -43,6 +44,7 @@ struct RunCounters {
   uint64_t packets = 0;         ///< Datagrams handed to the network.
   uint64_t send_errors = 0;     ///< Datagrams the network refused.
   uint64_t file_errors = 0;     ///< Failed writes of --record/--fap/--preview.
+  uint64_t dropped = 0;         ///< Frames read but not emitted (pipelined, live source, slow consumer).
 };
 
 /// Why Run() returned.
@@ -66,6 +68,17 @@ class RunLoop {
   /// for good. Prints the status line (unless quiet) to `log`.
   RunEnd Run(volatile std::sig_atomic_t* stop);
 
+  /// Pipelined mode (threads >= 2): true = drop frames when the consumer is slow (the
+  /// default for cameras), false = back-pressure, lossless (the default for files and
+  /// injected sources). Call after Init().
+  void set_drop_when_slow(bool drop) { drop_when_slow_ = drop; }
+
+  /// Called by each thread of the pipelined mode with true before its first frame and
+  /// false after its last (tests turn the per-thread allocation counter on with it).
+  using ThreadHook = void (*)(bool running);
+  /// Sets the thread hook (null = none).
+  void set_thread_hook(ThreadHook hook) { thread_hook_ = hook; }
+
   /// Changes the frame limit (0 = none), e.g. to run on after a first Run() returned.
   void set_max_frames(long n) { opts_.max_frames = n; }
 
@@ -87,9 +100,12 @@ class RunLoop {
 
  private:
   enum class Step { kFrame, kNoFrame, kEnd, kLost, kError };
-  Step ReadAndDetect(double* t_read, double* t_lmk);
+  Step ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_read,
+                     double* t_lmk);
   void SolveAndEmit(double t0, double t_read, double t_lmk);
-  bool ReopenSource(volatile std::sig_atomic_t* stop);
+  bool ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c);
+  RunEnd RunPipelined(volatile std::sig_atomic_t* stop);
+  void CaptureStage(volatile std::sig_atomic_t* stop);
   void StatusLine(bool final_line);
   void Log(const char* fmt, ...)
 #if defined(__GNUC__)
@@ -140,6 +156,13 @@ class RunLoop {
   uint64_t preview_errors_ = 0;
   bool running_ = false;
   bool tty_ = false;
+
+  // pipelined mode (pipelined_run.cpp)
+  struct Pipeline;
+  std::unique_ptr<Pipeline> pipe_;
+  bool drop_when_slow_ = false;
+  ThreadHook thread_hook_ = nullptr;
+  std::mutex log_mutex_;
 };
 
 }  // namespace myoface::run

@@ -1,0 +1,186 @@
+// The pipelined run loop (--threads 2): same outputs as the single-threaded loop on the
+// same input (back-pressure policy), the drop policy of live sources, a clean stop on a
+// signal, and no heap allocation per frame on either thread.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "alloc_counter.h"
+#include "run_loop.h"
+#include "run_test_fixtures.h"
+
+namespace myoface::run {
+namespace {
+
+using test::Cue;
+using test::ScriptedDetector;
+using test::ScriptedSource;
+
+std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Prints the summary to /dev/null, which also closes (flushes) the record files.
+void Finish(RunLoop* loop) {
+  std::FILE* f = std::fopen("/dev/null", "w");
+  loop->PrintSummary(f);
+  std::fclose(f);
+}
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(test::LoadDefaultRig(&rig_).ok());
+    const Rig& rig = *rig_.rig();
+    // A varied sequence: neutral, each expression at two strengths, and a face lost.
+    std::vector<float> c(static_cast<std::size_t>(rig.num_muscles()), 0.0f);
+    frames_.push_back(test::ProjectRig(rig, c, 1.5f, 320, 240));
+    for (int e = 0; e < rig.num_expressions(); ++e) {
+      const float* x = rig.expression_contractions(e);
+      for (float k : {0.5f, 1.0f}) {
+        std::vector<float> ce(static_cast<std::size_t>(rig.num_muscles()));
+        for (int m = 0; m < rig.num_muscles(); ++m) ce[static_cast<std::size_t>(m)] = k * x[m];
+        frames_.push_back(test::ProjectRig(rig, ce, 1.4f + 0.05f * e, 300 + 4 * e, 240));
+      }
+    }
+    Landmarks lost;
+    frames_.push_back(lost);
+    opts_.quiet = true;
+    opts_.smoothing = true;  // state carried across frames: order matters
+  }
+  std::vector<Cue> Script(int n) {
+    std::vector<Cue> s;
+    for (int i = 0; i < n; ++i) {
+      s.push_back(Cue::kFrame);
+      if (i % 7 == 3) s.push_back(Cue::kSkip);
+      if (i % 11 == 5) s.push_back(Cue::kRetry);
+    }
+    return s;
+  }
+  // Runs `n` frames with `threads` and returns the --record CSV text.
+  std::string RunWith(int threads, int n, RunCounters* counters) {
+    RunOptions o = opts_;
+    o.threads = threads;
+    o.record_csv = ::testing::TempDir() + "/pipeline_" + std::to_string(threads) + ".csv";
+    RunLoop loop;
+    EXPECT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(n)),
+                          std::make_unique<ScriptedDetector>(frames_)).ok());
+    EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
+    *counters = loop.counters();
+    Finish(&loop);  // closes (flushes) the record file
+    return ReadAll(o.record_csv);
+  }
+
+  rigc::LoadedRig rig_;
+  std::vector<Landmarks> frames_;
+  RunOptions opts_;
+};
+
+TEST_F(PipelineTest, TwoThreadsGiveTheSameRecordsAsOne) {
+  const int n = 300;
+  RunCounters c1, c2;
+  std::string one = RunWith(1, n, &c1);
+  std::string two = RunWith(2, n, &c2);
+  EXPECT_EQ(c1.frames, static_cast<uint64_t>(n));
+  EXPECT_EQ(c2.frames, static_cast<uint64_t>(n));
+  EXPECT_EQ(c2.dropped, 0u) << "file-like sources are lossless";
+  EXPECT_EQ(c1.skipped, c2.skipped);
+  EXPECT_EQ(c1.solved, c2.solved);
+  EXPECT_EQ(c1.faces, c2.faces);
+  // One header line plus one row per frame, byte for byte identical.
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), n + 1);
+  EXPECT_EQ(one, two);
+}
+
+TEST_F(PipelineTest, FourThreadsIsAcceptedAndLossless) {
+  RunCounters c1, c4;
+  std::string one = RunWith(1, 60, &c1);
+  std::string four = RunWith(4, 60, &c4);
+  EXPECT_EQ(c4.frames, 60u);
+  EXPECT_EQ(one, four);
+}
+
+TEST_F(PipelineTest, LivePolicyCountsEveryDropAndKeepsOrder) {
+  RunOptions o = opts_;
+  o.threads = 2;
+  o.record_csv = ::testing::TempDir() + "/pipeline_live.csv";
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(400)),
+                        std::make_unique<ScriptedDetector>(frames_)).ok());
+  loop.set_drop_when_slow(true);
+  EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
+  RunCounters c = loop.counters();
+  Finish(&loop);
+  EXPECT_EQ(c.frames, 400u);
+  // How many are dropped depends on timing; that emitted + dropped = read does not.
+  std::string csv = ReadAll(o.record_csv);
+  uint64_t rows = static_cast<uint64_t>(std::count(csv.begin(), csv.end(), '\n')) - 1;
+  EXPECT_EQ(rows + c.dropped, 400u);
+  // What is emitted stays in capture order (frame numbers strictly increase).
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);  // header
+  long prev = -1;
+  while (std::getline(lines, line)) {
+    long f = std::stol(line.substr(0, line.find(',')));
+    EXPECT_GT(f, prev);
+    prev = f;
+  }
+}
+
+TEST_F(PipelineTest, SignalStopsBothThreads) {
+  static volatile std::sig_atomic_t stop = 0;
+  stop = 0;
+  RunOptions o = opts_;
+  o.threads = 2;
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(o, *rig_.rig(),
+                        std::make_unique<ScriptedSource>(std::vector<Cue>(2000000, Cue::kFrame)),
+                        std::make_unique<ScriptedDetector>(frames_)).ok());
+  std::thread raiser([] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    stop = 1;
+  });
+  EXPECT_EQ(loop.Run(&stop), RunEnd::kSignal);  // returns: both threads joined
+  raiser.join();
+  EXPECT_GT(loop.counters().frames, 0u);
+  EXPECT_LT(loop.counters().frames, 2000000u);
+}
+
+TEST_F(PipelineTest, AFrameAllocatesNothingOnEitherThread) {
+  if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
+  std::string dir = ::testing::TempDir();
+  RunOptions o = opts_;
+  o.threads = 2;
+  o.record_csv = dir + "/pipe_alloc_record.csv";
+  o.record_landmarks = dir + "/pipe_alloc_landmarks.csv";
+  o.fap = dir + "/pipe_alloc.fap";
+  o.max_frames = 50;
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(1000)),
+                        std::make_unique<ScriptedDetector>(frames_)).ok());
+  ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);  // warm-up (lazy stdio state)
+  loop.set_max_frames(550);
+  // The hook turns the per-thread counter on in the capture thread and in this thread
+  // between their first and last frame (creating the thread itself allocates, once per
+  // Run(), and is outside).
+  loop.set_thread_hook([](bool on) { test::SetCountingThisThread(on); });
+  uint64_t before = test::AllocationsSoFar();
+  EXPECT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
+  uint64_t allocations = test::AllocationsSoFar() - before;
+  EXPECT_EQ(loop.counters().frames, 550u);
+  EXPECT_EQ(allocations, 0u) << "heap allocations during 500 pipelined frames (both threads)";
+}
+
+}  // namespace
+}  // namespace myoface::run

@@ -1,0 +1,161 @@
+// The pipelined run loop (`--threads 2..4`): capture + landmarks on a second thread, solve
+// + deform + sinks on the calling thread, connected by an SpscRing of preallocated slots
+// (pipelined_frame.h). Policies when the emit stage is slower than the capture stage:
+//   - file sources (images, Y4M, landmark files, injected test sources): back-pressure.
+//     The capture thread waits for a free slot, every frame is emitted in order, and the
+//     outputs equal the single-threaded mode's (tests/run/pipeline_test.cpp).
+//   - live sources (camera): drop. The emit stage takes the newest queued frame and drops
+//     the older ones; when the ring is full the capture thread drops the frame it just
+//     read (it never waits, so the camera's own queue never overruns). Drops are counted
+//     (RunCounters::dropped, the summary). The tracker still sees every frame.
+// No allocation per frame: slots, pixel copies and counters are sized in Init().
+#include <algorithm>
+#include <cstring>
+#include <thread>
+
+#include "pipelined_frame.h"
+#include "run_loop.h"
+
+namespace myoface::run {
+
+namespace {
+
+/// Copies `in` row by row into `pixels` (tightly packed) and points `out` at it; a frame
+/// larger than the buffer (sources enforce max_width/max_height, so never) gives no view.
+void CopyFrame(const GrayView& in, std::vector<uint8_t>* pixels, GrayView* out) {
+  *out = in;
+  std::size_t w = static_cast<std::size_t>(std::max(0, in.width));
+  std::size_t h = static_cast<std::size_t>(std::max(0, in.height));
+  if (in.empty() || w * h > pixels->size()) {
+    out->data = nullptr;
+    return;
+  }
+  for (std::size_t r = 0; r < h; ++r)
+    std::memcpy(pixels->data() + r * w, in.data + r * static_cast<std::size_t>(in.stride_bytes), w);
+  out->data = pixels->data();
+  out->stride_bytes = static_cast<int>(w);
+}
+
+}  // namespace
+
+void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
+  if (thread_hook_) thread_hook_(true);
+  Pipeline& p = *pipe_;
+  RunCounters* c = &p.counters;
+  RunEnd end = RunEnd::kInputEnded;
+  Backoff wait;
+  for (;;) {
+    if (stop && *stop) {
+      end = RunEnd::kSignal;
+      break;
+    }
+    if (opts_.max_frames > 0 && c->frames >= static_cast<uint64_t>(opts_.max_frames)) {
+      end = RunEnd::kMaxFrames;
+      break;
+    }
+    double t0 = NowSeconds();
+    double t_read = 0, t_lmk = 0;
+    Step s = ReadAndDetect(&p.view, &p.landmarks, c, &t_read, &t_lmk);
+    if (s == Step::kEnd) break;
+    if (s == Step::kError) {
+      end = RunEnd::kError;
+      break;
+    }
+    if (s == Step::kLost) {
+      if (!ReopenSource(stop, c)) {
+        end = (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
+        break;
+      }
+      continue;
+    }
+    if (s == Step::kNoFrame) continue;
+    PipelineSlot* slot = p.ring.BeginPush();
+    if (!slot && drop_when_slow_) {
+      p.dropped.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    wait.Reset();
+    while (!slot) {  // back-pressure: the emit stage always drains, so this ends
+      wait.Wait();
+      slot = p.ring.BeginPush();
+    }
+    slot->end = false;
+    slot->landmarks = p.landmarks;
+    if (!slot->pixels.empty()) {
+      CopyFrame(p.view, &slot->pixels, &slot->view);
+    } else {
+      slot->view = p.view;
+      slot->view.data = nullptr;  // not valid past the next Next(); nobody reads it
+    }
+    slot->t0 = t0;
+    slot->t_read = t_read;
+    slot->t_lmk = t_lmk;
+    slot->frames = c->frames;
+    slot->skipped = c->skipped;
+    slot->source_retries = c->source_retries;
+    p.ring.CommitPush();
+  }
+  // The end marker is never dropped: wait for a slot whatever the policy.
+  PipelineSlot* slot = p.ring.BeginPush();
+  wait.Reset();
+  while (!slot) {
+    wait.Wait();
+    slot = p.ring.BeginPush();
+  }
+  slot->end = true;
+  slot->end_reason = end;
+  slot->frames = c->frames;
+  slot->skipped = c->skipped;
+  slot->source_retries = c->source_retries;
+  p.ring.CommitPush();
+  if (thread_hook_) thread_hook_(false);
+}
+
+RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
+  Pipeline& p = *pipe_;
+  p.counters = counters_;  // continue the counts of an earlier Run()
+  std::thread capture([this, stop] { CaptureStage(stop); });
+  if (thread_hook_) thread_hook_(true);
+  RunEnd end = RunEnd::kInputEnded;
+  Backoff wait;
+  for (;;) {
+    PipelineSlot* slot = p.ring.Front();
+    if (!slot) {
+      wait.Wait();
+      continue;
+    }
+    wait.Reset();
+    if (drop_when_slow_) {
+      // Live: skip to the newest queued frame (never past the last frame before the end
+      // marker, so the final state is always emitted).
+      for (PipelineSlot* next = p.ring.Peek(1); !slot->end && next && !next->end;
+           next = p.ring.Peek(1)) {
+        p.ring.Pop();
+        p.dropped.fetch_add(1, std::memory_order_relaxed);
+        slot = p.ring.Front();  // non-null: two or more were published
+      }
+    }
+    counters_.frames = slot->frames;
+    counters_.skipped = slot->skipped;
+    counters_.source_retries = slot->source_retries;
+    if (slot->end) {
+      end = slot->end_reason;
+      p.ring.Pop();
+      break;
+    }
+    landmarks_ = slot->landmarks;
+    view_ = slot->view;
+    SolveAndEmit(slot->t0, slot->t_read, slot->t_lmk);
+    view_.data = nullptr;  // the slot is released next
+    p.ring.Pop();
+    counters_.dropped = p.dropped.load(std::memory_order_relaxed);
+    StatusLine(false);
+  }
+  if (thread_hook_) thread_hook_(false);
+  capture.join();
+  counters_.dropped = p.dropped.load(std::memory_order_relaxed);
+  StatusLine(true);
+  return end;
+}
+
+}  // namespace myoface::run

@@ -1,0 +1,84 @@
+#pragma once
+// SpscRing: a fixed-capacity single-producer / single-consumer queue of preallocated
+// slots, connecting two stages of the pipelined run loop. Slots are filled in place
+// (BeginPush -> fill -> CommitPush) and read in place (Front -> use -> Pop), so nothing is
+// copied twice and nothing is allocated after construction. One atomic index per side:
+// the producer only writes tail_, the consumer only writes head_ (acquire/release pairs
+// publish the slot contents).
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <thread>
+
+namespace myoface::run {
+
+/// Fixed-size SPSC ring of N slots of type T (T default-constructible).
+template <typename T, std::size_t N>
+class SpscRing {
+  static_assert(N >= 2, "a ring needs at least two slots");
+
+ public:
+  /// Capacity in slots.
+  static constexpr std::size_t kCapacity = N;
+
+  /// Producer: the next free slot, or nullptr when the ring is full.
+  T* BeginPush() {
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    if (tail - head_.load(std::memory_order_acquire) >= N) return nullptr;
+    return &slots_[tail % N];
+  }
+  /// Producer: publishes the slot returned by the last BeginPush().
+  void CommitPush() { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
+
+  /// Consumer: the oldest published slot, or nullptr when empty.
+  T* Front() {
+    std::size_t head = head_.load(std::memory_order_relaxed);
+    if (tail_.load(std::memory_order_acquire) == head) return nullptr;
+    return &slots_[head % N];
+  }
+  /// Consumer: the i-th oldest published slot (0 = Front()), or nullptr if fewer.
+  T* Peek(std::size_t i) {
+    std::size_t head = head_.load(std::memory_order_relaxed);
+    if (tail_.load(std::memory_order_acquire) - head <= i) return nullptr;
+    return &slots_[(head + i) % N];
+  }
+  /// Consumer: releases the slot returned by Front().
+  void Pop() { head_.store(head_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
+
+  /// Slots currently published (either side; a snapshot).
+  std::size_t size() const {
+    return tail_.load(std::memory_order_acquire) - head_.load(std::memory_order_acquire);
+  }
+
+  /// Direct access to slot i (0..N-1), for sizing buffers before the stages start.
+  T& slot(std::size_t i) { return slots_[i]; }
+
+ private:
+  std::array<T, N> slots_{};
+  // On separate cache lines so the two sides do not false-share.
+  alignas(64) std::atomic<std::size_t> head_{0};
+  alignas(64) std::atomic<std::size_t> tail_{0};
+};
+
+/// Waiting strategy of a stage whose ring is empty/full: yield a few times (the other
+/// stage is usually microseconds away), then sleep briefly so a 2-core board is not
+/// burnt spinning. Neither allocates.
+class Backoff {
+ public:
+  /// Waits a little longer on each call; Reset() after progress.
+  void Wait() {
+    if (++spins_ < 32) {
+      std::this_thread::yield();
+    } else {
+      std::this_thread::sleep_for(std::chrono::microseconds(50));
+    }
+  }
+  /// Back to yielding.
+  void Reset() { spins_ = 0; }
+
+ private:
+  int spins_ = 0;
+};
+
+}  // namespace myoface::run
