@@ -33,6 +33,14 @@ endif()
 # CPack: a .deb for the architecture being built (amd64 natively, arm64/armhf when
 # cross-compiling). Depends: comes from dpkg-shlibdeps on the built binaries, so it names
 # exactly the target libraries linked (libcamera, dlib, oscpack, ...).
+# The .deb installs under /usr (CPACK_PACKAGING_INSTALL_PREFIX). Configure with
+# -DCMAKE_INSTALL_PREFIX=/usr so that the library directory is the multiarch one
+# (lib/<triple>) and the /etc conffile and systemd unit are included.
+if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  message(STATUS "myoface packaging: CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}; configure "
+                 "with -DCMAKE_INSTALL_PREFIX=/usr for a .deb with /etc/myoface and the systemd unit")
+endif()
+set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
 set(CPACK_GENERATOR "DEB")
 set(CPACK_PACKAGE_NAME "myoface")
 set(CPACK_PACKAGE_VENDOR "myoface")

@@ -1,0 +1,56 @@
+# Packaging and footprint checks (label `packaging`).
+#
+# myoface-footprint-probe: init heap/arena bytes and per-frame allocations of the runtime
+# path for the default rig (tools/footprint.sh prints its numbers; as a test it fails if a
+# frame allocates). In a cross build it runs under the QEMU emulator like every test.
+if(TARGET myoface_default_rig)
+  add_executable(myoface-footprint-probe footprint_probe.cpp)
+  target_link_libraries(myoface-footprint-probe PRIVATE
+    myoface_runtime myoface_default_rig myoface_test_alloc myoface_warnings)
+  add_test(NAME footprint_probe COMMAND myoface-footprint-probe)
+  set_tests_properties(footprint_probe PROPERTIES LABELS "packaging;footprint")
+endif()
+
+# deb_package: builds this build's .deb with CPack (into a scratch directory) and inspects
+# it with dpkg-deb — architecture, Depends against every NEEDED library, installed files.
+# Host tools only (no emulator). Needs the whole build, as `cpack` installs every target.
+# On by default in cross builds (where the package is the deliverable); natively opt in
+# with -DMYOFACE_TEST_DEB=ON (cpack re-installs the whole build).
+if(CMAKE_CROSSCOMPILING)
+  option(MYOFACE_TEST_DEB "Register the deb_package test (cpack + dpkg-deb checks)" ON)
+else()
+  option(MYOFACE_TEST_DEB "Register the deb_package test (cpack + dpkg-deb checks)" OFF)
+endif()
+# The Debian architecture this build targets (the test's expectation, worked out here
+# rather than taken from MyofacePackaging.cmake, which is included after tests/).
+find_program(MYOFACE_DPKG_DEB dpkg-deb)
+find_program(MYOFACE_DPKG dpkg)
+set(deb_arch "")
+if(CMAKE_CROSSCOMPILING)
+  if(CMAKE_LIBRARY_ARCHITECTURE STREQUAL "aarch64-linux-gnu")
+    set(deb_arch arm64)
+  elseif(CMAKE_LIBRARY_ARCHITECTURE STREQUAL "arm-linux-gnueabihf")
+    set(deb_arch armhf)
+  endif()
+elseif(MYOFACE_DPKG)
+  execute_process(COMMAND ${MYOFACE_DPKG} --print-architecture
+                  OUTPUT_VARIABLE deb_arch OUTPUT_STRIP_TRAILING_WHITESPACE)
+endif()
+if(MYOFACE_TEST_DEB AND MYOFACE_DPKG_DEB AND deb_arch AND CMAKE_LIBRARY_ARCHITECTURE)
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    set(system_prefix 1)
+  else()
+    set(system_prefix 0)
+  endif()
+  if(TARGET myoface)
+    set(with_tools 1)
+  else()
+    set(with_tools 0)
+  endif()
+  add_test(NAME deb_package
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_deb.sh ${CMAKE_BINARY_DIR}
+            ${deb_arch} ${CMAKE_LIBRARY_ARCHITECTURE}
+            ${CMAKE_INSTALL_LIBDIR} ${with_tools} ${system_prefix})
+  # CPack installs into its own staging directory; keep two runs from sharing anything.
+  set_tests_properties(deb_package PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL ON)
+endif()

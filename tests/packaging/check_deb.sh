@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# Builds the .deb for this build directory with CPack into a scratch directory and
+# inspects it with dpkg-deb, independently of how MyofacePackaging.cmake computed it:
+#   * Architecture: matches the ELF machine of the packaged files (readelf), and the
+#     Debian architecture the build was configured for;
+#   * Depends: every shared library the packaged ELF files need (readelf NEEDED) belongs
+#     to a package (dpkg -S on the target's multiarch directory) that Depends names;
+#   * files: the CLI, the example and /etc config, the systemd unit, the conffiles list,
+#     the libraries and headers, and nothing outside /usr, /etc, /lib.
+#
+#   check_deb.sh BUILD_DIR DEB_ARCH MULTIARCH_TRIPLE LIBDIR WITH_TOOLS(0|1) SYSTEM_PREFIX(0|1)
+# LIBDIR is CMAKE_INSTALL_LIBDIR (lib/<triple> for the /usr prefix); SYSTEM_PREFIX is 1
+# when configured with CMAKE_INSTALL_PREFIX=/usr (then /etc and the systemd unit ship).
+set -euo pipefail
+build=$1 deb_arch=$2 triple=$3 libdir=$4 with_tools=$5 system_prefix=$6
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+ok() { echo "ok: $*"; }
+
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/myoface-deb-test.XXXXXX")
+trap 'rm -rf "$scratch"' EXIT
+# -B keeps the package and CPack's staging out of the build directory proper.
+cpack -G DEB --config "$build/CPackConfig.cmake" -B "$scratch" >"$scratch/cpack.log" 2>&1 || {
+  cat "$scratch/cpack.log"; echo "FAIL: cpack"; exit 1; }
+debs=("$scratch"/myoface_*.deb)
+[ -f "${debs[0]}" ] || { cat "$scratch/cpack.log"; echo "FAIL: no myoface_*.deb produced"; exit 1; }
+deb=${debs[0]}
+echo "package: $(basename "$deb")"
+case "$(basename "$deb")" in
+  myoface_*_"$deb_arch".deb) ok "file name ends in _$deb_arch.deb" ;;
+  *) fail "file name $(basename "$deb") does not end in _$deb_arch.deb" ;;
+esac
+
+field() { dpkg-deb -f "$deb" "$1"; }
+[ "$(field Package)" = myoface ] && ok "Package: myoface" || fail "Package: $(field Package)"
+[ "$(field Architecture)" = "$deb_arch" ] && ok "Architecture: $deb_arch" \
+  || fail "Architecture: '$(field Architecture)', expected $deb_arch"
+depends=$(field Depends)
+echo "Depends: $depends"
+
+mkdir "$scratch/root"
+dpkg-deb -x "$deb" "$scratch/root"
+dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|' >"$scratch/files"
+
+# Everything installed lives under /usr, /etc or /lib (systemd unit); nothing in /usr/local.
+bad=$(grep -vE '^/(usr|etc|lib)(/|$)|^/$' "$scratch/files" || true)
+[ -z "$bad" ] && ok "files only under /usr, /etc, /lib" || fail "files outside /usr,/etc,/lib: $bad"
+grep -q '^/usr/local' "$scratch/files" && fail "files under /usr/local" || true
+
+expect_file() { grep -qx "$1" "$scratch/files" && ok "installs $1" || fail "does not install $1"; }
+expect_file /usr/include/myoface/runtime/rig.h
+expect_file /usr/include/myoface/solver/contraction_solver.h
+expect_file "/usr/$libdir/libmyoface_runtime.a"
+expect_file "/usr/$libdir/libmyoface_solver.a"
+expect_file "/usr/$libdir/cmake/myoface/myofaceConfig.cmake"
+expect_file "/usr/$libdir/pkgconfig/myoface.pc"
+
+# ELF machine names as readelf prints them, per Debian architecture.
+case "$deb_arch" in
+  amd64) machine="Advanced Micro Devices X86-64" ;;
+  arm64) machine="AArch64" ;;
+  armhf) machine="ARM" ;;
+  *) machine="?" ;;
+esac
+# The static libraries' objects must be for the package's architecture too.
+obj_machine=$(cd "$scratch" && ar p "root/usr/$libdir/libmyoface_solver.a" status.cpp.o \
+  >status.o 2>/dev/null && readelf -h status.o | sed -n 's/^ *Machine: *//p' || true)
+[ "$obj_machine" = "$machine" ] && ok "libmyoface_solver.a objects are $machine" \
+  || fail "libmyoface_solver.a objects are '$obj_machine', expected $machine"
+
+if [ "$with_tools" = 1 ]; then
+  expect_file /usr/bin/myoface
+  expect_file /usr/share/myoface/examples/myoface.toml
+  expect_file /usr/share/doc/myoface/README.md
+fi
+if [ "$with_tools" = 1 ] && [ "$system_prefix" = 1 ]; then
+  expect_file /etc/myoface/myoface.toml
+  expect_file /lib/systemd/system/myoface.service
+  dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles >"$scratch/conffiles" 2>/dev/null || true
+  grep -qx /etc/myoface/myoface.toml "$scratch/conffiles" \
+    && ok "conffiles lists /etc/myoface/myoface.toml" || fail "conffiles: $(cat "$scratch/conffiles")"
+  bin="$scratch/root/usr/bin/myoface"
+  bin_machine=$(readelf -h "$bin" | sed -n 's/^ *Machine: *//p')
+  [ "$bin_machine" = "$machine" ] && ok "/usr/bin/myoface is $machine" \
+    || fail "/usr/bin/myoface is '$bin_machine', expected $machine"
+  # Every NEEDED library -> the Debian package owning it for this architecture -> Depends.
+  for lib in $(readelf -d "$bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+    path=""
+    for d in "/usr/lib/$triple" "/lib/$triple"; do
+      [ -e "$d/$lib" ] && { path="$d/$lib"; break; }
+    done
+    if [ -z "$path" ]; then fail "NEEDED $lib not found in /usr/lib/$triple"; continue; fi
+    owner=$(dpkg -S "$(readlink -f "$path")" 2>/dev/null | head -1 | cut -d: -f1 || true)
+    [ -n "$owner" ] || owner=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1 || true)
+    if [ -z "$owner" ]; then fail "NEEDED $lib: no package owns $path"; continue; fi
+    if echo ", $depends," | grep -qE "[ ,]$owner( \(|,)"; then
+      ok "NEEDED $lib -> $owner is in Depends"
+    else
+      fail "NEEDED $lib -> $owner missing from Depends"
+    fi
+  done
+  # It must not depend on -dev packages or on the host's architecture explicitly.
+  echo "$depends" | grep -qE -- '-dev\b' && fail "Depends names a -dev package" || ok "no -dev in Depends"
+fi
+[ "$(field Recommends)" = libdlib-data ] && ok "Recommends: libdlib-data" \
+  || fail "Recommends: '$(field Recommends)'"
+
+if [ "$fails" -gt 0 ]; then echo "$fails check(s) failed"; exit 1; fi
+echo "all package checks passed"
