@@ -51,6 +51,15 @@ if(TARGET myoface_platform_sinks)
                      LIBS myoface_platform_sinks)
 endif()
 
+if(TARGET myoface_rigc)
+  myoface_add_fuzzer(rig_json SOURCES fuzz_rig_json.cpp LIBS myoface_rigc)
+  myoface_add_fuzzer(waters_import SOURCES fuzz_waters_import.cpp LIBS myoface_rigc)
+endif()
+
+if(TARGET myoface_run)
+  myoface_add_fuzzer(run_config SOURCES fuzz_run_config.cpp LIBS myoface_run)
+endif()
+
 # Regression tests for the bugs the fuzzers found, in ordinary builds (label fuzz-replay).
 if(NOT MYOFACE_FUZZ AND TARGET myoface_platform_sinks)
   myoface_add_test(fuzz_decoder_regression_test decoder_regression_test.cpp
