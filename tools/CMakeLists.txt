@@ -13,9 +13,17 @@ endif()
 
 # Every tools/cli/cmd_*.cpp is one subcommand; they self-register (see cli/command.h).
 file(GLOB MYOFACE_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/cmd_*.cpp)
+# Subcommands whose libraries this configuration does not build are left out (a core-only
+# build, -DMYOFACE_BUILD_PLATFORM=OFF, still gets compile/deform/render/inspect/...).
 if(NOT TARGET myoface_run)
   # `run` needs the platform layer and the renderer; a core-only build has no main job.
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(run|calibrate)\\.cpp$")
+endif()
+if(NOT TARGET myoface_platform_input)
+  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(cameras|detect)\\.cpp$")
+endif()
+if(NOT TARGET myoface_platform_sinks)
+  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_receive\\.cpp$")
 endif()
 add_executable(myoface cli/main.cpp ${MYOFACE_CLI_COMMANDS})
 target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}")
