@@ -152,7 +152,10 @@ names = {"read": "frame read/convert (Y4M)", "landmarks": "landmarks (dlib detec
          "solve": "pose + contraction solve", "deform": "deformation", "sinks": "3 encoders + UDP send + files", "total": "capture -> packet sent"}
 for k, label in names.items():
     a, b = t1["stages_ms"].get(k, (None, None))
-    alloc = "0 (test_run_loop, test_run_pipeline)" if k in ("solve", "deform", "sinks") else ("dlib: not counted here" if k == "landmarks" else "0" if k == "read" else "")
+    alloc = {"solve": "0 (test_run_loop, test_run_pipeline)", "deform": "0 (same tests)",
+             "sinks": "0 (same tests)", "read": "0 (test_y4m_source)",
+             "landmarks": "tracked 0; full detection 163, inside dlib (test_dlib_detector)",
+             "total": "0 outside dlib"}[k]
     print(f"| {label} | {f(a)} | {f(b)} | {alloc} |")
 print()
 print("| component (Google Benchmark, CPU time) | µs / frame |")
@@ -176,7 +179,9 @@ print("| baseline ratio | measured | target |")
 print("|---|---|---|")
 print(f"| naive dlib / ours, CPU time per clip | {f(b['naive_dlib_over_ours_cpu'],1)}x | >= 5x |")
 print(f"| direct muscle evaluation / tables, default rig | {f(b['direct_over_tables'],1)}x | >= 20x |")
-print(f"| generic MatrixXf + ColPivHouseholderQR + clamp / bounded solver step | {f(b['generic_qr_over_bounded'],1)}x | (faster) |")
+ga = solver.get("BM_ContractionStep_GenericQrClamp", {}).get("allocs_per_frame")
+fa = solver.get("BM_ContractionStep_FixedSizeBoxQp", {}).get("allocs_per_frame")
+print(f"| generic MatrixXf + ColPivHouseholderQR + clamp / bounded solver step, CPU time | {f(b['generic_qr_over_bounded'],1)}x (allocations {f(ga,0)} vs {f(fa,0)}) | faster, 0 allocations |")
 print(f"| threads 2 / threads 1, wall fps | {f(b['threads2_over_threads1_fps_wall'],2)}x | > 1 |")
 print()
 print(f"JSON: {os.path.join(out, 'bench.json')}")
