@@ -66,6 +66,11 @@ if(NOT MYOFACE_FUZZ AND TARGET myoface_platform_sinks)
                    LIBS myoface_platform_sinks LABELS fuzz-replay)
 endif()
 
+if(NOT MYOFACE_FUZZ AND TARGET myoface_rigc)
+  myoface_add_test(fuzz_rig_json_regression_test rig_json_regression_test.cpp
+                   LIBS myoface_rigc LABELS fuzz-replay)
+endif()
+
 # One target that builds every fuzzer (or replayer) of this configuration.
 get_property(_fuzzers GLOBAL PROPERTY MYOFACE_FUZZERS)
 add_custom_target(fuzzers DEPENDS ${_fuzzers})

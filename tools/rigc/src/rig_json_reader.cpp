@@ -551,8 +551,10 @@ Status ParseRigJson(const std::string& text, const std::string& origin, RigSourc
   Json doc;
   try {
     doc = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    // e.what() is "[json.exception.parse_error.101] parse error at line 3, column 7: ..."
+  } catch (const Json::exception& e) {
+    // e.what() is "[json.exception.parse_error.101] parse error at line 3, column 7: ...".
+    // Catch the base class: a number too large for a double ("1e400") is thrown as
+    // out_of_range.406, not parse_error (found by fuzz_rig_json: it reached std::terminate).
     const char* what = e.what();
     const char* tail = std::strstr(what, "] ");
     return Status::Error(StatusCode::kParseError, "%s: invalid JSON: %s", origin.c_str(),
