@@ -6,6 +6,9 @@
 // are allocation-free; dlib's own allocations are measured separately, see
 // docs/performance.md). Errors on a frame are counted and logged at a limited rate;
 // the loop keeps the last good state and goes on.
+// With options.threads >= 2, Run() pipelines: capture + landmarks on a second thread,
+// solve + deform + sinks on the calling thread, over a ring of preallocated slots
+// (pipelined_run.cpp, pipelined_frame.h; policies in docs/performance.md "End to end").
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
