@@ -3,6 +3,7 @@
 # dependencies: no public header includes them, each sits behind a factory function.
 add_library(myoface_platform_input
   src/image_source.cpp
+  src/jpeg_huffman_check.cpp
   src/y4m_header.cpp
   src/y4m_source.cpp
   src/landmark_pts.cpp

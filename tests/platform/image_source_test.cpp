@@ -162,6 +162,35 @@ TEST(ImageSource, CorruptPngIsSkippedNamingTheFile) {
   EXPECT_EQ(view.data[0], 5);
 }
 
+// Debian's stb_image 2.27 overflows a heap buffer on a DHT segment declaring more than 256
+// codes (found by fuzz_image_source); ImageSource must reject such a JPEG before decoding.
+TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
+  const std::string dir = test::ScratchDir("dht");
+  std::vector<uint8_t> jpg = {0xFF, 0xD8,                 // SOI
+                              0xFF, 0xE0, 0x00, 0x04, 0x4A, 0x46,  // APP0 (skipped)
+                              0xFF, 0xC4};                // DHT
+  const int n_codes = 16 * 17;                            // 272 > 256
+  const int length = 2 + 1 + 16 + n_codes;
+  jpg.push_back(static_cast<uint8_t>(length >> 8));
+  jpg.push_back(static_cast<uint8_t>(length & 0xFF));
+  jpg.push_back(0x00);                                    // class 0, id 0
+  for (int i = 0; i < 16; ++i) jpg.push_back(17);         // 16 x 17 codes
+  for (int i = 0; i < n_codes; ++i) jpg.push_back(static_cast<uint8_t>(i));
+  jpg.push_back(0xFF);
+  jpg.push_back(0xD9);                                    // EOI
+  test::WriteBytes(dir + "/a_bad_dht.jpg", jpg);
+  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 9));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_bad_dht.jpg"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "Huffman"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 9);
+}
+
 TEST(ImageSource, MissingFileFailsAtOpen) {
   ImageSource source("/nonexistent/face.png");
   const Status st = source.Open();

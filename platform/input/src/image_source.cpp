@@ -1,6 +1,8 @@
 // ImageSource: stb_image stills as a frame source. See image_source.h.
 #include "myoface/platform/input/image_source.h"
 
+#include "jpeg_huffman_check.h"
+
 #include <dirent.h>
 #include <glob.h>
 #include <sys/stat.h>
@@ -134,6 +136,14 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
                            "image %s (frame %llu) is %dx%d, larger than the maximum %dx%d",
                            file.c_str(), static_cast<unsigned long long>(frame), w, h,
                            options_.max_width, options_.max_height);
+    }
+    return FrameResult::kSkipped;
+  }
+  const char* unsafe = nullptr;
+  if (!JpegHuffmanTablesAreSafe(file.c_str(), &unsafe)) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): %s", file.c_str(),
+                           static_cast<unsigned long long>(frame), unsafe);
     }
     return FrameResult::kSkipped;
   }

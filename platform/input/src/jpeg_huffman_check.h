@@ -1,0 +1,16 @@
+#pragma once
+// A guard in front of stb_image for one known bug: Debian 12's stb_image (2.27, also in
+// the shared libstb) overflows a heap buffer when a JPEG's DHT segment declares more than
+// 256 Huffman codes (upstream 2.28 rejects such files with "bad DHT header"). Found by
+// fuzz_image_source. This walks the JPEG's marker segments and rejects those files before
+// stb sees them; anything that is not a JPEG passes through untouched.
+#include <cstdio>
+
+namespace myoface::platform {
+
+/// False (with a reason) if `path` is a JPEG with a Huffman table stb_image would overflow
+/// on; true otherwise (including non-JPEG files and files that cannot be opened, which the
+/// decoder then reports itself).
+bool JpegHuffmanTablesAreSafe(const char* path, const char** reason);
+
+}  // namespace myoface::platform
