@@ -63,7 +63,8 @@ for t in "${targets[@]}"; do
   fi
   # -rss_limit_mb/-malloc_limit_mb: a parser that allocates from an unchecked size field
   # is a finding, not a reason to swap. -timeout: one input taking > 10 s is a hang.
-  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512 \
+  # A fixed seed (FUZZ_SEED, default 1) makes a CI run's mutation sequence repeatable.
+  "$bin" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512 \
          -print_final_stats=1 -artifact_prefix="$work/$t/artifacts/" \
          "$work/$t/corpus" >"$work/$t/log" 2>&1
   rc=$?
