@@ -66,7 +66,9 @@ inline bool MessageFramingOk(const uint8_t* data, std::size_t size) {
         if (size - args < 4) return false;
         const uint32_t n = (uint32_t{data[args]} << 24) | (uint32_t{data[args + 1]} << 16) |
                            (uint32_t{data[args + 2]} << 8) | uint32_t{data[args + 3]};
-        if (n > 0x7fffffffu) return false;
+        // Zero-length blobs are refused too: oscpack 1.1.0 mis-walks them (SEGV in
+        // ReceivedMessage::Init, fuzz_vmc_decoder); none of our protocols sends blobs.
+        if (n == 0 || n > 0x7fffffffu) return false;
         const std::size_t padded = (std::size_t{n} + 3) & ~std::size_t{3};
         if (padded > size - args - 4) return false;
         args += 4 + padded;
