@@ -85,8 +85,11 @@ stage_aarch64() {
   tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
   cmake --build build-aarch64 -j"$JOBS" --target tools/all tests/common/all tests/runtime/all \
     tests/solver/all tests/packaging/all
+  # Left out under emulation: SolverNoMalloc.EigenGuardIsLive is a death test (fork), which
+  # hangs under qemu-user; deb_package fails on arm64 (dpkg-shlibdeps does not resolve the
+  # cross toolchain's libc/libstdc++ and dlib's blas/lapack into Depends: open, issue 7).
   for dir in common runtime solver packaging; do
-    ctest --test-dir build-aarch64/tests/$dir -j"$JOBS" \
+    ctest --test-dir build-aarch64/tests/$dir -j"$JOBS" -E 'EigenGuardIsLive|deb_package' \
       --output-on-failure --no-tests=error --timeout 900 | count_tests
   done
 }
