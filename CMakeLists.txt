@@ -7,6 +7,10 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# 64-bit file offsets and inode numbers on 32-bit targets (armhf). Without it glibc's
+# readdir()/stat() fail with EOVERFLOW on filesystems with 64-bit inodes (overlayfs, btrfs,
+# NFS) and fopen() refuses files over 2 GiB (long Y4M recordings). Harmless on 64-bit.
+add_compile_definitions(_FILE_OFFSET_BITS=64)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

@@ -7,13 +7,20 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <vector>
+
+// The project builds with _FILE_OFFSET_BITS=64 (top-level CMakeLists.txt): on 32-bit
+// targets without it readdir() fails with EOVERFLOW on filesystems with 64-bit inode
+// numbers and a corpus directory reads as empty (seen on armhf under qemu-arm in CI).
+static_assert(sizeof(ino_t) == 8 && sizeof(off_t) == 8, "build without large-file support");
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size);
 
@@ -30,13 +37,23 @@ void Collect(const std::string& path, std::vector<std::string>* files) {
     return;
   }
   std::vector<std::string> entries;
-  if (DIR* dir = opendir(path.c_str())) {
-    while (const dirent* e = readdir(dir)) {
-      const std::string name = e->d_name;
-      if (name != "." && name != "..") entries.push_back(path + "/" + name);
-    }
-    closedir(dir);
+  DIR* dir = opendir(path.c_str());
+  if (dir == nullptr) {
+    std::fprintf(stderr, "fuzz replay: cannot open directory %s: %s\n", path.c_str(),
+                 std::strerror(errno));
+    return;
   }
+  errno = 0;  // readdir() returns NULL at the end and on error; errno tells them apart
+  while (const dirent* e = readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name != "." && name != "..") entries.push_back(path + "/" + name);
+    errno = 0;
+  }
+  if (errno != 0) {
+    std::fprintf(stderr, "fuzz replay: cannot list directory %s: %s\n", path.c_str(),
+                 std::strerror(errno));
+  }
+  closedir(dir);
   std::sort(entries.begin(), entries.end());
   for (const std::string& e : entries) Collect(e, files);
 }

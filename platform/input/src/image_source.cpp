@@ -64,11 +64,20 @@ Status ImageSource::Open() {
       return Status::Error(StatusCode::kIoError, "image source: cannot read directory %s: %s",
                            path_.c_str(), std::strerror(errno));
     }
+    // readdir() returns NULL both at the end and on error; only errno tells them apart.
+    errno = 0;
     while (const dirent* entry = ::readdir(dir)) {
       std::string full = path_ + "/" + entry->d_name;
       if (IsImageFileName(entry->d_name) && IsRegularFile(full)) files_.push_back(full);
+      errno = 0;
     }
+    const int read_error = errno;
     ::closedir(dir);
+    if (read_error != 0) {
+      files_.clear();
+      return Status::Error(StatusCode::kIoError, "image source: cannot list directory %s: %s",
+                           path_.c_str(), std::strerror(read_error));
+    }
     std::sort(files_.begin(), files_.end());
     if (files_.empty()) {
       return Status::Error(StatusCode::kNotFound,
