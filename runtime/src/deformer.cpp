@@ -1,5 +1,6 @@
 #include "myoface/runtime/deformer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -10,6 +11,10 @@ namespace {
 
 constexpr float kDegToRad = 0.01745329251994329577f;
 
+// Four floats in one SIMD register (SSE on x86-64, NEON on ARM; plain code elsewhere).
+// Lane-wise arithmetic in the same order as the scalar code, so results do not change.
+typedef float V4 __attribute__((vector_size(16)));
+
 // Unit rotation axis of a muscle (the loader guaranteed it is non-zero).
 void UnitAxis(const MuscleParams& p, float k[3]) {
   const float n = std::sqrt(p.axis[0] * p.axis[0] + p.axis[1] * p.axis[1] + p.axis[2] * p.axis[2]);
@@ -18,18 +23,96 @@ void UnitAxis(const MuscleParams& p, float k[3]) {
   k[2] = p.axis[2] / n;
 }
 
+// Sizes of the rotation plan. A muscle's distinct weights are at most the runs of equal
+// weights in its (vertex-ordered) list, which bounds them without sorting anything.
+struct RotationSizes {
+  uint32_t entries = 0;         // all rotation entries
+  uint32_t runs = 0;            // sum over muscles of their runs
+  uint32_t most_runs = 0;       // of one muscle
+  uint32_t most_entries = 0;    // of one muscle
+};
+
+RotationSizes CountRotations(const Rig& rig) {
+  RotationSizes z;
+  for (int i = 0; i < rig.num_muscles(); ++i) {
+    uint32_t n = 0;
+    const VertexWeight* w = rig.rotation_weights(i, &n);
+    uint32_t runs = 0;
+    for (uint32_t j = 0; j < n; ++j) runs += (j == 0 || w[j].weight != w[j - 1].weight) ? 1 : 0;
+    z.entries += n;
+    z.runs += runs;
+    z.most_runs = std::max(z.most_runs, runs);
+    z.most_entries = std::max(z.most_entries, n);
+  }
+  return z;
+}
+
+V4 Load(const float* f) {  // four floats, 16-byte aligned
+  V4 v;
+  std::memcpy(&v, f, sizeof v);
+  return v;
+}
+
 }  // namespace
 
 std::size_t Deformer::ArenaBytes(const Rig& rig) {
-  return Arena::AlignUp(std::size_t{rig.num_vertices()} * sizeof(float), 16) + alignof(float);
+  // Each array: its bytes rounded up, plus its alignment as worst-case padding.
+  const auto array = [](std::size_t count, std::size_t size, std::size_t align) {
+    return Arena::AlignUp(count * size, 16) + align;
+  };
+  const RotationSizes r = CountRotations(rig);
+  const std::size_t kept =
+      array(rig.num_vertices(), sizeof(float), alignof(float)) +
+      array(r.entries, sizeof(RotationEntry), alignof(RotationEntry)) + array(r.runs, sizeof(float), alignof(float)) +
+      array(static_cast<std::size_t>(rig.num_muscles()), sizeof(RotationPlan), alignof(RotationPlan)) +
+      array(std::size_t{3} * r.most_runs, sizeof(Float4), alignof(Float4));
+  // Init's sort buffer for the rotation weights, given back at the end of Init.
+  return kept + array(r.most_entries, sizeof(float), alignof(float));
 }
 
 Status Deformer::Init(const Rig& rig, Arena* arena) {
   rig_ = nullptr;
   mode_ = DeformMode::kTables;
   if (arena == nullptr) return Status::Error(StatusCode::kInvalidArgument, "Deformer: arena is null");
-  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(rig.num_vertices(), &vertex_weight_));
   rig_ = &rig;
+  const std::size_t mark = arena->used();
+  Status st = arena->AllocateArray<float>(rig.num_vertices(), &vertex_weight_);
+  if (st.ok()) st = BuildRotationPlan(arena);
+  if (!st.ok()) {
+    rig_ = nullptr;
+    arena->RewindTo(mark);  // leave the arena as it was
+  }
+  return st;
+}
+
+Status Deformer::BuildRotationPlan(Arena* arena) {
+  const int nm = rig_->num_muscles();
+  const RotationSizes z = CountRotations(*rig_);
+  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<RotationEntry>(z.entries, &rotation_entries_));
+  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(z.runs, &rotation_distinct_));
+  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<RotationPlan>(static_cast<std::size_t>(nm), &rotation_plan_));
+  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<Float4>(std::size_t{3} * z.most_runs, &rotation_columns_));
+  // Sort scratch, given back to the arena at the end (ArenaBytes counts it: the peak).
+  const std::size_t mark = arena->used();
+  float* sorted = nullptr;
+  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(z.most_entries, &sorted));
+  uint32_t entry = 0, distinct = 0;
+  for (int i = 0; i < nm; ++i) {
+    uint32_t n = 0;
+    const VertexWeight* w = rig_->rotation_weights(i, &n);
+    for (uint32_t j = 0; j < n; ++j) sorted[j] = w[j].weight;
+    std::sort(sorted, sorted + n);
+    float* d = rotation_distinct_ + distinct;
+    const uint32_t u = static_cast<uint32_t>(std::unique(sorted, sorted + n) - sorted);
+    std::copy(sorted, sorted + u, d);
+    rotation_plan_[i] = RotationPlan{entry, n, distinct, u};
+    for (uint32_t j = 0; j < n; ++j)
+      rotation_entries_[entry + j] =
+          RotationEntry{w[j].vertex, static_cast<uint32_t>(std::lower_bound(d, d + u, w[j].weight) - d)};
+    entry += n;
+    distinct += u;
+  }
+  arena->RewindTo(mark);
   return Status::Ok();
 }
 
@@ -54,6 +137,9 @@ Status Deformer::Deform(const float* c, float* out_xyz, float* out_normals) {
 }
 
 void Deformer::ApplyTables(const float* c, float* out) const {
+  // Per muscle, per entry, three scalar read-modify-writes of out[]: measured against a
+  // vertex-major gather (sum per vertex in a register, store once) and four-float SIMD
+  // forms of both, this plain loop was as fast or faster on the default rig.
   const int nm = rig_->num_muscles();
   for (int i = 0; i < nm; ++i) {
     const float ci = c[i];
@@ -130,32 +216,34 @@ void Deformer::ApplyRotations(const float* c, float* out) const {
     float k[3];
     UnitAxis(m.params, k);
     const float angle = c[i] * m.params.degrees_per_unit * kDegToRad;
-    uint32_t n = 0;
-    const VertexWeight* w = rig_->rotation_weights(i, &n);
-    // Rodrigues as a matrix, rebuilt only when the weight changes: jaw and eyelid groups are
-    // mostly weight 1 with a short ramp, so the trig and the matrix are paid a few times.
-    const float* pv = m.params.pivot;
-    float last_w = 0.0f;
-    float R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    for (uint32_t j = 0; j < n; ++j) {
-      if (w[j].weight != last_w) {
-        last_w = w[j].weight;
-        const float t = angle * last_w, c = std::cos(t), s = std::sin(t), v = 1.0f - c;
-        R[0] = c + k[0] * k[0] * v;
-        R[1] = k[0] * k[1] * v - k[2] * s;
-        R[2] = k[0] * k[2] * v + k[1] * s;
-        R[3] = k[1] * k[0] * v + k[2] * s;
-        R[4] = c + k[1] * k[1] * v;
-        R[5] = k[1] * k[2] * v - k[0] * s;
-        R[6] = k[2] * k[0] * v - k[1] * s;
-        R[7] = k[2] * k[1] * v + k[0] * s;
-        R[8] = c + k[2] * k[2] * v;
+    const RotationPlan& plan = rotation_plan_[i];
+    // Rodrigues, R = c I + (1 - c) k k^T + s [k]x, by columns: column b of k k^T is k_b k,
+    // of [k]x it is k x e_b. (The same products and sums as the element-wise formula.)
+    const V4 e[3] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
+    const V4 kk[3] = {{k[0] * k[0], k[1] * k[0], k[2] * k[0], 0},
+                      {k[0] * k[1], k[1] * k[1], k[2] * k[1], 0},
+                      {k[0] * k[2], k[1] * k[2], k[2] * k[2], 0}};
+    const V4 kx[3] = {{0, k[2], -k[1], 0}, {-k[2], 0, k[0], 0}, {k[1], -k[0], 0, 0}};
+    const float* weights = rotation_distinct_ + plan.distinct_begin;
+    for (uint32_t u = 0; u < plan.distinct_count; ++u) {
+      const float t = angle * weights[u], cs = std::cos(t), sn = std::sin(t), v = 1.0f - cs;
+      for (int b = 0; b < 3; ++b) {
+        const V4 col = cs * e[b] + v * kk[b] + sn * kx[b];
+        std::memcpy(rotation_columns_[3 * u + b].v, &col, sizeof col);
       }
-      float* p = out + 3 * std::size_t{w[j].vertex};
+    }
+    const float* pv = m.params.pivot;
+    const V4 pivot = {pv[0], pv[1], pv[2], 0.0f};
+    const RotationEntry* entries = rotation_entries_ + plan.entry_begin;
+    const Float4* columns = rotation_columns_;
+    for (uint32_t j = 0; j < plan.entry_count; ++j) {
+      const Float4* R = columns + 3 * std::size_t{entries[j].weight_index};
+      float* p = out + 3 * std::size_t{entries[j].vertex};
       const float x = p[0] - pv[0], y = p[1] - pv[1], z = p[2] - pv[2];
-      p[0] = pv[0] + R[0] * x + R[1] * y + R[2] * z;
-      p[1] = pv[1] + R[3] * x + R[4] * y + R[5] * z;
-      p[2] = pv[2] + R[6] * x + R[7] * y + R[8] * z;
+      const V4 q = pivot + Load(R[0].v) * x + Load(R[1].v) * y + Load(R[2].v) * z;
+      p[0] = q[0];
+      p[1] = q[1];
+      p[2] = q[2];
     }
   }
 }

@@ -126,6 +126,25 @@ void Run(benchmark::State& state, Setup* s, DeformMode mode, bool normals) {
   state.counters["rig_arena_bytes"] = static_cast<double>(rig.arena_bytes());
 }
 
+// The default-rig Tables figure split in two: only the rotation muscles active (the five
+// lid and jaw rotations after a copy of x0), and only the displacement muscles.
+void RunDefaultPart(benchmark::State& state, bool rotations) {
+  Setup* s = DefaultRig();
+  if (!s->ok) return state.SkipWithError("rig not available");
+  const Rig& rig = *s->loaded.rig;
+  std::vector<float> c = s->c;
+  for (int i = 0; i < rig.num_muscles(); ++i)
+    if ((rig.muscle(i).params.kind == MuscleKind::kRotation) != rotations) c[i] = 0.0f;
+  s->deformer.set_mode(DeformMode::kTables);
+  for (auto _ : state) {
+    (void)s->deformer.Deform(c.data(), s->xyz.data());
+    benchmark::DoNotOptimize(s->xyz.data());
+    benchmark::ClobberMemory();
+  }
+}
+void BM_Default_TablesRotationsOnly(benchmark::State& st) { RunDefaultPart(st, true); }
+void BM_Default_TablesLinearOnly(benchmark::State& st) { RunDefaultPart(st, false); }
+
 // Not a speed figure: how far the runtime's linear model (tables) is from the original
 // program's sequential one, per Waters expression (docs/deformation.md quotes these).
 void BM_Waters_ModeDifference(benchmark::State& state) {
@@ -190,6 +209,8 @@ BENCHMARK(BM_SyntheticJaw_Direct);
 BENCHMARK(BM_Default_Tables);
 BENCHMARK(BM_Default_Direct);
 BENCHMARK(BM_Default_Sequential);
+BENCHMARK(BM_Default_TablesRotationsOnly);
+BENCHMARK(BM_Default_TablesLinearOnly);
 BENCHMARK(BM_Waters_Tables);
 BENCHMARK(BM_Waters_Direct);
 BENCHMARK(BM_Waters_Sequential);

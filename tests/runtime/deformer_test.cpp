@@ -140,6 +140,50 @@ TEST(Deformer, RotationIsExactRodrigues) {
   EXPECT_NEAR(std::hypot(out[3] - 1.0f, out[4]), 2.0f, 1e-6);
 }
 
+// Deform builds one matrix per distinct weight of a rotation group and looks each vertex's
+// up: weights repeating out of vertex order, 0, 1 and near-equal ones, two rotation muscles
+// over the same vertices, all against the double-precision Rodrigues reference.
+TEST(Deformer, RotationGroupsWithRepeatedWeightsMatchRodrigues) {
+  RigSource src;
+  src.name = "lids";
+  const float levels[] = {0.25f, 1.0f, 0.0f, 0.5f, 0.25f, 0.2500001f, 1.0f, 0.75f};
+  VertexGroupSource g{"lid", {}}, h{"jaw", {}};
+  for (uint32_t v = 0; v < 64; ++v) {
+    src.vertices.push_back({static_cast<float>(v % 8), static_cast<float>(v / 8), 0.1f * static_cast<float>(v % 3)});
+    g.members.push_back({v, levels[v % 8]});
+    if (v % 3 != 0) h.members.push_back({v, levels[(v / 3) % 8]});
+  }
+  for (uint32_t v = 0; v + 9 < 64; v += 9) src.triangles.push_back({v, v + 1, v + 8});
+  src.groups = {g, h};
+  MuscleSource lid;
+  lid.name = "lid";
+  lid.kind = MuscleKind::kRotation;
+  lid.pivot = {3, 3, -1};
+  lid.axis = {1, 0.2f, 0};
+  lid.degrees_per_unit = 40;
+  lid.group = "lid";
+  lid.range_lo = -1;
+  lid.range_hi = 2;
+  MuscleSource jaw = lid;
+  jaw.name = "jaw";
+  jaw.pivot = {0, 8, 2};
+  jaw.axis = {0, 0, 1};
+  jaw.degrees_per_unit = 25;
+  jaw.group = "jaw";
+  src.muscles = {lid, jaw};
+  Posed p;
+  Prepare(src, &p);
+  std::vector<float> out(src.vertices.size() * 3);
+  for (const std::vector<float>& c : {std::vector<float>{1.0f, 0.0f}, std::vector<float>{0.0f, -0.6f},
+                                      std::vector<float>{1.7f, 0.9f}, std::vector<float>{-0.3f, 2.0f}}) {
+    ASSERT_TRUE(p.deformer.Deform(c.data(), out.data()).ok());
+    const std::vector<D3> ref = RefDeform(src, c);
+    for (size_t v = 0; v < ref.size(); ++v)
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(out[3 * v + a], ref[v][a], 2e-5) << "c " << c[0] << "," << c[1] << " vertex " << v;
+  }
+}
+
 // Rotations act on the linearly displaced vertices, and in rig order (they do not commute).
 TEST(Deformer, RotationsFollowTheLinearSumInRigOrder) {
   RigSource src;

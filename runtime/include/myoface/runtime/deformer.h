@@ -3,6 +3,7 @@
 // each rotation muscle exactly (Rodrigues, per-vertex weighted angle, in rig order).
 // Init sizes everything from the rig into an arena; Deform never allocates.
 #include <cstddef>
+#include <cstdint>
 
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
@@ -25,7 +26,8 @@ enum class DeformMode {
 /// Deforms one rig into caller-provided vertex (and normal) buffers.
 class Deformer {
  public:
-  /// Arena bytes Init needs for `rig` (worst-case padding included).
+  /// Arena bytes Init needs for `rig` (worst-case padding included): one float per vertex
+  /// and the rotation plan (each rotation's distinct weights and their matrices).
   static std::size_t ArenaBytes(const Rig& rig);
 
   /// Binds to `rig` (which must outlive the deformer) and places the scratch it needs in
@@ -52,6 +54,12 @@ class Deformer {
   const Rig* rig() const { return rig_; }
 
  private:
+  // Four floats, 16-byte aligned: one column of a rotation matrix (the fourth is 0).
+  struct alignas(16) Float4 {
+    float v[4];
+  };
+
+  Status BuildRotationPlan(Arena* arena);
   void ApplyTables(const float* c, float* out) const;
   void ApplyDirect(const float* c, float* out);
   void ApplySequential(const float* c, float* out);
@@ -61,6 +69,23 @@ class Deformer {
   const Rig* rig_ = nullptr;
   DeformMode mode_ = DeformMode::kTables;
   float* vertex_weight_ = nullptr;  // [V] scratch: group weight of each vertex, one muscle
+  // Rotations: a muscle's matrix depends only on its vertex's weight, and groups share a
+  // few weights (the default rig's jaw: 220 distinct over 1040 vertices), so Deform builds
+  // one matrix per distinct weight (one sin/cos pair), then rotates every vertex of the
+  // group by its weight's matrix without a branch. rotation_entries_ keeps the rig's
+  // vertex order; weight_index points into the muscle's slice of rotation_distinct_.
+  struct RotationEntry {
+    uint32_t vertex;
+    uint32_t weight_index;
+  };
+  struct RotationPlan {
+    uint32_t entry_begin, entry_count;          // slice of rotation_entries_
+    uint32_t distinct_begin, distinct_count;    // slice of rotation_distinct_
+  };
+  RotationEntry* rotation_entries_ = nullptr;  // [rotation entries]
+  float* rotation_distinct_ = nullptr;         // distinct weights of each muscle, ascending
+  RotationPlan* rotation_plan_ = nullptr;      // [M]
+  Float4* rotation_columns_ = nullptr;         // [3 * most distinct weights of one muscle]
 };
 
 }  // namespace myoface
