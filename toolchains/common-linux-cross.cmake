@@ -36,8 +36,23 @@ else()
   set(CMAKE_IGNORE_PATH /usr/lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu/cmake
       /lib/x86_64-linux-gnu)
   set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/${MYOFACE_TRIPLE}/pkgconfig:/usr/share/pkgconfig")
-  # The cross toolchain's own libc/libstdc++ (libc6-<arch>-cross) for QEMU's loader.
-  set(MYOFACE_QEMU_PREFIX "/usr/${MYOFACE_TRIPLE}")
+  # QEMU's -L prefix decides which dynamic loader runs the target program, and that
+  # loader must come from the same glibc build as the libc.so.6 it then loads: ld.so and
+  # libc share the private struct _rtld_global. The multiarch directories hold the
+  # target's own libc6:<arch> (a dependency of every :<arch> library package), which the
+  # loader finds there before the cross toolchain's copy; so when it is installed, QEMU
+  # must use its loader too, i.e. -L / (the multiarch /lib/ld-linux-*.so.*). The cross
+  # toolchain's loader (libc6-<arch>-cross, -L /usr/<triple>) with Debian 12's libc6:arm64
+  # (2.36-8cross1 vs 2.36-9+deb12u15) walks a garbage stack-cache list in
+  # pthread_create forever: every program that starts a thread — lttng-ust's constructor
+  # in libcamera-base, std::thread — spun at 100 % CPU before or in main. Without the
+  # target's libc6 (e.g. the armhf core build) the cross toolchain's loader and libc are
+  # used together.
+  if(EXISTS "/lib/${MYOFACE_TRIPLE}/libc.so.6" OR EXISTS "/usr/lib/${MYOFACE_TRIPLE}/libc.so.6")
+    set(MYOFACE_QEMU_PREFIX "/")
+  else()
+    set(MYOFACE_QEMU_PREFIX "/usr/${MYOFACE_TRIPLE}")
+  endif()
 endif()
 
 # GNUInstallDirs picks the Debian multiarch library directory (lib/<triple>) only for
@@ -49,8 +64,9 @@ set(CMAKE_INSTALL_LIBDIR "lib/${MYOFACE_TRIPLE}" CACHE PATH "Object code librari
 set(CMAKE_C_FLAGS_INIT "${MYOFACE_ARM_FLAGS}")
 set(CMAKE_CXX_FLAGS_INIT "${MYOFACE_ARM_FLAGS}")
 
-# ctest runs cross-built tests through QEMU. -L gives the target's loader and libc; the
-# target libraries themselves (multiarch) are found by that loader in /usr/lib/<triple>.
+# ctest runs cross-built tests through QEMU. -L gives the target's loader and libc (see
+# MYOFACE_QEMU_PREFIX above); the target libraries themselves (multiarch) are found by
+# that loader in /usr/lib/<triple>.
 find_program(MYOFACE_QEMU_BIN ${MYOFACE_QEMU})
 if(MYOFACE_QEMU_BIN)
   set(CMAKE_CROSSCOMPILING_EMULATOR "${MYOFACE_QEMU_BIN};-L;${MYOFACE_QEMU_PREFIX}")

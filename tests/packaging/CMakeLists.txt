@@ -11,6 +11,16 @@ if(TARGET myoface_default_rig)
   set_tests_properties(footprint_probe PROPERTIES LABELS "packaging;footprint")
 endif()
 
+# emulator_thread_fork: a thread and a fork must work on the target ABI. Under QEMU this
+# checks the emulator's loader prefix (toolchains/common-linux-cross.cmake): a dynamic
+# loader from another glibc build than the libc.so.6 it loads makes pthread_create and
+# fork spin forever, so the test then fails by its timeout instead of some suite hanging.
+find_package(Threads REQUIRED)
+add_executable(myoface-thread-fork-probe thread_fork_probe.cpp)
+target_link_libraries(myoface-thread-fork-probe PRIVATE Threads::Threads myoface_warnings)
+add_test(NAME emulator_thread_fork COMMAND myoface-thread-fork-probe)
+set_tests_properties(emulator_thread_fork PROPERTIES LABELS packaging TIMEOUT 60)
+
 # deb_package: builds this build's .deb with CPack (into a scratch directory) and inspects
 # it with dpkg-deb — architecture, Depends against every NEEDED library, installed files.
 # Host tools only (no emulator). Needs the whole build, as `cpack` installs every target.
