@@ -6,7 +6,8 @@
 #   * Depends: every shared library the packaged ELF files need (readelf NEEDED) belongs
 #     to a package (dpkg -S on the target's multiarch directory) that Depends names;
 #   * files: the CLI, the example and /etc config, the systemd unit, the conffiles list,
-#     the libraries and headers, and nothing outside /usr, /etc, /lib.
+#     the libraries and headers, and nothing outside /usr, /etc, /lib;
+#   * installable: `apt-get install -s ./package.deb` resolves on this machine.
 #
 #   check_deb.sh BUILD_DIR DEB_ARCH MULTIARCH_TRIPLE LIBDIR WITH_TOOLS(0|1) SYSTEM_PREFIX(0|1)
 # LIBDIR is CMAKE_INSTALL_LIBDIR (lib/<triple> for the /usr prefix); SYSTEM_PREFIX is 1
@@ -37,6 +38,34 @@ field() { dpkg-deb -f "$deb" "$1"; }
   || fail "Architecture: '$(field Architecture)', expected $deb_arch"
 depends=$(field Depends)
 echo "Depends: $depends"
+# The package names Depends accepts, one a line: alternatives ("libblas3 | libblas.so.3")
+# split, version constraints and :arch qualifiers dropped.
+depends_names=$(printf '%s\n' "$depends" | tr ',|' '\n\n' \
+  | sed -e 's/([^)]*)//g' -e 's/:[a-z0-9]*//' -e 's/^[[:space:]]*//' -e 's/[[:space:]]*$//' \
+  | grep -v '^$' || true)
+
+# The package (name without :arch) that owns shared library $1 of the target architecture.
+# dpkg's database holds the path the package ships, which is not always the one a lookup
+# spells: libc6 ships /lib/<triple>/libc.so.6 (merged /usr makes it /usr/lib/... too), and
+# libblas.so.3 is an alternatives link to /usr/lib/<triple>/blas/libblas.so.3. So ask for
+# the link and its target, each under /lib and /usr/lib.
+lib_owner() {
+  local d p c v o
+  for d in "/usr/lib/$triple" "/lib/$triple"; do
+    p="$d/$1"
+    [ -e "$p" ] || continue
+    for c in "$p" "$(readlink -f "$p")"; do
+      for v in "$c" "${c/#\/usr\/lib\//\/lib\/}" "${c/#\/lib\//\/usr\/lib\/}"; do
+        # "libc6:arm64: /lib/aarch64-linux-gnu/libc.so.6" (or "a, b: path" when shared)
+        o=$(dpkg-query -S "$v" 2>/dev/null | grep -v '^diversion' | head -1 \
+              | sed 's/: \/.*//' | tr ',' '\n' | sed 's/^ *//' | grep -E ":$deb_arch\$|^[^:]+\$" \
+              | head -1 | cut -d: -f1 || true)
+        [ -n "$o" ] && { echo "$o"; return; }
+      done
+    done
+  done
+  return 0
+}
 
 mkdir "$scratch/root"
 dpkg-deb -x "$deb" "$scratch/root"
@@ -85,15 +114,9 @@ if [ "$with_tools" = 1 ] && [ "$system_prefix" = 1 ]; then
     || fail "/usr/bin/myoface is '$bin_machine', expected $machine"
   # Every NEEDED library -> the Debian package owning it for this architecture -> Depends.
   for lib in $(readelf -d "$bin" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
-    path=""
-    for d in "/usr/lib/$triple" "/lib/$triple"; do
-      [ -e "$d/$lib" ] && { path="$d/$lib"; break; }
-    done
-    if [ -z "$path" ]; then fail "NEEDED $lib not found in /usr/lib/$triple"; continue; fi
-    owner=$(dpkg -S "$(readlink -f "$path")" 2>/dev/null | head -1 | cut -d: -f1 || true)
-    [ -n "$owner" ] || owner=$(dpkg -S "$path" 2>/dev/null | head -1 | cut -d: -f1 || true)
-    if [ -z "$owner" ]; then fail "NEEDED $lib: no package owns $path"; continue; fi
-    if echo ", $depends," | grep -qE "[ ,]$owner( \(|,)"; then
+    owner=$(lib_owner "$lib")
+    if [ -z "$owner" ]; then fail "NEEDED $lib: no $deb_arch package owns it in /usr/lib/$triple or /lib/$triple"; continue; fi
+    if printf '%s\n' "$depends_names" | grep -qxF -- "$owner"; then
       ok "NEEDED $lib -> $owner is in Depends"
     else
       fail "NEEDED $lib -> $owner missing from Depends"
@@ -101,6 +124,24 @@ if [ "$with_tools" = 1 ] && [ "$system_prefix" = 1 ]; then
   done
   # It must not depend on -dev packages or on the host's architecture explicitly.
   echo "$depends" | grep -qE -- '-dev\b' && fail "Depends names a -dev package" || ok "no -dev in Depends"
+fi
+# Installable: apt resolves the package and its Depends for this architecture (simulated
+# with -s: nothing is installed, no root needed). Needs the architecture known to dpkg
+# (tools/install-cross-deps.sh adds arm64/armhf) and apt's package lists; without the
+# architecture apt cannot consider the package at all, which is said, not failed.
+if command -v apt-get >/dev/null; then
+  if [ "$deb_arch" = "$(dpkg --print-architecture)" ] \
+     || dpkg --print-foreign-architectures | grep -qx "$deb_arch"; then
+    if apt-get install -s -q "$deb" >"$scratch/apt.log" 2>&1 \
+       && grep -qE "^Inst myoface(:$deb_arch)? " "$scratch/apt.log"; then
+      ok "apt-get install -s resolves ($(grep -c '^Inst ' "$scratch/apt.log") package(s) to install)"
+    else
+      sed 's/^/  apt: /' "$scratch/apt.log"
+      fail "apt-get install -s $(basename "$deb") does not resolve"
+    fi
+  else
+    echo "note: $deb_arch is not a dpkg architecture on this machine: installability not checked"
+  fi
 fi
 [ "$(field Recommends)" = libdlib-data ] && ok "Recommends: libdlib-data" \
   || fail "Recommends: '$(field Recommends)'"
