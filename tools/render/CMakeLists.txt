@@ -11,3 +11,10 @@ add_library(myoface_render STATIC
 target_include_directories(myoface_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(TinyGLTF REQUIRED)
 target_link_libraries(myoface_render PUBLIC myoface_runtime PRIVATE TinyGLTF::TinyGLTF Eigen3::Eigen myoface_warnings)
+
+# bench_render: the rasteriser on the default rig (Google Benchmark, like tests/*/bench_*).
+if(MYOFACE_BUILD_BENCHMARKS AND TARGET myoface_default_rig)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_render bench/bench_render.cpp)
+  target_link_libraries(bench_render PRIVATE myoface_render myoface_default_rig benchmark::benchmark myoface_warnings)
+endif()
