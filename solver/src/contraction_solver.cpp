@@ -72,6 +72,16 @@ struct ContractionSolver::Impl {
   // Bounds of the QP unknowns: the muscle ranges, then +-inf for the pose increment.
   float x_lo[solver_detail::kMaxUnknowns] = {}, x_hi[solver_detail::kMaxUnknowns] = {};
   float rigid_weight[kMaxLandmarks] = {};
+  // Sign of the sparsity prior's term (c - rest) / range: +1 for ranges [rest = lo, hi],
+  // -1 for [lo, hi = rest], 0 for two-sided ranges (the sign is then `side`, below).
+  float l1_sign[kMaxMuscles] = {};
+  // Landmark noise variance per coordinate (model units^2) estimated from the fit residual.
+  float noise_var = -1.0f, prev_noise_var = -1.0f;
+  // Per iteration: the QP's bounds, the prior's linear term, and the side a two-sided
+  // muscle is on (+1: [rest, hi], -1: [lo, rest]).
+  float q_lo[solver_detail::kMaxUnknowns] = {}, q_hi[solver_detail::kMaxUnknowns] = {};
+  float l1_term[kMaxMuscles] = {};
+  float side[kMaxMuscles] = {};
 
   // Calibration.
   PersonCalibration calibration;
@@ -243,16 +253,57 @@ struct ContractionSolver::Impl {
     const float mu = use_prev ? config.mu : 0.0f;
     const bool joint = config.joint_pose;
     const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
+    // Sparsity prior weight sparsity * noise variance: from the previous frame's fit when
+    // warm-started, else none on the first (plain least-squares) iteration, whose
+    // residual then gives the estimate (rss / (rows - unknowns)).
+    bool have_noise = use_prev && prev_noise_var >= 0.0f;
+    float noise = have_noise ? prev_noise_var : 0.0f;
+    noise_var = have_noise ? prev_noise_var : -1.0f;
+    for (int j = 0; j < nx; ++j) {
+      q_lo[j] = x_lo[j];
+      q_hi[j] = x_hi[j];
+    }
     for (int it = 0; it < config.alternations; ++it) {
       if (!(pose.s > 0.0f) || !pose.R.allFinite() || !pose.t.allFinite()) {
         return InvalidReason::kSolverFailed;
       }
-      BuildSystem(joint, mu);
+      const float rss = BuildSystem(joint, mu);
+      bool penalised = false;
+      if (it > 0) {
+        // The residual at the last iterate estimates the noise (for the next frame too).
+        noise_var = rss / std::max(1, 2 * n_used - nx);
+        if (!use_prev) noise = noise_var;
+      }
+      if (it > 0 || have_noise) {
+        penalised = config.sparsity > 0.0f && noise > 0.0f;
+        if (penalised && !have_noise) {
+          for (int m = 0; m < M; ++m) side[m] = c_out[m] >= rest[m] ? 1.0f : -1.0f;
+        }
+        have_noise = true;
+      }
+      // Warm-started, the reweighting and noise come from the previous frame and stay
+      // fixed, so each frame is one convex problem (Gauss-Newton converges as without the
+      // prior); cold, they are refreshed from each iterate.
+      AddSparsity(penalised ? config.sparsity * noise : 0.0f, use_prev ? prev_c : c_out);
       c.resize(nx);
       for (int m = 0; m < M; ++m) c[m] = c_out[m];
       for (int j = M; j < nx; ++j) c[j] = 0.0f;
-      stats.qp_iterations += qp.Solve(H, g, x_lo, x_hi, &c, config.qp_max_iterations).iterations;
+      stats.qp_iterations += qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations).iterations;
       stats.iterations = it + 1;
+      // A two-sided muscle held at rest by the prior crosses to its other side next
+      // iteration if the data pull that way harder than the prior's slope there.
+      bool crossed = false;
+      if (penalised) {
+        for (int m = 0; m < M; ++m) {
+          if (l1_sign[m] != 0.0f || c[m] != rest[m]) continue;
+          const float grad = H.row(m).head(nx).dot(c.head(nx)) - (g[m] + l1_term[m]);
+          const float slope = std::fabs(l1_term[m]);
+          if ((side[m] > 0.0f && grad > slope) || (side[m] < 0.0f && grad < -slope)) {
+            side[m] = -side[m];
+            crossed = true;
+          }
+        }
+      }
       float change = 0.0f;  // largest contraction change as a fraction of its range
       for (int m = 0; m < M; ++m) {
         change = std::max(change, std::fabs(c[m] - c_out[m]) / range[m]);
@@ -275,7 +326,8 @@ struct ContractionSolver::Impl {
         pose_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(),
                              std::max(std::fabs(c[M + 3]), std::fabs(c[M + 4]) + std::fabs(c[M + 5])));
       }
-      const bool converged = change < config.convergence_tol && pose_step < config.convergence_tol;
+      const bool converged = change < config.convergence_tol && pose_step < config.convergence_tol &&
+                             !crossed && (have_noise || config.sparsity == 0.0f);
       const bool last = converged || it + 1 == config.alternations;
       Evaluate(c_out, !last || !joint);
       if (!joint) solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
@@ -291,7 +343,8 @@ struct ContractionSolver::Impl {
   // moves only the points near it, so each point's rows are gathered over the muscles
   // whose Jacobian entries there are non-zero and H = sum a'a is accumulated from those
   // short rows: the cost is sum_k (nnz_k + 6)^2 instead of 2L (M + 6)^2.
-  void BuildSystem(bool joint, float mu) {
+  float BuildSystem(bool joint, float mu) {
+    float rss = 0.0f;
     const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
     const float inv_s = 1.0f / pose.s;
     const Eigen::Matrix3f& R = pose.R;
@@ -327,6 +380,7 @@ struct ContractionSolver::Impl {
       const Eigen::Vector3f Y = R * Eigen::Vector3f(X[0], X[1], X[2]);
       const float bx = sw * ((u[i] - pose.t.x()) * inv_s - Y.x()) + ax;
       const float by = sw * ((v[i] - pose.t.y()) * inv_s - Y.y()) + ay;
+      rss += (bx - ax) * (bx - ax) + (by - ay) * (by - ay);
       // nz is ascending, so (nz[a], nz[b]) with b <= a is in the lower triangle.
       for (int a = 0; a < n; ++a) {
         const float xa = rx[a], ya = ry[a];
@@ -359,6 +413,35 @@ struct ContractionSolver::Impl {
     // A whisper of damping on the pose increment keeps H definite with few points.
     for (int j = M; j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
     H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+    return rss;
+  }
+
+  // The sparsity prior for this iteration, linearised at c_ref (majorise-minimise for the
+  // log penalty): a linear term weight / (1 + |c_ref - rest| / (range eps)) * sign * c / range,
+  // which the box QP takes exactly (with a one-sided range the sign is fixed; a
+  // two-sided one is solved on the side it is on). Sets the QP's bounds (q_lo, q_hi).
+  void AddSparsity(float weight, const float* c_ref) {
+    const int nx = static_cast<int>(g.size());
+    for (int j = 0; j < nx; ++j) {
+      q_lo[j] = x_lo[j];
+      q_hi[j] = x_hi[j];
+    }
+    const float eps = config.reweight_eps;
+    for (int m = 0; m < M; ++m) {
+      l1_term[m] = 0.0f;
+      if (!(weight > 0.0f)) continue;
+      float sign = l1_sign[m];
+      if (sign == 0.0f) {
+        // Two-sided range: the prior is |c - rest|; this iteration works on one side.
+        if (side[m] == 0.0f) side[m] = c_ref[m] >= rest[m] ? 1.0f : -1.0f;
+        sign = side[m];
+        if (sign > 0.0f) q_lo[m] = rest[m]; else q_hi[m] = rest[m];
+      }
+      float wm = weight;
+      if (eps > 0.0f) wm /= 1.0f + std::fabs(c_ref[m] - rest[m]) / (range[m] * eps);
+      l1_term[m] = wm * sign / range[m];
+      g[m] -= l1_term[m];
+    }
   }
 
   // The seed paper's eq. (4) after a 2D similarity normalisation onto the neutral.
@@ -542,6 +625,8 @@ Status ValidateConfig(const SolverConfig& c) {
   if (c.landmark_count < 1 || c.landmark_count > kMaxLandmarks) return bad("landmark_count", c.landmark_count, "1..kMaxLandmarks (128)");
   if (!(c.lambda >= 0.0f) || !Finite(c.lambda)) return bad("lambda", c.lambda, "finite and >= 0");
   if (!(c.mu >= 0.0f) || !Finite(c.mu)) return bad("mu", c.mu, "finite and >= 0");
+  if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity)) return bad("sparsity", c.sparsity, "finite and >= 0");
+  if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps)) return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
   if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");
   if (c.pose_iterations < 1 || c.pose_iterations > 50) return bad("pose_iterations", c.pose_iterations, "1..50");
   if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol)) return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
@@ -649,6 +734,7 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
     s.hi[m] = model.hi[m];
     s.range[m] = model.hi[m] - model.lo[m];
     s.rest[m] = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
+    s.l1_sign[m] = s.rest[m] == s.lo[m] ? 1.0f : s.rest[m] == s.hi[m] ? -1.0f : 0.0f;
     s.gain[m] = 1.0f;
     s.x_lo[m] = s.lo[m];
     s.x_hi[m] = s.hi[m];
@@ -900,6 +986,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   // The unsmoothed solution is the next frame's prior and pose start.
   for (int m = 0; m < s.M; ++m) s.prev_c[m] = s.c_out[m];
   s.prev_pose = s.pose;
+  s.prev_noise_var = s.noise_var;
   s.has_prev = true;
   if (s.config.smoothing.enabled) s.Smooth(dt, !recent);
 

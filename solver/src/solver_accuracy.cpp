@@ -103,6 +103,13 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
       const double e = std::fabs(state->contraction[m] - c_true[m]) / (model.hi[m] - model.lo[m]);
       err += e;
       r.contraction_max = std::max(r.contraction_max, e);
+      const float rest = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
+      if (c_true[m] != rest) {
+        r.muscle_mae_active[m] += e;
+        ++r.muscle_active_draws[m];
+      } else {
+        r.muscle_mae_rest[m] += e;
+      }
     }
     r.contraction_mae += err / M;
     const float* q = state->pose.quat_wxyz;
@@ -136,6 +143,11 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
     r.pose_error_deg /= ok_draws;
     r.residual_px /= ok_draws;
     r.reprojection_px /= ok_draws;
+    for (int m = 0; m < M; ++m) {
+      const int active = r.muscle_active_draws[m], at_rest = ok_draws - active;
+      if (active > 0) r.muscle_mae_active[m] /= active;
+      if (at_rest > 0) r.muscle_mae_rest[m] /= at_rest;
+    }
   }
   *result = r;
   return Status::Ok();

@@ -79,6 +79,53 @@ TEST_F(SolverTest, RecoversSparseContractionsAndTurnedPoseExactly) {
   EXPECT_LT(test::AngleBetweenDeg(test::RotationOf(pose), st_->pose.quat_wxyz), 0.02f);
 }
 
+// The sparsity prior (docs/solver.md): under 1 px noise, muscles at rest stay closer to
+// rest than without it, a two-sided muscle still reaches its negative side, and active
+// muscles are still found. Same frames for both configurations.
+TEST_F(SolverTest, SparsityPriorKeepsRestingMusclesAtRestAndTwoSidedMusclesNegative) {
+  SolverConfig with_prior = NoSmoothing();
+  SolverConfig without = NoSmoothing();
+  without.sparsity = 0.0f;
+  ASSERT_GT(with_prior.sparsity, 0.0f);  // on by default
+  ContractionSolver plain;
+  ASSERT_TRUE(plain.Init(face_.model(), without).ok());
+  InitSolver(with_prior);
+  c_[0] = 0.7f;
+  c_[4] = -0.6f;  // two-sided, negative side
+  c_[11] = 0.5f;
+  c_[SyntheticFace::kJaw] = 0.4f;
+  std::mt19937 rng(Seed());
+  double rest_err_prior = 0, rest_err_plain = 0;
+  int rest_exact = 0, rest_count = 0;
+  constexpr int kFrames = 40;
+  for (int f = 0; f < kFrames; ++f) {
+    TruePose pose;
+    pose.yaw_deg = -20.0f + f;
+    RenderFace(face_, c_, pose, nullptr, 1.0f, &rng, lm_.get());
+    solver_.Reset();
+    plain.Reset();
+    ASSERT_TRUE(solver_.Solve(*lm_, st_.get()).ok());
+    ASSERT_TRUE(st_->valid);
+    FaceState ref;
+    ASSERT_TRUE(plain.Solve(*lm_, &ref).ok());
+    ASSERT_TRUE(ref.valid);
+    EXPECT_LT(st_->contraction[4], -0.3f) << "frame " << f;
+    EXPECT_GT(st_->contraction[0], 0.4f) << "frame " << f;
+    EXPECT_GT(st_->contraction[11], 0.2f) << "frame " << f;
+    for (int m = 0; m < kM; ++m) {
+      if (c_[m] != 0.0f) continue;
+      rest_err_prior += std::fabs(st_->contraction[m]);
+      rest_err_plain += std::fabs(ref.contraction[m]);
+      rest_exact += st_->contraction[m] == 0.0f;
+      ++rest_count;
+    }
+  }
+  std::printf("resting muscles: mean |c| %.4f with the prior, %.4f without; %d of %d exactly at rest\n",
+              rest_err_prior / rest_count, rest_err_plain / rest_count, rest_exact, rest_count);
+  EXPECT_LT(rest_err_prior, 0.5 * rest_err_plain);
+  EXPECT_GT(rest_exact, rest_count / 2);
+}
+
 TEST_F(SolverTest, FrontalPoseIsZeroAnglesAndQuaternionOfDiag1m1m1) {
   InitSolver(NoSmoothing());
   RenderFace(face_, c_, TruePose(), nullptr, 0.0f, nullptr, lm_.get());
@@ -173,8 +220,11 @@ TEST_F(SolverTest, BoundedSolveFitsBetterThanClampingTheUnboundedSolution) {
 TEST_F(SolverTest, TemporalPriorAndWarmStartKeepASteadyFaceSteady) {
   // mu = 100 model units^2 per range^2 is comparable to a muscle's own column norm
   // (~10 mm over a few points), so it should damp frame-to-frame noise clearly.
+  // The sparsity prior is off here so the temporal prior's own effect is measured (the
+  // sparsity prior alone already reduces this jitter, see SparsityPrior... above).
   SolverConfig config = NoSmoothing();
   config.mu = 100.0f;
+  config.sparsity = 0.0f;
   InitSolver(config);
   std::mt19937 rng(Seed());
   c_[2] = 0.5f;

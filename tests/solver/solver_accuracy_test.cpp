@@ -44,13 +44,12 @@ TEST(SolverAccuracy, NoiseFreePosedRecoversContractionsAndPose) {
 }
 
 TEST(SolverAccuracy, OnePixelNoiseWithinLooseBound) {
-  // Issue target on the default rig: MAE <= 3 % of range, pose <= 1 deg. The synthetic
-  // face measures ~4.7 % / 0.45 deg (its noise floor: 1 px against ~15 px of full-range
-  // motion per muscle), so the loose bound here is 6 % / 1 deg: it guards against
-  // regressions (a clamp instead of the bounded solve gives more) with a fixed seed.
+  // Issue target: MAE <= 3 % of range, pose <= 1 deg. The synthetic face measures
+  // 1.9 % / 0.41 deg with the sparsity prior (4.7 % without it: resting muscles pushed off
+  // rest by the noise), so the bound is 3 % / 1 deg, fixed seed.
   const AccuracyResult r = RunEval(SolverMethod::kBoundedLeastSquares, 1.0f, false);
   EXPECT_EQ(r.invalid, 0);
-  EXPECT_LT(r.contraction_mae, 0.06);
+  EXPECT_LT(r.contraction_mae, 0.03);
   EXPECT_LT(r.pose_error_deg, 1.0);
 }
 

@@ -78,12 +78,13 @@ TEST_F(DefaultRigAccuracy, NoiseFreePosed) {
 }
 
 TEST_F(DefaultRigAccuracy, OnePixelNoiseLooseBound) {
-  // Measured: MAE 6.9 % of range, pose 0.27 deg (issue target 3 % / 1 deg; the MAE target is
-  // not met on this rig: docs/solver.md). The bound guards against regressions.
+  // Measured (this seed, 100 draws): MAE 3.24 % of range, pose 0.25 deg with the sparsity
+  // prior; 6.9 % without it. Issue target 3 % / 1 deg: the MAE target is not quite met on
+  // this rig (docs/solver.md). The bounds guard against regressions with some margin.
   const AccuracyResult r = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100);
   EXPECT_EQ(r.invalid, 0);
-  EXPECT_LT(r.contraction_mae, 0.09);
-  EXPECT_LT(r.pose_error_deg, 1.5);
+  EXPECT_LT(r.contraction_mae, 0.04);
+  EXPECT_LT(r.pose_error_deg, 1.0);
 }
 
 TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {

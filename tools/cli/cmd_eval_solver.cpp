@@ -26,7 +26,10 @@ struct Options {
   float active = 0.25f;
   std::string method = "both";
   float lambda = -1.0f;
+  float sparsity = -1.0f;
+  float eps = -1.0f;
   int alternations = 0;
+  bool per_muscle = false;
 };
 
 bool ParseNoise(const std::string& spec, std::vector<float>* out) {
@@ -87,6 +90,8 @@ int Run(const Options& o) {
         SolverConfig config;
         config.method = method;
         if (o.lambda >= 0.0f) config.lambda = o.lambda;
+        if (o.sparsity >= 0.0f) config.sparsity = o.sparsity;
+        if (o.eps >= 0.0f) config.reweight_eps = o.eps;
         if (o.alternations > 0) config.alternations = o.alternations;
         AccuracyEvalConfig eval;
         eval.draws = o.draws;
@@ -106,6 +111,13 @@ int Run(const Options& o) {
                     posed ? "posed" : "frontal", 100.0 * r.contraction_mae,
                     100.0 * r.contraction_max, r.pose_error_deg, r.pose_error_max_deg,
                     r.reprojection_px, r.invalid);
+        if (o.per_muscle) {
+          std::printf("    %-42s %8s %10s %10s\n", "muscle", "active", "MAE act %", "MAE rest %");
+          for (int m = 0; m < model.num_muscles; ++m) {
+            std::printf("    %-42s %8d %10.2f %10.2f\n", rig.muscle(m).name, r.muscle_active_draws[m],
+                        100.0 * r.muscle_mae_active[m], 100.0 * r.muscle_mae_rest[m]);
+          }
+        }
       }
     }
   }
@@ -128,6 +140,9 @@ void Setup(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--method", opts->method, "lsq, eq4 or both");
   cmd->add_option("--lambda", opts->lambda, "Override the ridge weight (SolverConfig::lambda)");
+  cmd->add_option("--sparsity", opts->sparsity, "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
+  cmd->add_option("--eps", opts->eps, "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
+  cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
   cmd->add_option("--alternations", opts->alternations, "Override the iteration count");
   cmd->callback([opts, exit_code] { *exit_code = Run(*opts); });
 }

@@ -6,6 +6,7 @@
 // allocates, and it is not meant for the per-frame path.
 #include <cstdint>
 
+#include "myoface/solver/limits.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
 #include "myoface/solver/status.h"
@@ -38,6 +39,11 @@ struct AccuracyResult {
   double reprojection_px = 0;        ///< Mean RMS distance of the fitted points to the
                                      ///< noise-free true landmarks, pixels.
   double residual_px = 0;            ///< Mean FaceState::residual_px (to the noisy input).
+  /// Per muscle: mean |c - c_true| / range over the draws, split by whether the muscle
+  /// was active (away from rest) in the draw or at rest, and how many draws each.
+  double muscle_mae_active[kMaxMuscles] = {};
+  double muscle_mae_rest[kMaxMuscles] = {};
+  int muscle_active_draws[kMaxMuscles] = {};
 };
 
 /// Runs the evaluation. `solver_config.smoothing` is turned off (draws are independent

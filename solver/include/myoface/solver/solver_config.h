@@ -37,6 +37,16 @@ struct SolverConfig {
   /// Ridge weight on each contraction normalised by its range: lambda * (c_m / range_m)^2,
   /// in model units^2 (the residual is measured in model units, not pixels).
   float lambda = 1e-3f;
+  /// Sparsity prior (expressions move few muscles at once): the MAP term of a prior
+  /// that favours rest, weight sparsity * noise_var * P(|c_m - rest_m| / range_m), where
+  /// noise_var is the landmark noise variance per coordinate (model units^2) estimated
+  /// from the fit's own residual, so noise-free input gets no bias. P is the log penalty
+  /// eps * log(1 + x / eps) (reweighted L1, Candes, Wakin & Boyd 2008): linear (L1,
+  /// rate `sparsity`) near rest, flattening for large x so active muscles are not shrunk.
+  /// 0 turns it off. See docs/solver.md for the derivation and the measured sweep.
+  float sparsity = 40.0f;
+  /// eps of the log penalty, as a fraction of the range; 0 = plain L1.
+  float reweight_eps = 0.04f;
   /// Temporal weight mu * ((c_m - c_prev_m) / range_m)^2 towards the previous frame
   /// (same units as lambda; a muscle's own data term is ~10..1000, so 5 is a mild pull).
   float mu = 5.0f;
