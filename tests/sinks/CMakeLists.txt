@@ -21,7 +21,7 @@ target_include_directories(test_sinks_decoders SYSTEM PRIVATE ${SINKS_TEST_OSCPA
 myoface_add_test(test_sinks_records records_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
 myoface_add_test(test_sinks_receive_cli receive_cli_test.cpp LIBS ${SINK_TEST_LIBS} LABELS integration sinks)
 if(TARGET myoface)
-  target_compile_definitions(test_sinks_receive_cli PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
+  target_compile_definitions(test_sinks_receive_cli PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
   add_dependencies(test_sinks_receive_cli myoface)
 endif()
 

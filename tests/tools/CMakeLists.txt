@@ -15,6 +15,6 @@ myoface_add_test(test_rig_roundtrip rig_roundtrip_test.cpp
   LIBS myoface_rigc myoface_default_rig LABELS unit tools)
 if(TARGET myoface)
   myoface_add_test(test_cli_rig cli_test.cpp LIBS myoface_rigc LABELS tools cli)
-  target_compile_definitions(test_cli_rig PRIVATE MYOFACE_CLI="$<TARGET_FILE:myoface>")
+  target_compile_definitions(test_cli_rig PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
   add_dependencies(test_cli_rig myoface)
 endif()
