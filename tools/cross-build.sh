@@ -9,7 +9,8 @@
 # Environment: BUILD_DIR (default build-<ARCH>), HOST_DIR (default build-host), JOBS
 # (default nproc), MYOFACE_SYSROOT (cross-compile against a Pi's root file system instead
 # of Debian multiarch packages), INSTALL_DEPS=1 (run tools/install-cross-deps.sh first;
-# needs root).
+# needs root), CTEST_EXCLUDE (regex of tests the test stage leaves out), MYOFACE_SOAK_FRAMES
+# (the soak test's frames under emulation, default 20000).
 #
 # Why a "host" stage: the default rig is compiled into the runtime at build time by
 # myoface-rigc, which must run on the build machine. It is built here natively (just that
@@ -20,7 +21,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$PWD
 
-usage() { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 [ $# -ge 1 ] || usage
 arch=$1; shift
 case "$arch" in
@@ -76,10 +77,14 @@ stage_build() {
 }
 
 stage_test() {
-  # Not timed tests, but emulation is 5-20x slower than native: a generous timeout.
-  # SolverNoMalloc.EigenGuardIsLive is a death test: it forks, which hangs under qemu-user.
-  ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --no-tests=error --timeout 900 \
-    -E "${CTEST_EXCLUDE:-EigenGuardIsLive}"
+  # Not timed tests, but emulation is 5-20x slower than native: a generous timeout. The
+  # soak test's frame count is scaled down (MYOFACE_SOAK_FRAMES, default 1M natively) as
+  # under ASan. CTEST_EXCLUDE: a regular expression of tests to leave out (none by default).
+  local exclude=()
+  if [ -n "${CTEST_EXCLUDE:-}" ]; then exclude=(-E "$CTEST_EXCLUDE"); fi
+  MYOFACE_SOAK_FRAMES=${MYOFACE_SOAK_FRAMES:-20000} \
+    ctest --test-dir "$BUILD_DIR" -j"$JOBS" --output-on-failure --no-tests=error --timeout 900 \
+    "${exclude[@]}"
 }
 
 stage_package() {

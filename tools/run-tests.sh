@@ -8,7 +8,8 @@
 #     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #     fuzz     libFuzzer targets for every parser (clang), FUZZ_SECONDS each (default 15)
 #     aarch64  cross build for 64-bit Raspberry Pi OS (libcamera + dlib) and its .deb;
-#              runtime, solver, common and packaging tests under qemu-aarch64
+#              every suite but the OSC ones (sinks, soak: see stage_aarch64) under
+#              qemu-aarch64
 #     armhf    cross build for 32-bit Raspberry Pi OS (runtime + solver), their tests
 #              under qemu-arm
 # Environment: JOBS (default nproc), FUZZ_SECONDS.
@@ -74,23 +75,32 @@ stage_fuzz() {
   tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz "${targets[@]}"
 }
 
-# aarch64: the whole project (libcamera + dlib) is cross-built and packaged, but only the
-# test binaries that do not load libcamera run under qemu-aarch64: libcamera-base links
-# lttng-ust, whose start-up spins forever under QEMU user-mode emulation (observed with
-# qemu 7.2: `myoface --version` never returns). Those suites (runtime, solver, common,
-# packaging: footprint probe + .deb check) run here; everything runs natively above.
+# aarch64: the whole project (libcamera + dlib) is cross-built; under qemu-aarch64 run the
+# common, runtime, solver, platform (libcamera: camera tests skip; dlib on the astronaut),
+# tools, rig, run and packaging suites (footprint probe, thread/fork canary, the .deb with
+# Depends and `apt-get install -s`). The old hangs (libcamera's lttng-ust start-up, the
+# Eigen death test's fork) came from QEMU pairing the cross toolchain's ld.so with Debian's
+# libc6:arm64, which the toolchain file no longer does (docs/cross-compiling.md).
+# Left out, open bugs found by running them under emulation (issue 7 report):
+#  * everything that builds or parses OSC with Debian's liboscpack: on arm64 its
+#    osc::int32 is `long` (8 bytes) and OutboundPacketStream's constructor asserts
+#    sizeof(osc::int32) == 4 -> abort. tests/sinks, tests/soak and the decoder fuzz
+#    replays are not run; in tests/run the three tests that send OSC are excluded.
+#  * DefaultRig.IsItsSourceJsonCompiled: the embedded rig is compiled by the x86-64 host
+#    rigc and the aarch64 rigc compiles the same JSON to a blob differing in ~2800 bytes
+#    (float last bits), so byte equality only holds natively.
 stage_aarch64() {
-  # Only what runs or ships is built: the CLI with its libraries, the suites above, the
-  # packaging checks (footprint probe, .deb inspection); install does not depend on "all".
   tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
-  cmake --build build-aarch64 -j"$JOBS" --target tools/all tests/common/all tests/runtime/all \
-    tests/solver/all tests/packaging/all
-  # Left out under emulation: SolverNoMalloc.EigenGuardIsLive is a death test (fork), which
-  # hangs under qemu-user; deb_package fails on arm64 (dpkg-shlibdeps does not resolve the
-  # cross toolchain's libc/libstdc++ and dlib's blas/lapack into Depends: open, issue 7).
-  for dir in common runtime solver packaging; do
-    ctest --test-dir build-aarch64/tests/$dir -j"$JOBS" -E 'EigenGuardIsLive|deb_package' \
-      --output-on-failure --no-tests=error --timeout 900 | count_tests
+  # Only what runs or ships is built (install does not depend on "all" for the .deb test).
+  local dirs=(common runtime solver platform tools rig run packaging)
+  local targets=(tools/all)
+  for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
+  cmake --build build-aarch64 -j"$JOBS" --target "${targets[@]}"
+  local open='Osc|Vmc|RunLoopTest\.(UnwritableOutputsAreReportedAndTheStreamGoesOn|AFrameAllocatesNothing)'
+  open+='|RunCliTest\.OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord|DefaultRig\.IsItsSourceJsonCompiled'
+  for d in "${dirs[@]}"; do
+    ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" -E "$open" --output-on-failure \
+      --no-tests=error --timeout 900 | count_tests
   done
 }
 stage_armhf() { tools/cross-build.sh armhf host configure build test | count_tests; }
