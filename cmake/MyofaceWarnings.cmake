@@ -21,6 +21,16 @@ function(myoface_add_test name)
     MYOFACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MYOFACE_WATERS_DIR="${MYOFACE_WATERS_DIR}"
     MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}")
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "${T_LABELS}"
-                       DISCOVERY_TIMEOUT 120)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST TEST_LIST ${name}_TESTS DISCOVERY_TIMEOUT 120)
+  # The labels are set by a file of our own that ctest reads after the discovered tests:
+  # gtest_discover_tests flattens its PROPERTIES list, so LABELS "unit;sinks" became
+  # LABELS unit + a bogus property "sinks" (only the first label applied), and no escaping
+  # of the ';' survives its argument parsing (CMake 3.25). ${name}_TESTS is the list of
+  # test names its generated file defines.
+  if(T_LABELS)
+    set(_labels_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${_labels_file}
+         "if(${name}_TESTS)\n  set_tests_properties(\${${name}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${_labels_file})
+  endif()
 endfunction()

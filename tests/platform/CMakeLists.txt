@@ -14,8 +14,6 @@ function(myoface_platform_test name)
     endif()
   endforeach()
   myoface_add_test(${name} ${ARGN} LIBS myoface_platform_input myoface_test_alloc LABELS platform)
-  # One label only: myoface_add_test passes LABELS through gtest_discover_tests, which
-  # splits a list ("unit;platform") into separate property arguments.
   target_compile_definitions(${name} PRIVATE MYOFACE_FFMPEG="${MYOFACE_FFMPEG_EXECUTABLE}")
 endfunction()
 
