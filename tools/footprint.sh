@@ -12,7 +12,8 @@
 #   * peak RSS of `myoface run` on a Y4M clip of the astronaut photo with the dlib model
 #     (detection + tracking) and without it (the same clip's landmarks replayed from a
 #     file, so no model is loaded), under qemu-user. qemu-user's own RSS is included in
-#     those figures; the script also prints qemu's baseline (`myoface --version`).
+#     those figures (a guest cannot see a peak RSS of its own under qemu-user); the script
+#     also prints QEMU's baselines (a libc-only program, `myoface --version`).
 #
 #   tools/footprint.sh [BUILD_DIR] [TRIPLE]       (default: build-aarch64 aarch64-linux-gnu)
 # Build first: tools/cross-build.sh aarch64 (or BUILD_DIR=... for another directory).
@@ -28,8 +29,17 @@ case "$triple" in
 esac
 if [ "$triple" = x86_64-linux-gnu ]; then tp=""; else tp="$triple-"; fi
 # Target programs run through QEMU (as ctest does); an array so /usr/bin/time can exec it.
+# The -L prefix is chosen as toolchains/common-linux-cross.cmake chooses it: the loader
+# must come from the same glibc build as the libc.so.6 it loads, so with the target's
+# multiarch libc6 installed it is -L / (its loader), else the cross toolchain's directory.
 emu=()
-if [ -n "$qemu" ]; then emu=("$qemu" -L "/usr/$triple"); fi
+if [ -n "$qemu" ]; then
+  if [ -e "/lib/$triple/libc.so.6" ] || [ -e "/usr/lib/$triple/libc.so.6" ]; then
+    emu=("$qemu" -L /)
+  else
+    emu=("$qemu" -L "/usr/$triple")
+  fi
+fi
 dlib_model=${MYOFACE_DLIB_MODEL:-/usr/share/dlib/shape_predictor_68_face_landmarks.dat}
 astronaut=${ASTRONAUT:-/usr/lib/python3/dist-packages/skimage/data/astronaut.png}
 
@@ -97,14 +107,26 @@ if [ -x "$build/tools/myoface" ]; then
   frames=${FRAMES:-10}
   ffmpeg -loglevel error -loop 1 -i "$astronaut" -frames:v "$frames" -r 30 -pix_fmt yuv420p \
     -f yuv4mpegpipe "$tmp/clip.y4m"
+  # Under qemu-user the guest has no peak RSS of its own: its memory is QEMU's, and a
+  # guest reading /proc/self/status (VmHWM) or getrusage() gets the QEMU process's figure,
+  # the same number /usr/bin/time reports. So two baselines are printed: QEMU running a
+  # program with only libc/libstdc++ (myoface-thread-fork-probe), and `myoface --version`
+  # (every shared library mapped and relocated, nothing run); the *_over_version figures
+  # are what a run adds on top of the second — the guest's heap, model, frames, plus
+  # QEMU's translation of the code the run executes.
+  minimal_probe="$build/tests/packaging/myoface-thread-fork-probe"
+  if [ -n "$qemu" ] && [ -x "$minimal_probe" ]; then
+    m=$(peak_rss "${emu[@]}" "$minimal_probe")
+    echo "rss_qemu_minimal_kib $m  (baseline: $qemu running a libc/libstdc++-only program)"
+  fi
   base=$(peak_rss "${emu[@]}" "$build/tools/myoface" --version)
   echo "rss_version_kib $base  (baseline: myoface --version)"
   if [ -f "$dlib_model" ]; then
     with=$(peak_rss "${emu[@]}" "$build/tools/myoface" run --input "$tmp/clip.y4m" --dlib-model "$dlib_model" \
              --record-landmarks "$tmp/lm.csv" --quiet)
-    echo "rss_run_y4m_with_dlib_model_kib $with  ($frames frames 512x512, detection + tracking)"
+    echo "rss_run_y4m_with_dlib_model_kib $with  ($frames frames 512x512, detection + tracking; +$((with - base)) over --version)"
     without=$(peak_rss "${emu[@]}" "$build/tools/myoface" run --landmarks "$tmp/lm.csv" --quiet)
-    echo "rss_run_landmarks_without_model_kib $without  (the same $frames frames' landmarks from a file)"
+    echo "rss_run_landmarks_without_model_kib $without  (the same $frames frames' landmarks from a file; +$((without - base)) over --version)"
   else
     echo "skipped: no dlib model at $dlib_model"
   fi
