@@ -4,6 +4,8 @@
 // is present, the Waters face.
 //
 //   build-core/tests/runtime/bench_deform --benchmark_min_time=0.2
+// No row computes normals except BM_Synthetic_TablesNormals: the tables and the direct
+// baseline are compared on positions alone.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -124,6 +126,7 @@ void Run(benchmark::State& state, Setup* s, DeformMode mode, bool normals) {
   state.counters["entries"] = rig.num_influence_entries();
   state.counters["blob_bytes"] = static_cast<double>(s->loaded.blob.size());
   state.counters["rig_arena_bytes"] = static_cast<double>(rig.arena_bytes());
+  state.counters["deformer_arena_bytes"] = static_cast<double>(Deformer::ArenaBytes(rig));
 }
 
 // The default-rig Tables figure split in two: only the rotation muscles active (the five
