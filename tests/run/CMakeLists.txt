@@ -12,7 +12,8 @@ if(TARGET myoface AND TARGET myoface_sinks_test_util)
   myoface_add_test(test_run_cli run_cli_test.cpp
     LIBS myoface_rigc myoface_default_rig myoface_runtime myoface_sinks_test_util LABELS integration)
   target_include_directories(test_run_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(test_run_cli PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
+  target_compile_definitions(test_run_cli PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}"
+    MYOFACE_EXAMPLE_CONFIG="${PROJECT_SOURCE_DIR}/tools/deploy/myoface.toml")
   if(RUN_TEST_OSCDUMP)
     target_compile_definitions(test_run_cli PRIVATE MYOFACE_OSCDUMP="${RUN_TEST_OSCDUMP}")
   endif()

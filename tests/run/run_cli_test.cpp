@@ -111,6 +111,31 @@ TEST_F(RunCliTest, BadConfigFieldIsAUsageErrorNamingTheField) {
   EXPECT_NE(out.find("solver.beta"), std::string::npos) << out;
 }
 
+// The installed example config (what the systemd unit runs) passes --check-config, which
+// prints what it would run and exits without opening the camera (this machine has none).
+TEST_F(RunCliTest, CheckConfigAcceptsTheShippedExampleAndSaysWhatWouldRun) {
+  std::string out;
+  EXPECT_EQ(RunCli({"run", "--config", MYOFACE_EXAMPLE_CONFIG, "--check-config"}, &out), 0)
+      << out;
+  EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
+  EXPECT_NE(out.find("input: camera 0"), std::string::npos) << out;
+  EXPECT_NE(out.find("udp: 192.168.1.50:9000 (myoface)"), std::string::npos) << out;
+  EXPECT_NE(out.find("udp: 192.168.1.50:39539 (vmc)"), std::string::npos) << out;
+}
+
+TEST_F(RunCliTest, CheckConfigRejectsABadFieldAndABadRig) {
+  std::string cfg = dir_ + "/bad.toml";
+  std::ofstream(cfg) << "[solver]\nbeta = -3\n";
+  std::string out;
+  EXPECT_EQ(RunCli({"run", "--config", cfg, "--check-config"}, &out), 2);
+  EXPECT_NE(out.find("solver.beta"), std::string::npos) << out;
+  EXPECT_EQ(out.find("configuration OK"), std::string::npos) << out;
+  std::ofstream(dir_ + "/broken.json") << "{\"vertices\": [";
+  EXPECT_EQ(RunCli({"run", "--input", "x.png", "--rig", dir_ + "/broken.json",
+                    "--check-config"}, &out), 2);
+  EXPECT_EQ(out.find("configuration OK"), std::string::npos) << out;
+}
+
 TEST_F(RunCliTest, OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord) {
 #ifndef MYOFACE_OSCDUMP
   GTEST_SKIP() << "oscdump (liblo-tools) not installed";

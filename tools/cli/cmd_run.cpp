@@ -31,7 +31,27 @@ struct RunArgs {
   std::vector<std::string> protocols;
   std::string smoothing = "on";
   std::string on_source_loss;
+  bool check_config = false;
 };
+
+// `--check-config`: what would run, printed after every check that needs no device
+// (config keys, option values, the rig), like `nginx -t`: a service's config can be
+// validated before `systemctl restart`.
+int PrintCheckedConfig(const RunOptions& o) {
+  std::string input = "camera 0 if one exists (no input configured)";
+  if (o.camera_given) input = "camera " + o.camera;
+  if (!o.input.empty()) input = "file " + o.input;
+  if (!o.landmarks.empty()) input = "landmarks " + o.landmarks;
+  std::printf("myoface run: configuration OK\n  input: %s\n  rig: %s\n", input.c_str(),
+              o.rig.empty() ? "default (compiled in)" : o.rig.c_str());
+  for (const auto& t : o.udp)
+    std::printf("  udp: %s:%d (%s)\n", t.host.c_str(), t.port, t.protocol.c_str());
+  if (!o.record_csv.empty()) std::printf("  record: %s\n", o.record_csv.c_str());
+  if (!o.fap.empty()) std::printf("  fap: %s\n", o.fap.c_str());
+  if (!o.preview_dir.empty()) std::printf("  preview: %s\n", o.preview_dir.c_str());
+  std::printf("  threads: %d, smoothing: %s\n", o.threads, o.smoothing ? "on" : "off");
+  return myoface::cli::kExitOk;
+}
 
 int Execute(RunArgs& a, CLI::App* cmd) {
   using namespace myoface::cli;
@@ -108,7 +128,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     return kExitUsage;
   }
   // No input named: camera 0 if there is one, else say how to give an input.
-  if (!o.camera_given && o.input.empty() && o.landmarks.empty()) {
+  if (!a.check_config && !o.camera_given && o.input.empty() && o.landmarks.empty()) {
     std::vector<myoface::platform::CameraInfo> cams;
     if (myoface::platform::CameraSupportBuiltIn() && myoface::platform::ListCameras(&cams).ok() && !cams.empty()) {
       o.camera = "0";
@@ -128,6 +148,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     std::fprintf(stderr, "myoface run: %s\n", st.message());
     return kExitUsage;
   }
+  if (a.check_config) return PrintCheckedConfig(o);
   myoface::run::RunLoop loop;
   st = loop.Init(o, *rig.rig());
   if (!st.ok()) {
@@ -215,6 +236,9 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--status-every", o.status_every_s, "Log line interval when not on a TTY, s")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", o.quiet, "No status line");
+  cmd->add_flag("--check-config", args->check_config,
+                "Check the configuration and the rig, print what would run, and exit (0 = OK, "
+                "2 = error)");
   cmd->callback([args, cmd, exit_code] { *exit_code = Execute(*args, cmd); });
 }
 
