@@ -4,6 +4,8 @@
 add_library(myoface_platform_input
   src/image_source.cpp
   src/jpeg_huffman_check.cpp
+  src/png_chunk_check.cpp
+  src/pnm_header_check.cpp
   src/y4m_header.cpp
   src/y4m_source.cpp
   src/landmark_pts.cpp

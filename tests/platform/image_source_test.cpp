@@ -191,6 +191,98 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
   EXPECT_EQ(view.data[0], 9);
 }
 
+// The same overflow is reachable through stbi_info(), which parses the DHT segments in
+// front of the frame header: this file (found by fuzz_image_source after the check above
+// was added) has a valid first table and an oversized second one in the same segment,
+// before SOF0. The check must run before any stb call, so the message names the table.
+TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
+  const std::string dir = test::ScratchDir("dht_before_sof");
+  test::WriteBytes(dir + "/a_bad_dht.jpg",
+                   test::ReadBytes(std::string(MYOFACE_SOURCE_DIR) +
+                                   "/tests/fuzz/corpus/image_source/regression_dht_before_sof.jpg"));
+  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 8));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_bad_dht.jpg"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "Huffman"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 8);
+}
+
+// Debian's stb_image 2.27 "decodes" a PGM whose height field is not a number as a 1x0
+// image (found by fuzz_image_source); ImageSource must skip it, not deliver an empty frame.
+TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {
+  const std::string dir = test::ScratchDir("zero_height");
+  const std::string head = "P5\n1\x96\x96\xe2";  // width 1, then no digits for the height
+  std::vector<uint8_t> bad(head.begin(), head.end());
+  bad.resize(84, 0x69);
+  test::WriteBytes(dir + "/a_zero_height.pgm", bad);
+  test::WriteText(dir + "/b_zero_width.pgm", "P5\n0 4\n255\nabcd");
+  test::WriteBytes(dir + "/c_good.pgm", Pgm(4, 4, 6));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_zero_height.pgm"), nullptr) << why.message();
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "b_zero_width.pgm"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.width, 4);
+  EXPECT_EQ(view.data[0], 6);
+}
+
+// stb_image 2.27 grows its IDAT buffer to whatever a chunk header claims before reading
+// it (found by fuzz_image_source: a 300-byte PNG made it allocate 1.5 GB). A chunk longer
+// than the rest of the file is rejected before stb sees the file.
+TEST(ImageSource, PngChunkLongerThanTheFileIsSkippedBeforeDecoding) {
+  const std::string dir = test::ScratchDir("png_chunk");
+  test::WriteBytes(dir + "/a_huge_idat.png",
+                   test::ReadBytes(std::string(MYOFACE_SOURCE_DIR) +
+                                   "/tests/fuzz/corpus/image_source/regression_png_huge_idat.png"));
+  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 4));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_huge_idat.png"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "chunk"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 4);
+}
+
+// stb_image 2.27 parses PNM header numbers into an int without a bound (signed overflow,
+// found by fuzz_image_source under UBSan); such a header is rejected before stb reads it.
+TEST(ImageSource, PnmHeaderNumberOverflowingAnIntAnd16BitPpmAreSkipped) {
+  const std::string dir = test::ScratchDir("pnm_overflow");
+  test::WriteText(dir + "/a_width.pgm", "P5\n1 12000000000000000000000000000\n255\nx");
+  test::WriteText(dir + "/b_maxval.pgm", "P5\n# a comment\n1 1\n99999999999\nx");
+  // stb 2.27 converts a 16-bit PPM to gray with its 8-bit routine and then reads the
+  // result as 16-bit (heap read overflow under ASan): refused as well.
+  std::string ppm16 = "P6\n2 1\n65535\n";
+  ppm16.append(12, '\x40');
+  test::WriteText(dir + "/c_16bit.ppm", ppm16);
+  test::WriteBytes(dir + "/d_good.pgm", Pgm(4, 4, 3));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  for (const char* name : {"a_width.pgm", "b_maxval.pgm"}) {
+    EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped) << name;
+    EXPECT_NE(std::strstr(why.message(), name), nullptr) << why.message();
+    EXPECT_NE(std::strstr(why.message(), "2147483647"), nullptr) << why.message();
+  }
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "c_16bit.ppm"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "16-bit PPM"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], 3);
+}
+
 TEST(ImageSource, MissingFileFailsAtOpen) {
   ImageSource source("/nonexistent/face.png");
   const Status st = source.Open();

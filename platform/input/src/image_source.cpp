@@ -2,6 +2,8 @@
 #include "myoface/platform/input/image_source.h"
 
 #include "jpeg_huffman_check.h"
+#include "png_chunk_check.h"
+#include "pnm_header_check.h"
 
 #include <dirent.h>
 #include <glob.h>
@@ -9,6 +11,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <climits>
+#include <cstdio>
 #include <cstring>
 
 #include <stb_image.h>
@@ -116,6 +121,47 @@ Status ImageSource::Open() {
   return Status::Ok();
 }
 
+Status ImageSource::ReadFile(const std::string& file, uint64_t frame) {
+  // A file larger than 8 bytes per pixel of the largest image allowed, plus 1 MiB of
+  // metadata, is not an image this source would decode: refused before it is read.
+  const uint64_t limit = std::min<uint64_t>(
+      static_cast<uint64_t>(options_.max_width) * static_cast<uint64_t>(options_.max_height) * 8 +
+          (1u << 20),
+      static_cast<uint64_t>(INT_MAX));
+  std::FILE* f = std::fopen(file.c_str(), "rb");
+  if (f == nullptr) {
+    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): cannot open: %s", file.c_str(),
+                         static_cast<unsigned long long>(frame), std::strerror(errno));
+  }
+  struct stat st {};
+  if (::fstat(::fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    std::fclose(f);
+    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): not a regular file",
+                         file.c_str(), static_cast<unsigned long long>(frame));
+  }
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  if (size > limit) {
+    std::fclose(f);
+    return Status::Error(StatusCode::kOutOfMemory,
+                         "image %s (frame %llu) is %llu bytes, more than the %llu a %dx%d image "
+                         "may take",
+                         file.c_str(), static_cast<unsigned long long>(frame),
+                         static_cast<unsigned long long>(size), static_cast<unsigned long long>(limit),
+                         options_.max_width, options_.max_height);
+  }
+  if (file_bytes_.size() < size + 1) file_bytes_.resize(size + 1);  // +1: never data() of empty
+  const size_t got = std::fread(file_bytes_.data(), 1, size, f);
+  const bool failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (failed || got != size) {
+    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): read %zu of %llu bytes",
+                         file.c_str(), static_cast<unsigned long long>(frame), got,
+                         static_cast<unsigned long long>(size));
+  }
+  file_size_ = got;
+  return Status::Ok();
+}
+
 FrameResult ImageSource::Next(GrayView* view, Status* why) {
   if (!open_) {
     if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
@@ -128,14 +174,48 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
   }
   const std::string& file = files_[next_index_++];
   const uint64_t frame = frame_++;
+  // The file is read whole and decoded from memory: stb_image's FILE reader "rewinds" only
+  // within its 128-byte buffer, so after a failed JPEG attempt it may parse the next
+  // format from the middle of the file (found by fuzz_image_source); from memory every
+  // format starts at byte 0, where the guards below look.
+  Status read = ReadFile(file, frame);
+  if (!read.ok()) {
+    if (why) *why = read;
+    return FrameResult::kSkipped;
+  }
+  const uint8_t* bytes = file_bytes_.data();
+  const int size = static_cast<int>(file_size_);
+  // Guards for three bugs of Debian's stb_image 2.27 (all found by fuzz_image_source), in
+  // front of every stb call: stbi_info() already parses a JPEG's Huffman tables (heap
+  // overflow), a PNG's chunk lengths (allocation of whatever a chunk claims) and a PNM's
+  // header (signed overflow; 16-bit PPM read overflow). Each skips the file with the reason.
+  const char* unsafe = nullptr;
+  if (!JpegHuffmanTablesAreSafe(bytes, file_size_, &unsafe) ||
+      !PngChunksFitTheFile(bytes, file_size_, &unsafe) || !PnmHeaderIsSafe(bytes, file_size_, &unsafe)) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): %s", file.c_str(),
+                           static_cast<unsigned long long>(frame), unsafe);
+    }
+    return FrameResult::kSkipped;
+  }
   // Check the size from the header first, so an oversized image is rejected without
   // decoding (and without stb allocating width*height for it).
   int w = 0, h = 0, channels = 0;
-  if (!stbi_info(file.c_str(), &w, &h, &channels)) {
+  if (!stbi_info_from_memory(bytes, size, &w, &h, &channels)) {
     if (why) {
       *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): cannot decode: %s",
                            file.c_str(), static_cast<unsigned long long>(frame),
                            stbi_failure_reason() ? stbi_failure_reason() : "unknown format");
+    }
+    return FrameResult::kSkipped;
+  }
+  // Debian's stb_image 2.27 accepts a PNM header whose height (or width) field is missing
+  // or zero ("P5\n1\x96...") and "decodes" a 1x0 image (found by fuzz_image_source): an
+  // empty frame must not reach the detector.
+  if (w < 1 || h < 1) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu) is %dx%d: empty image",
+                           file.c_str(), static_cast<unsigned long long>(frame), w, h);
     }
     return FrameResult::kSkipped;
   }
@@ -148,17 +228,9 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
     }
     return FrameResult::kSkipped;
   }
-  const char* unsafe = nullptr;
-  if (!JpegHuffmanTablesAreSafe(file.c_str(), &unsafe)) {
-    if (why) {
-      *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): %s", file.c_str(),
-                           static_cast<unsigned long long>(frame), unsafe);
-    }
-    return FrameResult::kSkipped;
-  }
   // desired_channels = 1: stb converts to luma itself ((77 R + 150 G + 29 B) >> 8).
   int dw = 0, dh = 0, dc = 0;
-  stbi_uc* decoded = stbi_load(file.c_str(), &dw, &dh, &dc, 1);
+  stbi_uc* decoded = stbi_load_from_memory(bytes, size, &dw, &dh, &dc, 1);
   if (decoded == nullptr) {
     if (why) {
       *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): cannot decode: %s",
@@ -167,10 +239,10 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
     }
     return FrameResult::kSkipped;
   }
-  if (dw != w || dh != h) {  // the file changed between info and load
+  if (dw != w || dh != h) {  // info and load disagree (a decoder bug): do not trust either
     stbi_image_free(decoded);
     if (why) {
-      *why = Status::Error(StatusCode::kCorrupt, "image %s (frame %llu): size changed while reading",
+      *why = Status::Error(StatusCode::kCorrupt, "image %s (frame %llu): size changed while decoding",
                            file.c_str(), static_cast<unsigned long long>(frame));
     }
     return FrameResult::kSkipped;

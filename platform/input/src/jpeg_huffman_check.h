@@ -4,13 +4,13 @@
 // 256 Huffman codes (upstream 2.28 rejects such files with "bad DHT header"). Found by
 // fuzz_image_source. This walks the JPEG's marker segments and rejects those files before
 // stb sees them; anything that is not a JPEG passes through untouched.
-#include <cstdio>
+#include <cstddef>
+#include <cstdint>
 
 namespace myoface::platform {
 
-/// False (with a reason) if `path` is a JPEG with a Huffman table stb_image would overflow
-/// on; true otherwise (including non-JPEG files and files that cannot be opened, which the
-/// decoder then reports itself).
-bool JpegHuffmanTablesAreSafe(const char* path, const char** reason);
+/// False (with a reason) if the file bytes are a JPEG with a Huffman table stb_image would
+/// overflow on; true otherwise (including non-JPEG data, which the decoder then judges).
+bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char** reason);
 
 }  // namespace myoface::platform

@@ -37,10 +37,15 @@ class ImageSource final : public FrameSource {
   const std::vector<std::string>& files() const { return files_; }
 
  private:
+  /// Reads `file` into file_bytes_ (refusing files too large for the size limit).
+  Status ReadFile(const std::string& file, uint64_t frame);
+
   std::string path_;
   ImageSourceOptions options_;
   std::vector<std::string> files_;
   std::vector<uint8_t> pixels_;  // max_width * max_height gray bytes, sized at Open()
+  std::vector<uint8_t> file_bytes_;  // the current file, read whole; capacity kept
+  size_t file_size_ = 0;
   size_t next_index_ = 0;
   uint64_t frame_ = 0;
   bool open_ = false;
