@@ -1,12 +1,18 @@
 // UDP destinations: loopback delivery (IPv4 and IPv6), closed port, a receiver that goes
 // away mid-run, no route, rate-limited logging, and no allocation per send. Traffic only
-// ever goes to loopback; the no-route case only uses connect(), which sends nothing.
+// ever goes to loopback; the no-route case runs in a child inside its own empty network
+// namespace, from which nothing can leave the machine.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <poll.h>
+#include <sched.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -108,42 +114,128 @@ TEST(UdpSender, ReceiverVanishingMidRunIsCountedAndTheSinkKeepsGoing) {
   EXPECT_NE(logged[0].find(dest), std::string::npos) << logged[0];
 }
 
-/// True if the kernel has no route to addr (connect() on UDP asks the routing table and
-/// sends nothing).
-bool KernelRejectsWithoutSending(const char* v6addr) {
-  int fd = ::socket(AF_INET6, SOCK_DGRAM, 0);
-  if (fd < 0) return false;
-  sockaddr_in6 a{};
-  a.sin6_family = AF_INET6;
-  a.sin6_port = htons(9);
-  ::inet_pton(AF_INET6, v6addr, &a.sin6_addr);
-  int rc = ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
-  int err = errno;
+// What the child of UnroutableDestinationIsCountedNotFatal saw, sent back through a pipe
+// (plain bytes: the child must not run gtest assertions, the parent judges).
+struct NoRouteReport {
+  int unshare_errno = 0;        ///< 0: the child entered a fresh network namespace.
+  int probe_errno = 0;          ///< errno of a bare connect() to the destination there.
+  bool open_ok = false;
+  char open_message[160] = {};
+  uint64_t frames = 0;          ///< Frames handed to the sink.
+  uint64_t frames_failed = 0;   ///< Frames whose Send() returned an error (must stay 0).
+  uint64_t datagrams = 0;       ///< Datagrams the sink tried to send.
+  SendStats stats;
+};
+
+constexpr int kNoRouteFrames = 300;
+// TEST-NET-3 (RFC 5737). IPv6 is left out: with no address at all in the namespace the
+// kernel answers EADDRNOTAVAIL (no source address) before it looks for a route.
+const char* const kNoRouteHost = "203.0.113.1";
+
+int BareConnectErrno(const char* host) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return errno;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(9);
+  ::inet_pton(AF_INET, host, &a.sin_addr);
+  const int rc = ::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  const int err = rc == 0 ? 0 : errno;
   ::close(fd);
-  return rc != 0 && (err == ENETUNREACH || err == EHOSTUNREACH);
+  return err;
+}
+
+// Runs in the forked child, inside its own network namespace: no interface but a down
+// loopback, so no route to anything and no way for a packet to leave the machine.
+void RunUnroutableChild(NoRouteReport* r) {
+  if (::unshare(CLONE_NEWNET) != 0) {
+    r->unshare_errno = errno;
+    return;
+  }
+  r->probe_errno = BareConnectErrno(kNoRouteHost);
+  if (r->probe_errno != ENETUNREACH) return;  // the parent reports it; nothing is sent
+  test::TestRig rig;
+  SendErrorLog log(nullptr);
+  UdpSinkConfig cfg;
+  cfg.protocol = Protocol::kVmc;
+  const std::string dest = std::string(kNoRouteHost) + ":9";
+  cfg.destination = dest.c_str();
+  UdpStreamSink sink;
+  const Status st = sink.Init(cfg, rig.names(), &log);
+  r->open_ok = st.ok();
+  std::snprintf(r->open_message, sizeof r->open_message, "%s", st.message());
+  if (!st.ok()) return;
+  for (int n = 0; n < kNoRouteFrames; ++n) {
+    FaceState s = test::MakeState(rig, n);
+    if (!sink.Send({&s, nullptr, nullptr, 0}).ok()) ++r->frames_failed;
+    ++r->frames;
+    r->datagrams += static_cast<uint64_t>(sink.last_batch().count);
+  }
+  r->stats = sink.stats();
 }
 
 TEST(UdpSender, UnroutableDestinationIsCountedNotFatal) {
-  // Documentation prefixes (RFC 3849, RFC 6666 discard): used only if the kernel says
-  // it has no route for them, so no packet ever leaves the machine.
-  const char* candidate = nullptr;
-  for (const char* a : {"2001:db8::1", "100::1"}) {
-    if (KernelRejectsWithoutSending(a)) {
-      candidate = a;
+  // A forked child enters a fresh network namespace (root or CAP_SYS_ADMIN: unshare -n),
+  // which has no interface but a down loopback, so 203.0.113.1 has no route and nothing
+  // can leave the machine; a VMC sink streams a few hundred frames there. The parent waits with a deadline, so a
+  // send that blocked would fail this test instead of hanging it.
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0) << std::strerror(errno);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0) << std::strerror(errno);
+  if (pid == 0) {
+    ::close(fds[0]);
+    static NoRouteReport report;
+    RunUnroutableChild(&report);
+    const char* p = reinterpret_cast<const char*>(&report);
+    size_t left = sizeof report;
+    while (left > 0) {
+      const ssize_t n = ::write(fds[1], p, left);
+      if (n <= 0) ::_exit(3);
+      p += n;
+      left -= static_cast<size_t>(n);
+    }
+    ::_exit(0);  // no atexit handlers, no gtest teardown in the child
+  }
+  ::close(fds[1]);
+  NoRouteReport r;
+  char* p = reinterpret_cast<char*>(&r);
+  size_t got = 0;
+  bool timed_out = false;
+  while (got < sizeof r) {
+    pollfd pfd{fds[0], POLLIN, 0};
+    if (::poll(&pfd, 1, 120000) == 0) {
+      timed_out = true;
       break;
     }
+    const ssize_t n = ::read(fds[0], p + got, sizeof r - got);
+    if (n <= 0) break;
+    got += static_cast<size_t>(n);
   }
-  if (candidate == nullptr) {
-    GTEST_SKIP() << "this machine has a default IPv6 route, so no address is unroutable without sending "
-                    "traffic off the host; not sending to a non-loopback address";
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_FALSE(timed_out) << "the child did not finish in 120 s: a send blocked";
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  ASSERT_EQ(got, sizeof r);
+  if (r.unshare_errno == EPERM) {
+    GTEST_SKIP() << "unshare(CLONE_NEWNET) not permitted (needs root or CAP_SYS_ADMIN); not sending "
+                    "to a non-loopback address from the host's namespace";
   }
-  UdpSender tx;
-  ASSERT_TRUE(tx.Open((std::string("[") + candidate + "]:9").c_str(), nullptr).ok());
-  EXPECT_FALSE(tx.connected());
-  const uint8_t msg[4] = {};
-  for (int i = 0; i < 10; ++i) EXPECT_FALSE(tx.Send(msg, sizeof msg));
-  EXPECT_EQ(tx.stats().datagrams_sent, 0u);
-  EXPECT_GE(tx.stats().count(SendErrorKind::kNetUnreachable) + tx.stats().count(SendErrorKind::kHostUnreachable), 10u);
+  ASSERT_EQ(r.unshare_errno, 0) << "unshare(CLONE_NEWNET): " << std::strerror(r.unshare_errno);
+  ASSERT_EQ(r.probe_errno, ENETUNREACH) << "the new namespace should have no route to " << kNoRouteHost << ": "
+                                        << std::strerror(r.probe_errno);
+  ASSERT_TRUE(r.open_ok) << "no route is not an Open error: " << r.open_message;
+  EXPECT_EQ(r.frames, static_cast<uint64_t>(kNoRouteFrames));
+  EXPECT_EQ(r.frames_failed, 0u) << "network errors never fail the frame";
+  EXPECT_GE(r.datagrams, r.frames);
+  EXPECT_EQ(r.stats.datagrams_sent, 0u);
+  EXPECT_EQ(r.stats.bytes_sent, 0u);
+  // One for the connect() at Open, then one per datagram, all of them "network unreachable".
+  EXPECT_EQ(r.stats.count(SendErrorKind::kNetUnreachable), r.datagrams + 1);
+  EXPECT_EQ(r.stats.total_errors(), r.datagrams + 1);
+  EXPECT_EQ(r.stats.last_errno, ENETUNREACH);
 }
 
 TEST(SendErrors, ErrnoClassification) {
