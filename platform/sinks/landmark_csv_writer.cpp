@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace myoface::sinks {
 
@@ -12,7 +13,9 @@ Status LandmarkCsvWriter::Open(const char* path, int num_points, LogFn log, void
   }
   num_points_ = num_points;
   rows_ = 0;
-  MYOFACE_RETURN_IF_ERROR(file_.Open(path, "landmark csv", log, log_ctx));
+  MYOFACE_RETURN_IF_ERROR(path != nullptr && std::strcmp(path, "-") == 0
+                              ? file_.OpenStandardOutput("landmark csv", log, log_ctx)
+                              : file_.Open(path, "landmark csv", log, log_ctx));
   std::size_t len = static_cast<std::size_t>(std::snprintf(row_, sizeof row_, "frame"));
   for (int k = 0; k < num_points_; ++k) {
     len += static_cast<std::size_t>(std::snprintf(row_ + len, sizeof row_ - len, ",x%d,y%d", k, k));
@@ -27,6 +30,7 @@ void LandmarkCsvWriter::Write(const Landmarks& lm) {
   std::size_t len = static_cast<std::size_t>(
       std::snprintf(row_, sizeof row_, "%llu", static_cast<unsigned long long>(lm.frame)));
   for (int k = 0; k < num_points_; ++k) {
+    // 1e6: LandmarkCsvSource refuses larger coordinates (and with them the whole row).
     const bool present = lm.success && k < lm.count && std::isfinite(lm.x_px[k]) && std::isfinite(lm.y_px[k]) &&
                          std::fabs(lm.x_px[k]) < 1e6f && std::fabs(lm.y_px[k]) < 1e6f;
     int n = present ? std::snprintf(row_ + len, sizeof row_ - len, ",%.3f,%.3f", static_cast<double>(lm.x_px[k]),

@@ -39,6 +39,21 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
   return Status::Ok();
 }
 
+Status RecordFile::OpenStandardOutput(const char* what, LogFn log, void* log_ctx) {
+  if (fd_ >= 0) (void)Close();
+  stats_ = RecordStats{};
+  used_ = 0;
+  reported_ = false;
+  what_ = what != nullptr ? what : "record";
+  log_ = log;
+  log_ctx_ = log_ctx;
+  const int fd = ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 0);
+  if (fd < 0) return Status::Error(StatusCode::kIoError, "%s: standard output: %s", what_, std::strerror(errno));
+  std::snprintf(path_, sizeof path_, "stdout");
+  fd_ = fd;
+  return Status::Ok();
+}
+
 void RecordFile::Fail(int err, std::size_t dropped) {
   ++stats_.write_errors;
   stats_.bytes_dropped += dropped;

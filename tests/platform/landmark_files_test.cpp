@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "alloc_counter.h"
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
 #include "test_files.h"
@@ -181,45 +180,6 @@ TEST(LandmarkCsv, BadHeaders) {
   EXPECT_EQ(src.Open().code(), StatusCode::kOutOfMemory);
   LandmarkCsvSource missing("/nonexistent.csv");
   EXPECT_EQ(missing.Open().code(), StatusCode::kNotFound);
-}
-
-TEST(LandmarkCsv, WriterRoundTripsAndRowsDoNotAllocate) {
-  const std::string dir = test::ScratchDir("csvw");
-  const std::string path = dir + "/w.csv";
-  {
-    LandmarkCsvWriter w;
-    ASSERT_TRUE(w.Open(path.c_str(), 68).ok());
-    Landmarks lm;
-    lm.count = 68;
-    lm.success = true;
-    for (int f = 0; f < 5; ++f) {
-      lm.frame = static_cast<uint64_t>(f * 2);
-      for (int i = 0; i < 68; ++i) {
-        lm.x_px[i] = 0.25f * i + f;
-        lm.y_px[i] = 100.0f - i;
-      }
-      lm.x_px[3] = f == 1 ? std::nanf("") : 3.0f;
-      test::AllocCounter counter;
-      ASSERT_TRUE(w.Write(lm).ok());
-      EXPECT_EQ(counter.count(), 0u) << "row " << f;
-    }
-    ASSERT_TRUE(w.Close().ok());
-  }
-  LandmarkCsvSource src(path);
-  ASSERT_TRUE(src.Open().ok());
-  ASSERT_EQ(src.point_count(), 68);
-  Landmarks lm;
-  Status why;
-  for (int f = 0; f < 5; ++f) {
-    test::AllocCounter counter;
-    ASSERT_EQ(src.Next(&lm, &why), FrameResult::kFrame) << why.message();
-    EXPECT_EQ(counter.count(), 0u);
-    EXPECT_EQ(lm.frame, static_cast<uint64_t>(2 * f));
-    EXPECT_NEAR(lm.x_px[10], 2.5f + f, 1e-3);
-    EXPECT_NEAR(lm.y_px[67], 33.0f, 1e-3);
-    EXPECT_EQ(std::isnan(lm.x_px[3]), f == 1);
-  }
-  EXPECT_EQ(src.Next(&lm, &why), FrameResult::kEnd);
 }
 
 TEST(LandmarkFileDetector, ReturnsTheRowOfEachFrame) {

@@ -19,6 +19,8 @@ myoface_add_test(test_sinks_udp udp_sender_test.cpp LIBS ${SINK_TEST_LIBS} LABEL
 myoface_add_test(test_sinks_decoders decoders_test.cpp LIBS ${SINK_TEST_LIBS} ${SINKS_TEST_OSCPACK} LABELS unit sinks)
 target_include_directories(test_sinks_decoders SYSTEM PRIVATE ${SINKS_TEST_OSCPACK_INCLUDE})
 myoface_add_test(test_sinks_records records_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
+# The landmark CSV round trip reads back with the platform input's LandmarkCsvSource.
+target_link_libraries(test_sinks_records PRIVATE myoface_platform_input)
 myoface_add_test(test_sinks_receive_cli receive_cli_test.cpp LIBS ${SINK_TEST_LIBS} LABELS integration sinks)
 if(TARGET myoface)
   target_compile_definitions(test_sinks_receive_cli PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")

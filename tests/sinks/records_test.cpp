@@ -1,6 +1,6 @@
-// CSV record, landmark CSV and FAP writers: formats checked by parsing the files here,
-// write failures (/dev/full, unwritable paths) reported and counted, no per-frame
-// allocation.
+// CSV record, landmark CSV and FAP writers: formats checked by parsing the files here
+// (the landmark CSV also by the platform's own reader), write failures (/dev/full,
+// unwritable paths) reported and counted, no per-frame allocation.
 #include <unistd.h>
 
 #include <cmath>
@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
+#include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/sinks/csv_record_writer.h"
 #include "myoface/platform/sinks/fap_writer.h"
 #include "myoface/platform/sinks/landmark_csv_writer.h"
@@ -185,6 +186,47 @@ TEST_F(RecordsTest, LandmarkCsvFormat) {
   ASSERT_EQ(l.size(), 137u);
   EXPECT_EQ(l[0], "1");
   for (size_t i = 1; i < l.size(); ++i) EXPECT_EQ(l[i], "") << "no face: every point missing";
+}
+
+// What the writer writes (`run --record-landmarks`, `detect --csv`), the reader
+// (`--landmarks`) reads back: every row, missing points as missing, and a coordinate the
+// reader would refuse (|v| >= 1e6, which would cost it the whole row) written as missing.
+TEST_F(RecordsTest, LandmarkCsvRoundTripsThroughTheReaderWithoutAllocating) {
+  const std::string path = File("roundtrip.csv");
+  {
+    LandmarkCsvWriter w;
+    ASSERT_TRUE(w.Open(path.c_str(), 68).ok());
+    Landmarks lm;
+    lm.count = 68;
+    lm.success = true;
+    for (int f = 0; f < 5; ++f) {
+      lm.frame = static_cast<uint64_t>(f * 2);
+      for (int i = 0; i < 68; ++i) {
+        lm.x_px[i] = 0.25f * static_cast<float>(i) + static_cast<float>(f);
+        lm.y_px[i] = 100.0f - static_cast<float>(i);
+      }
+      lm.x_px[3] = f == 1 ? std::nanf("") : 3.0f;
+      lm.y_px[7] = f == 3 ? 2.0e6f : 93.0f;
+      myoface::test::AllocCounter counter;
+      w.Write(lm);
+      EXPECT_EQ(counter.count(), 0u) << "row " << f;
+    }
+    ASSERT_TRUE(w.Close().ok());
+  }
+  platform::LandmarkCsvSource src(path);
+  ASSERT_TRUE(src.Open().ok());
+  ASSERT_EQ(src.point_count(), 68);
+  Landmarks lm;
+  Status why;
+  for (int f = 0; f < 5; ++f) {
+    ASSERT_EQ(src.Next(&lm, &why), FrameResult::kFrame) << "row " << f << ": " << why.message();
+    EXPECT_EQ(lm.frame, static_cast<uint64_t>(2 * f));
+    EXPECT_NEAR(lm.x_px[10], 2.5f + static_cast<float>(f), 1e-3);
+    EXPECT_NEAR(lm.y_px[67], 33.0f, 1e-3);
+    EXPECT_EQ(std::isnan(lm.x_px[3]), f == 1);
+    EXPECT_EQ(std::isnan(lm.y_px[7]), f == 3);
+  }
+  EXPECT_EQ(src.Next(&lm, &why), FrameResult::kEnd);
 }
 
 FapConfig TestFap() {

@@ -8,8 +8,8 @@
 #include "command.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
-#include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
+#include "myoface/platform/sinks/landmark_csv_writer.h"
 
 namespace {
 
@@ -47,7 +47,10 @@ int Run(const Options& o) {
     std::fprintf(stderr, "myoface detect: %s\n", st.message());
     return cli::kExitError;
   }
-  LandmarkCsvWriter csv;
+  // The same writer as `run --record-landmarks`: what it writes, --landmarks reads.
+  sinks::LandmarkCsvWriter csv;
+  // With the CSV on standard output, the per-frame lines go to standard error.
+  std::FILE* lines = o.csv == "-" ? stderr : stdout;
   if (!o.csv.empty()) {
     st = csv.Open(o.csv.c_str(), 68);
     if (!st.ok()) {
@@ -90,20 +93,14 @@ int Run(const Options& o) {
     }
     if (!o.quiet) {
       if (lm.success) {
-        std::printf("frame %llu: face %.0f,%.0f %.0fx%.0f %s score %.2f  %.2f ms\n",
+        std::fprintf(lines, "frame %llu: face %.0f,%.0f %.0fx%.0f %s score %.2f  %.2f ms\n",
                     static_cast<unsigned long long>(view.frame), lm.box.left, lm.box.top, lm.box.width,
                     lm.box.height, lm.tracked ? "tracked " : "detected", lm.detection_score, ms);
       } else {
-        std::printf("frame %llu: no face  %.2f ms\n", static_cast<unsigned long long>(view.frame), ms);
+        std::fprintf(lines, "frame %llu: no face  %.2f ms\n", static_cast<unsigned long long>(view.frame), ms);
       }
     }
-    if (!o.csv.empty()) {
-      st = csv.Write(lm);
-      if (!st.ok()) {
-        std::fprintf(stderr, "myoface detect: %s: %s\n", o.csv.c_str(), st.message());
-        return cli::kExitError;
-      }
-    }
+    if (!o.csv.empty()) csv.Write(lm);  // a failed write is logged once; Close() reports it
   }
   source->Close();
   if (!o.csv.empty()) {
@@ -142,7 +139,9 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("input", opts->input,
                   "camera[:N|:ID], a .y4m file (- = stdin), an image, a directory or a glob")
       ->required();
-  cmd->add_option("--csv", opts->csv, "Write landmarks per frame as CSV (frame,x0,y0,...; - = stdout)");
+  cmd->add_option("--csv", opts->csv,
+                  "Write landmarks per frame as CSV (frame,x0,y0,...; - = stdout, the frame lines then "
+                  "go to stderr)");
   cmd->add_option("--pts", opts->pts, "Write the last frame's landmarks as an iBUG .pts file");
   cmd->add_option("--model", opts->model, "dlib 68-point shape predictor")->capture_default_str();
   cmd->add_option("--max-width", opts->max_width, "Largest frame width accepted")->capture_default_str();

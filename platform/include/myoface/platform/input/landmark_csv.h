@@ -7,7 +7,8 @@
 //   1,,,204.0,119.0,...        <- empty (or "nan") = missing point
 //
 // The header fixes the point count (any count 1..kMaxLandmarks). Frame numbers must
-// increase. Reading and writing go through a fixed line buffer: no allocation per row.
+// increase. Reading goes through a fixed line buffer: no allocation per row. The writer
+// is sinks::LandmarkCsvWriter (platform/sinks/landmark_csv_writer.h).
 #include <cstdio>
 #include <string>
 
@@ -70,28 +71,6 @@ class LandmarkFileDetector final : public LandmarkDetector {
   Landmarks pending_;       // row read ahead (frame number greater than the last asked)
   bool has_pending_ = false;
   bool at_end_ = false;
-};
-
-/// Writes landmark rows in the same format. Open() writes the header.
-class LandmarkCsvWriter {
- public:
-  LandmarkCsvWriter() = default;
-  ~LandmarkCsvWriter();
-  LandmarkCsvWriter(const LandmarkCsvWriter&) = delete;
-  LandmarkCsvWriter& operator=(const LandmarkCsvWriter&) = delete;
-
-  /// Creates `path` ("-" = standard output) for rows of `point_count` points.
-  Status Open(const char* path, int point_count);
-  /// Writes one row (frame = landmarks.frame). Missing (NaN) points, or all points when
-  /// landmarks.success is false, are written empty.
-  Status Write(const Landmarks& landmarks);
-  /// Flushes and closes. Returns an error if the data could not be written.
-  Status Close();
-
- private:
-  std::FILE* file_ = nullptr;
-  bool owns_file_ = false;
-  int point_count_ = 0;
 };
 
 }  // namespace myoface::platform

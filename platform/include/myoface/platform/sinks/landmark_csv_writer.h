@@ -1,9 +1,11 @@
 #pragma once
-// LandmarkCsvWriter: `myoface run --record-landmarks out.csv`, the CSV landmark sequence
-// format of the platform input (readable by its landmark-file source):
+// LandmarkCsvWriter: the one writer of the CSV landmark sequence format that the platform
+// input reads back (LandmarkCsvSource, `--landmarks FILE`), used by
+// `myoface run --record-landmarks out.csv` and `myoface detect --csv out.csv`:
 //   frame,x0,y0,x1,y1,...,x67,y67
-// one row per frame, pixels with 3 decimals; a missing point (NaN, confidence 0, or no
-// face on the frame) is an empty cell pair.
+// one row per frame, pixels with 3 decimals; a missing point (NaN, or no face on the
+// frame) is an empty cell pair, and so is a coordinate the reader would refuse (|v| >= 1e6),
+// so every row written can be read. Rows go through a fixed buffer: no allocation.
 #include <cstddef>
 
 #include "myoface/platform/sinks/record_file.h"
@@ -16,9 +18,11 @@ class LandmarkCsvWriter {
  public:
   static constexpr std::size_t kMaxRowBytes = 24 + kMaxLandmarks * 2 * 16;
 
-  /// Opens `path` and writes the header for `num_points` points (1..kMaxLandmarks).
+  /// Opens `path` ("-" = standard output) and writes the header for `num_points` points
+  /// (1..kMaxLandmarks).
   Status Open(const char* path, int num_points = 68, LogFn log = LogToStderr, void* log_ctx = nullptr);
-  /// Appends one row (points beyond landmarks.count are empty).
+  /// Appends one row (points beyond landmarks.count are empty). A failed write is logged
+  /// once and counted; Close() reports it.
   void Write(const Landmarks& landmarks);
   void Flush() { file_.Flush(); }
   Status Close();

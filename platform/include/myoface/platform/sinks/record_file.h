@@ -35,6 +35,9 @@ class RecordFile {
 
   /// Creates/truncates `path`. `what` names the recorder in messages ("csv record").
   Status Open(const char* path, const char* what, LogFn log, void* log_ctx);
+  /// Writes to a duplicate of standard output instead (path "stdout" in messages), so the
+  /// rows share the shell's file offset; Close() closes only the duplicate.
+  Status OpenStandardOutput(const char* what, LogFn log, void* log_ctx);
   /// Appends bytes; flushes first when they would not fit. Never fails the caller.
   void Append(const char* data, std::size_t size);
   /// Writes the buffer out. Returns false if a write failed (already counted/logged).
