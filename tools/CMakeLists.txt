@@ -38,7 +38,7 @@ foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input my
 endforeach()
 # The `--rig FILE` helper every rig subcommand shares, with the compiled-in default rig.
 if(TARGET myoface_rigc AND TARGET myoface_default_rig)
-  target_sources(myoface PRIVATE cli/rig_loading.cpp)
+  target_sources(myoface PRIVATE cli/rig_loading.cpp cli/contraction_args.cpp)
   target_link_libraries(myoface PRIVATE myoface_rigc myoface_default_rig)
 endif()
 install(TARGETS myoface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -84,7 +84,11 @@ TEST_F(RigCli, RenderRejectsUnknownNames) {
   const CliRun b = Myoface({"render", "--contractions", "nope=1", "-o", (dir_ / "b.png").string()});
   EXPECT_EQ(b.exit_code, 2) << b.output;
   EXPECT_NE(b.output.find("nope"), std::string::npos) << b.output;
+  EXPECT_NE(b.output.find("its muscles: frontalis_medial_L, "), std::string::npos) << b.output;
+  const CliRun c = Myoface({"render", "--contractions", "jaw=0.2,,jaw=0.3", "-o", (dir_ / "c.png").string()});
+  EXPECT_EQ(c.exit_code, 2) << "an empty item is an error for render as for deform: " << c.output;
   EXPECT_FALSE(fs::exists(dir_ / "a.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "c.png"));
 }
 
 TEST_F(RigCli, InspectReportsFullRankOfTheDefaultRig) {

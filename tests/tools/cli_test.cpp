@@ -236,6 +236,9 @@ TEST_F(Cli, DeformUsageErrors) {
   CliRun r = Myoface({"deform", "--contractions", "no_such_muscle=1", "-o", Path("x.obj")});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("no_such_muscle"), std::string::npos) << r.output;
+  // The message lists the rig's muscles itself (it used to point at a `--list` the other
+  // command sharing the parser, render, does not have).
+  EXPECT_NE(r.output.find("its muscles: frontalis_medial_L, "), std::string::npos) << r.output;
   r = Myoface({"deform", "--rig", kTestRig, "--contractions", "jaw=wide", "-o", Path("x.obj")});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("wide"), std::string::npos) << r.output;

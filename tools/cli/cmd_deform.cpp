@@ -1,15 +1,13 @@
 // `myoface deform [--rig R] [--expression NAME] [--contractions name=value,...]
 //  [--sequential] -o posed.obj`: poses a rig and writes the mesh as OBJ (vertex order =
 // the rig's), so any tool can check or use a pose.
-#include <cerrno>
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "command.h"
+#include "contraction_args.h"
 #include "myoface/rigc/obj_mesh.h"
 #include "myoface/runtime/deformer.h"
 #include "rig_loading.h"
@@ -24,44 +22,6 @@ struct Options {
   bool sequential = false;
   bool list = false;
 };
-
-// "name=value,name=value" -> values set in `c` (which holds the expression's vector).
-bool ParseContractions(const std::string& spec, const myoface::Rig& rig, std::vector<float>* c,
-                       std::string* error) {
-  size_t pos = 0;
-  while (pos <= spec.size()) {
-    size_t comma = spec.find(',', pos);
-    if (comma == std::string::npos) comma = spec.size();
-    const std::string item = spec.substr(pos, comma - pos);
-    pos = comma + 1;
-    if (item.empty()) {
-      if (comma == spec.size()) break;
-      *error = "empty item in --contractions \"" + spec + "\"";
-      return false;
-    }
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      *error = "expected name=value in --contractions, got \"" + item + "\"";
-      return false;
-    }
-    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    const int m = rig.FindMuscle(name.c_str());
-    if (m < 0) {
-      *error = "rig \"" + std::string(rig.name()) + "\" has no muscle \"" + name +
-               "\" (see `myoface deform --list`)";
-      return false;
-    }
-    char* end = nullptr;
-    errno = 0;
-    const float v = std::strtof(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || errno != 0 || !std::isfinite(v)) {
-      *error = "bad contraction value \"" + value + "\" for " + name;
-      return false;
-    }
-    (*c)[static_cast<size_t>(m)] = v;
-  }
-  return true;
-}
 
 void List(const myoface::Rig& rig, const std::string& origin) {
   std::printf("rig \"%s\" (%s): %u vertices, %u triangles\nmuscles:\n", rig.name(),
@@ -93,19 +53,9 @@ int Run(const Options& o) {
     return cli::kExitUsage;
   }
 
-  std::vector<float> c(static_cast<size_t>(rig.num_muscles()), 0.0f);
-  if (!o.expression.empty()) {
-    const int e = rig.FindExpression(o.expression.c_str());
-    if (e < 0) {
-      std::fprintf(stderr, "myoface deform: rig \"%s\" has no expression \"%s\" (see --list)\n",
-                   rig.name(), o.expression.c_str());
-      return cli::kExitUsage;
-    }
-    const float* ec = rig.expression_contractions(e);
-    c.assign(ec, ec + rig.num_muscles());
-  }
+  std::vector<float> c;
   std::string error;
-  if (!ParseContractions(o.contractions, rig, &c, &error)) {
+  if (!cli::PoseContractions(rig, o.expression, o.contractions, &c, &error)) {
     std::fprintf(stderr, "myoface deform: %s\n", error.c_str());
     return cli::kExitUsage;
   }

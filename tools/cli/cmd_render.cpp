@@ -2,15 +2,14 @@
 //  [--yaw DEG] [--pitch DEG] [--wireframe] [--muscles] [--landmarks] [--size PX]
 //  [--contact-sheet [--expressions a,b,...]] -o out.png`: draws a rig (the built-in
 // default rig unless --rig) with the software rasteriser in tools/render.
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "command.h"
+#include "contraction_args.h"
 #include "myoface/render/rig_render.h"
 #include "rig_loading.h"
 
@@ -33,33 +32,6 @@ std::vector<std::string> SplitCommas(const std::string& s) {
     pos = comma + 1;
   }
   return out;
-}
-
-// "name=value,..." applied on top of `c`; false with a message naming the bad item.
-bool ApplyContractions(const std::string& spec, const myoface::Rig& rig, std::vector<float>* c,
-                       std::string* error) {
-  for (const std::string& item : SplitCommas(spec)) {
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      *error = "expected name=value in --contractions, got \"" + item + "\"";
-      return false;
-    }
-    const std::string name = item.substr(0, eq), value = item.substr(eq + 1);
-    const int m = rig.FindMuscle(name.c_str());
-    if (m < 0) {
-      *error = "rig \"" + std::string(rig.name()) + "\" has no muscle \"" + name + "\"";
-      return false;
-    }
-    char* end = nullptr;
-    errno = 0;
-    const float v = std::strtof(value.c_str(), &end);
-    if (value.empty() || *end != '\0' || errno != 0 || !std::isfinite(v)) {
-      *error = "bad contraction value \"" + value + "\" for " + name;
-      return false;
-    }
-    (*c)[static_cast<size_t>(m)] = v;
-  }
-  return true;
 }
 
 int Run(const Options& o) {
@@ -91,19 +63,9 @@ int Run(const Options& o) {
     const int columns = names.size() > 4 ? static_cast<int>(std::ceil(std::sqrt(names.size()))) : static_cast<int>(names.size());
     st = render::RenderContactSheet(rig, names, columns, o.size, ro, &image);
   } else {
-    std::vector<float> c(static_cast<size_t>(rig.num_muscles()), 0.0f);
-    if (!o.expression.empty()) {
-      const int e = rig.FindExpression(o.expression.c_str());
-      if (e < 0) {
-        std::fprintf(stderr, "render: rig \"%s\" has no expression \"%s\"\n", rig.name(),
-                     o.expression.c_str());
-        return cli::kExitUsage;
-      }
-      const float* ec = rig.expression_contractions(e);
-      c.assign(ec, ec + rig.num_muscles());
-    }
+    std::vector<float> c;
     std::string error;
-    if (!ApplyContractions(o.contractions, rig, &c, &error)) {
+    if (!cli::PoseContractions(rig, o.expression, o.contractions, &c, &error)) {
       std::fprintf(stderr, "render: %s\n", error.c_str());
       return cli::kExitUsage;
     }
