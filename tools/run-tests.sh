@@ -6,7 +6,8 @@
 #     native   Release build, warnings as errors, every CTest test (unit, integration,
 #              soak, packaging, ...)
 #     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
-#     fuzz     libFuzzer targets for every parser (clang), FUZZ_SECONDS each (default 15)
+#              (soak at 20 000 frames, no benchmarks)
+#     fuzz     every libFuzzer target (one per parser, clang), FUZZ_SECONDS each (default 60)
 #     aarch64  cross build for 64-bit Raspberry Pi OS (libcamera + dlib) and its .deb;
 #              every suite but the OSC ones (sinks, soak: see stage_aarch64) under
 #              qemu-aarch64
@@ -17,10 +18,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-$(nproc)}"
 export JOBS
-FUZZ_SECONDS="${FUZZ_SECONDS:-15}"
+# Issue 8 asks for at least 60 s of fuzzing per target per CI run: 11 targets = 11 min.
+FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
 stages=("$@")
-# asan is not in the default set yet: its whole-suite run has not been completed once on
-# this machine (run it with `tools/run-tests.sh asan`).
+# asan is not in the default set yet: its whole-suite build has not been completed once
+# (on this shared 2-core machine it had built 80 of 265 steps after 80 min); run it with
+# `tools/run-tests.sh asan`.
 [ "${#stages[@]}" -gt 0 ] || stages=(native fuzz aarch64 armhf)
 
 t_install=$SECONDS
@@ -64,15 +67,8 @@ stage_fuzz() {
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DMYOFACE_FUZZ=ON \
     -DMYOFACE_BUILD_BENCHMARKS=OFF -DMYOFACE_WITH_DLIB=OFF
   cmake --build build-fuzz -j"$JOBS" --target fuzzers
-  # image_source is left out of the timed runs for now: after the DHT guard its harness
-  # still aborts in long runs on an Open() failure that the replay does not reproduce
-  # (under investigation). Its corpus is replayed in every build (fuzz_replay_image_source).
-  local targets=()
-  for bin in build-fuzz/tests/fuzz/fuzz_*; do
-    t=${bin##*/fuzz_}
-    [ "$t" = image_source ] || targets+=("$t")
-  done
-  tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz "${targets[@]}"
+  # Every fuzz_* target, one after another (fuzz.sh finds them).
+  tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz
 }
 
 # aarch64: the whole project (libcamera + dlib) is cross-built; under qemu-aarch64 run the
