@@ -212,6 +212,27 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
   EXPECT_EQ(view.data[0], 8);
 }
 
+// stb_image 2.27 mallocs its JPEG decoder state without clearing it: a scan that selects a
+// Huffman table no DHT segment defined decodes with garbage tables and reads far outside
+// them (UBSan in stbi__jpeg_huff_decode; found by fuzz_image_source after ~340 000 runs).
+// The check must reject the file before stb sees it; real baseline JPEGs still decode.
+TEST(ImageSource, JpegScanWithAnUndefinedHuffmanTableIsSkipped) {
+  const std::string dir = test::ScratchDir("undefined_dht");
+  const std::string corpus = std::string(MYOFACE_SOURCE_DIR) + "/tests/fuzz/corpus/image_source/";
+  test::WriteBytes(dir + "/a_undefined_table.jpg",
+                   test::ReadBytes(corpus + "regression_jpeg_scan_undefined_huffman_table.jpg"));
+  test::WriteBytes(dir + "/b_real.jpg", test::ReadBytes(corpus + "color_32x32.jpg"));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
+  EXPECT_NE(std::strstr(why.message(), "a_undefined_table.jpg"), nullptr) << why.message();
+  EXPECT_NE(std::strstr(why.message(), "no DHT defined"), nullptr) << why.message();
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
+  EXPECT_EQ(view.width, 32);
+}
+
 // Debian's stb_image 2.27 "decodes" a PGM whose height field is not a number as a 1x0
 // image (found by fuzz_image_source); ImageSource must skip it, not deliver an empty frame.
 TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {

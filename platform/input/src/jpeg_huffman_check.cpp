@@ -26,6 +26,11 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
   if (soi != 0xD8) return true;  // not a JPEG (no SOI)
   // Walk every marker of the file: DHT segments may also come between the scans of a
   // progressive JPEG, so entropy-coded data is skipped up to the next real marker.
+  // stb_image 2.27 mallocs its decoder state without clearing it, so a scan that selects
+  // a Huffman table no DHT defined decodes with garbage tables and indexes far outside
+  // them (found by fuzz_image_source; 2.28 clears the state). Track which tables exist.
+  bool defined[2][4] = {};  // [class: 0 DC, 1 AC][table id]
+  bool progressive = false;
   for (;;) {
     int c = r.Byte();
     if (c < 0) break;
@@ -38,13 +43,41 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
     if (hi < 0 || lo < 0) break;
     long length = (hi << 8 | lo) - 2;
     if (length < 0) break;
+    if (m == 0xC2) progressive = true;  // SOF2; stb reads the frame header the same way
+    if (m == 0xDA) {                    // SOS: Ns, Ns x {component, Td/Ta}, Ss, Se, Ah/Al
+      const std::size_t end = r.pos + static_cast<std::size_t>(length);
+      const int ns = r.Byte();
+      int tables[4] = {};
+      const int count = ns >= 1 && ns <= 4 ? ns : 0;  // stb rejects other counts itself
+      for (int i = 0; i < count; ++i) {
+        r.Byte();
+        tables[i] = r.Byte();
+      }
+      const int ss = r.Byte(), se = r.Byte(), a = r.Byte();
+      if (count > 0 && ss >= 0 && se >= 0 && a >= 0) {
+        // Baseline scans use both tables (stb forces Se = 63); progressive DC first scans
+        // (Ss = 0, Ah = 0) the DC table; progressive AC scans (Ss > 0) the AC table.
+        const bool uses_dc = !progressive || (ss == 0 && (a >> 4) == 0);
+        const bool uses_ac = !progressive || ss > 0;
+        for (int i = 0; i < count; ++i) {
+          const int td = (tables[i] >> 4) & 15, ta = tables[i] & 15;
+          if ((uses_dc && td <= 3 && !defined[0][td]) || (uses_ac && ta <= 3 && !defined[1][ta])) {
+            if (reason) *reason = "corrupt JPEG: a scan uses a Huffman table no DHT defined";
+            return false;
+          }
+        }
+      }
+      r.pos = end < r.size ? end : r.size;
+      continue;
+    }
     if (m != 0xC4) {  // not DHT: skip the segment
       r.Skip(length);
       continue;
     }
     // DHT: repeated {class/id byte, 16 code counts, the codes}.
     while (length > 0) {
-      if (r.Byte() < 0) break;
+      const int q = r.Byte();
+      if (q < 0) break;
       long n = 0;
       for (int i = 0; i < 16; ++i) {
         int k = r.Byte();
@@ -57,6 +90,7 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
       }
       length -= 17 + n;
       r.Skip(n);
+      if ((q >> 4) <= 1 && (q & 15) <= 3) defined[q >> 4][q & 15] = true;
     }
   }
   return true;
