@@ -163,7 +163,10 @@ void RunUnroutableChild(NoRouteReport* r) {
   UdpStreamSink sink;
   const Status st = sink.Init(cfg, rig.names(), &log);
   r->open_ok = st.ok();
-  std::snprintf(r->open_message, sizeof r->open_message, "%s", st.message());
+  // Truncation is fine (the text is only shown on failure); using the result keeps
+  // GCC's -Wformat-truncation (an error under -Werror) quiet.
+  if (std::snprintf(r->open_message, sizeof r->open_message, "%s", st.message()) < 0)
+    r->open_message[0] = '\0';
   if (!st.ok()) return;
   for (int n = 0; n < kNoRouteFrames; ++n) {
     FaceState s = test::MakeState(rig, n);
