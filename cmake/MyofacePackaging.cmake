@@ -32,7 +32,7 @@ endif()
 
 # CPack: a .deb for the architecture being built (amd64 natively, arm64/armhf when
 # cross-compiling). Depends: comes from dpkg-shlibdeps on the built binaries, so it names
-# exactly the target libraries linked (libcamera, dlib, oscpack, ...).
+# exactly the target libraries linked (libcamera, dlib, toml++, ...).
 # The .deb installs under /usr (CPACK_PACKAGING_INSTALL_PREFIX). Configure with
 # -DCMAKE_INSTALL_PREFIX=/usr so that the library directory is the multiarch one
 # (lib/<triple>) and the /etc conffile and systemd unit are included.

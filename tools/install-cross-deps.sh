@@ -15,7 +15,7 @@ for a in "${arches[@]}"; do
   case "$a" in
     arm64)
       pkgs+=(g++-aarch64-linux-gnu
-             libcamera-dev:arm64 libdlib-dev:arm64 libstb-dev:arm64 liboscpack-dev:arm64
+             libcamera-dev:arm64 libdlib-dev:arm64 libstb-dev:arm64
              libtomlplusplus-dev:arm64 libtinyobjloader-dev:arm64 libtinygltf-dev:arm64
              libgtest-dev:arm64 libgmock-dev:arm64
              # dlib's CMake config links these by path; libdlib-dev does not depend on them.

@@ -13,10 +13,10 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   # core + platform libraries
   libeigen3-dev libstb-dev libcamera-dev libdlib-dev libdlib-data
-  liboscpack-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libtinyobjloader-dev libtinygltf-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks (oscpack: test-only, an independent check of our OSC codec)
+  libgtest-dev libgmock-dev libbenchmark-dev liboscpack-dev
   liblo-tools ffmpeg python3-skimage
   # fuzzing and sanitizers
   clang libclang-rt-14-dev

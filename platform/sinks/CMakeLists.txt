@@ -1,11 +1,11 @@
-# myoface_platform_sinks: OSC/UDP encoders (oscpack) and sender, decoders, CSV and FAP
-# writers. oscpack stays private: the public headers include only the standard library
-# and solver/ headers.
-find_library(OSCPACK_LIBRARY oscpack REQUIRED)
-find_path(OSCPACK_INCLUDE_DIR oscpack/osc/OscOutboundPacketStream.h REQUIRED)
+# myoface_platform_sinks: OSC/UDP encoders and sender, decoders, CSV and FAP writers.
+# OSC is our own bounds-checked OSC 1.0 codec (osc_writer, osc_reader): Debian 12's
+# liboscpack1 is built with an 8-byte osc::int32 on arm64 and aborts there.
 
 add_library(myoface_platform_sinks
   protocol.cpp
+  osc_writer.cpp
+  osc_reader.cpp
   stream_frame.cpp
   frame_encoder.cpp
   myoface_encoder.cpp
@@ -27,8 +27,7 @@ add_library(myoface::platform_sinks ALIAS myoface_platform_sinks)
 target_include_directories(myoface_platform_sinks PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(myoface_platform_sinks SYSTEM PRIVATE ${OSCPACK_INCLUDE_DIR})
 target_link_libraries(myoface_platform_sinks
   PUBLIC myoface_solver
-  PRIVATE ${OSCPACK_LIBRARY} myoface_warnings)
+  PRIVATE myoface_warnings)
 install(TARGETS myoface_platform_sinks EXPORT myofaceTargets)

@@ -1,14 +1,15 @@
 // The `myoface` OSC schema encoder. Sizes are planned with osc_sizes.h before anything is
-// written, so oscpack never runs out of buffer (an exception would allocate).
+// written, so chunks fill a datagram without overflowing it; OscWriter still checks every
+// write and an overflow (a planning bug) fails the frame instead of sending it.
 #include "myoface/platform/sinks/myoface_encoder.h"
 
 #include <cmath>
-
-#include <oscpack/osc/OscOutboundPacketStream.h>
+#include <initializer_list>
 
 #include "finite_value.h"
 #include "myoface/platform/sinks/myoface_schema.h"
 #include "osc_sizes.h"
+#include "osc_writer.h"
 
 namespace myoface::sinks {
 namespace {
@@ -18,12 +19,27 @@ namespace sz = osc_sizes;
 std::size_t FrameMessageBytes() { return sz::Message(schema::kFrame, 6, 4 + 4 + 8 + 4 + 4 + 4); }
 
 /// Writes /myoface/frame: sequence, frame number (low 31 bits), time (s), success, flags, reason.
-void WriteFrameMessage(osc::OutboundPacketStream& p, uint32_t seq, const FaceState& s,
-                       int32_t flags, int* nonfinite) {
-  p << osc::BeginMessage(schema::kFrame) << static_cast<osc::int32>(seq & 0x7fffffffu)
-    << static_cast<osc::int32>(s.frame & 0x7fffffffu) << Finite(s.time_s, nonfinite)
-    << static_cast<osc::int32>(s.valid ? 1 : 0) << static_cast<osc::int32>(flags)
-    << static_cast<osc::int32>(s.reason) << osc::EndMessage;
+void WriteFrameMessage(OscWriter& w, uint32_t seq, const FaceState& s, int32_t flags, int* nonfinite) {
+  w.BeginMessage(schema::kFrame);
+  w.Int32(static_cast<int32_t>(seq & 0x7fffffffu));
+  w.Int32(static_cast<int32_t>(s.frame & 0x7fffffffu));
+  w.Double(Finite(s.time_s, nonfinite));
+  w.Int32(s.valid ? 1 : 0);
+  w.Int32(flags);
+  w.Int32(static_cast<int32_t>(s.reason));
+  w.EndMessage();
+}
+
+/// The end of one datagram: the writer must have produced a complete packet.
+Status Finish(const OscWriter& w, DatagramBatch* out) {
+  if (!w.complete()) {
+    // Unreachable when the size plan is right; reported, never sent.
+    out->Clear();
+    return Status::Error(StatusCode::kInternal, "myoface encoder: %s",
+                         w.ok() ? "OSC packet left unfinished" : w.error());
+  }
+  out->size[out->count++] = w.size();
+  return Status::Ok();
 }
 
 int32_t FlagsOf(const StreamFrame& f, bool sanitised) {
@@ -55,7 +71,7 @@ int CountNonFiniteMain(const FaceState& s) {
 }
 
 /// Writes /myoface/<x>_names chunks starting at name `first`; returns the next index.
-int WriteNamesChunk(osc::OutboundPacketStream& p, const char* address, int total,
+int WriteNamesChunk(OscWriter& w, const char* address, int total,
                     const char* const* list, int first, std::size_t budget) {
   std::size_t args = 8;
   int end = first;
@@ -65,9 +81,11 @@ int WriteNamesChunk(osc::OutboundPacketStream& p, const char* address, int total
     args += sz::String(list[end]);
     ++end;
   }
-  p << osc::BeginMessage(address) << static_cast<osc::int32>(first) << static_cast<osc::int32>(total);
-  for (int i = first; i < end; ++i) p << list[i];
-  p << osc::EndMessage;
+  w.BeginMessage(address);
+  w.Int32(first);
+  w.Int32(total);
+  for (int i = first; i < end; ++i) w.String(list[i]);
+  w.EndMessage();
   return end;
 }
 
@@ -90,14 +108,14 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
   MYOFACE_RETURN_IF_ERROR(ValidateStreamFrame(frame, names_));
   const FaceState& s = *frame.state;
   const uint32_t seq = sequence_++;
-  const osc::TimeTag tt(sz::TimeTagFromUnix(frame.unix_time_s));
+  const uint64_t tt = sz::TimeTagFromUnix(frame.unix_time_s);
   const char* top_label =
       s.top_expression >= 0 ? names_.expression_names[s.top_expression] : "neutral";
   int bad = 0;
   const int main_bad = CountNonFiniteMain(s);
   const int32_t main_flags = FlagsOf(frame, main_bad > 0);
   const int32_t plain_flags = FlagsOf(frame, false);
-  try {
+  {
     // 1. Names first (so a receiver knows the columns before the values), on the first
     // frame and every N frames: as many chunks as needed.
     const bool names_due = seq == 0 || (options_.names_every_n_frames > 0 &&
@@ -113,43 +131,50 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
             return Status::Error(StatusCode::kInternal, "myoface encoder: names need more than %d datagrams",
                                  kMaxDatagramsPerFrame);
           }
-          osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
-          p << osc::BeginBundle(tt);
-          WriteFrameMessage(p, seq, s, plain_flags, &bad);
+          OscWriter w(out->data[out->count], kSafeDatagramBytes);
+          w.BeginBundle(tt);
+          WriteFrameMessage(w, seq, s, plain_flags, &bad);
           std::size_t used = sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
-          next = WriteNamesChunk(p, l.address, l.total, l.names, next, kSafeDatagramBytes - used);
-          p << osc::EndBundle;
-          out->size[out->count++] = p.Size();
+          next = WriteNamesChunk(w, l.address, l.total, l.names, next, kSafeDatagramBytes - used);
+          w.EndBundle();
+          MYOFACE_RETURN_IF_ERROR(Finish(w, out));
         } while (next < l.total);
       }
     }
     // 2. The main bundle. Its worst case (64 muscles, 16 expressions, 32 AUs, a 47-byte
     // label) is 1 044 bytes, under kSafeDatagramBytes, so it is never split.
     {
-      osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
-      p << osc::BeginBundle(tt);
-      WriteFrameMessage(p, seq, s, main_flags, &bad);
+      OscWriter w(out->data[out->count], kSafeDatagramBytes);
+      w.BeginBundle(tt);
+      WriteFrameMessage(w, seq, s, main_flags, &bad);
       const HeadPose& q = s.pose;
-      p << osc::BeginMessage(schema::kPose) << Finite(q.yaw_deg, &bad) << Finite(q.pitch_deg, &bad)
-        << Finite(q.roll_deg, &bad) << Finite(q.tx_px, &bad) << Finite(q.ty_px, &bad)
-        << Finite(q.scale, &bad) << Finite(q.quat_wxyz[0], &bad) << Finite(q.quat_wxyz[1], &bad)
-        << Finite(q.quat_wxyz[2], &bad) << Finite(q.quat_wxyz[3], &bad)
-        << Finite(s.residual_px, &bad) << osc::EndMessage;
-      p << osc::BeginMessage(schema::kMuscles);
-      for (int i = 0; i < s.num_muscles; ++i) p << Finite(s.contraction[i], &bad);
-      p << osc::EndMessage;
-      p << osc::BeginMessage(schema::kExpression);
-      for (int i = 0; i < s.num_expressions; ++i) p << Finite(s.expression_weight[i], &bad);
-      p << top_label << Finite(s.top_confidence, &bad) << osc::EndMessage;
-      p << osc::BeginMessage(schema::kAu);
-      for (int i = 0; i < s.num_action_units; ++i) {
-        p << static_cast<osc::int32>(s.au_number[i]) << Finite(s.au_intensity[i], &bad);
+      w.BeginMessage(schema::kPose);
+      for (float v : {q.yaw_deg, q.pitch_deg, q.roll_deg, q.tx_px, q.ty_px, q.scale, q.quat_wxyz[0],
+                      q.quat_wxyz[1], q.quat_wxyz[2], q.quat_wxyz[3], s.residual_px}) {
+        w.Float(Finite(v, &bad));
       }
-      p << osc::EndMessage;
-      p << osc::BeginMessage(schema::kEyesJaw) << Finite(s.eye_closure_left, &bad)
-        << Finite(s.eye_closure_right, &bad) << Finite(s.jaw_open, &bad) << osc::EndMessage;
-      p << osc::EndBundle;
-      out->size[out->count++] = p.Size();
+      w.EndMessage();
+      w.BeginMessage(schema::kMuscles);
+      for (int i = 0; i < s.num_muscles; ++i) w.Float(Finite(s.contraction[i], &bad));
+      w.EndMessage();
+      w.BeginMessage(schema::kExpression);
+      for (int i = 0; i < s.num_expressions; ++i) w.Float(Finite(s.expression_weight[i], &bad));
+      w.String(top_label);
+      w.Float(Finite(s.top_confidence, &bad));
+      w.EndMessage();
+      w.BeginMessage(schema::kAu);
+      for (int i = 0; i < s.num_action_units; ++i) {
+        w.Int32(s.au_number[i]);
+        w.Float(Finite(s.au_intensity[i], &bad));
+      }
+      w.EndMessage();
+      w.BeginMessage(schema::kEyesJaw);
+      w.Float(Finite(s.eye_closure_left, &bad));
+      w.Float(Finite(s.eye_closure_right, &bad));
+      w.Float(Finite(s.jaw_open, &bad));
+      w.EndMessage();
+      w.EndBundle();
+      MYOFACE_RETURN_IF_ERROR(Finish(w, out));
     }
     // 3. Landmarks: (x px, y px, confidence) triples, chunked. A missing point (NaN or
     // confidence 0) goes out as (0, 0, 0): that is the convention, not a sanitisation.
@@ -167,26 +192,25 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
                fixed + sz::Message(schema::kLandmarks, 2 + 3 * (n + 1), 8 + 12 * (n + 1)) <= kSafeDatagramBytes) {
           ++n;
         }
-        osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[out->count]), kSafeDatagramBytes);
-        p << osc::BeginBundle(tt);
-        WriteFrameMessage(p, seq, s, plain_flags, &bad);
-        p << osc::BeginMessage(schema::kLandmarks) << static_cast<osc::int32>(first)
-          << static_cast<osc::int32>(lm.count);
+        OscWriter w(out->data[out->count], kSafeDatagramBytes);
+        w.BeginBundle(tt);
+        WriteFrameMessage(w, seq, s, plain_flags, &bad);
+        w.BeginMessage(schema::kLandmarks);
+        w.Int32(first);
+        w.Int32(lm.count);
         for (int k = first; k < first + n; ++k) {
           const bool present = std::isfinite(lm.x_px[k]) && std::isfinite(lm.y_px[k]) &&
                                std::isfinite(lm.confidence[k]) && lm.confidence[k] > 0;
-          p << (present ? lm.x_px[k] : 0.0f) << (present ? lm.y_px[k] : 0.0f)
-            << (present ? lm.confidence[k] : 0.0f);
+          w.Float(present ? lm.x_px[k] : 0.0f);
+          w.Float(present ? lm.y_px[k] : 0.0f);
+          w.Float(present ? lm.confidence[k] : 0.0f);
         }
-        p << osc::EndMessage << osc::EndBundle;
-        out->size[out->count++] = p.Size();
+        w.EndMessage();
+        w.EndBundle();
+        MYOFACE_RETURN_IF_ERROR(Finish(w, out));
         first += n;
       } while (first < lm.count);
     }
-  } catch (const osc::Exception& e) {
-    // Unreachable when the size plan above is right; reported, not thrown on.
-    out->Clear();
-    return Status::Error(StatusCode::kInternal, "myoface encoder overflowed its datagram: %s", e.what());
   }
   // `bad` counts the main bundle's values plus repeats of time_s in the extra bundles.
   out->nonfinite_replaced = main_bad;

@@ -1,7 +1,7 @@
 #pragma once
-// Exact OSC sizes, so the encoders can plan datagrams before writing and oscpack's
-// OutboundPacketStream never reaches its capacity (it would throw, and throwing
-// allocates). Internal to platform/sinks.
+// Exact OSC sizes, so the encoders can plan datagrams (how many names or landmarks fit
+// one) before writing; OscWriter still refuses anything that would not fit. Internal to
+// platform/sinks.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>

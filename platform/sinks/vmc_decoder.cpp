@@ -4,9 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include <oscpack/osc/OscReceivedElements.h>
-
-#include "osc_read.h"
+#include "osc_reader.h"
 
 namespace myoface::sinks {
 namespace {
@@ -14,29 +12,46 @@ namespace {
 #define BAD(...) Status::Error(StatusCode::kParseError, __VA_ARGS__)
 constexpr int kMaxBundleDepth = 4;
 
-Status Floats(osc::ReceivedMessageArgumentIterator& it, int n, float* out, const char* address) {
-  for (int i = 0; i < n; ++i, ++it) {
-    const float v = it->AsFloatUnchecked();
+/// An argument read failed (unreachable once the type tags were checked; kept explicit).
+Status ArgError(const OscArgReader& it, const char* address) {
+  return BAD("vmc: %s: %s", address, it.error() != nullptr ? it.error() : "bad argument");
+}
+
+Status Floats(OscArgReader& it, int n, float* out, const char* address) {
+  for (int i = 0; i < n; ++i) {
+    float v = 0;
+    if (!it.Float(&v)) return ArgError(it, address);
     if (!std::isfinite(v)) return BAD("vmc: %s argument %d is not finite", address, i);
     out[i] = v;
   }
   return Status::Ok();
 }
 
-Status DecodeMessage(const osc::ReceivedMessage& m, VmcDatagram* out) {
-  const char* address = m.AddressPattern();
-  // oscpack leaves the address null for a zero-length element (the framing allows it).
-  if (address == nullptr || address[0] != '/') return BAD("vmc: element without an OSC address");
-  const char* tags = osc_read::TagsOrEmpty(m.TypeTags());
-  const std::size_t ntags = static_cast<std::size_t>(m.ArgumentCount());
-  auto it = m.ArgumentsBegin();
+bool AllTags(const char* tags, std::size_t n, char c) {
+  for (std::size_t i = 0; i < n; ++i) {
+    if (tags[i] != c) return false;
+  }
+  return true;
+}
+
+Status DecodeMessage(const uint8_t* data, std::size_t size, VmcDatagram* out) {
+  OscMessage m;
+  const char* why = "";
+  if (!ParseOscMessage(data, size, &m, &why)) return BAD("vmc: malformed OSC: %s", why);
+  const char* address = m.address;
+  const char* tags = m.tags;
+  const std::size_t ntags = m.num_tags;
+  OscArgReader it(m);
   if (std::strcmp(address, "/VMC/Ext/Blend/Val") == 0) {
     if (std::strcmp(tags, "sf") != 0) return BAD("vmc: /VMC/Ext/Blend/Val type tags \",%.40s\" are not ,sf", tags);
     if (out->num_blend >= kMaxVmcBlendValues) return BAD("vmc: more than %d blend values", kMaxVmcBlendValues);
     const int i = out->num_blend;
-    if (!osc_read::CopyName((it++)->AsStringUnchecked(), out->blend_name[i], kMaxNameBytes)) {
+    const char* name = "";
+    if (!it.String(&name)) return ArgError(it, address);
+    if (std::strlen(name) + 1 > static_cast<std::size_t>(kMaxNameBytes)) {
       return BAD("vmc: blend shape name longer than %d bytes", kMaxNameBytes - 1);
     }
+    std::memcpy(out->blend_name[i], name, std::strlen(name) + 1);
     MYOFACE_RETURN_IF_ERROR(Floats(it, 1, &out->blend_value[i], address));
     ++out->num_blend;
   } else if (std::strcmp(address, "/VMC/Ext/Blend/Apply") == 0) {
@@ -46,7 +61,8 @@ Status DecodeMessage(const osc::ReceivedMessage& m, VmcDatagram* out) {
     if (std::strcmp(tags, "sfffffff") != 0) {
       return BAD("vmc: /VMC/Ext/Bone/Pos type tags \",%.40s\" are not ,sfffffff", tags);
     }
-    const char* bone = (it++)->AsStringUnchecked();
+    const char* bone = "";
+    if (!it.String(&bone)) return ArgError(it, address);
     if (std::strcmp(bone, "Head") != 0) {
       ++out->other_messages;
       return Status::Ok();
@@ -55,11 +71,15 @@ Status DecodeMessage(const osc::ReceivedMessage& m, VmcDatagram* out) {
     MYOFACE_RETURN_IF_ERROR(Floats(it, 4, out->head_quat_xyzw, address));
     out->has_head = true;
   } else if (std::strcmp(address, "/VMC/Ext/OK") == 0) {
-    if (ntags < 1 || ntags > 4 || !osc_read::AllTags(tags, ntags, 'i')) {
+    if (ntags < 1 || ntags > 4 || !AllTags(tags, ntags, 'i')) {
       return BAD("vmc: /VMC/Ext/OK type tags \",%.40s\" are not 1..4 ints", tags);
     }
     out->num_ok_args = static_cast<int>(ntags);
-    for (std::size_t i = 0; i < ntags; ++i, ++it) out->ok[i] = it->AsInt32Unchecked();
+    for (std::size_t i = 0; i < ntags; ++i) {
+      int32_t v = 0;
+      if (!it.Int32(&v)) return ArgError(it, address);
+      out->ok[i] = v;
+    }
     out->has_ok = true;
   } else if (std::strcmp(address, "/VMC/Ext/T") == 0) {
     if (std::strcmp(tags, "f") != 0) return BAD("vmc: /VMC/Ext/T type tags \",%.40s\" are not ,f", tags);
@@ -71,15 +91,22 @@ Status DecodeMessage(const osc::ReceivedMessage& m, VmcDatagram* out) {
   return Status::Ok();
 }
 
-Status DecodeBundle(const osc::ReceivedBundle& b, int depth, VmcDatagram* out) {
+/// Depth-first over the elements; the recursion stops at kMaxBundleDepth (the framing
+/// check already refused deeper input).
+Status DecodeBundle(const uint8_t* data, std::size_t size, int depth, VmcDatagram* out) {
   if (depth > kMaxBundleDepth) return BAD("vmc: bundles nested deeper than %d", kMaxBundleDepth);
-  for (auto el = b.ElementsBegin(); el != b.ElementsEnd(); ++el) {
-    if (el->IsBundle()) {
-      MYOFACE_RETURN_IF_ERROR(DecodeBundle(osc::ReceivedBundle(*el), depth + 1, out));
+  OscBundleReader b;
+  if (!b.Open(data, size)) return BAD("vmc: malformed OSC: %s", b.error());
+  const uint8_t* el = nullptr;
+  std::size_t n = 0;
+  while (b.Next(&el, &n)) {
+    if (IsOscBundle(el, n)) {
+      MYOFACE_RETURN_IF_ERROR(DecodeBundle(el, n, depth + 1, out));
     } else {
-      MYOFACE_RETURN_IF_ERROR(DecodeMessage(osc::ReceivedMessage(*el), out));
+      MYOFACE_RETURN_IF_ERROR(DecodeMessage(el, n, out));
     }
   }
+  if (b.error() != nullptr) return BAD("vmc: malformed OSC: %s", b.error());
   return Status::Ok();
 }
 
@@ -96,19 +123,14 @@ Status DecodeVmc(const uint8_t* data, std::size_t size, VmcDatagram* out) {
   *out = VmcDatagram{};
   if (data == nullptr || size == 0) return BAD("vmc: empty datagram");
   if (size % 4 != 0 || size > 65536) return BAD("vmc: datagram size %zu is not a multiple of 4 (or above 64 KiB)", size);
-  if (!osc_read::BundleFramingOk(data, size, kMaxBundleDepth)) {
-    return BAD("vmc: bundle element sizes do not add up (negative, unaligned or too long), "
-               "or bundles nested deeper than %d", kMaxBundleDepth);
-  }
-  try {
-    osc::ReceivedPacket packet(reinterpret_cast<const char*>(data), static_cast<osc::osc_bundle_element_size_t>(size));
-    if (packet.IsBundle()) {
-      MYOFACE_RETURN_IF_ERROR(DecodeBundle(osc::ReceivedBundle(packet), 1, out));
-    } else {
-      MYOFACE_RETURN_IF_ERROR(DecodeMessage(osc::ReceivedMessage(packet), out));
-    }
-  } catch (const osc::Exception& e) {
-    return BAD("vmc: malformed OSC: %s", e.what());
+  // The whole datagram's framing first: every size word, string and argument checked,
+  // bundles at most kMaxBundleDepth deep, before any message is decoded.
+  const char* why = "";
+  if (!CheckOscPacket(data, size, kMaxBundleDepth, &why)) return BAD("vmc: malformed OSC: %s", why);
+  if (IsOscBundle(data, size)) {
+    MYOFACE_RETURN_IF_ERROR(DecodeBundle(data, size, 1, out));
+  } else {
+    MYOFACE_RETURN_IF_ERROR(DecodeMessage(data, size, out));
   }
   return Status::Ok();
 }

@@ -6,10 +6,9 @@
 #include <cstring>
 #include <initializer_list>
 
-#include <oscpack/osc/OscOutboundPacketStream.h>
-
 #include "finite_value.h"
 #include "osc_sizes.h"
+#include "osc_writer.h"
 
 namespace myoface::sinks {
 
@@ -131,29 +130,42 @@ Status VmcEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
   VmcBlendShapesFrom(s, map_, blend);
   for (float& b : blend) b = Finite(b, &bad);
 
-  try {
-    osc::OutboundPacketStream p(reinterpret_cast<char*>(out->data[0]), kSafeDatagramBytes);
-    p << osc::BeginBundle(osc::TimeTag(osc_sizes::TimeTagFromUnix(frame.unix_time_s)));
-    // loaded = 1; calibration state 3 (calibrated) or 0; calibration mode 0 (normal);
-    // tracking status 1 when this frame was solved, 0 when lost.
-    p << osc::BeginMessage("/VMC/Ext/OK") << static_cast<osc::int32>(1)
-      << static_cast<osc::int32>(s.calibrated ? 3 : 0) << static_cast<osc::int32>(0)
-      << static_cast<osc::int32>(s.valid ? 1 : 0) << osc::EndMessage;
-    p << osc::BeginMessage("/VMC/Ext/T") << Finite(static_cast<float>(s.time_s), &bad) << osc::EndMessage;
-    p << osc::BeginMessage("/VMC/Ext/Bone/Pos") << "Head" << pos[0] << pos[1] << pos[2]
-      << static_cast<float>(q[1]) << static_cast<float>(q[2]) << static_cast<float>(q[3])
-      << static_cast<float>(q[0]) << osc::EndMessage;
-    for (int i = 0; i < kNumVmcBlendShapes; ++i) {
-      p << osc::BeginMessage("/VMC/Ext/Blend/Val") << kVmcBlendShapeNames[i] << blend[i] << osc::EndMessage;
-    }
-    p << osc::BeginMessage("/VMC/Ext/Blend/Apply") << osc::EndMessage;
-    p << osc::EndBundle;
-    out->size[0] = p.Size();
-    out->count = 1;
-  } catch (const osc::Exception& e) {
-    out->Clear();
-    return Status::Error(StatusCode::kInternal, "vmc encoder overflowed its datagram: %s", e.what());
+  OscWriter w(out->data[0], kSafeDatagramBytes);
+  w.BeginBundle(osc_sizes::TimeTagFromUnix(frame.unix_time_s));
+  // loaded = 1; calibration state 3 (calibrated) or 0; calibration mode 0 (normal);
+  // tracking status 1 when this frame was solved, 0 when lost.
+  w.BeginMessage("/VMC/Ext/OK");
+  w.Int32(1);
+  w.Int32(s.calibrated ? 3 : 0);
+  w.Int32(0);
+  w.Int32(s.valid ? 1 : 0);
+  w.EndMessage();
+  w.BeginMessage("/VMC/Ext/T");
+  w.Float(Finite(static_cast<float>(s.time_s), &bad));
+  w.EndMessage();
+  w.BeginMessage("/VMC/Ext/Bone/Pos");
+  w.String("Head");
+  for (float v : {pos[0], pos[1], pos[2], static_cast<float>(q[1]), static_cast<float>(q[2]),
+                  static_cast<float>(q[3]), static_cast<float>(q[0])}) {
+    w.Float(v);
   }
+  w.EndMessage();
+  for (int i = 0; i < kNumVmcBlendShapes; ++i) {
+    w.BeginMessage("/VMC/Ext/Blend/Val");
+    w.String(kVmcBlendShapeNames[i]);
+    w.Float(blend[i]);
+    w.EndMessage();
+  }
+  w.BeginMessage("/VMC/Ext/Blend/Apply");
+  w.EndMessage();
+  w.EndBundle();
+  if (!w.complete()) {
+    // Unreachable: the bundle is a fixed 640 bytes. Reported, never sent.
+    out->Clear();
+    return Status::Error(StatusCode::kInternal, "vmc encoder: %s", w.ok() ? "OSC packet left unfinished" : w.error());
+  }
+  out->size[0] = w.size();
+  out->count = 1;
   out->nonfinite_replaced = bad;
   return Status::Ok();
 }

@@ -1,9 +1,11 @@
 // Regression tests for the decoder bugs the fuzzers found (the inputs themselves are in
 // corpus/<target>/regression_*.bin and replayed by fuzz_replay_<target>):
-//  - oscpack returns a null type-tag string for a message whose tag string is empty or
+//  - oscpack returned a null type-tag string for a message whose tag string is empty or
 //    absent; the VMC and myoface decoders passed it to strcmp (crash).
-//  - oscpack's bundle walker loops forever on a negative element size; a single crafted
+//  - oscpack's bundle walker looped forever on a negative element size; a single crafted
 //    datagram hung `myoface receive` (the test has a CTest timeout so a hang fails).
+// The decoders now parse with our own OSC reader (platform/sinks/osc_reader.h) instead of
+// oscpack; these stay as regressions of the reader.
 #include <gtest/gtest.h>
 
 #include <cstdint>

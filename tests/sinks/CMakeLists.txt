@@ -1,7 +1,9 @@
 # Sink tests: encoders, decoders, UDP sender/receiver, CSV/FAP writers, and third-party
 # clients on loopback (oscdump from liblo-tools, `myoface receive`).
-find_library(SINKS_TEST_OSCPACK oscpack REQUIRED)
-find_path(SINKS_TEST_OSCPACK_INCLUDE oscpack/osc/OscOutboundPacketStream.h REQUIRED)
+# Debian's oscpack, test-only and optional: an independent check of our OSC codec's bytes
+# (osc_codec_test.cpp; skipped where its osc::int32 is 8 bytes, i.e. Debian arm64).
+find_library(SINKS_TEST_OSCPACK oscpack)
+find_path(SINKS_TEST_OSCPACK_INCLUDE oscpack/osc/OscOutboundPacketStream.h)
 find_program(OSCDUMP_EXECUTABLE oscdump)
 
 add_library(myoface_sinks_test_util STATIC sink_test_util.cpp)
@@ -16,8 +18,17 @@ if(OSCDUMP_EXECUTABLE)
 endif()
 myoface_add_test(test_sinks_openseeface openseeface_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
 myoface_add_test(test_sinks_udp udp_sender_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
-myoface_add_test(test_sinks_decoders decoders_test.cpp LIBS ${SINK_TEST_LIBS} ${SINKS_TEST_OSCPACK} LABELS unit sinks)
-target_include_directories(test_sinks_decoders SYSTEM PRIVATE ${SINKS_TEST_OSCPACK_INCLUDE})
+myoface_add_test(test_sinks_decoders decoders_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
+# The codec is internal to platform/sinks; its tests and the decoder tests' datagram
+# builder use it directly.
+target_include_directories(test_sinks_decoders PRIVATE ${PROJECT_SOURCE_DIR}/platform/sinks)
+myoface_add_test(test_sinks_osc osc_codec_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
+target_include_directories(test_sinks_osc PRIVATE ${PROJECT_SOURCE_DIR}/platform/sinks)
+if(SINKS_TEST_OSCPACK AND SINKS_TEST_OSCPACK_INCLUDE)
+  target_compile_definitions(test_sinks_osc PRIVATE MYOFACE_TEST_WITH_OSCPACK=1)
+  target_include_directories(test_sinks_osc SYSTEM PRIVATE ${SINKS_TEST_OSCPACK_INCLUDE})
+  target_link_libraries(test_sinks_osc PRIVATE ${SINKS_TEST_OSCPACK})
+endif()
 myoface_add_test(test_sinks_records records_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
 # The landmark CSV round trip reads back with the platform input's LandmarkCsvSource.
 target_link_libraries(test_sinks_records PRIVATE myoface_platform_input)

@@ -9,13 +9,13 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <oscpack/osc/OscOutboundPacketStream.h>
 
 #include "myoface/platform/sinks/myoface_decoder.h"
 #include "myoface/platform/sinks/myoface_encoder.h"
 #include "myoface/platform/sinks/openseeface_encoder.h"
 #include "myoface/platform/sinks/vmc_decoder.h"
 #include "myoface/platform/sinks/vmc_encoder.h"
+#include "osc_writer.h"
 #include "sink_test_util.h"
 
 namespace myoface::sinks {
@@ -23,15 +23,48 @@ namespace {
 
 using Bytes = std::vector<uint8_t>;
 
-/// Builds an OSC bundle with oscpack (the test's own construction, not our encoder).
+/// Stream syntax over OscWriter for hand-made datagrams (this file used to build them
+/// with oscpack, whose arm64 build aborts). The writer's bytes are checked on their own
+/// in osc_codec_test.cpp, against oscpack where it works.
+namespace osc {
+struct BeginMessage {
+  explicit BeginMessage(const char* a) : address(a) {}
+  const char* address;
+};
+constexpr struct EndMessageTag {} EndMessage{};
+constexpr struct BeginBundleImmediateTag {} BeginBundleImmediate{};
+constexpr struct EndBundleTag {} EndBundle{};
+
+class OutboundPacketStream {
+ public:
+  explicit OutboundPacketStream(OscWriter* w) : w_(w) {}
+  OutboundPacketStream& operator<<(const BeginMessage& m) { return w_->BeginMessage(m.address), *this; }
+  OutboundPacketStream& operator<<(EndMessageTag) { return w_->EndMessage(), *this; }
+  OutboundPacketStream& operator<<(BeginBundleImmediateTag) { return w_->BeginBundle(1), *this; }
+  OutboundPacketStream& operator<<(EndBundleTag) { return w_->EndBundle(), *this; }
+  OutboundPacketStream& operator<<(int v) { return w_->Int32(v), *this; }
+  OutboundPacketStream& operator<<(float v) { return w_->Float(v), *this; }
+  OutboundPacketStream& operator<<(double v) { return w_->Double(v), *this; }
+  OutboundPacketStream& operator<<(const char* v) { return w_->String(v), *this; }
+
+ private:
+  OscWriter* w_;
+};
+}  // namespace osc
+
+/// Builds an OSC datagram (the test's own construction, not our encoder).
 class Builder {
  public:
-  Builder() : p_(reinterpret_cast<char*>(buf_), sizeof buf_) {}
+  Builder() : w_(buf_, sizeof buf_), p_(&w_) {}
   osc::OutboundPacketStream& p() { return p_; }
-  Bytes bytes() const { return Bytes(buf_, buf_ + p_.Size()); }
+  Bytes bytes() const {
+    EXPECT_TRUE(w_.complete()) << (w_.error() != nullptr ? w_.error() : "unfinished packet");
+    return Bytes(buf_, buf_ + w_.size());
+  }
 
  private:
   uint8_t buf_[4096];
+  OscWriter w_;
   osc::OutboundPacketStream p_;
 };
 
@@ -123,8 +156,8 @@ Bytes BundleWithElementSize(uint32_t size_word, size_t payload) {
 }
 
 TEST(Decoders, CraftedBundleFramingIsRejected) {
-  // Regressions: a zero-length element (oscpack leaves its address null), a negative
-  // element size (oscpack 1.1.0 loops forever on it), an unaligned and an over-long one.
+  // Regressions: a zero-length element (oscpack left its address null), a negative
+  // element size (oscpack 1.1.0 looped forever on it), an unaligned and an over-long one.
   auto vd = std::make_unique<VmcDatagram>();
   for (const Bytes& b : {BundleWithElementSize(0, 0), BundleWithElementSize(0xfffffffcu, 8),
                          BundleWithElementSize(6, 8), BundleWithElementSize(64, 8)}) {

@@ -1,7 +1,7 @@
 #pragma once
 // MyofaceDecoder: the receiving side of the `myoface` OSC schema. Input is hostile: every
-// datagram is bounds-checked (oscpack's parser exceptions are caught and turned into a
-// kParseError), type tags must match the schema exactly, counts must fit limits.h and no
+// datagram's OSC framing is bounds-checked by our own reader (broken framing is a
+// kParseError with the reason), type tags must match the schema exactly, counts must fit limits.h and no
 // float may be NaN/Inf. Names learnt from /myoface/*_names are kept across datagrams.
 #include <cstddef>
 #include <cstdint>
