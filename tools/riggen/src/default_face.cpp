@@ -447,6 +447,16 @@ void Builder::MakeGroups() {
 // ---------------------------------------------------------------------------------------
 // Muscles
 
+// The AU6 eye sphincter: semi-axes of its ellipse about the eye centre (x along the
+// fissure, y up), how far its centre sits above the fissure line, the tilt of its plane
+// and the heights over which it fades out below the brows.
+constexpr double kEyeSphincterA = 30.0;
+constexpr double kEyeSphincterB = 26.0;
+constexpr double kEyeSphincterRise = 6.0;
+constexpr double kEyeSphincterTiltDeg = 45.0;  // plane normal tilted down from +z
+constexpr double kEyeSphincterBrowFade0 = 52.0;
+constexpr double kEyeSphincterBrowFade1 = 59.0;
+
 struct LinearSpec {
   const char* name;
   int au;
@@ -464,15 +474,22 @@ void Builder::MakeMuscles() {
       {"frontalis_medial", 1, 16, 104, 4, 20, 56, 30, 8, 8, "eyes_and_cavity"},
       {"frontalis_lateral", 2, 40, 100, 4, 44, 56, 30, 8, 8, "eyes_and_cavity"},
       {"corrugator", 4, 6, 42, 6, 28, 58, 30, 10, 10, "eyes_and_cavity"},
-      {"orbicularis_oculi_orbital", 6, 17, 33, 6, 44, 20, 40, 12, 10, "fixed_and_upper_lid_"},
+      // AU6 is the eye sphincter below (not a linear muscle); this row keeps its place.
+      {"orbicularis_oculi_orbital", 6, 0, 0, 0, 0, 0, 0, 0, 0.5, ""},
       {"levator_labii_superioris_alaeque_nasi", 9, 10, 44, 3, 15, 2, 18, 14, 8,
        "fixed_and_lower_lip"},
       {"levator_labii_superioris", 10, 24, 26, 5, 12, -15, 20, 8, 6, "fixed_and_lower_lip"},
       {"zygomatic_major", 12, 58, 22, 10, 25, -22, 20, 10, 10, "eyes_and_cavity"},
-      {"buccinator", 14, 40, -17, 14, 25, -22, 16, 4, 6, "eyes_and_cavity"},
+      // Buccinator and risorius attach just under the cheek skin (at the molars / over the
+      // masseter): from deep behind the face their pull was mostly along z, which a
+      // frontal camera barely sees. Buccinator moves the corner points only; risorius
+      // also stretches the lips (its reach) and pulls a little down.
+      {"buccinator", 14, 46, -21, 6, 25, -22, 16, 4, 8, "eyes_and_cavity"},
       {"depressor_anguli_oris", 15, 33, -62, 4, 25, -23, 20, 8, 7, "eyes_and_cavity"},
-      {"depressor_labii_inferioris", 16, 16, -58, 4, 9, -30, 25, 8, 6, "fixed_and_upper_lip"},
-      {"risorius", 20, 62, -34, 15, 25, -22, 30, 18, 10, "eyes_and_cavity"},
+      // DLI comes from the mandible lateral to the chin, so it pulls the lower lip down and
+      // out, which the jaw and mentalis (straight down / up) do not.
+      {"depressor_labii_inferioris", 16, 22, -60, 4, 9, -30, 25, 8, 6, "fixed_and_upper_lip"},
+      {"risorius", 20, 54, -34, 5, 25, -22, 30, 18, 10, "eyes_and_cavity"},
   };
   const double my = p_.mouth_y;
   auto frontal = [&](double ax, double y, double depth) {
@@ -537,12 +554,69 @@ void Builder::MakeMuscles() {
     m.mirror_of = twin;
     return m;
   };
+  const double cx = shape_.eye_cx(), cy = shape_.eye_cy(), cz = shape_.eye_cz();
+  // Orbicularis oculi, orbital part (AU6): a sphincter around each eye. It draws the skin
+  // towards the eye from the cheek and the temple: the cheek and the lower lid go up, the
+  // lower lid is squeezed along the fissure, and the lateral brow end is drawn in.
+  // As a linear muscle (pulling towards one bone end) it moved one lower-lid landmark
+  // sideways and was the least observable muscle of the rig; the sphincter moves the
+  // lower lid up (like AU7) but also the lateral brow and the lid along x, which AU7
+  // does not. The weight spares the upper lid (blink's), the rigid eye corners (fading
+  // over 5 mm around them), the brow above and medial to the eye centre and everything
+  // above the brows (happiness keeps the forehead and mid-brow still).
+  auto eye_sphincter = [&](const LinearSpec& s, double sx, const std::string& suffix,
+                           const std::string& twin) {
+    MuscleSource m;
+    m.name = std::string(s.name) + suffix;
+    m.kind = MuscleKind::kSphincter;
+    m.center = V3(sx * cx, p_.eye_y + kEyeSphincterRise, shape_.FrontZ(cx, p_.eye_y));
+    m.axis_x = {1.0f, 0.0f, 0.0f};
+    // The plane faces forward and down, so skin drawn up over the lower lid also comes
+    // forward, following the lid's curve instead of sinking behind the eyeball.
+    m.normal = {0.0f, F3(-std::sin(kEyeSphincterTiltDeg * kDeg)),
+                F3(std::cos(kEyeSphincterTiltDeg * kDeg))};
+    m.semi_a = F3(kEyeSphincterA);
+    m.semi_b = F3(kEyeSphincterB);
+    m.range_lo = 0;
+    m.range_hi = F3(s.hi);
+    m.action_units = {s.au};
+    m.mirror_of = twin;
+    const auto& skip = exclusion_.at(std::string("fixed_and_upper_lid_") + suffix.substr(1));
+    const int inner = sx > 0 ? eye_inner_ : Mirror(eye_inner_);
+    const int outer = sx > 0 ? eye_outer_ : Mirror(eye_outer_);
+    const P3 ci = Pos(GridVertex(row_eye_, inner)), co = Pos(GridVertex(row_eye_, outer));
+    std::map<uint32_t, double> mask;
+    for (uint32_t v = 0; v < rig_.vertices.size(); ++v) {
+      if (skip.count(v)) continue;
+      const P3 q = Pos(v);
+      const double ax = sx * q.x;  // on this side's |x|
+      if (ax <= 0) continue;
+      // A frontal cut of the ellipse (the kernel itself is 0 outside its tilted one).
+      const double ex = (ax - cx) / kEyeSphincterA;
+      const double ey = (q.y - p_.eye_y - kEyeSphincterRise) / kEyeSphincterB;
+      if (ex * ex + ey * ey >= 1.0) continue;
+      double w = 1.0 - SmoothStep(kEyeSphincterBrowFade0, kEyeSphincterBrowFade1, q.y);
+      if (q.y > p_.eye_y + 8.0) w *= SmoothStep(cx + 4.0, cx + 12.0, ax);  // lateral brow only
+      const double di = std::hypot(q.x - ci.x, q.y - ci.y);
+      const double dd = std::hypot(q.x - co.x, q.y - co.y);
+      w *= SmoothStep(0.0, 5.0, std::min(di, dd));
+      if (w > 0) mask[v] = w;
+    }
+    m.group = m.name + "_zone";
+    m.group_mode = GroupMode::kWeight;
+    AddGroup(m.group, mask);
+    return m;
+  };
   for (const LinearSpec& s : specs) {
     const std::string n = s.name;
+    if (s.au == 6) {
+      rig_.muscles.push_back(eye_sphincter(s, 1.0, "_L", n + "_R"));
+      rig_.muscles.push_back(eye_sphincter(s, -1.0, "_R", n + "_L"));
+      continue;
+    }
     rig_.muscles.push_back(linear(s, 1.0, "_L", n + "_R"));
     rig_.muscles.push_back(linear(s, -1.0, "_R", n + "_L"));
   }
-  const double cx = shape_.eye_cx(), cy = shape_.eye_cy(), cz = shape_.eye_cz();
   // Eyelids: blink closes the upper lid (AU45, orbicularis oculi pars palpebralis); its
   // negative range raises it (AU5, levator palpebrae superioris) — one degree of freedom,
   // because in the 68 landmarks the two are the same motion of the same points.
@@ -563,16 +637,19 @@ void Builder::MakeMuscles() {
   {
     // Mentalis pushes the chin boss and the lower lip up (a Waters linear muscle can
     // only pull towards its bone end), so it is a radial muscle: a smooth bump of
-    // upward-and-forward translation centred on the chin, sparing the upper lip.
+    // upward-and-forward translation centred on the chin, sparing the upper lip. The
+    // centre lies 12 mm deep in the chin with a 40 mm radius, so the bump reaches the
+    // chin landmarks under the boss as well as the lower lip: unlike the jaw it moves
+    // the middle of the chin only, and the lip more than the gnathion.
     MuscleSource m;
     m.name = "mentalis";
     m.kind = MuscleKind::kRadial;
-    const P3 a = frontal(0, my - 18.0, 0);
+    const P3 a = frontal(0, my - 28.0, 12.0);
     m.attachment = V3(a.x, a.y, a.z);
     m.insertion = V3(a.x, a.y + 0.9, a.z + 0.45);
-    m.radius = 30.0f;
+    m.radius = 40.0f;
     m.range_lo = 0.0f;
-    m.range_hi = 6.0f;
+    m.range_hi = 8.0f;
     m.action_units = {17};
     std::map<uint32_t, double> mask;
     const auto& skip = exclusion_.at("fixed_and_upper_lip");
@@ -797,7 +874,7 @@ void Builder::MakeExpressions() {
   auto expr = [&](const std::string& name, C c) { rig_.expressions.push_back({name, std::move(c)}); };
   expr("neutral", {});
   // AU6 + AU12
-  expr("happiness", join({both("orbicularis_oculi_orbital", 4.5f), both("zygomatic_major", 8.0f)}));
+  expr("happiness", join({both("orbicularis_oculi_orbital", 0.25f), both("zygomatic_major", 8.0f)}));
   // AU4 + AU5 + AU7 + AU23
   expr("anger", join({both("corrugator", 9.0f), both("blink", -0.25f), both("lid_tightener", 0.8f),
                       C{{"orbicularis_oris", 0.3f}}}));

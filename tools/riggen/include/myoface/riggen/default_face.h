@@ -45,7 +45,8 @@ struct DefaultFaceParams {
   double jaw_pivot_y = 8;       ///< Temporomandibular joint axis height...
   double jaw_pivot_z = -78;     ///< ...and depth (the axis runs along x).
   double jaw_degrees = 20;      ///< Jaw rotation per unit contraction (range 0..1).
-  double lid_raise_degrees = 15;///< Lower-lid rotation per unit of lid_tightener (AU7).
+  double lid_raise_degrees = 20;///< Lower-lid rotation per unit of lid_tightener (AU7): at 1 the
+                                ///< lower margin rises ~4 mm, halving the opening.
 };
 
 /// Builds the default rig into `out` (replaced). Fails only on parameters that cannot
