@@ -78,12 +78,15 @@ TEST_F(DefaultRigAccuracy, NoiseFreePosed) {
 }
 
 TEST_F(DefaultRigAccuracy, OnePixelNoiseLooseBound) {
-  // Measured (this seed, 100 draws): MAE 3.24 % of range, pose 0.25 deg with the sparsity
-  // prior; 6.9 % without it. Issue target 3 % / 1 deg: the MAE target is not quite met on
-  // this rig (docs/solver.md). The bounds guard against regressions with some margin.
+  // Measured (this seed, 100 draws): MAE 2.66 % of range, pose 0.25 deg (3.24 % on the
+  // rig before AU6/7/14/16/17/20 were made more observable, 6.9 % without the sparsity
+  // prior). Issue target 3 % / 1 deg, met by the eval-solver protocol (docs/solver.md).
+  // The bound sits above the measurement by ~0.6 % of range (seed-to-seed spread is
+  // ~0.2 %), loose enough for other architectures' rounding, tight enough to catch a rig
+  // or solver change that loses the target's margin.
   const AccuracyResult r = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100);
   EXPECT_EQ(r.invalid, 0);
-  EXPECT_LT(r.contraction_mae, 0.04);
+  EXPECT_LT(r.contraction_mae, 0.033);
   EXPECT_LT(r.pose_error_deg, 1.0);
 }
 
