@@ -73,29 +73,29 @@ stage_fuzz() {
 
 # aarch64: the whole project (libcamera + dlib) is cross-built; under qemu-aarch64 run the
 # common, runtime, solver, platform (libcamera: camera tests skip; dlib on the astronaut),
-# tools, rig, run and packaging suites (footprint probe, thread/fork canary, the .deb with
-# Depends and `apt-get install -s`). The old hangs (libcamera's lttng-ust start-up, the
-# Eigen death test's fork) came from QEMU pairing the cross toolchain's ld.so with Debian's
-# libc6:arm64, which the toolchain file no longer does (docs/cross-compiling.md).
-# Left out, open bugs found by running them under emulation (issue 7 report):
-#  * everything that builds or parses OSC with Debian's liboscpack: on arm64 its
-#    osc::int32 is `long` (8 bytes) and OutboundPacketStream's constructor asserts
-#    sizeof(osc::int32) == 4 -> abort. tests/sinks, tests/soak and the decoder fuzz
-#    replays are not run; in tests/run the three tests that send OSC are excluded.
+# tools, rig, run, sinks (OSC encoders/decoders, UDP, oscdump and `myoface receive`),
+# soak (20 000 frames: emulated), fuzz (decoder and parser replays) and packaging suites
+# (footprint probe, thread/fork canary, the .deb with Depends and `apt-get install -s`).
+# The old hangs (libcamera's lttng-ust start-up, the Eigen death test's fork) came from
+# QEMU pairing the cross toolchain's ld.so with Debian's libc6:arm64, which the toolchain
+# file no longer does (docs/cross-compiling.md).
+# (The OSC tests used to be left out: Debian's arm64 liboscpack aborts, its osc::int32
+# is 8 bytes; the sinks now use their own OSC codec, oscpack is test-only and its
+# cross-check skips itself there.)
+# Left out, an open bug found by running it under emulation (issue 7 report):
 #  * DefaultRig.IsItsSourceJsonCompiled: the embedded rig is compiled by the x86-64 host
 #    rigc and the aarch64 rigc compiles the same JSON to a blob differing in ~2800 bytes
 #    (float last bits), so byte equality only holds natively.
 stage_aarch64() {
   tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
   # Only what runs or ships is built (install does not depend on "all" for the .deb test).
-  local dirs=(common runtime solver platform tools rig run packaging)
+  local dirs=(common runtime solver platform tools rig run sinks soak fuzz packaging)
   local targets=(tools/all)
   for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
   cmake --build build-aarch64 -j"$JOBS" --target "${targets[@]}"
-  local open='Osc|Vmc|RunLoopTest\.(UnwritableOutputsAreReportedAndTheStreamGoesOn|AFrameAllocatesNothing)'
-  open+='|RunCliTest\.OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord|DefaultRig\.IsItsSourceJsonCompiled'
+  local open='DefaultRig\.IsItsSourceJsonCompiled'
   for d in "${dirs[@]}"; do
-    ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" -E "$open" --output-on-failure \
+    MYOFACE_SOAK_FRAMES=20000 ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" -E "$open" --output-on-failure \
       --no-tests=error --timeout 900 | count_tests
   done
 }
