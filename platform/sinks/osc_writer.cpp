@@ -117,16 +117,24 @@ void OscWriter::EndMessage() {
   if (error_ != nullptr) return;
   if (!in_message_) return Fail("OSC EndMessage without BeginMessage");
   // [args_at_, cap_) holds: the arguments A, free space, the tags R (backwards). Reserve()
-  // kept pos_ + tag_bytes <= cap_. Rotate R to the front (in place, no allocation), put
-  // the tags in order, then move A up to leave exactly the tag string's room before it.
+  // kept pos_ + tag_bytes <= cap_, so the final tag string + A fit.
   const std::size_t n = num_tags_;
   const std::size_t tag_bytes = osc_sizes::Pad4(n + 2);
   const std::size_t arg_bytes = pos_ - args_at_;
   uint8_t* const t = buf_ + args_at_;
-  std::rotate(t, buf_ + cap_ - n, buf_ + cap_);  // R, A, free
-  std::reverse(t, t + n);                         // tags in order
-  std::memmove(t + tag_bytes, t + n, arg_bytes);  // A to its place (tag_bytes > n)
-  std::memmove(t + 1, t, n);
+  if (pos_ + tag_bytes <= cap_ - n) {
+    // Usual case: A moved up does not reach R. Move A, then copy the tags out of R.
+    std::memmove(t + tag_bytes, t, arg_bytes);
+    for (std::size_t i = 0; i < n; ++i) t[1 + i] = buf_[cap_ - 1 - i];
+  } else {
+    // Nearly full: A moved up would overwrite R. Rotate R to the front (in place, no
+    // allocation; only here, it costs a pass over A), put the tags in order, then move A
+    // up to leave exactly the tag string's room before it.
+    std::rotate(t, buf_ + cap_ - n, buf_ + cap_);  // R, A, free
+    std::reverse(t, t + n);                         // tags in order
+    std::memmove(t + tag_bytes, t + n, arg_bytes);  // A to its place (tag_bytes > n)
+    std::memmove(t + 1, t, n);
+  }
   t[0] = ',';
   std::memset(t + 1 + n, 0, tag_bytes - 1 - n);
   pos_ = args_at_ + tag_bytes + arg_bytes;
