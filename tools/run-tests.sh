@@ -4,7 +4,8 @@
 #
 #   tools/run-tests.sh [stage...]   (default: native fuzz aarch64 armhf; asan on request)
 #     native   Release build, warnings as errors, every CTest test (unit, integration,
-#              soak, packaging, ...)
+#              soak, packaging incl. the .deb), then the .deb installed with apt, checked
+#              and purged (tools/check-deb-install.sh; as root only)
 #     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #              (soak at 20 000 frames, no benchmarks)
 #     fuzz     every libFuzzer target (one per parser, clang), FUZZ_SECONDS each (default 60)
@@ -51,6 +52,9 @@ stage_native() {
   cmake --preset ci -G Ninja
   cmake --build --preset ci -j"$JOBS"
   ctest --preset ci -j"$JOBS" | count_tests
+  # The amd64 .deb installed with apt, checked as installed (binary, conffile, unit, a
+  # real run) and purged again; skipped when not root or myoface is already installed.
+  tools/check-deb-install.sh build
 }
 
 stage_asan() {
