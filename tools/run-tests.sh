@@ -86,10 +86,9 @@ stage_fuzz() {
 # (The OSC tests used to be left out: Debian's arm64 liboscpack aborts, its osc::int32
 # is 8 bytes; the sinks now use their own OSC codec, oscpack is test-only and its
 # cross-check skips itself there.)
-# Left out, an open bug found by running it under emulation (issue 7 report):
-#  * DefaultRig.IsItsSourceJsonCompiled: the embedded rig is compiled by the x86-64 host
-#    rigc and the aarch64 rigc compiles the same JSON to a blob differing in ~2800 bytes
-#    (float last bits), so byte equality only holds natively.
+# Every suite runs (benchmarks are not built for the targets). DefaultRig.IsItsSourceJsonCompiled
+# compares the embedded rig (compiled by the build machine's rigc) with the target's own
+# compile by structure and to float rounding there: the two libms differ in last bits.
 stage_aarch64() {
   tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
   # Only what runs or ships is built (install does not depend on "all" for the .deb test).
@@ -97,9 +96,8 @@ stage_aarch64() {
   local targets=(tools/all)
   for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
   cmake --build build-aarch64 -j"$JOBS" --target "${targets[@]}"
-  local open='DefaultRig\.IsItsSourceJsonCompiled'
   for d in "${dirs[@]}"; do
-    MYOFACE_SOAK_FRAMES=20000 ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" -E "$open" --output-on-failure \
+    MYOFACE_SOAK_FRAMES=20000 ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" --output-on-failure \
       --no-tests=error --timeout 900 | count_tests
   done
 }

@@ -13,6 +13,11 @@ myoface_add_test(test_waters_conformance waters_conformance_test.cpp
   LIBS myoface_rigc LABELS tools waters conformance)
 myoface_add_test(test_rig_roundtrip rig_roundtrip_test.cpp
   LIBS myoface_rigc myoface_default_rig LABELS unit tools)
+# The embedded default rig is compiled by the build machine's rigc; a cross-built test's
+# rigc runs on the target, whose libm may round the last bit of a float differently.
+if(CMAKE_CROSSCOMPILING)
+  target_compile_definitions(test_rig_roundtrip PRIVATE MYOFACE_TEST_CROSS_BUILD=1)
+endif()
 if(TARGET myoface)
   myoface_add_test(test_cli_rig cli_test.cpp LIBS myoface_rigc LABELS tools cli)
   target_compile_definitions(test_cli_rig PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")

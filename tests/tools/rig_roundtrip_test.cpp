@@ -153,13 +153,40 @@ TEST(DefaultRig, IsItsSourceJsonCompiled) {
   RigSource src;
   Status st = LoadRigJson(source, &src);
   ASSERT_TRUE(st.ok()) << st.message();
-  EXPECT_EQ(std::vector<uint8_t>(blob, blob + size), Compile(src))
+  const std::vector<uint8_t> compiled = Compile(src);
+#ifndef MYOFACE_TEST_CROSS_BUILD
+  // Natively the build's rigc and this test run the same code on the same libm: bytes.
+  EXPECT_EQ(std::vector<uint8_t>(blob, blob + size), compiled)
       << "the embedded rig is stale or differs from " << DefaultRigSourceName();
-  LoadedRig loaded;
+#endif
+  LoadedRig loaded, fresh;
   st = LoadRigBlob(std::vector<uint8_t>(blob, blob + size), "default", &loaded);
   ASSERT_TRUE(st.ok()) << st.message();
   EXPECT_EQ(loaded.rig()->name(), src.name);
   EXPECT_EQ(loaded.rig()->num_vertices(), src.vertices.size());
+  // Everywhere (also when cross-built, where the embedded blob came from the build
+  // machine): the same structure exactly and the same numbers to float rounding.
+  ASSERT_TRUE(LoadRigBlob(compiled, "fresh", &fresh).ok());
+  const Rig& a = *loaded.rig();
+  const Rig& b = *fresh.rig();
+  ASSERT_EQ(a.num_vertices(), b.num_vertices());
+  ASSERT_EQ(a.num_triangles(), b.num_triangles());
+  ASSERT_EQ(a.num_muscles(), b.num_muscles());
+  ASSERT_EQ(a.num_feature_points(), b.num_feature_points());
+  ASSERT_EQ(a.num_expressions(), b.num_expressions());
+  EXPECT_EQ(0, std::memcmp(a.triangles(), b.triangles(), 3 * sizeof(uint32_t) * a.num_triangles()));
+  for (uint32_t i = 0; i < 3 * a.num_vertices(); ++i)
+    ASSERT_NEAR(a.neutral_xyz()[i], b.neutral_xyz()[i], 1e-4f) << "coordinate " << i;
+  for (int m = 0; m < a.num_muscles(); ++m) {
+    uint32_t na = 0, nb = 0;
+    const InfluenceEntry* ea = a.influence(m, &na);
+    const InfluenceEntry* eb = b.influence(m, &nb);
+    ASSERT_EQ(na, nb) << "muscle " << m;
+    for (uint32_t k = 0; k < na; ++k) {
+      ASSERT_EQ(ea[k].vertex, eb[k].vertex) << "muscle " << m;
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(ea[k].d[c], eb[k].d[c], 1e-5f) << "muscle " << m;
+    }
+  }
 }
 
 TEST_F(RigRoundTrip, BadFilesAreReportedByName) {
