@@ -16,7 +16,7 @@ RecordFile::~RecordFile() {
   }
 }
 
-Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log_ctx) {
+void RecordFile::Begin(const char* what, LogFn log, void* log_ctx) {
   if (fd_ >= 0) (void)Close();
   stats_ = RecordStats{};
   used_ = 0;
@@ -24,6 +24,10 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
   what_ = what != nullptr ? what : "record";
   log_ = log;
   log_ctx_ = log_ctx;
+}
+
+Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log_ctx) {
+  Begin(what, log, log_ctx);
   if (path == nullptr || path[0] == '\0') {
     return Status::Error(StatusCode::kInvalidArgument, "%s: empty output path", what_);
   }
@@ -40,13 +44,7 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
 }
 
 Status RecordFile::OpenStandardOutput(const char* what, LogFn log, void* log_ctx) {
-  if (fd_ >= 0) (void)Close();
-  stats_ = RecordStats{};
-  used_ = 0;
-  reported_ = false;
-  what_ = what != nullptr ? what : "record";
-  log_ = log;
-  log_ctx_ = log_ctx;
+  Begin(what, log, log_ctx);
   const int fd = ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 0);
   if (fd < 0) return Status::Error(StatusCode::kIoError, "%s: standard output: %s", what_, std::strerror(errno));
   std::snprintf(path_, sizeof path_, "stdout");

@@ -52,6 +52,8 @@ class RecordFile {
   const char* path() const { return path_; }
 
  private:
+  /// Closes any open file and resets stats and the name/log for a new Open*.
+  void Begin(const char* what, LogFn log, void* log_ctx);
   void Fail(int err, std::size_t dropped);
 
   int fd_ = -1;
