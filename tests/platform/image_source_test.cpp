@@ -19,6 +19,20 @@ std::vector<uint8_t> Pgm(int width, int height, uint8_t marker) {
   return bytes;
 }
 
+// Next() skips the next file: its name and (when given) the reason are in the message.
+void ExpectSkipped(ImageSource* source, GrayView* view, Status* why, const char* name,
+                   const char* reason) {
+  EXPECT_EQ(source->Next(view, why), FrameResult::kSkipped) << name;
+  EXPECT_NE(std::strstr(why->message(), name), nullptr) << why->message();
+  if (reason != nullptr) {
+    EXPECT_NE(std::strstr(why->message(), reason), nullptr) << why->message();
+  }
+}
+
+std::string CorpusFile(const char* name) {
+  return std::string(MYOFACE_SOURCE_DIR) + "/tests/fuzz/corpus/image_source/" + name;
+}
+
 TEST(ImageSource, PgmPixelsAreExact) {
   const std::string dir = test::ScratchDir("pgm");
   test::WriteBytes(dir + "/a.pgm", Pgm(5, 3, 7));
@@ -154,10 +168,8 @@ TEST(ImageSource, CorruptPngIsSkippedNamingTheFile) {
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_cut.png"), nullptr) << why.message();
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "b_text.png"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_cut.png", nullptr);
+  ExpectSkipped(&source, &view, &why, "b_text.png", nullptr);
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.data[0], 5);
 }
@@ -184,9 +196,7 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_bad_dht.jpg"), nullptr) << why.message();
-  EXPECT_NE(std::strstr(why.message(), "Huffman"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_bad_dht.jpg", "Huffman");
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.data[0], 9);
 }
@@ -198,16 +208,13 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
 TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
   const std::string dir = test::ScratchDir("dht_before_sof");
   test::WriteBytes(dir + "/a_bad_dht.jpg",
-                   test::ReadBytes(std::string(MYOFACE_SOURCE_DIR) +
-                                   "/tests/fuzz/corpus/image_source/regression_dht_before_sof.jpg"));
+                   test::ReadBytes(CorpusFile("regression_dht_before_sof.jpg")));
   test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 8));
   ImageSource source(dir);
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_bad_dht.jpg"), nullptr) << why.message();
-  EXPECT_NE(std::strstr(why.message(), "Huffman"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_bad_dht.jpg", "Huffman");
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.data[0], 8);
 }
@@ -218,17 +225,14 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
 // The check must reject the file before stb sees it; real baseline JPEGs still decode.
 TEST(ImageSource, JpegScanWithAnUndefinedHuffmanTableIsSkipped) {
   const std::string dir = test::ScratchDir("undefined_dht");
-  const std::string corpus = std::string(MYOFACE_SOURCE_DIR) + "/tests/fuzz/corpus/image_source/";
   test::WriteBytes(dir + "/a_undefined_table.jpg",
-                   test::ReadBytes(corpus + "regression_jpeg_scan_undefined_huffman_table.jpg"));
-  test::WriteBytes(dir + "/b_real.jpg", test::ReadBytes(corpus + "color_32x32.jpg"));
+                   test::ReadBytes(CorpusFile("regression_jpeg_scan_undefined_huffman_table.jpg")));
+  test::WriteBytes(dir + "/b_real.jpg", test::ReadBytes(CorpusFile("color_32x32.jpg")));
   ImageSource source(dir);
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_undefined_table.jpg"), nullptr) << why.message();
-  EXPECT_NE(std::strstr(why.message(), "no DHT defined"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_undefined_table.jpg", "no DHT defined");
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
   EXPECT_EQ(view.width, 32);
 }
@@ -247,10 +251,8 @@ TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_zero_height.pgm"), nullptr) << why.message();
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "b_zero_width.pgm"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_zero_height.pgm", nullptr);
+  ExpectSkipped(&source, &view, &why, "b_zero_width.pgm", nullptr);
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.width, 4);
   EXPECT_EQ(view.data[0], 6);
@@ -262,16 +264,13 @@ TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {
 TEST(ImageSource, PngChunkLongerThanTheFileIsSkippedBeforeDecoding) {
   const std::string dir = test::ScratchDir("png_chunk");
   test::WriteBytes(dir + "/a_huge_idat.png",
-                   test::ReadBytes(std::string(MYOFACE_SOURCE_DIR) +
-                                   "/tests/fuzz/corpus/image_source/regression_png_huge_idat.png"));
+                   test::ReadBytes(CorpusFile("regression_png_huge_idat.png")));
   test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 4));
   ImageSource source(dir);
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
   Status why;
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "a_huge_idat.png"), nullptr) << why.message();
-  EXPECT_NE(std::strstr(why.message(), "chunk"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "a_huge_idat.png", "chunk");
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.data[0], 4);
 }
@@ -297,9 +296,7 @@ TEST(ImageSource, PnmHeaderNumberOverflowingAnIntAnd16BitPpmAreSkipped) {
     EXPECT_NE(std::strstr(why.message(), name), nullptr) << why.message();
     EXPECT_NE(std::strstr(why.message(), "2147483647"), nullptr) << why.message();
   }
-  EXPECT_EQ(source.Next(&view, &why), FrameResult::kSkipped);
-  EXPECT_NE(std::strstr(why.message(), "c_16bit.ppm"), nullptr) << why.message();
-  EXPECT_NE(std::strstr(why.message(), "16-bit PPM"), nullptr) << why.message();
+  ExpectSkipped(&source, &view, &why, "c_16bit.ppm", "16-bit PPM");
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
   EXPECT_EQ(view.data[0], 3);
 }
