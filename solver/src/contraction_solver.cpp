@@ -111,6 +111,11 @@ struct ContractionSolver::Impl {
   int nz_muscles[kMaxLandmarks * kMaxMuscles] = {};
 
   // Eq. (4) baseline: the feature point and its per-unit xy displacement per muscle.
+  // How far each muscle's own Jacobian column turns over its range, relative to its size:
+  // 0 for the linear kinds, ~ the angle range (radians) for a rotation kind (probed at
+  // Init). A step of d (fraction of the range) is then linear to within ~ curvature * d.
+  float curvature[kMaxMuscles] = {};
+
   int eq4_point[kMaxMuscles] = {};
   float eq4_dir[kMaxMuscles * 2] = {};
 
@@ -234,6 +239,9 @@ struct ContractionSolver::Impl {
     return InvalidReason::kNone;
   }
 
+  // Bounded solves per Gauss-Newton iteration while two-sided muscles cross rest.
+  static constexpr int kSidePasses = 3;
+
   // Pose + bounded least squares. A rigid-weighted pose step starts each frame; then each
   // of the fixed number of iterations re-evaluates the model at the current c (rotation
   // kinds re-linearised) and solves the bounded problem, either for the contractions and a
@@ -284,16 +292,22 @@ struct ContractionSolver::Impl {
       // Warm-started, the reweighting and noise come from the previous frame and stay
       // fixed, so each frame is one convex problem (Gauss-Newton converges as without the
       // prior); cold, they are refreshed from each iterate.
-      AddSparsity(penalised ? config.sparsity * noise : 0.0f, use_prev ? prev_c : c_out);
+      const float prior_weight = penalised ? config.sparsity * noise : 0.0f;
+      const float* c_ref = use_prev ? prev_c : c_out;
+      AddSparsity(prior_weight, c_ref);
       c.resize(nx);
       for (int m = 0; m < M; ++m) c[m] = c_out[m];
       for (int j = M; j < nx; ++j) c[j] = 0.0f;
-      stats.qp_iterations += qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations).iterations;
       stats.iterations = it + 1;
-      // A two-sided muscle held at rest by the prior crosses to its other side next
-      // iteration if the data pull that way harder than the prior's slope there.
+      // A two-sided muscle held at rest by the prior crosses to its other side if the data
+      // pull that way harder than the prior's slope there. The crossing is a property of
+      // this linearised problem, so it is solved again at once with the side flipped
+      // (warm-started from its answer) rather than in another Gauss-Newton iteration.
       bool crossed = false;
-      if (penalised) {
+      for (int pass = 0; pass < kSidePasses; ++pass) {
+        stats.qp_iterations += qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations).iterations;
+        crossed = false;
+        if (!penalised) break;
         for (int m = 0; m < M; ++m) {
           if (l1_sign[m] != 0.0f || c[m] != rest[m]) continue;
           const float grad = H.row(m).head(nx).dot(c.head(nx)) - (g[m] + l1_term[m]);
@@ -303,10 +317,16 @@ struct ContractionSolver::Impl {
             crossed = true;
           }
         }
+        if (!crossed) break;
+        for (int m = 0; m < M; ++m) g[m] += l1_term[m];  // back to the data term
+        AddSparsity(prior_weight, c_ref);
       }
-      float change = 0.0f;  // largest contraction change as a fraction of its range
+      float change = 0.0f;            // largest contraction change as a fraction of its range
+      float nonlinear_step = 0.0f;    // largest curvature * change: the step's own error
       for (int m = 0; m < M; ++m) {
-        change = std::max(change, std::fabs(c[m] - c_out[m]) / range[m]);
+        const float d = std::fabs(c[m] - c_out[m]) / range[m];
+        change = std::max(change, d);
+        nonlinear_step = std::max(nonlinear_step, curvature[m] * d);
         c_out[m] = c[m];
       }
       if (joint) {
@@ -321,19 +341,45 @@ struct ContractionSolver::Impl {
       }
       // Converged (Gauss-Newton step below tolerance): the remaining iterations would not
       // move the answer, so stop early (the usual case when warm-started from a frame).
-      float pose_step = 0.0f;
+      float pose_step = 0.0f, rotation_step = 0.0f;
       if (joint) {
+        rotation_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(), std::fabs(c[M + 3]));
         pose_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(),
                              std::max(std::fabs(c[M + 3]), std::fabs(c[M + 4]) + std::fabs(c[M + 5])));
       }
       const bool converged = change < config.convergence_tol && pose_step < config.convergence_tol &&
                              !crossed && (have_noise || config.sparsity == 0.0f);
-      const bool last = converged || it + 1 == config.alternations;
+      // Warm-started, the frame's problem is the previous one moved a little (its prior
+      // weights fixed: one convex problem). The image points are linear in the shift and
+      // in the linear-kind contractions; the head rotation and scale (which multiply
+      // everything) and the rotation kinds such as the jaw are not, and a Gauss-Newton
+      // step leaves an error of about (step x curvature) times the step. When that is
+      // small, the step is taken as the answer and the next frame starts from it; one more
+      // iteration would only confirm it (and cost as much again).
+      const bool warm_small = joint && use_prev && !crossed && have_noise &&
+                              rotation_step < config.warm_step_tol && nonlinear_step < config.warm_step_tol;
+      const bool last = converged || warm_small || it + 1 == config.alternations;
       Evaluate(c_out, !last || !joint);
       if (!joint) solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
       if (last) break;
     }
+    // The noise estimate the next frame's prior uses: the weighted residual at the answer.
+    if (stats.iterations > 0) noise_var = WeightedRss() / std::max(1, 2 * n_used - nx);
     return InvalidReason::kNone;
+  }
+
+  // sum_i w_fit ((u_i - t) / s - (R X_i)_xy)^2 at the current pose and xyz: the data term
+  // of the contraction step, in model units (as BuildSystem's rss).
+  float WeightedRss() const {
+    float rss = 0.0f;
+    const float inv_s = 1.0f / pose.s;
+    for (int i = 0; i < n_used; ++i) {
+      const float* X = xyz + 3 * used_point[i];
+      const Eigen::Vector3f Y = pose.R * Eigen::Vector3f(X[0], X[1], X[2]);
+      const float du = (u[i] - pose.t.x()) * inv_s - Y.x(), dv = (v[i] - pose.t.y()) * inv_s - Y.y();
+      rss += w_fit[i] * (du * du + dv * dv);
+    }
+    return rss;
   }
 
   // The normal equations of the linearised system at (c_out, pose), residuals in model
@@ -630,6 +676,7 @@ Status ValidateConfig(const SolverConfig& c) {
   if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");
   if (c.pose_iterations < 1 || c.pose_iterations > 50) return bad("pose_iterations", c.pose_iterations, "1..50");
   if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol)) return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
+  if (!(c.warm_step_tol >= 0.0f) || !Finite(c.warm_step_tol)) return bad("warm_step_tol", c.warm_step_tol, "finite and >= 0");
   if (c.qp_max_iterations < 1 || c.qp_max_iterations > 100000) return bad("qp_max_iterations", c.qp_max_iterations, "1..100000");
   if (c.min_valid_landmarks < 4) return bad("min_valid_landmarks", c.min_valid_landmarks, ">= 4 (the pose needs 4 points)");
   if (!(c.min_face_size_px > 0.0f) || !Finite(c.min_face_size_px)) return bad("min_face_size_px", c.min_face_size_px, "> 0");
@@ -780,6 +827,32 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
       }
     }
     s.nz_start[s.L] = count;
+  }
+  // How non-linear the model is in each muscle by itself: moving it from rest to its far
+  // bound turns its own Jacobian column (a rotation kind's tangent turns with the angle;
+  // a linear kind's column stays). A linear kind's coupling with a rotation kind (which
+  // turns its displacement) is of the order of the rotation's step, covered by it.
+  {
+    const std::size_t n = static_cast<std::size_t>(3 * s.L) * s.M;
+    s.Evaluate(s.rest, true);
+    const std::vector<float> j_rest(s.jac, s.jac + n);
+    float scale = 0.0f;
+    for (float x : j_rest) scale = std::max(scale, std::fabs(x));
+    float probe[kMaxMuscles];
+    for (int m = 0; m < s.M; ++m) {
+      for (int q = 0; q < s.M; ++q) probe[q] = s.rest[q];
+      probe[m] = s.hi[m] - s.rest[m] >= s.rest[m] - s.lo[m] ? s.hi[m] : s.lo[m];
+      s.Evaluate(probe, true);
+      float diff = 0.0f, size = 0.0f;
+      for (std::size_t row = 0; row < static_cast<std::size_t>(3 * s.L); ++row) {
+        const std::size_t i = row * s.M + m;
+        diff = std::max(diff, std::fabs(s.jac[i] - j_rest[i]));
+        size = std::max(size, std::fabs(j_rest[i]));
+      }
+      // Rounding-level differences are no curvature; a column that is 0 at rest but not at
+      // the bound counts as fully non-linear.
+      s.curvature[m] = diff <= 1e-5f * scale ? 0.0f : diff / std::max(size, diff);
+    }
   }
   // Eq. (4): each muscle's feature point is the mapped point it moves most (in the image
   // plane of a frontal view), at rest.

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 
 namespace myoface::solver_detail {
 
@@ -33,17 +32,30 @@ bool FitAffinePose(const PoseFitInput& in, WeakPose* pose) {
   Eigen::Matrix<float, 2, 3> M;
   M.row(0) = pu.head<3>().transpose();
   M.row(1) = pv.head<3>().transpose();
-  Eigen::JacobiSVD<Eigen::Matrix<float, 2, 3>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector2f sv = svd.singularValues();
-  if (!(sv[1] > 1e-6f * sv[0])) return false;
-  // Closest matrix with orthonormal rows: U [I 0] V'.
-  const Eigen::Matrix<float, 2, 3> rows = svd.matrixU() * svd.matrixV().leftCols<2>().transpose();
+  // Closest matrix with orthonormal rows (the polar factor U V' of M's SVD), in closed
+  // form for 2 rows: Q = (M M')^(-1/2) M. With S = M M' = [a b; b c] and d = det S,
+  // sqrt(S) = (S + sqrt(d) I) / sqrt(a + c + 2 sqrt(d)); the singular values of M are
+  // the square roots of S's eigenvalues and sum to sqrt(a + c + 2 sqrt(d)). (Eigen's
+  // JacobiSVD did this before: same result, but the heaviest template in the solver.)
+  const double a = M.row(0).cast<double>().squaredNorm(), c = M.row(1).cast<double>().squaredNorm();
+  const double b = M.row(0).cast<double>().dot(M.row(1).cast<double>());
+  const double det = a * c - b * b;
+  if (!(det > 0.0) || !std::isfinite(det)) return false;
+  const double half_gap = std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+  const double lambda_max = 0.5 * (a + c) + half_gap, lambda_min = det / lambda_max;
+  // sv[1] > 1e-6 sv[0], as singular values.
+  if (!(lambda_min > 1e-12 * lambda_max)) return false;
+  const double sd = std::sqrt(det), sv_sum = std::sqrt(a + c + 2.0 * sd);
+  Eigen::Matrix2d inv_sqrt;
+  inv_sqrt << c + sd, -b, -b, a + sd;
+  inv_sqrt /= sv_sum * sd;
+  const Eigen::Matrix<float, 2, 3> rows = (inv_sqrt * M.cast<double>()).cast<float>();
   Eigen::Matrix3f R;
   R.row(0) = rows.row(0);
   R.row(1) = rows.row(1);
   R.row(2) = rows.row(0).cross(rows.row(1));
   pose->R = R;
-  pose->s = 0.5f * (sv[0] + sv[1]);
+  pose->s = static_cast<float>(0.5 * sv_sum);
   pose->t = Eigen::Vector2f(pu[3], pv[3]);
   return std::isfinite(pose->s) && pose->R.allFinite() && pose->t.allFinite();
 }
@@ -65,6 +77,7 @@ float RefinePose(const PoseFitInput& in, int iterations, WeakPose* pose) {
       const float rv = s * Y.y() + pose->t.y() - in.v[i];
       wr2 += w * (ru * ru + rv * rv);
       wsum += w;
+      if (it == iterations) continue;  // the last pass only measures the residual
       // d(w x Y)/dw = -[Y]x ; rows x and y of it.
       Eigen::Matrix<float, 6, 1> ju, jv;
       ju << 0.0f, s * Y.z(), -s * Y.y(), Y.x(), 1.0f, 0.0f;

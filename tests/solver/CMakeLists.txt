@@ -40,6 +40,10 @@ if(MYOFACE_BUILD_BENCHMARKS)
   target_include_directories(bench_solver PRIVATE ${MYOFACE_SOLVER_SRC_DIR})
   target_link_libraries(bench_solver PRIVATE myoface_test_synthetic_face myoface_test_alloc
                         Eigen3::Eigen benchmark::benchmark myoface_warnings)
+  if(TARGET myoface_runtime AND TARGET myoface_default_rig)
+    target_link_libraries(bench_solver PRIVATE myoface_runtime myoface_default_rig)
+    target_compile_definitions(bench_solver PRIVATE MYOFACE_BENCH_DEFAULT_RIG)
+  endif()
 endif()
 
 # The same accuracy checks on the project's default rig through the core's binding.

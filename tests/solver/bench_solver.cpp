@@ -1,7 +1,8 @@
 // bench_solver: per-frame cost of the solver on the synthetic face (68 landmarks, 31
-// muscles incl. one rotation kind), and the contraction step alone done two ways: the
+// muscles incl. one rotation kind) and on the default rig (when the runtime is built), and the contraction step alone done two ways: the
 // fixed-size normal equations + exact active-set QP used by the solver, and a generic
 // Eigen::MatrixXf + ColPivHouseholderQR + clamp. Allocations per iteration are counted.
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <vector>
@@ -10,6 +11,12 @@
 #include <benchmark/benchmark.h>
 
 #include "alloc_counter.h"
+#ifdef MYOFACE_BENCH_DEFAULT_RIG
+#include "myoface/runtime/arena.h"
+#include "myoface/runtime/default_rig.h"
+#include "myoface/runtime/rig_loader.h"
+#include "myoface/runtime/rig_solver_binding.h"
+#endif
 #include "box_qp.h"
 #include "myoface/solver/contraction_solver.h"
 #include "solver_test_frames.h"
@@ -74,6 +81,106 @@ void SolveFrames(benchmark::State& state, SolverMethod method, bool smoothing) {
   state.counters["gn_iters"] = iterations / state.iterations();
   state.counters["qp_iters"] = qp_iterations / state.iterations();
 }
+
+#ifdef MYOFACE_BENCH_DEFAULT_RIG
+// The same on the compiled-in default rig through the runtime's RigSolverBinding (what
+// `myoface run` solves): a smooth 64-frame sequence made from the rig itself -- a smile
+// building up, the jaw opening, the head turning -- projected at ~200 px, 0.5 px noise.
+struct DefaultRigModel {
+  std::vector<unsigned char> rig_buffer, binding_buffer;
+  std::unique_ptr<Arena> rig_arena, binding_arena;
+  const Rig* rig = nullptr;
+  RigSolverBinding binding;
+  bool Load() {
+    size_t size = 0, rig_bytes = 0;
+    const uint8_t* blob = DefaultRigBlob(&size);
+    if (!RigArenaBytes(blob, size, &rig_bytes).ok()) return false;
+    rig_buffer.assign(rig_bytes + 64, 0);
+    rig_arena = std::make_unique<Arena>(rig_buffer.data(), rig_buffer.size());
+    if (!LoadRig(blob, size, rig_arena.get(), &rig).ok()) return false;
+    binding_buffer.assign(RigSolverBinding::ArenaBytes(*rig) + 256, 0);
+    binding_arena = std::make_unique<Arena>(binding_buffer.data(), binding_buffer.size());
+    return binding.Init(*rig, binding_arena.get()).ok();
+  }
+};
+
+std::unique_ptr<Landmarks[]> MakeDefaultRigSequence(const SolverModel& model, const Rig& rig) {
+  auto frames = std::make_unique<Landmarks[]>(kFrames);
+  std::mt19937 rng(23);
+  std::normal_distribution<float> gauss(0.0f, 0.5f);
+  const int M = model.num_muscles, L = model.num_points;
+  const int happy = rig.FindExpression("happiness");
+  std::vector<float> c(M), xyz(3 * L);
+  // Face width of the neutral landmarks -> ~200 px.
+  float xmin = 1e30f, xmax = -1e30f;
+  for (int k = 0; k < L; ++k) {
+    xmin = std::min(xmin, model.neutral_xyz[3 * k]);
+    xmax = std::max(xmax, model.neutral_xyz[3 * k]);
+  }
+  const float scale = 200.0f / (xmax - xmin);
+  for (int f = 0; f < kFrames; ++f) {
+    const float phase = f / static_cast<float>(kFrames);
+    for (int m = 0; m < M; ++m) {
+      c[m] = happy >= 0 ? phase * rig.expression_contractions(happy)[m] : 0.0f;
+      c[m] = std::max(model.lo[m], std::min(model.hi[m], c[m]));
+    }
+    if (model.jaw_open_muscle >= 0) c[model.jaw_open_muscle] = 0.3f * phase * model.hi[model.jaw_open_muscle];
+    model.evaluate(model.evaluate_ctx, c.data(), xyz.data(), nullptr);
+    test::TruePose pose;
+    pose.yaw_deg = -15.0f + 30.0f * phase;
+    pose.pitch_deg = 5.0f;
+    const Eigen::Matrix3f R = test::RotationOf(pose);
+    Landmarks& lm = frames[f];
+    lm.count = 68;
+    lm.success = true;
+    for (int i = 0; i < 68; ++i) lm.confidence[i] = 0.0f;
+    for (int k = 0; k < L; ++k) {
+      const int li = model.landmark_index[k];
+      if (li < 0 || li >= 68) continue;
+      const Eigen::Vector3f Y = R * Eigen::Vector3f(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]);
+      lm.x_px[li] = scale * Y.x() + 320.0f + gauss(rng);
+      lm.y_px[li] = scale * Y.y() + 240.0f + gauss(rng);
+      lm.confidence[li] = 1.0f;
+    }
+  }
+  return frames;
+}
+
+void BM_SolveFrame_DefaultRig_Smoothed(benchmark::State& state) {
+  auto rig = std::make_unique<DefaultRigModel>();
+  if (!rig->Load()) {
+    state.SkipWithError("default rig not available");
+    return;
+  }
+  const SolverModel& model = rig->binding.model();
+  ContractionSolver solver;
+  if (!solver.Init(model, SolverConfig()).ok()) {
+    state.SkipWithError("init failed");
+    return;
+  }
+  auto frames = MakeDefaultRigSequence(model, *rig->rig);
+  auto out = std::make_unique<FaceState>();
+  int f = 0;
+  double t = 0, iterations = 0;
+  test::AllocCounter counter;
+  for (auto _ : state) {
+    Landmarks& lm = frames[f];
+    lm.time_s = t;
+    t += 1.0 / 30;
+    solver.Solve(lm, out.get());
+    iterations += solver.last_stats().iterations;
+    benchmark::DoNotOptimize(out->contraction[0]);
+    f = (f + 1) % kFrames;
+  }
+  state.counters["allocs_per_frame"] =
+      benchmark::Counter(static_cast<double>(counter.count()) / state.iterations());
+  state.counters["valid"] = out->valid ? 1 : 0;
+  state.counters["gn_iters"] = iterations / state.iterations();
+  state.counters["muscles"] = model.num_muscles;
+  state.counters["points"] = model.num_points;
+}
+BENCHMARK(BM_SolveFrame_DefaultRig_Smoothed);
+#endif
 
 void BM_SolveFrame_Lsq_Smoothed(benchmark::State& s) { SolveFrames(s, SolverMethod::kBoundedLeastSquares, true); }
 void BM_SolveFrame_Lsq_Raw(benchmark::State& s) { SolveFrames(s, SolverMethod::kBoundedLeastSquares, false); }

@@ -2,6 +2,7 @@
 // calibration, expressions/AUs, smoothing, the eq. (4) baseline, Init validation.
 #include "myoface/solver/contraction_solver.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -250,6 +251,66 @@ TEST_F(SolverTest, TemporalPriorAndWarmStartKeepASteadyFaceSteady) {
     prev = st_->contraction[2];
   }
   EXPECT_LT(jitter_with, 0.5 * jitter_without);
+}
+
+TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
+  // A warm-started frame takes the first small Gauss-Newton step as its answer
+  // (warm_step_tol). Checked against the same solver iterated to a tight tolerance
+  // (warm_step_tol = 0, up to 10 iterations) on a moving face: a smile and the jaw (the
+  // rotation kind) building up and relaxing, a two-sided muscle swinging through rest,
+  // the head turning +-20 deg and nodding, 0.5 px noise. Both see the same frames.
+  SolverConfig fast = NoSmoothing();
+  SolverConfig exact = NoSmoothing();
+  exact.warm_step_tol = 0.0f;
+  exact.alternations = 10;
+  exact.convergence_tol = 1e-5f;
+  ContractionSolver a, b;
+  ASSERT_TRUE(a.Init(face_.model(), fast).ok());
+  ASSERT_TRUE(b.Init(face_.model(), exact).ok());
+  auto sb = std::make_unique<FaceState>();
+  std::mt19937 rng(Seed());
+  const float* lo = face_.model().lo;
+  const float* hi = face_.model().hi;
+  int two_sided = -1;
+  for (int m = 0; m < kM && two_sided < 0; ++m) two_sided = lo[m] < 0.0f && hi[m] > 0.0f ? m : -1;
+  ASSERT_GE(two_sided, 0) << "the synthetic face has no two-sided muscle";
+  double worst_c = 0, worst_deg = 0, iters_a = 0, iters_b = 0;
+  constexpr int kFrames = 300;
+  for (int f = 0; f < kFrames; ++f) {
+    const float t = f / 30.0f;
+    const float wave = 0.5f - 0.5f * std::cos(t * 1.7f);
+    float c[kM] = {};
+    c[0] = 0.7f * wave * hi[0];
+    c[3] = 0.4f * wave * hi[3];
+    c[SyntheticFace::kJaw] = 0.5f * wave * hi[SyntheticFace::kJaw];
+    c[two_sided] = 0.6f * std::sin(t * 2.3f) * (std::sin(t * 2.3f) > 0 ? hi[two_sided] : -lo[two_sided]);
+    TruePose pose;
+    pose.yaw_deg = 20.0f * std::sin(t * 0.9f);
+    pose.pitch_deg = 8.0f * std::sin(t * 1.3f);
+    RenderFace(face_, c, pose, nullptr, 0.5f, &rng, lm_.get());
+    lm_->time_s = t;
+    ASSERT_TRUE(a.Solve(*lm_, st_.get()).ok());
+    ASSERT_TRUE(b.Solve(*lm_, sb.get()).ok());
+    ASSERT_TRUE(st_->valid && sb->valid) << "frame " << f;
+    // Frame 0 is solved cold (no previous frame): there the shortcut does not apply and
+    // the two differ only by their iteration caps (3 vs 10 reweighting iterations).
+    if (f == 0) continue;
+    iters_a += a.last_stats().iterations;
+    iters_b += b.last_stats().iterations;
+    for (int m = 0; m < kM; ++m) {
+      worst_c = std::max(worst_c, std::fabs(static_cast<double>(st_->contraction[m] - sb->contraction[m])) / (hi[m] - lo[m]));
+    }
+    const Eigen::Quaternionf qa(st_->pose.quat_wxyz[0], st_->pose.quat_wxyz[1], st_->pose.quat_wxyz[2], st_->pose.quat_wxyz[3]);
+    worst_deg = std::max(worst_deg, test::AngleBetweenDeg(qa.toRotationMatrix(), sb->pose.quat_wxyz) + 0.0);
+  }
+  std::printf("largest difference: contraction %.5f of range, pose %.4f deg; iterations per frame %.2f vs %.2f\n",
+              worst_c, worst_deg, iters_a / (kFrames - 1), iters_b / (kFrames - 1));
+  EXPECT_LT(worst_c, 0.003);  // 0.3 % of the range, at 0.5 px noise
+  EXPECT_LT(worst_deg, 0.02);
+  // And the shortcut is really taken: close to one iteration per frame, where iterating
+  // to convergence needs two or more.
+  EXPECT_LT(iters_a / (kFrames - 1), 1.3);
+  EXPECT_GT(iters_b / (kFrames - 1), 1.8);
 }
 
 TEST_F(SolverTest, OneEuroSmoothingReducesJitterAndCanBeOff) {

@@ -60,6 +60,12 @@ struct SolverConfig {
   /// Iterations stop early once a step changes no contraction by more than this fraction
   /// of its range and the pose by less than this (radians, relative scale, model units).
   float convergence_tol = 1e-3f;
+  /// Warm-started from the previous frame (joint_pose), the first Gauss-Newton step is
+  /// the answer when it turns the head by less than this (radians), rescales it by less
+  /// than this fraction and moves every rotation-kind muscle by less than this fraction
+  /// of its range: the error left is of the order of the square of those. 0: always
+  /// iterate to convergence_tol. docs/solver.md has the measured effect.
+  float warm_step_tol = 0.02f;
   /// Gauss-Newton iterations of the pose step in each alternation.
   int pose_iterations = 3;
   /// Iteration cap of the bounded least-squares (active-set) solve.
