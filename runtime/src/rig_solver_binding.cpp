@@ -90,6 +90,27 @@ int CollectAus(const Rig& rig, int* out, int cap) {
   return n;
 }
 
+// Non-zero (feature point, linear muscle) pairs and (feature point, rotation) pairs.
+void CountEntries(const Rig& rig, std::size_t* linear, std::size_t* rotations) {
+  *linear = 0;
+  *rotations = 0;
+  for (int m = 0; m < rig.num_muscles(); ++m) {
+    uint32_t n = 0;
+    const bool rotation = rig.muscle(m).params.kind == MuscleKind::kRotation;
+    const VertexWeight* w = rotation ? rig.rotation_weights(m, &n) : nullptr;
+    const InfluenceEntry* e = rotation ? nullptr : rig.influence(m, &n);
+    for (int k = 0; k < rig.num_feature_points(); ++k) {
+      const uint32_t v = rig.feature_point(k).vertex;
+      if (rotation) {
+        const VertexWeight* hit = FindVertex(w, n, v);
+        *rotations += hit && hit->weight != 0.0f;
+      } else {
+        *linear += FindVertex(e, n, v) != nullptr;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::size_t RigSolverBinding::ArenaBytes(const Rig& rig) {
@@ -98,10 +119,13 @@ std::size_t RigSolverBinding::ArenaBytes(const Rig& rig) {
   const std::size_t R = static_cast<std::size_t>(CountRotations(rig));
   int aus[kMaxActionUnits];
   const std::size_t A = static_cast<std::size_t>(CollectAus(rig, aus, kMaxActionUnits));
-  const std::size_t ints = L + A + R, floats = L + 3 * L + 2 * M + A * M + L * M * 3 + R * L + R * 3;
-  // All 11 arrays hold 4-byte elements: only the first can need padding (up to 3 bytes);
+  std::size_t NL = 0, NR = 0;
+  CountEntries(rig, &NL, &NR);
+  const std::size_t ints = L + A + R + 2 * (L + 1) + NL + NR;
+  const std::size_t floats = L + 3 * L + 2 * M + A * M + 3 * NL + R * L + R * 3;
+  // All 15 arrays hold 4-byte elements: only the first can need padding (up to 3 bytes);
   // the slack below is generous on purpose.
-  return ints * sizeof(int) + floats * sizeof(float) + 10 * 4;
+  return ints * sizeof(int) + floats * sizeof(float) + 14 * 4;
 }
 
 Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindingOptions& options) {
@@ -118,9 +142,12 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
     return Status::Error(StatusCode::kOutOfMemory, "RigSolverBinding: rig uses %d action units, kMaxActionUnits is %d",
                          A, kMaxActionUnits);
   const std::size_t mark = arena->used();
+  std::size_t NL = 0, NR = 0;
+  CountEntries(rig, &NL, &NR);
   int *landmark = nullptr, *au_number = nullptr, *rot_muscle = nullptr;
+  int *lin_start = nullptr, *lin_muscle = nullptr, *rot_start = nullptr, *rot_index = nullptr;
   float *rigid = nullptr, *neutral = nullptr, *lo = nullptr, *hi = nullptr, *au_from = nullptr;
-  float *d_rows = nullptr, *rot_w = nullptr, *rot_axis = nullptr;
+  float *lin_d = nullptr, *rot_w = nullptr, *rot_axis = nullptr;
   Status st;
   const auto take = [&](auto count, auto** p) {
     if (st.ok()) st = arena->AllocateArray(static_cast<std::size_t>(count), p);
@@ -132,7 +159,11 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
   take(M, &hi);
   take(A, &au_number);
   take(A * M, &au_from);
-  take(L * M * 3, &d_rows);
+  take(L + 1, &lin_start);
+  take(NL, &lin_muscle);
+  take(NL * 3, &lin_d);
+  take(L + 1, &rot_start);
+  take(NR, &rot_index);
   take(R, &rot_muscle);
   take(R * L, &rot_w);
   take(R * 3, &rot_axis);
@@ -153,27 +184,43 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
     const RigMuscle& mu = rig.muscle(m);
     lo[m] = mu.range_lo;
     hi[m] = mu.range_hi;
+    if (mu.params.kind != MuscleKind::kRotation) continue;
     uint32_t n = 0;
-    if (mu.params.kind == MuscleKind::kRotation) {
-      const VertexWeight* w = rig.rotation_weights(m, &n);
-      rot_muscle[r] = m;
-      const float* ax = mu.params.axis;
-      const float len = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
-      for (int a = 0; a < 3; ++a) rot_axis[3 * r + a] = ax[a] / len;
-      for (int k = 0; k < L; ++k) {
-        const VertexWeight* hit = FindVertex(w, n, rig.feature_point(k).vertex);
-        rot_w[r * L + k] = hit ? hit->weight : 0.0f;
-      }
-      ++r;
-      continue;
-    }
-    const InfluenceEntry* e = rig.influence(m, &n);
+    const VertexWeight* w = rig.rotation_weights(m, &n);
+    rot_muscle[r] = m;
+    const float* ax = mu.params.axis;
+    const float len = std::sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    for (int a = 0; a < 3; ++a) rot_axis[3 * r + a] = ax[a] / len;
     for (int k = 0; k < L; ++k) {
-      const InfluenceEntry* hit = FindVertex(e, n, rig.feature_point(k).vertex);
-      if (hit)
-        for (int a = 0; a < 3; ++a) d_rows[(std::size_t{static_cast<std::size_t>(k)} * M + m) * 3 + a] = hit->d[a];
+      const VertexWeight* hit = FindVertex(w, n, rig.feature_point(k).vertex);
+      rot_w[r * L + k] = hit ? hit->weight : 0.0f;
+    }
+    ++r;
+  }
+  // Per feature point, the linear muscles that move it (ascending) with their
+  // displacement, and the rotations that turn it (rig order): the rows of the influence
+  // tables are mostly zero at any one point, so Evaluate walks these short lists only.
+  std::size_t nl = 0, nr = 0;
+  for (int k = 0; k < L; ++k) {
+    lin_start[k] = static_cast<int>(nl);
+    rot_start[k] = static_cast<int>(nr);
+    const uint32_t v = rig.feature_point(k).vertex;
+    for (int m = 0; m < M; ++m) {
+      if (rig.muscle(m).params.kind == MuscleKind::kRotation) continue;
+      uint32_t n = 0;
+      const InfluenceEntry* table = rig.influence(m, &n);  // sets n: not in the same call
+      const InfluenceEntry* hit = FindVertex(table, n, v);
+      if (!hit) continue;
+      lin_muscle[nl] = m;
+      for (int a = 0; a < 3; ++a) lin_d[3 * nl + a] = hit->d[a];
+      ++nl;
+    }
+    for (int q = 0; q < R; ++q) {
+      if (rot_w[q * L + k] != 0.0f) rot_index[nr++] = q;
     }
   }
+  lin_start[L] = static_cast<int>(nl);
+  rot_start[L] = static_cast<int>(nr);
   // Each AU is driven equally by the muscles that list it (left and right halves average).
   for (int a = 0; a < A; ++a) {
     au_number[a] = aus[a];
@@ -218,7 +265,11 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
   num_points_ = L;
   num_muscles_ = M;
   num_rotations_ = R;
-  d_rows_ = d_rows;
+  linear_start_ = lin_start;
+  linear_muscle_ = lin_muscle;
+  linear_d_ = lin_d;
+  rotation_start_ = rot_start;
+  rotation_index_ = rot_index;
   rotation_muscle_ = rot_muscle;
   rotation_w_ = rot_w;
   rotation_axis_ = rot_axis;
@@ -228,21 +279,27 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
 void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_out) const {
   const int L = num_points_, M = num_muscles_;
   for (int k = 0; k < L; ++k) {
-    const float* dk = d_rows_ + std::size_t{static_cast<std::size_t>(k)} * M * 3;
     float q[3] = {model_.neutral_xyz[3 * k], model_.neutral_xyz[3 * k + 1], model_.neutral_xyz[3 * k + 2]};
-    for (int m = 0; m < M; ++m) {
-      q[0] += c[m] * dk[3 * m];
-      q[1] += c[m] * dk[3 * m + 1];
-      q[2] += c[m] * dk[3 * m + 2];
+    const int e0 = linear_start_[k], e1 = linear_start_[k + 1];
+    // Same order (ascending muscle) as the Deformer's sum; the skipped terms are zero.
+    for (int e = e0; e < e1; ++e) {
+      const float ce = c[linear_muscle_[e]];
+      const float* d = linear_d_ + 3 * e;
+      q[0] += ce * d[0];
+      q[1] += ce * d[1];
+      q[2] += ce * d[2];
     }
     float* jk = jacobian_out ? jacobian_out + std::size_t{static_cast<std::size_t>(k)} * 3 * M : nullptr;
-    if (jk)
-      for (int m = 0; m < M; ++m)
-        for (int a = 0; a < 3; ++a) jk[a * M + m] = dk[3 * m + a];
+    if (jk) {
+      for (int i = 0; i < 3 * M; ++i) jk[i] = 0.0f;
+      for (int e = e0; e < e1; ++e)
+        for (int a = 0; a < 3; ++a) jk[a * M + linear_muscle_[e]] = linear_d_[3 * e + a];
+    }
     // Rotations in rig order, after the linear sum, exactly as the Deformer applies them.
-    for (int r = 0; r < num_rotations_; ++r) {
+    const int r0 = rotation_start_[k], r1 = rotation_start_[k + 1];
+    for (int ri = r0; ri < r1; ++ri) {
+      const int r = rotation_index_[ri];
       const float w = rotation_w_[r * L + k];
-      if (w == 0.0f) continue;
       const int mi = rotation_muscle_[r];
       const MuscleParams& p = rig_->muscle(mi).params;
       const float s = p.degrees_per_unit * kDegToRad * w;  // d angle / d c
@@ -254,11 +311,14 @@ void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_
       for (int a = 0; a < 3; ++a) rv[a] = R[3 * a] * v[0] + R[3 * a + 1] * v[1] + R[3 * a + 2] * v[2];
       for (int a = 0; a < 3; ++a) q[a] = p.pivot[a] + rv[a];
       if (!jk) continue;
-      // Chain rule: earlier columns are carried through this rotation ...
-      for (int m = 0; m < M; ++m) {
+      // Chain rule: earlier columns (the linear muscles and the earlier rotations at this
+      // point; every other column is zero) are carried through this rotation ...
+      const auto turn = [&](int m) {
         const float col[3] = {jk[m], jk[M + m], jk[2 * M + m]};
         for (int a = 0; a < 3; ++a) jk[a * M + m] = R[3 * a] * col[0] + R[3 * a + 1] * col[1] + R[3 * a + 2] * col[2];
-      }
+      };
+      for (int e = e0; e < e1; ++e) turn(linear_muscle_[e]);
+      for (int rj = r0; rj < ri; ++rj) turn(rotation_muscle_[rotation_index_[rj]]);
       // ... and this rotation's own column is its tangent: d/dtheta R v = k x (R v).
       const float t[3] = {ax[1] * rv[2] - ax[2] * rv[1], ax[2] * rv[0] - ax[0] * rv[2], ax[0] * rv[1] - ax[1] * rv[0]};
       for (int a = 0; a < 3; ++a) jk[a * M + mi] += s * t[a];

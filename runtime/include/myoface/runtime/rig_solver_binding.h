@@ -54,7 +54,14 @@ class RigSolverBinding {
   int num_points_ = 0;
   int num_muscles_ = 0;
   int num_rotations_ = 0;
-  const float* d_rows_ = nullptr;      // [L*M*3] displacement of point k for muscle m
+  // Point k's linear muscles are linear_muscle_[linear_start_[k] .. linear_start_[k+1])
+  // (ascending) with displacements linear_d_[3 * entry]; its rotations (indices into the
+  // rotation arrays, rig order) rotation_index_[rotation_start_[k] .. [k+1]).
+  const int* linear_start_ = nullptr;     // [L+1]
+  const int* linear_muscle_ = nullptr;    // [entries]
+  const float* linear_d_ = nullptr;       // [entries*3]
+  const int* rotation_start_ = nullptr;   // [L+1]
+  const int* rotation_index_ = nullptr;   // [rotation entries]
   const int* rotation_muscle_ = nullptr;  // [R] muscle index of each rotation, rig order
   const float* rotation_w_ = nullptr;  // [R*L] weight of point k in rotation r
   const float* rotation_axis_ = nullptr;  // [R*3] unit axes
