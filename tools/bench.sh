@@ -57,7 +57,7 @@ bench() {  # binary, filter, json
     echo '{}' >"$OUT/$3"
   fi
 }
-bench tests/solver/bench_solver 'BM_SolveFrame_Lsq_Smoothed|BM_ContractionStep' solver.json
+bench tests/solver/bench_solver 'BM_SolveFrame_DefaultRig_Smoothed|BM_SolveFrame_Lsq_Smoothed|BM_ContractionStep' solver.json
 bench tests/runtime/bench_deform 'BM_Default_Tables|BM_Default_Direct' deform.json
 bench tests/sinks/bench_sinks 'BM_Encode/(myoface|vmc|openseeface)$|BM_UdpSendLoopback' sinks.json
 
@@ -115,7 +115,10 @@ def find(d, prefix):
     for k, v in d.items():
         if k.startswith(prefix): return v["cpu_us"]
     return None
-solve_us = find(solver, "BM_SolveFrame_Lsq_Smoothed")
+# The budget is on the default rig (what `myoface run` solves); the synthetic face's row
+# is printed beside it (issue 4's own benchmark).
+solve_us = find(solver, "BM_SolveFrame_DefaultRig_Smoothed")
+solve_synth_us = find(solver, "BM_SolveFrame_Lsq_Smoothed")
 deform_us = find(deform, "BM_Default_Tables")
 direct_us = find(deform, "BM_Default_Direct")
 fixed_us = find(solver, "BM_ContractionStep_FixedSizeBoxQp")
@@ -131,7 +134,7 @@ report = {
     "compiler": compiler, "flags": flags.strip(), "commit": commit + ("+dirty" if dirty != "0" else ""),
     "component_binaries": used_bins,
     "clip": "astronaut pan 640x480, 300 frames, Y4M", "runs": runs, "naive_dlib": nv,
-    "components_cpu_us": {"solve": solve_us, "deform_tables": deform_us, "deform_direct": direct_us,
+    "components_cpu_us": {"solve": solve_us, "solve_synthetic": solve_synth_us, "deform_tables": deform_us, "deform_direct": direct_us,
                           "encode": enc, "udp_send_by_bytes": udp,
                           "contraction_step_fixed": fixed_us, "contraction_step_generic_qr": generic_us},
     "targets": {"solve_deform_encode3_us": budget, "target_us": 50,
@@ -160,7 +163,8 @@ for k, label in names.items():
 print()
 print("| component (Google Benchmark, CPU time) | µs / frame |")
 print("|---|---|")
-print(f"| solve (bounded LSQ, smoothed) | {f(solve_us, 2)} |")
+print(f"| solve, default rig (bounded LSQ, smoothed) | {f(solve_us, 2)} |")
+print(f"| (solve, synthetic test face: issue 4's benchmark) | {f(solve_synth_us, 2)} |")
 print(f"| deform, tables (default rig) | {f(deform_us, 2)} |")
 for p, v in enc.items(): print(f"| encode {p} | {f(v, 2)} |")
 for n, v in udp.items(): print(f"| UDP send {n} B (loopback) | {f(v, 2)} |")

@@ -2,12 +2,13 @@
 # Builds and runs the whole myoface test suite, stage by stage, and prints how long each
 # stage took. This is the README's test command and exactly what CI runs (.ci/run).
 #
-#   tools/run-tests.sh [stage...]   (default: native fuzz aarch64 armhf; asan on request)
+#   tools/run-tests.sh [stage...]   (default: native fuzz asan aarch64 armhf)
 #     native   Release build, warnings as errors, every CTest test (unit, integration,
 #              soak, packaging incl. the .deb), then the .deb installed with apt, checked
 #              and purged (tools/check-deb-install.sh; as root only)
 #     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
-#              (soak at 20 000 frames, no benchmarks)
+#              (-O1 -g1, soak at 20 000 frames, no benchmarks); when fuzz runs too, the
+#              asan build runs in the background during the fuzzing, which uses one core
 #     fuzz     every libFuzzer target (one per parser, clang), FUZZ_SECONDS each (default 60)
 #     aarch64  cross build for 64-bit Raspberry Pi OS (libcamera + dlib) and its .deb;
 #              every suite but the OSC ones (sinks, soak: see stage_aarch64) under
@@ -22,10 +23,7 @@ export JOBS
 # Issue 8 asks for at least 60 s of fuzzing per target per CI run: 11 targets = 11 min.
 FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
 stages=("$@")
-# asan is not in the default set yet: its whole-suite build has not been completed once
-# (on this shared 2-core machine it had built 80 of 265 steps after 80 min); run it with
-# `tools/run-tests.sh asan`.
-[ "${#stages[@]}" -gt 0 ] || stages=(native fuzz aarch64 armhf)
+[ "${#stages[@]}" -gt 0 ] || stages=(native fuzz asan aarch64 armhf)
 
 t_install=$SECONDS
 tools/install-deps.sh
@@ -57,11 +55,34 @@ stage_native() {
   tools/check-deb-install.sh build
 }
 
+asan_build() {
+  cmake --preset asan -G Ninja
+  cmake --build --preset asan -j"$JOBS"
+}
+# The asan build started in the background by stage_fuzz (its pid), if it was; stopped
+# with the script if a later step fails first.
+ASAN_BUILD_PID=""
+stop_asan_build() {
+  if [ -n "$ASAN_BUILD_PID" ] && kill -0 "$ASAN_BUILD_PID" 2>/dev/null; then
+    pkill -TERM -P "$ASAN_BUILD_PID" 2>/dev/null || true
+    kill "$ASAN_BUILD_PID" 2>/dev/null || true
+  fi
+}
+trap stop_asan_build EXIT
 stage_asan() {
   # The soak test runs a reduced frame count under ASan (see tests/soak); everything
   # else is the same suite as native. Benchmarks are not built here.
-  cmake --preset asan -G Ninja
-  cmake --build --preset asan -j"$JOBS"
+  if [ -n "$ASAN_BUILD_PID" ]; then
+    echo "waiting for the asan build started during fuzzing (log $LOG_DIR/asan-build.log)"
+    if ! wait "$ASAN_BUILD_PID"; then
+      tail -n 60 "$LOG_DIR/asan-build.log"
+      echo "run-tests: the asan build failed" >&2
+      return 1
+    fi
+    tail -n 2 "$LOG_DIR/asan-build.log"
+  else
+    asan_build
+  fi
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     MYOFACE_SOAK_FRAMES=20000 ctest --preset asan -j"$JOBS" | count_tests
 }
@@ -71,6 +92,12 @@ stage_fuzz() {
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DMYOFACE_FUZZ=ON \
     -DMYOFACE_BUILD_BENCHMARKS=OFF -DMYOFACE_WITH_DLIB=OFF
   cmake --build build-fuzz -j"$JOBS" --target fuzzers
+  # The fuzzers run one at a time on one core; the asan build takes the rest meanwhile.
+  if [[ " ${stages[*]} " == *" asan "* ]]; then
+    asan_build >"$LOG_DIR/asan-build.log" 2>&1 &
+    ASAN_BUILD_PID=$!
+    echo "asan build started in the background (log $LOG_DIR/asan-build.log)"
+  fi
   # Every fuzz_* target, one after another (fuzz.sh finds them).
   tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz
 }
