@@ -34,6 +34,7 @@ constexpr std::size_t kPipelineDepth = 4;
 /// The pipeline of a RunLoop.
 struct RunLoop::Pipeline {
   SpscRing<PipelineSlot, kPipelineDepth> ring;
+  Doorbell bell;                      ///< Rung after every push and pop of `ring`.
   GrayView view;                      ///< Capture thread's current frame.
   Landmarks landmarks;                ///< Capture thread's current landmarks.
   RunCounters counters;               ///< Owned by the capture thread while it runs.

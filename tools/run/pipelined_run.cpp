@@ -43,7 +43,6 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
   Pipeline& p = *pipe_;
   RunCounters* c = &p.counters;
   RunEnd end = RunEnd::kInputEnded;
-  Backoff wait;
   for (;;) {
     if (stop && *stop) {
       end = RunEnd::kSignal;
@@ -69,14 +68,15 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
       continue;
     }
     if (s == Step::kNoFrame) continue;
+    uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.BeginPush();
     if (!slot && drop_when_slow_) {
       p.dropped.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    wait.Reset();
     while (!slot) {  // back-pressure: the emit stage always drains, so this ends
-      wait.Wait();
+      p.bell.Wait(seen);
+      seen = p.bell.Count();
       slot = p.ring.BeginPush();
     }
     slot->end = false;
@@ -94,12 +94,14 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
     slot->skipped = c->skipped;
     slot->source_retries = c->source_retries;
     p.ring.CommitPush();
+    p.bell.Ring();
   }
   // The end marker is never dropped: wait for a slot whatever the policy.
+  uint64_t seen = p.bell.Count();
   PipelineSlot* slot = p.ring.BeginPush();
-  wait.Reset();
   while (!slot) {
-    wait.Wait();
+    p.bell.Wait(seen);
+    seen = p.bell.Count();
     slot = p.ring.BeginPush();
   }
   slot->end = true;
@@ -108,6 +110,7 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
   slot->skipped = c->skipped;
   slot->source_retries = c->source_retries;
   p.ring.CommitPush();
+  p.bell.Ring();
   if (thread_hook_) thread_hook_(false);
 }
 
@@ -117,20 +120,20 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   std::thread capture([this, stop] { CaptureStage(stop); });
   if (thread_hook_) thread_hook_(true);
   RunEnd end = RunEnd::kInputEnded;
-  Backoff wait;
   for (;;) {
+    const uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.Front();
     if (!slot) {
-      wait.Wait();
+      p.bell.Wait(seen);
       continue;
     }
-    wait.Reset();
     if (drop_when_slow_) {
       // Live: skip to the newest queued frame (never past the last frame before the end
       // marker, so the final state is always emitted).
       for (PipelineSlot* next = p.ring.Peek(1); !slot->end && next && !next->end;
            next = p.ring.Peek(1)) {
         p.ring.Pop();
+        p.bell.Ring();
         p.dropped.fetch_add(1, std::memory_order_relaxed);
         slot = p.ring.Front();  // non-null: two or more were published
       }
@@ -141,6 +144,7 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
     if (slot->end) {
       end = slot->end_reason;
       p.ring.Pop();
+      p.bell.Ring();
       break;
     }
     landmarks_ = slot->landmarks;
@@ -148,6 +152,7 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
     SolveAndEmit(slot->t0, slot->t_read, slot->t_lmk);
     view_.data = nullptr;  // the slot is released next
     p.ring.Pop();
+    p.bell.Ring();
     counters_.dropped = p.dropped.load(std::memory_order_relaxed);
     StatusLine(false);
   }

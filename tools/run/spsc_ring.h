@@ -8,8 +8,10 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstddef>
-#include <thread>
+#include <cstdint>
+#include <mutex>
 
 namespace myoface::run {
 
@@ -61,24 +63,34 @@ class SpscRing {
   alignas(64) std::atomic<std::size_t> tail_{0};
 };
 
-/// Waiting strategy of a stage whose ring is empty/full: yield a few times (the other
-/// stage is usually microseconds away), then sleep briefly so a 2-core board is not
-/// burnt spinning. Neither allocates.
-class Backoff {
+/// Wakes a stage that waits for the other side of a ring (a frame to arrive, a slot to
+/// free): the side that makes progress rings it after CommitPush()/Pop(), the waiting
+/// side sleeps on it. Polling instead (yield, then 50 us naps) cost ~1 ms of CPU per frame
+/// on this VM while the emit stage waited ~3 ms for each frame's landmarks, and slowed the
+/// capture thread on the other core: --threads 2 fell below --threads 1. Neither side
+/// allocates; a wait also ends after `max_wait` as a safety net.
+class Doorbell {
  public:
-  /// Waits a little longer on each call; Reset() after progress.
-  void Wait() {
-    if (++spins_ < 32) {
-      std::this_thread::yield();
-    } else {
-      std::this_thread::sleep_for(std::chrono::microseconds(50));
+  /// Rings so far; read before checking the ring, pass to Wait().
+  uint64_t Count() const { return count_.load(std::memory_order_acquire); }
+  /// Progress was made on the ring: wake whoever waits.
+  void Ring() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      count_.fetch_add(1, std::memory_order_release);
     }
+    cv_.notify_all();
   }
-  /// Back to yielding.
-  void Reset() { spins_ = 0; }
+  /// Sleeps until a Ring() after `seen` = Count() (returns at once if one happened).
+  void Wait(uint64_t seen, std::chrono::microseconds max_wait = std::chrono::milliseconds(20)) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, max_wait, [&] { return count_.load(std::memory_order_acquire) != seen; });
+  }
 
  private:
-  int spins_ = 0;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::atomic<uint64_t> count_{0};
 };
 
 }  // namespace myoface::run
