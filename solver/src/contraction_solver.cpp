@@ -101,6 +101,7 @@ struct ContractionSolver::Impl {
   float jac[kMaxLandmarks * 3 * kMaxMuscles] = {};
 
   // Contraction step.
+  float hpc_buf[6 * kMaxMuscles] = {};  // BuildSystem's muscle-pose cross block
   MatM H;
   VecM g, c;
   BoxQp qp;
@@ -396,18 +397,25 @@ struct ContractionSolver::Impl {
     const Eigen::Matrix3f& R = pose.R;
     H.setZero(nx, nx);
     g.setZero(nx);
-    // The pose block (6 x 6, dense for every point) and the muscle-pose cross block are
-    // accumulated in small dense buffers; only the sparse muscle-muscle block scatters.
-    using Vec6 = Eigen::Matrix<float, 6, 1>;
-    Eigen::Matrix<float, 6, 6> hpp = Eigen::Matrix<float, 6, 6>::Zero();
-    Vec6 gp = Vec6::Zero();
-    Eigen::Matrix<float, 6, kMaxMuscles> hpc;
-    hpc.leftCols(M).setZero();
+    // The pose columns of a point's two rows are, with Y = R X (model axes, rotated),
+    //   p_x = sw [0, Yz, -Yy, Yx, 1, 0],  p_y = sw [-Yz, 0, Yx, Yy, 0, 1]
+    // (d(w x Y)/dw rows x and y, d/d(relative scale), d/d(shift)). Their 6 x 6 block
+    // sum p_x p_x' + p_y p_y' is a fixed pattern of the weighted moments of Y (10 sums),
+    // accumulated here and expanded once after the loop; the muscle-pose cross block and
+    // the pose gradient are written out the same way. Only the sparse muscle-muscle
+    // block scatters.
+    double W = 0, SX = 0, SY = 0, SZ = 0, SXX = 0, SYY = 0, SZZ = 0, SXZ = 0, SYZ = 0;
+    float gp[6] = {};
+    float* hpc = hpc_buf;  // [6 * M], column m at hpc + 6 m
+    if (joint) {
+      for (int i = 0; i < 6 * M; ++i) hpc[i] = 0.0f;
+    }
     float rx[kMaxMuscles], ry[kMaxMuscles];
     float* Hd = H.data();
     for (int i = 0; i < n_used; ++i) {
       const int k = used_point[i];
-      const float sw = std::sqrt(w_fit[i]);
+      const float w = w_fit[i];
+      const float sw = std::sqrt(w);
       const float* X = xyz + 3 * k;
       const float* J0 = jac + (3 * k + 0) * M;
       const float* J1 = jac + (3 * k + 1) * M;
@@ -435,21 +443,60 @@ struct ContractionSolver::Impl {
         g[nz[a]] += xa * bx + ya * by;
       }
       if (joint) {
-        // d(w x Y)/dw rows x, y; d(Y)/d(relative scale); d/d(shift).
-        Vec6 px, py;
-        px << 0.0f, Y.z(), -Y.y(), Y.x(), 1.0f, 0.0f;
-        py << -Y.z(), 0.0f, Y.x(), Y.y(), 0.0f, 1.0f;
-        px *= sw;
-        py *= sw;
-        hpp.noalias() += px * px.transpose() + py * py.transpose();
-        gp += px * bx + py * by;
-        for (int a = 0; a < n; ++a) hpc.col(nz[a]) += px * rx[a] + py * ry[a];
+        const float yx = Y.x(), yy = Y.y(), yz = Y.z();
+        W += w;
+        SX += w * yx;
+        SY += w * yy;
+        SZ += w * yz;
+        SXX += w * yx * yx;
+        SYY += w * yy * yy;
+        SZZ += w * yz * yz;
+        SXZ += w * yx * yz;
+        SYZ += w * yy * yz;
+        const float ex = sw * bx, ey = sw * by;  // p_x bx + p_y by = sw [...] with these
+        gp[0] -= yz * ey;
+        gp[1] += yz * ex;
+        gp[2] += yx * ey - yy * ex;
+        gp[3] += yx * ex + yy * ey;
+        gp[4] += ex;
+        gp[5] += ey;
+        for (int a = 0; a < n; ++a) {
+          const float qx = sw * rx[a], qy = sw * ry[a];
+          float* col = hpc + 6 * nz[a];
+          col[0] -= yz * qy;
+          col[1] += yz * qx;
+          col[2] += yx * qy - yy * qx;
+          col[3] += yx * qx + yy * qy;
+          col[4] += qx;
+          col[5] += qy;
+        }
       }
     }
     if (joint) {
-      H.block(M, M, 6, 6) = hpp;
-      H.block(M, 0, 6, M) = hpc.leftCols(M);
-      g.segment(M, 6) = gp;
+      // The 6 x 6 pose block from the moments (symmetric; lower triangle written, the
+      // upper one is mirrored below with the rest of H).
+      Eigen::Matrix<double, 6, 6> hpp = Eigen::Matrix<double, 6, 6>::Zero();
+      hpp(0, 0) = SZZ;
+      hpp(2, 0) = -SXZ;
+      hpp(3, 0) = -SYZ;
+      hpp(5, 0) = -SZ;
+      hpp(1, 1) = SZZ;
+      hpp(2, 1) = -SYZ;
+      hpp(3, 1) = SXZ;
+      hpp(4, 1) = SZ;
+      hpp(2, 2) = SXX + SYY;
+      hpp(4, 2) = -SY;
+      hpp(5, 2) = SX;
+      hpp(3, 3) = SXX + SYY;
+      hpp(4, 3) = SX;
+      hpp(5, 3) = SY;
+      hpp(4, 4) = W;
+      hpp(5, 5) = W;
+      for (int a = 0; a < 6; ++a) {
+        for (int b = 0; b <= a; ++b) H(M + a, M + b) = static_cast<float>(hpp(a, b));
+        g[M + a] = gp[a];
+        for (int m = 0; m < M; ++m) H(M + a, m) = hpc[6 * m + a];
+      }
     }
     for (int m = 0; m < M; ++m) {
       const float inv_r2 = 1.0f / (range[m] * range[m]);
