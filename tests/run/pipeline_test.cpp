@@ -10,6 +10,8 @@
 #include <string>
 #include <thread>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
@@ -71,7 +73,10 @@ class PipelineTest : public ::testing::Test {
   std::string RunWith(int threads, int n, RunCounters* counters) {
     RunOptions o = opts_;
     o.threads = threads;
-    o.record_csv = ::testing::TempDir() + "/pipeline_" + std::to_string(threads) + ".csv";
+    // The pid too: tests of this file run in parallel processes and two of them record
+    // a --threads 1 run.
+    o.record_csv = ::testing::TempDir() + "/pipeline_" + std::to_string(getpid()) + "_" +
+                   std::to_string(threads) + ".csv";
     RunLoop loop;
     EXPECT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(n)),
                           std::make_unique<ScriptedDetector>(frames_)).ok());

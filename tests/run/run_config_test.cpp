@@ -4,6 +4,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "run_options.h"
@@ -16,8 +18,12 @@ using myoface::run::ValidateRunOptions;
 namespace {
 
 std::string WriteTemp(const std::string& text) {
+  // CTest runs each test in its own process, several at once: the name must differ
+  // between processes (it was run_config_0.toml in all of them, so parallel tests
+  // overwrote each other's files), not only between calls.
   static int n = 0;
-  std::string path = ::testing::TempDir() + "/run_config_" + std::to_string(n++) + ".toml";
+  const std::string path = ::testing::TempDir() + "/run_config_" + std::to_string(getpid()) + "_" +
+                           std::to_string(n++) + ".toml";
   std::ofstream(path) << text;
   return path;
 }
