@@ -880,21 +880,22 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   // a linear kind's column stays). A linear kind's coupling with a rotation kind (which
   // turns its displacement) is of the order of the rotation's step, covered by it.
   {
-    const std::size_t n = static_cast<std::size_t>(3 * s.L) * s.M;
+    const int rows = 3 * s.L;
     s.Evaluate(s.rest, true);
-    const std::vector<float> j_rest(s.jac, s.jac + n);
     float scale = 0.0f;
-    for (float x : j_rest) scale = std::max(scale, std::fabs(x));
+    for (int i = 0; i < rows * s.M; ++i) scale = std::max(scale, std::fabs(s.jac[i]));
+    float column[kMaxLandmarks * 3];  // muscle m's column at rest (no heap at Init for it)
     float probe[kMaxMuscles];
     for (int m = 0; m < s.M; ++m) {
+      s.Evaluate(s.rest, true);
+      for (int r = 0; r < rows; ++r) column[r] = s.jac[r * s.M + m];
       for (int q = 0; q < s.M; ++q) probe[q] = s.rest[q];
       probe[m] = s.hi[m] - s.rest[m] >= s.rest[m] - s.lo[m] ? s.hi[m] : s.lo[m];
       s.Evaluate(probe, true);
       float diff = 0.0f, size = 0.0f;
-      for (std::size_t row = 0; row < static_cast<std::size_t>(3 * s.L); ++row) {
-        const std::size_t i = row * s.M + m;
-        diff = std::max(diff, std::fabs(s.jac[i] - j_rest[i]));
-        size = std::max(size, std::fabs(j_rest[i]));
+      for (int r = 0; r < rows; ++r) {
+        diff = std::max(diff, std::fabs(s.jac[r * s.M + m] - column[r]));
+        size = std::max(size, std::fabs(column[r]));
       }
       // Rounding-level differences are no curvature; a column that is 0 at rest but not at
       // the bound counts as fully non-linear.
