@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 #include <Eigen/Core>
@@ -435,11 +436,12 @@ struct ContractionSolver::Impl {
       const float bx = sw * ((u[i] - pose.t.x()) * inv_s - Y.x()) + ax;
       const float by = sw * ((v[i] - pose.t.y()) * inv_s - Y.y()) + ay;
       rss += (bx - ax) * (bx - ax) + (by - ay) * (by - ay);
-      // nz is ascending, so (nz[a], nz[b]) with b <= a is in the lower triangle.
+      // nz is ascending, so (nz[b], nz[a]) with b <= a is in the upper triangle: column
+      // nz[a] of the column-major H, rows nz[b] -- one column, no stride.
       for (int a = 0; a < n; ++a) {
         const float xa = rx[a], ya = ry[a];
-        float* col = Hd + nz[a];
-        for (int bb = 0; bb <= a; ++bb) col[nz[bb] * nx] += xa * rx[bb] + ya * ry[bb];
+        float* col = Hd + static_cast<std::ptrdiff_t>(nz[a]) * nx;
+        for (int bb = 0; bb <= a; ++bb) col[nz[bb]] += xa * rx[bb] + ya * ry[bb];
         g[nz[a]] += xa * bx + ya * by;
       }
       if (joint) {
@@ -505,7 +507,15 @@ struct ContractionSolver::Impl {
     }
     // A whisper of damping on the pose increment keeps H definite with few points.
     for (int j = M; j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
-    H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
+    // Symmetric fill: the muscle block was accumulated in its upper triangle, the pose
+    // rows (cross block and 6 x 6 block) in the lower one.
+    auto hcc = H.topLeftCorner(M, M);
+    hcc.triangularView<Eigen::StrictlyLower>() = hcc.transpose();
+    if (joint) {
+      H.block(0, M, M, 6) = H.block(M, 0, 6, M).transpose();
+      auto hpp = H.block(M, M, 6, 6);
+      hpp.triangularView<Eigen::StrictlyUpper>() = hpp.transpose();
+    }
     return rss;
   }
 
