@@ -112,12 +112,12 @@ struct ContractionSolver::Impl {
   int nz_start[kMaxLandmarks + 1] = {};
   int nz_muscles[kMaxLandmarks * kMaxMuscles] = {};
 
-  // Eq. (4) baseline: the feature point and its per-unit xy displacement per muscle.
   // How far each muscle's own Jacobian column turns over its range, relative to its size:
   // 0 for the linear kinds, ~ the angle range (radians) for a rotation kind (probed at
   // Init). A step of d (fraction of the range) is then linear to within ~ curvature * d.
   float curvature[kMaxMuscles] = {};
 
+  // Eq. (4) baseline: the feature point and its per-unit xy displacement per muscle.
   int eq4_point[kMaxMuscles] = {};
   float eq4_dir[kMaxMuscles * 2] = {};
 
