@@ -398,14 +398,11 @@ struct ContractionSolver::Impl {
     const Eigen::Matrix3f& R = pose.R;
     H.setZero(nx, nx);
     g.setZero(nx);
-    // The pose columns of a point's two rows are, with Y = R X (model axes, rotated),
-    //   p_x = sw [0, Yz, -Yy, Yx, 1, 0],  p_y = sw [-Yz, 0, Yx, Yy, 0, 1]
-    // (d(w x Y)/dw rows x and y, d/d(relative scale), d/d(shift)). Their 6 x 6 block
-    // sum p_x p_x' + p_y p_y' is a fixed pattern of the weighted moments of Y (10 sums),
-    // accumulated here and expanded once after the loop; the muscle-pose cross block and
-    // the pose gradient are written out the same way. Only the sparse muscle-muscle
-    // block scatters.
-    double W = 0, SX = 0, SY = 0, SZ = 0, SXX = 0, SYY = 0, SZZ = 0, SXZ = 0, SYZ = 0;
+    // The pose columns of a point's two rows are sw times those of PoseMoments with k = 1
+    // (model units): the 6 x 6 pose block comes from the weighted moments of Y = R X, the
+    // muscle-pose cross block and the pose gradient from AddPoseColumn. Only the sparse
+    // muscle-muscle block scatters.
+    solver_detail::PoseMoments moments;
     float gp[6] = {};
     float* hpc = hpc_buf;  // [6 * M], column m at hpc + 6 m
     if (joint) {
@@ -446,54 +443,16 @@ struct ContractionSolver::Impl {
       }
       if (joint) {
         const float yx = Y.x(), yy = Y.y(), yz = Y.z();
-        W += w;
-        SX += w * yx;
-        SY += w * yy;
-        SZ += w * yz;
-        SXX += w * yx * yx;
-        SYY += w * yy * yy;
-        SZZ += w * yz * yz;
-        SXZ += w * yx * yz;
-        SYZ += w * yy * yz;
-        const float ex = sw * bx, ey = sw * by;  // p_x bx + p_y by = sw [...] with these
-        gp[0] -= yz * ey;
-        gp[1] += yz * ex;
-        gp[2] += yx * ey - yy * ex;
-        gp[3] += yx * ex + yy * ey;
-        gp[4] += ex;
-        gp[5] += ey;
+        moments.Add<float>(w, yx, yy, yz);
+        solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * bx, sw * by, gp);
         for (int a = 0; a < n; ++a) {
-          const float qx = sw * rx[a], qy = sw * ry[a];
-          float* col = hpc + 6 * nz[a];
-          col[0] -= yz * qy;
-          col[1] += yz * qx;
-          col[2] += yx * qy - yy * qx;
-          col[3] += yx * qx + yy * qy;
-          col[4] += qx;
-          col[5] += qy;
+          solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * rx[a], sw * ry[a], hpc + 6 * nz[a]);
         }
       }
     }
     if (joint) {
-      // The 6 x 6 pose block from the moments (symmetric; lower triangle written, the
-      // upper one is mirrored below with the rest of H).
-      Eigen::Matrix<double, 6, 6> hpp = Eigen::Matrix<double, 6, 6>::Zero();
-      hpp(0, 0) = SZZ;
-      hpp(2, 0) = -SXZ;
-      hpp(3, 0) = -SYZ;
-      hpp(5, 0) = -SZ;
-      hpp(1, 1) = SZZ;
-      hpp(2, 1) = -SYZ;
-      hpp(3, 1) = SXZ;
-      hpp(4, 1) = SZ;
-      hpp(2, 2) = SXX + SYY;
-      hpp(4, 2) = -SY;
-      hpp(5, 2) = SX;
-      hpp(3, 3) = SXX + SYY;
-      hpp(4, 3) = SX;
-      hpp(5, 3) = SY;
-      hpp(4, 4) = W;
-      hpp(5, 5) = W;
+      // The 6 x 6 pose block's lower triangle (the upper one is mirrored below).
+      const Eigen::Matrix<double, 6, 6> hpp = moments.Block(1.0, false);
       for (int a = 0; a < 6; ++a) {
         for (int b = 0; b <= a; ++b) H(M + a, M + b) = static_cast<float>(hpp(a, b));
         g[M + a] = gp[a];

@@ -63,12 +63,9 @@ bool FitAffinePose(const PoseFitInput& in, WeakPose* pose) {
 float RefinePose(const PoseFitInput& in, int iterations, WeakPose* pose) {
   float rms = 0.0f;
   for (int it = 0; it <= iterations; ++it) {
-    // Parameters: left rotation increment w (R <- exp([w]x) R), scale, translation. With
-    // Y = R X the Jacobian rows of a point are (d(w x Y)/dw = -[Y]x, rows x and y)
-    //   j_u = [0, s Yz, -s Yy, Yx, 1, 0],  j_v = [-s Yz, 0, s Yx, Yy, 0, 1],
-    // so J'WJ is a fixed pattern of the weighted moments of Y, summed here (10 sums per
-    // point instead of two 6 x 6 outer products) and expanded after the loop.
-    double W = 0, SX = 0, SY = 0, SZ = 0, SXX = 0, SYY = 0, SZZ = 0, SXZ = 0, SYZ = 0;
+    // Parameters: left rotation increment w (R <- exp([w]x) R), scale, translation; J'WJ
+    // from the weighted moments of Y = R X (PoseMoments, rotation columns scaled by s).
+    PoseMoments moments;
     double jr[6] = {};
     float wr2 = 0.0f, wsum = 0.0f;
     const float s = pose->s;
@@ -82,46 +79,14 @@ float RefinePose(const PoseFitInput& in, int iterations, WeakPose* pose) {
       wr2 += w * (ru * ru + rv * rv);
       wsum += w;
       if (it == iterations) continue;  // the last pass only measures the residual
-      const double yx = Y.x(), yy = Y.y(), yz = Y.z(), wu = w * ru, wv = w * rv;
-      W += w;
-      SX += w * yx;
-      SY += w * yy;
-      SZ += w * yz;
-      SXX += w * yx * yx;
-      SYY += w * yy * yy;
-      SZZ += w * yz * yz;
-      SXZ += w * yx * yz;
-      SYZ += w * yy * yz;
-      jr[0] -= s * yz * wv;
-      jr[1] += s * yz * wu;
-      jr[2] += s * (yx * wv - yy * wu);
-      jr[3] += yx * wu + yy * wv;
-      jr[4] += wu;
-      jr[5] += wv;
+      const double yx = Y.x(), yy = Y.y(), yz = Y.z();
+      moments.Add<double>(w, yx, yy, yz);
+      AddPoseColumn<double>(s, yx, yy, yz, w * ru, w * rv, jr);
     }
     Eigen::Matrix<float, 6, 6> JtJ = Eigen::Matrix<float, 6, 6>::Zero();
     Eigen::Matrix<float, 6, 1> Jtr;
     if (it < iterations) {
-      const double s2 = static_cast<double>(s) * s;
-      Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
-      h(0, 0) = s2 * SZZ;
-      h(2, 0) = -s2 * SXZ;
-      h(3, 0) = -s * SYZ;
-      h(5, 0) = -s * SZ;
-      h(1, 1) = s2 * SZZ;
-      h(2, 1) = -s2 * SYZ;
-      h(3, 1) = s * SXZ;
-      h(4, 1) = s * SZ;
-      h(2, 2) = s2 * (SXX + SYY);
-      h(4, 2) = -s * SY;
-      h(5, 2) = s * SX;
-      h(3, 3) = SXX + SYY;
-      h(4, 3) = SX;
-      h(5, 3) = SY;
-      h(4, 4) = W;
-      h(5, 5) = W;
-      h.triangularView<Eigen::StrictlyUpper>() = h.transpose();
-      JtJ = h.cast<float>();
+      JtJ = moments.Block(s, true).cast<float>();
       for (int a = 0; a < 6; ++a) Jtr[a] = static_cast<float>(jr[a]);
     }
     rms = wsum > 0.0f ? std::sqrt(wr2 / wsum) : 0.0f;
@@ -150,6 +115,29 @@ float RefinePose(const PoseFitInput& in, int iterations, WeakPose* pose) {
   q.normalize();
   pose->R = q.toRotationMatrix();
   return rms;
+}
+
+Eigen::Matrix<double, 6, 6> PoseMoments::Block(double k, bool full) const {
+  const double k2 = k * k;
+  Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+  h(0, 0) = k2 * zz;
+  h(2, 0) = -k2 * xz;
+  h(3, 0) = -k * yz;
+  h(5, 0) = -k * z;
+  h(1, 1) = k2 * zz;
+  h(2, 1) = -k2 * yz;
+  h(3, 1) = k * xz;
+  h(4, 1) = k * z;
+  h(2, 2) = k2 * (xx + yy);
+  h(4, 2) = -k * y;
+  h(5, 2) = k * x;
+  h(3, 3) = xx + yy;
+  h(4, 3) = x;
+  h(5, 3) = y;
+  h(4, 4) = w;
+  h(5, 5) = w;
+  if (full) h.triangularView<Eigen::StrictlyUpper>() = h.transpose();
+  return h;
 }
 
 bool FitSimilarity2d(const PoseFitInput& in, float* s_out, float* theta_out, Eigen::Vector2f* t_out) {

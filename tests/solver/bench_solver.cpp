@@ -49,6 +49,32 @@ std::unique_ptr<Landmarks[]> MakeSequence(const SyntheticFace& face) {
   return frames;
 }
 
+// Times Solve() over the kFrames-frame sequence, cycling with 30 fps timestamps that keep
+// increasing, and reports allocations, the last frame's validity and the Gauss-Newton and
+// QP iterations per frame.
+void TimeSequence(benchmark::State& state, ContractionSolver* solver, Landmarks* frames) {
+  auto out = std::make_unique<FaceState>();
+  int f = 0;
+  double t = 0;
+  double iterations = 0, qp_iterations = 0;
+  test::AllocCounter counter;
+  for (auto _ : state) {
+    Landmarks& lm = frames[f];
+    lm.time_s = t;
+    t += 1.0 / 30;
+    solver->Solve(lm, out.get());
+    iterations += solver->last_stats().iterations;
+    qp_iterations += solver->last_stats().qp_iterations;
+    benchmark::DoNotOptimize(out->contraction[0]);
+    f = (f + 1) % kFrames;
+  }
+  state.counters["allocs_per_frame"] =
+      benchmark::Counter(static_cast<double>(counter.count()) / state.iterations());
+  state.counters["valid"] = out->valid ? 1 : 0;
+  state.counters["gn_iters"] = iterations / state.iterations();
+  state.counters["qp_iters"] = qp_iterations / state.iterations();
+}
+
 void SolveFrames(benchmark::State& state, SolverMethod method, bool smoothing) {
   SyntheticFace face;
   SolverConfig config;
@@ -59,27 +85,7 @@ void SolveFrames(benchmark::State& state, SolverMethod method, bool smoothing) {
     state.SkipWithError("init failed");
     return;
   }
-  auto frames = MakeSequence(face);
-  auto out = std::make_unique<FaceState>();
-  int f = 0;
-  double t = 0;
-  double iterations = 0, qp_iterations = 0;
-  test::AllocCounter counter;
-  for (auto _ : state) {
-    Landmarks& lm = frames[f];
-    lm.time_s = t;
-    t += 1.0 / 30;
-    solver.Solve(lm, out.get());
-    iterations += solver.last_stats().iterations;
-    qp_iterations += solver.last_stats().qp_iterations;
-    benchmark::DoNotOptimize(out->contraction[0]);
-    f = (f + 1) % kFrames;
-  }
-  state.counters["allocs_per_frame"] =
-      benchmark::Counter(static_cast<double>(counter.count()) / state.iterations());
-  state.counters["valid"] = out->valid ? 1 : 0;
-  state.counters["gn_iters"] = iterations / state.iterations();
-  state.counters["qp_iters"] = qp_iterations / state.iterations();
+  TimeSequence(state, &solver, MakeSequence(face).get());
 }
 
 #ifdef MYOFACE_BENCH_DEFAULT_RIG
@@ -158,24 +164,7 @@ void BM_SolveFrame_DefaultRig_Smoothed(benchmark::State& state) {
     state.SkipWithError("init failed");
     return;
   }
-  auto frames = MakeDefaultRigSequence(model, *rig->rig);
-  auto out = std::make_unique<FaceState>();
-  int f = 0;
-  double t = 0, iterations = 0;
-  test::AllocCounter counter;
-  for (auto _ : state) {
-    Landmarks& lm = frames[f];
-    lm.time_s = t;
-    t += 1.0 / 30;
-    solver.Solve(lm, out.get());
-    iterations += solver.last_stats().iterations;
-    benchmark::DoNotOptimize(out->contraction[0]);
-    f = (f + 1) % kFrames;
-  }
-  state.counters["allocs_per_frame"] =
-      benchmark::Counter(static_cast<double>(counter.count()) / state.iterations());
-  state.counters["valid"] = out->valid ? 1 : 0;
-  state.counters["gn_iters"] = iterations / state.iterations();
+  TimeSequence(state, &solver, MakeDefaultRigSequence(model, *rig->rig).get());
   state.counters["muscles"] = model.num_muscles;
   state.counters["points"] = model.num_points;
 }
