@@ -33,6 +33,23 @@ std::string CorpusFile(const char* name) {
   return std::string(MYOFACE_SOURCE_DIR) + "/tests/fuzz/corpus/image_source/" + name;
 }
 
+// A directory of `bad` (written as `bad_name`, sorted first) and a good 4x4 PGM of value
+// `marker`: the bad file is skipped with a message naming it and `reason`, and the
+// sequence goes on with the good one.
+void ExpectSkippedThenGoodFrame(const char* scratch, const char* bad_name, const std::vector<uint8_t>& bad,
+                                const char* reason, uint8_t marker) {
+  const std::string dir = test::ScratchDir(scratch);
+  test::WriteBytes(dir + "/" + bad_name, bad);
+  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, marker));
+  ImageSource source(dir);
+  ASSERT_TRUE(source.Open().ok());
+  GrayView view;
+  Status why;
+  ExpectSkipped(&source, &view, &why, bad_name, reason);
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
+  EXPECT_EQ(view.data[0], marker);
+}
+
 TEST(ImageSource, PgmPixelsAreExact) {
   const std::string dir = test::ScratchDir("pgm");
   test::WriteBytes(dir + "/a.pgm", Pgm(5, 3, 7));
@@ -177,7 +194,6 @@ TEST(ImageSource, CorruptPngIsSkippedNamingTheFile) {
 // Debian's stb_image 2.27 overflows a heap buffer on a DHT segment declaring more than 256
 // codes (found by fuzz_image_source); ImageSource must reject such a JPEG before decoding.
 TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
-  const std::string dir = test::ScratchDir("dht");
   std::vector<uint8_t> jpg = {0xFF, 0xD8,                 // SOI
                               0xFF, 0xE0, 0x00, 0x04, 0x4A, 0x46,  // APP0 (skipped)
                               0xFF, 0xC4};                // DHT
@@ -190,15 +206,7 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
   for (int i = 0; i < n_codes; ++i) jpg.push_back(static_cast<uint8_t>(i));
   jpg.push_back(0xFF);
   jpg.push_back(0xD9);                                    // EOI
-  test::WriteBytes(dir + "/a_bad_dht.jpg", jpg);
-  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 9));
-  ImageSource source(dir);
-  ASSERT_TRUE(source.Open().ok());
-  GrayView view;
-  Status why;
-  ExpectSkipped(&source, &view, &why, "a_bad_dht.jpg", "Huffman");
-  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
-  EXPECT_EQ(view.data[0], 9);
+  ExpectSkippedThenGoodFrame("dht", "a_bad_dht.jpg", jpg, "Huffman", 9);
 }
 
 // The same overflow is reachable through stbi_info(), which parses the DHT segments in
@@ -206,17 +214,8 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
 // was added) has a valid first table and an oversized second one in the same segment,
 // before SOF0. The check must run before any stb call, so the message names the table.
 TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
-  const std::string dir = test::ScratchDir("dht_before_sof");
-  test::WriteBytes(dir + "/a_bad_dht.jpg",
-                   test::ReadBytes(CorpusFile("regression_dht_before_sof.jpg")));
-  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 8));
-  ImageSource source(dir);
-  ASSERT_TRUE(source.Open().ok());
-  GrayView view;
-  Status why;
-  ExpectSkipped(&source, &view, &why, "a_bad_dht.jpg", "Huffman");
-  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
-  EXPECT_EQ(view.data[0], 8);
+  ExpectSkippedThenGoodFrame("dht_before_sof", "a_bad_dht.jpg",
+                             test::ReadBytes(CorpusFile("regression_dht_before_sof.jpg")), "Huffman", 8);
 }
 
 // stb_image 2.27 mallocs its JPEG decoder state without clearing it: a scan that selects a
@@ -262,17 +261,8 @@ TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {
 // it (found by fuzz_image_source: a 300-byte PNG made it allocate 1.5 GB). A chunk longer
 // than the rest of the file is rejected before stb sees the file.
 TEST(ImageSource, PngChunkLongerThanTheFileIsSkippedBeforeDecoding) {
-  const std::string dir = test::ScratchDir("png_chunk");
-  test::WriteBytes(dir + "/a_huge_idat.png",
-                   test::ReadBytes(CorpusFile("regression_png_huge_idat.png")));
-  test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, 4));
-  ImageSource source(dir);
-  ASSERT_TRUE(source.Open().ok());
-  GrayView view;
-  Status why;
-  ExpectSkipped(&source, &view, &why, "a_huge_idat.png", "chunk");
-  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame);
-  EXPECT_EQ(view.data[0], 4);
+  ExpectSkippedThenGoodFrame("png_chunk", "a_huge_idat.png",
+                             test::ReadBytes(CorpusFile("regression_png_huge_idat.png")), "chunk", 4);
 }
 
 // stb_image 2.27 parses PNM header numbers into an int without a bound (signed overflow,
