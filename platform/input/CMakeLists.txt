@@ -13,6 +13,7 @@ add_library(myoface_platform_input
   src/camera_frame.cpp
   src/frame_recycler.cpp
   src/frame_source_factory.cpp
+  src/frame_digest.cpp
 )
 add_library(myoface::platform_input ALIAS myoface_platform_input)
 target_include_directories(myoface_platform_input PUBLIC
@@ -41,13 +42,14 @@ endif()
 
 if(MYOFACE_WITH_DLIB)
   find_package(dlib REQUIRED)
-  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp)
+  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp)
   target_link_libraries(myoface_platform_input PRIVATE dlib::dlib)
   target_compile_definitions(myoface_platform_input PUBLIC MYOFACE_HAVE_DLIB=1)
   # dlib is mostly templates instantiated in our own translation unit: without
   # optimisation the HOG detector and shape predictor are 10-50x slower, so this one
   # file is always optimised, whatever the build type.
-  set_source_files_properties(src/dlib_landmark_detector.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+  set_source_files_properties(src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp
+                              PROPERTIES COMPILE_OPTIONS "-O3")
 else()
   target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector_absent.cpp)
 endif()

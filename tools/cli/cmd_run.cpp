@@ -30,6 +30,7 @@ struct RunArgs {
   std::vector<std::string> udp;
   std::vector<std::string> protocols;
   std::string smoothing = "on";
+  std::string detect_ahead = "on";
   std::string on_source_loss;
   bool check_config = false;
 };
@@ -49,7 +50,9 @@ int PrintCheckedConfig(const RunOptions& o) {
   if (!o.record_csv.empty()) std::printf("  record: %s\n", o.record_csv.c_str());
   if (!o.fap.empty()) std::printf("  fap: %s\n", o.fap.c_str());
   if (!o.preview_dir.empty()) std::printf("  preview: %s\n", o.preview_dir.c_str());
-  std::printf("  threads: %d, smoothing: %s\n", o.threads, o.smoothing ? "on" : "off");
+  std::printf("  threads: %d%s, smoothing: %s\n", o.threads,
+              o.threads >= 2 && !o.detect_ahead ? " (no detect-ahead)" : "",
+              o.smoothing ? "on" : "off");
   return myoface::cli::kExitOk;
 }
 
@@ -96,9 +99,11 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     if (given("--retry-backoff")) o.retry_backoff_s = cli.retry_backoff_s;
     if (given("--status-every")) o.status_every_s = cli.status_every_s;
     if (given("--smoothing")) o.smoothing = a.smoothing == "on";
+    if (given("--detect-ahead")) o.detect_ahead = a.detect_ahead == "on";
     if (!a.udp.empty()) o.udp.clear();
   } else {
     o.smoothing = a.smoothing == "on";
+    o.detect_ahead = a.detect_ahead == "on";
   }
   if (cmd->count("--camera")) o.camera_given = true;
   if (o.camera_given && o.camera.empty()) o.camera = "0";
@@ -226,6 +231,11 @@ void Setup(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "1 = single-threaded, 2..4 = pipelined stages")
       ->check(CLI::Range(1, 4))
+      ->capture_default_str();
+  cmd->add_option("--detect-ahead", args->detect_ahead,
+                  "With --threads >= 2 on a file: detect scheduled re-detection frames ahead "
+                  "on another thread, on|off")
+      ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   cmd->add_option("--max-frames", o.max_frames, "Stop after N frames (0 = no limit)");
   cmd->add_option("--on-source-loss", args->on_source_loss, "retry | stop when the camera is lost")

@@ -6,6 +6,7 @@ add_library(myoface_run STATIC
   run_config.cpp
   run_loop.cpp
   pipelined_run.cpp
+  detect_ahead_stage.cpp
   file_sinks.cpp
   preview_writer.cpp
 )

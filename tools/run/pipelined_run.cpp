@@ -13,6 +13,8 @@
 #include <cstring>
 #include <thread>
 
+#include "detect_ahead_stage.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
 #include "pipelined_frame.h"
 #include "run_loop.h"
 
@@ -117,6 +119,11 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
 RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   Pipeline& p = *pipe_;
   p.counters = counters_;  // continue the counts of an earlier Run()
+  if (ahead_) {
+    // Frame numbers of a file count from 0 on, one per frame read.
+    ahead_->Start(p.counters.frames);
+    dlib_->set_detection_ahead(ahead_.get());
+  }
   std::thread capture([this, stop] { CaptureStage(stop); });
   if (thread_hook_) thread_hook_(true);
   RunEnd end = RunEnd::kInputEnded;
@@ -158,6 +165,10 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   }
   if (thread_hook_) thread_hook_(false);
   capture.join();
+  if (ahead_) {
+    dlib_->set_detection_ahead(nullptr);
+    ahead_->Stop();
+  }
   counters_.dropped = p.dropped.load(std::memory_order_relaxed);
   StatusLine(true);
   return end;

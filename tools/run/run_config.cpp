@@ -145,6 +145,7 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
       {"detector.model", Kind::kString, &o->dlib_model, 0, 0},
       {"detector.redetect_every", Kind::kInt, &o->redetect_every, 1, 100000},
       {"run.threads", Kind::kInt, &o->threads, 1, 4},
+      {"run.detect_ahead", Kind::kBool, &o->detect_ahead, 0, 0},
       {"run.max_frames", Kind::kLong, &o->max_frames, 0, kBig},
       {"run.quiet", Kind::kBool, &o->quiet, 0, 0},
       {"run.status_every", Kind::kDouble, &o->status_every_s, 0.05, 3600},

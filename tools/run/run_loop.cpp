@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "detect_ahead_stage.h"
 #include "file_sinks.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
@@ -218,7 +219,9 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
       DlibDetectorOptions dopt;
       dopt.model_path = opts_.dlib_model;
       dopt.redetect_every = opts_.redetect_every;
-      detector_ = std::make_unique<DlibLandmarkDetector>(dopt);
+      auto dlib = std::make_unique<DlibLandmarkDetector>(dopt);
+      dlib_ = dlib.get();
+      detector_ = std::move(dlib);
     }
     MYOFACE_RETURN_IF_ERROR(detector_->Init(opts_.max_width, opts_.max_height));
   }
@@ -264,6 +267,25 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     }
     // A camera keeps producing whether or not we keep up: drop. A file waits: lossless.
     drop_when_slow_ = !injected_source && opts_.input.empty() && opts_.landmarks.empty();
+    // Detect ahead from a second reader of the same file (not stdin, not a camera: those
+    // cannot be read twice). Without it the run still pipelines; say why once.
+    if (opts_.detect_ahead && dlib_ && !injected_source && !opts_.input.empty() &&
+        opts_.input != "-" && !IsCameraSpec(opts_.input)) {
+      FrameSourceOptions fo;
+      fo.max_width = opts_.max_width;
+      fo.max_height = opts_.max_height;
+      fo.width = opts_.camera_width;
+      fo.height = opts_.camera_height;
+      fo.fps = opts_.camera_fps;
+      DlibDetectorOptions dopt;  // the tracker's detection settings (only the model path differs)
+      ahead_ = std::make_unique<DetectAheadStage>();
+      Status st = ahead_->Init(MakeFrameSource(opts_.input, fo), opts_.max_width,
+                               opts_.max_height, dopt.detect_max_width, dopt.detect_threshold);
+      if (!st.ok()) {
+        Log("detect-ahead off: %s", st.message());
+        ahead_.reset();
+      }
+    }
   }
   start_s_ = last_status_s_ = NowSeconds();
   running_ = true;  // from here on, log lines are rate-limited
@@ -431,8 +453,19 @@ bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c) {
   return false;
 }
 
+void RunLoop::UpdateDetectorCounters() {
+  if (!dlib_) return;
+  counters_.detections = dlib_->stats().detections;
+  counters_.detections_ahead = dlib_->stats().detections_ahead;
+}
+
 RunEnd RunLoop::Run(volatile std::sig_atomic_t* stop) {
-  if (opts_.threads >= 2) return RunPipelined(stop);
+  const RunEnd end = opts_.threads >= 2 ? RunPipelined(stop) : RunSingle(stop);
+  UpdateDetectorCounters();
+  return end;
+}
+
+RunEnd RunLoop::RunSingle(volatile std::sig_atomic_t* stop) {
   for (;;) {
     if (stop && *stop) {
       StatusLine(true);
@@ -518,6 +551,21 @@ void RunLoop::PrintSummary(std::FILE* out) {
     std::fprintf(out, " (%s when slow), dropped %llu", drop_when_slow_ ? "drop" : "back-pressure",
                  static_cast<unsigned long long>(counters_.dropped));
   std::fprintf(out, "\n");
+  if (dlib_) {
+    std::fprintf(out, "face detections: %llu", static_cast<unsigned long long>(counters_.detections));
+    if (ahead_) {
+      const DetectAheadStats a = ahead_->stats();
+      std::fprintf(out, ", %llu computed ahead (the stage detected %llu, read %llu frames; the "
+                   "tracker waited for it %llu times)",
+                   static_cast<unsigned long long>(counters_.detections_ahead),
+                   static_cast<unsigned long long>(a.detections),
+                   static_cast<unsigned long long>(a.frames_read),
+                   static_cast<unsigned long long>(a.waits));
+      const Status why = ahead_->end_status();
+      if (!why.ok()) std::fprintf(out, "; detect-ahead stopped: %s", why.message());
+    }
+    std::fprintf(out, "\n");
+  }
   for (auto& sink : udp_) {
     const auto& st = sink->stats();
     std::fprintf(out, "udp %s (%s): %llu frames, %llu datagrams sent, %llu failed\n",

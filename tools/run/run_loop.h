@@ -25,6 +25,10 @@
 #include "run_options.h"
 #include "stage_timer.h"
 
+namespace myoface::platform {
+class DlibLandmarkDetector;
+}  // namespace myoface::platform
+
 namespace myoface::sinks {
 class UdpStreamSink;
 class SendErrorLog;
@@ -32,6 +36,7 @@ class SendErrorLog;
 
 namespace myoface::run {
 
+class DetectAheadStage;
 class FileSinks;
 class PreviewWriter;
 
@@ -48,6 +53,8 @@ struct RunCounters {
   uint64_t send_errors = 0;     ///< Datagrams the network refused.
   uint64_t file_errors = 0;     ///< Failed writes of --record/--fap/--preview.
   uint64_t dropped = 0;         ///< Frames read but not emitted (pipelined, live source, slow consumer).
+  uint64_t detections = 0;      ///< Full face detections (dlib detector; updated when Run() returns).
+  uint64_t detections_ahead = 0;  ///< ... of which computed ahead (pipelined, file input).
 };
 
 /// Why Run() returned.
@@ -107,7 +114,9 @@ class RunLoop {
                      double* t_lmk);
   void SolveAndEmit(double t0, double t_read, double t_lmk);
   bool ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c);
+  RunEnd RunSingle(volatile std::sig_atomic_t* stop);
   RunEnd RunPipelined(volatile std::sig_atomic_t* stop);
+  void UpdateDetectorCounters();
   void CaptureStage(volatile std::sig_atomic_t* stop);
   void StatusLine(bool final_line);
   void Log(const char* fmt, ...)
@@ -121,6 +130,7 @@ class RunLoop {
   const Rig* rig_ = nullptr;
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<LandmarkDetector> detector_;
+  platform::DlibLandmarkDetector* dlib_ = nullptr;  // detector_, when it is the dlib one
   class LandmarkFeed;  // --landmarks: frames from a file, no image
   std::unique_ptr<LandmarkFeed> feed_;
 
@@ -163,6 +173,7 @@ class RunLoop {
   // pipelined mode (pipelined_run.cpp)
   struct Pipeline;
   std::unique_ptr<Pipeline> pipe_;
+  std::unique_ptr<DetectAheadStage> ahead_;  // file inputs with the dlib detector, else null
   bool drop_when_slow_ = false;
   ThreadHook thread_hook_ = nullptr;
   std::mutex log_mutex_;

@@ -58,6 +58,9 @@ struct RunOptions {
 
   // run loop
   int threads = 1;           ///< 1 = single-threaded; 2..4 = pipelined stages.
+  /// Pipelined runs on a file input: detect scheduled re-detection frames ahead on
+  /// another thread from a second reader of the file (detect_ahead_stage.h).
+  bool detect_ahead = true;
   long max_frames = 0;       ///< 0 = until the input ends / a signal.
   bool quiet = false;
   double status_every_s = 1.0;

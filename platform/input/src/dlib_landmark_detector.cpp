@@ -8,31 +8,9 @@
 #include <vector>
 
 #include <dlib/image_processing.h>
-#include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/serialize.h>
 
-namespace myoface::platform {
-namespace {
-
-// A GrayView as a dlib generic image (read-only), so the shape predictor reads the frame
-// in place instead of copying it into a dlib::array2d.
-struct GrayViewImage {
-  const GrayView* view;
-};
-inline long num_rows(const GrayViewImage& img) { return img.view->height; }
-inline long num_columns(const GrayViewImage& img) { return img.view->width; }
-inline const void* image_data(const GrayViewImage& img) { return img.view->data; }
-inline long width_step(const GrayViewImage& img) { return img.view->stride_bytes; }
-
-}  // namespace
-}  // namespace myoface::platform
-
-namespace dlib {
-template <>
-struct image_traits<myoface::platform::GrayViewImage> {
-  typedef unsigned char pixel_type;
-};
-}  // namespace dlib
+#include "dlib_gray_view_image.h"
 
 namespace myoface::platform {
 namespace {
@@ -247,13 +225,12 @@ bool Normalise(const float* v, size_t n, float* out) {
 
 struct DlibLandmarkDetector::Impl {
   DlibDetectorOptions options;
-  dlib::frontal_face_detector detector;
+  DlibFaceDetector face;                 // HOG detection
+  DetectionAhead* ahead = nullptr;       // detections computed ahead, or none
   CascadePredictor predictor;          // allocation-free (default)
   dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
   int max_width = 0, max_height = 0;
-  dlib::array2d<unsigned char> small;            // detection image, sized at Init()
-  std::vector<dlib::rect_detection> detections;  // capacity reserved at Init()
   DlibDetectorStats stats;
 
   // Tracking state.
@@ -285,43 +262,6 @@ struct DlibLandmarkDetector::Impl {
                            max_width, max_height);
     }
     return Status::Ok();
-  }
-
-  int DownscaleFactor(int width) const {
-    if (options.detect_max_width <= 0 || width <= options.detect_max_width) return 1;
-    return (width + options.detect_max_width - 1) / options.detect_max_width;
-  }
-
-  // Area-average downscale by an integer factor into the corner of `small`, then run the
-  // HOG detector on a view of that corner. Returns the detections, highest score first.
-  int Detections(const GrayView& frame, int* factor_out) {
-    const int f = DownscaleFactor(frame.width);
-    const int w = frame.width / f, h = frame.height / f;
-    for (int r = 0; r < h; ++r) {
-      unsigned char* dst = &small[r][0];
-      for (int c = 0; c < w; ++c) {
-        unsigned sum = 0;
-        for (int dr = 0; dr < f; ++dr) {
-          const uint8_t* src = frame.data + static_cast<size_t>(r * f + dr) * frame.stride_bytes + c * f;
-          for (int dc = 0; dc < f; ++dc) sum += src[dc];
-        }
-        dst[c] = static_cast<unsigned char>(sum / static_cast<unsigned>(f * f));
-      }
-    }
-    detections.clear();
-    GrayView small_view;
-    small_view.data = &small[0][0];
-    small_view.width = w;
-    small_view.height = h;
-    small_view.stride_bytes = static_cast<int>(small.width_step());
-    GrayViewImage img{&small_view};
-    detector(img, detections, options.detect_threshold);
-    std::sort(detections.begin(), detections.end(),
-              [](const dlib::rect_detection& a, const dlib::rect_detection& b) {
-                return a.detection_confidence > b.detection_confidence;
-              });
-    *factor_out = f;
-    return static_cast<int>(detections.size());
   }
 
   void Predict(const GrayView& frame, const FaceBox& box, Landmarks* out) {
@@ -381,6 +321,96 @@ struct DlibLandmarkDetector::Impl {
     }
     tracking = true;
   }
+
+  // One frame of Detect(): track, or detect (here or ahead) when tracking cannot serve it.
+  void Track(const GrayView& frame, Landmarks* out) {
+    const bool scheduled =
+        options.redetect_every > 0 && frames_since_detection >= options.redetect_every;
+    if (tracking && !scheduled) {
+      const FaceBox box = TrackedBox();
+      const float cx = box.left + 0.5f * box.width, cy = box.top + 0.5f * box.height;
+      // "Left the frame": the box centre is outside, or less than half the box is inside.
+      const float ix = std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
+                                          std::max(box.left, 0.0f));
+      const float iy = std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
+                                          std::max(box.top, 0.0f));
+      const bool inside = cx >= 0 && cy >= 0 && cx < frame.width && cy < frame.height &&
+                          ix * iy >= 0.5f * box.width * box.height;
+      if (!inside) {
+        ++stats.left_frame;
+      } else {
+        Predict(frame, box, out);
+        const ShapeFrame f = FrameOf(out->x_px, out->y_px, kPoints);
+        const float error = AlignedShapeError(ref_x, ref_y, out->x_px, out->y_px, kPoints);
+        const float scale_change = prev_scale > 0 ? std::fabs(f.scale / prev_scale - 1.0f) : 1.0f;
+        // Appearance: the pixels the last cascade level sampled (anchored to the landmarks)
+        // must still correlate with those at the last detection. The shape alone cannot
+        // tell: on a blank image the predictor still returns a plausible face.
+        bool looks_same = true;
+        if (have_ref_features) {
+          const size_t n = ref_features.size();
+          last_correlation = 0;
+          if (Normalise(predictor.last_features().data(), n, cur_features.data())) {
+            double c = 0;
+            for (size_t i = 0; i < n; ++i) c += ref_features[i] * cur_features[i];
+            last_correlation = static_cast<float>(c);
+          }
+          looks_same = last_correlation >= options.lost_appearance_correlation;
+        }
+        if (looks_same && error <= options.lost_shape_error &&
+            scale_change <= options.lost_scale_change) {
+          out->success = true;
+          out->tracked = true;
+          out->detection_score = last_score;  // the detection this track descends from
+          Remember(*out, false);
+          ++frames_since_detection;
+          ++stats.tracked;
+          return;
+        }
+        ++stats.lost;
+      }
+    }
+    // Full detection: computed ahead on another thread when it was, else here. Both give
+    // the same box and score (a detection depends on the pixels and the options only).
+    ++stats.detections;
+    FaceDetection det;
+    bool have = false;
+    if (ahead && ahead->Take(frame, &det)) {
+      have = det.frame == frame.frame && det.width == frame.width && det.height == frame.height &&
+             det.digest == FrameDigest(frame);
+      ++(have ? stats.detections_ahead : stats.ahead_rejected);
+    }
+    if (!have) {
+      det = FaceDetection{};
+      int n = 0;
+      face.DetectFaces(frame, &det.box, &det.score, 1, &n);  // frame checked by Detect()
+      det.found = n > 0;
+    }
+    if (!det.found) {
+      ++stats.no_face;
+      tracking = false;
+      out->count = kPoints;
+      for (int i = 0; i < kPoints; ++i) {
+        out->x_px[i] = out->y_px[i] = std::numeric_limits<float>::quiet_NaN();
+        out->confidence[i] = 0.0f;
+      }
+      out->success = false;
+      out->tracked = false;
+      out->detection_score = 0;
+      out->box = FaceBox{};
+      out->image_width = frame.width;
+      out->image_height = frame.height;
+      out->frame = frame.frame;
+      out->time_s = frame.time_s;
+      return;
+    }
+    Predict(frame, det.box, out);
+    out->success = true;
+    out->tracked = false;
+    out->detection_score = det.score;
+    last_score = out->detection_score;
+    Remember(*out, true);
+  }
 };
 
 DlibLandmarkDetector::DlibLandmarkDetector(DlibDetectorOptions options)
@@ -407,13 +437,10 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
                            m.options.model_path.c_str(), e.what());
     }
   }
-  m.detector = dlib::get_frontal_face_detector();
+  MYOFACE_RETURN_IF_ERROR(
+      m.face.Init(max_width, max_height, m.options.detect_max_width, m.options.detect_threshold));
   m.max_width = max_width;
   m.max_height = max_height;
-  // The detection image lives in the top-left corner of one full-size buffer, so no frame
-  // size (and no downscale factor) ever makes dlib reallocate it.
-  m.small.set_size(max_height, max_width);
-  m.detections.reserve(64);
   m.ref_features.assign(m.predictor.last_feature_count(), 0.0f);
   m.cur_features.assign(m.predictor.last_feature_count(), 0.0f);
   m.stats = DlibDetectorStats{};
@@ -424,20 +451,9 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
 
 Status DlibLandmarkDetector::DetectFaces(const GrayView& frame, FaceBox* boxes, float* scores,
                                          int capacity, int* count) {
-  Impl& m = *impl_;
-  MYOFACE_RETURN_IF_ERROR(m.CheckFrame(frame));
-  int f = 1;
-  const int n = std::min(m.Detections(frame, &f), capacity);
-  for (int i = 0; i < n; ++i) {
-    const dlib::rectangle& r = m.detections[static_cast<size_t>(i)].rect;
-    boxes[i].left = static_cast<float>(r.left() * f);
-    boxes[i].top = static_cast<float>(r.top() * f);
-    boxes[i].width = static_cast<float>(r.width() * f);
-    boxes[i].height = static_cast<float>(r.height() * f);
-    scores[i] = static_cast<float>(m.detections[static_cast<size_t>(i)].detection_confidence);
-  }
-  *count = n;
-  return Status::Ok();
+  *count = 0;
+  MYOFACE_RETURN_IF_ERROR(impl_->CheckFrame(frame));
+  return impl_->face.DetectFaces(frame, boxes, scores, capacity, count);
 }
 
 Status DlibLandmarkDetector::PredictInBox(const GrayView& frame, const FaceBox& box,
@@ -455,86 +471,16 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
   Impl& m = *impl_;
   MYOFACE_RETURN_IF_ERROR(m.CheckFrame(frame));
   ++m.stats.frames;
-  const bool scheduled =
-      m.options.redetect_every > 0 && m.frames_since_detection >= m.options.redetect_every;
-  if (m.tracking && !scheduled) {
-    const FaceBox box = m.TrackedBox();
-    const float cx = box.left + 0.5f * box.width, cy = box.top + 0.5f * box.height;
-    // "Left the frame": the box centre is outside, or less than half the box is inside.
-    const float ix = std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
-                                        std::max(box.left, 0.0f));
-    const float iy = std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
-                                        std::max(box.top, 0.0f));
-    const bool inside = cx >= 0 && cy >= 0 && cx < frame.width && cy < frame.height &&
-                        ix * iy >= 0.5f * box.width * box.height;
-    if (!inside) {
-      ++m.stats.left_frame;
-    } else {
-      m.Predict(frame, box, out);
-      const ShapeFrame f = FrameOf(out->x_px, out->y_px, kPoints);
-      const float error = AlignedShapeError(m.ref_x, m.ref_y, out->x_px, out->y_px, kPoints);
-      const float scale_change = m.prev_scale > 0 ? std::fabs(f.scale / m.prev_scale - 1.0f) : 1.0f;
-      // Appearance: the pixels the last cascade level sampled (anchored to the landmarks)
-      // must still correlate with those at the last detection. The shape alone cannot tell:
-      // on a blank image the predictor still returns a plausible face.
-      bool looks_same = true;
-      if (m.have_ref_features) {
-        const size_t n = m.ref_features.size();
-        m.last_correlation = 0;
-        if (Normalise(m.predictor.last_features().data(), n, m.cur_features.data())) {
-          double c = 0;
-          for (size_t i = 0; i < n; ++i) c += m.ref_features[i] * m.cur_features[i];
-          m.last_correlation = static_cast<float>(c);
-        }
-        looks_same = m.last_correlation >= m.options.lost_appearance_correlation;
-      }
-      if (looks_same && error <= m.options.lost_shape_error &&
-          scale_change <= m.options.lost_scale_change) {
-        out->success = true;
-        out->tracked = true;
-        out->detection_score = m.last_score;  // the detection this track descends from
-        m.Remember(*out, false);
-        ++m.frames_since_detection;
-        ++m.stats.tracked;
-        return Status::Ok();
-      }
-      ++m.stats.lost;
-    }
+  m.Track(frame, out);
+  if (m.ahead) {
+    // The frame the next scheduled detection falls on, if the track holds: the check at
+    // the top of Track() fires once frames_since_detection (as it is now, +1 per tracked
+    // frame) reaches redetect_every. Without a track, every frame detects.
+    const int every = m.options.redetect_every;
+    uint64_t next = frame.frame + 1;
+    if (m.tracking && every > 0) next += static_cast<uint64_t>(std::max(0, every - m.frames_since_detection));
+    m.ahead->Schedule(next);
   }
-  // Full detection.
-  ++m.stats.detections;
-  int factor = 1;
-  const int n = m.Detections(frame, &factor);
-  if (n == 0) {
-    ++m.stats.no_face;
-    m.tracking = false;
-    out->count = kPoints;
-    for (int i = 0; i < kPoints; ++i) {
-      out->x_px[i] = out->y_px[i] = std::numeric_limits<float>::quiet_NaN();
-      out->confidence[i] = 0.0f;
-    }
-    out->success = false;
-    out->tracked = false;
-    out->detection_score = 0;
-    out->box = FaceBox{};
-    out->image_width = frame.width;
-    out->image_height = frame.height;
-    out->frame = frame.frame;
-    out->time_s = frame.time_s;
-    return Status::Ok();
-  }
-  const dlib::rect_detection& best = m.detections[0];  // sorted by score, highest first
-  FaceBox box;
-  box.left = static_cast<float>(best.rect.left() * factor);
-  box.top = static_cast<float>(best.rect.top() * factor);
-  box.width = static_cast<float>(best.rect.width() * factor);
-  box.height = static_cast<float>(best.rect.height() * factor);
-  m.Predict(frame, box, out);
-  out->success = true;
-  out->tracked = false;
-  out->detection_score = static_cast<float>(best.detection_confidence);
-  m.last_score = out->detection_score;
-  m.Remember(*out, true);
   return Status::Ok();
 }
 
@@ -548,7 +494,10 @@ void DlibLandmarkDetector::set_redetect_every(int frames) { impl_->options.redet
 
 void DlibLandmarkDetector::set_detect_threshold(double threshold) {
   impl_->options.detect_threshold = threshold;
+  impl_->face.set_threshold(threshold);
 }
+
+void DlibLandmarkDetector::set_detection_ahead(DetectionAhead* ahead) { impl_->ahead = ahead; }
 
 bool DlibSupportBuiltIn() { return true; }
 

@@ -1,4 +1,4 @@
-// DlibLandmarkDetector stand-in for builds without dlib (MYOFACE_WITH_DLIB=OFF): the class
+// DlibLandmarkDetector and DlibFaceDetector stand-ins for builds without dlib (MYOFACE_WITH_DLIB=OFF): the class
 // exists so callers need no #ifdef; Init() explains what is missing.
 #include "myoface/platform/input/dlib_landmark_detector.h"
 
@@ -29,7 +29,22 @@ Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landm
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
 void DlibLandmarkDetector::set_detect_threshold(double) {}
 void DlibLandmarkDetector::set_redetect_every(int) {}
+void DlibLandmarkDetector::set_detection_ahead(DetectionAhead*) {}
 float DlibLandmarkDetector::last_appearance_correlation() const { return 0.0f; }
 bool DlibSupportBuiltIn() { return false; }
+
+struct DlibFaceDetector::Impl {};
+DlibFaceDetector::DlibFaceDetector() : impl_(std::make_unique<Impl>()) {}
+DlibFaceDetector::~DlibFaceDetector() = default;
+Status DlibFaceDetector::Init(int, int, int, double) { return NotBuilt(); }
+Status DlibFaceDetector::DetectFaces(const GrayView&, FaceBox*, float*, int, int* count) {
+  *count = 0;
+  return NotBuilt();
+}
+Status DlibFaceDetector::DetectPrimary(const GrayView&, FaceDetection* out) {
+  *out = FaceDetection{};
+  return NotBuilt();
+}
+void DlibFaceDetector::set_threshold(double) {}
 
 }  // namespace myoface::platform

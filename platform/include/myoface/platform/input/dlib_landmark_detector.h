@@ -9,10 +9,15 @@
 // `redetect_every` frames, when the tracked box leaves the image, and when the fit check
 // says tracking is lost (shape no longer similar to the detected one, a jump in size, or
 // the face's appearance no longer correlating with the detected one). The primary face is
-// the detection with the highest HOG score.
+// the detection with the highest HOG score. A full detection may come from a
+// DetectionAhead (set_detection_ahead(): the pipelined run computes scheduled detections
+// on another thread); it is used only for the exact frame it was computed on, so the
+// landmarks are the same either way.
 #include <memory>
 #include <string>
 
+#include "myoface/platform/input/dlib_face_detector.h"
+#include "myoface/platform/input/face_detection.h"
 #include "myoface/runtime/landmark_detector.h"
 
 namespace myoface::platform {
@@ -46,15 +51,14 @@ struct DlibDetectorOptions {
 /// Counters since Init().
 struct DlibDetectorStats {
   uint64_t frames = 0;
-  uint64_t detections = 0;       ///< Full HOG detections run.
+  uint64_t detections = 0;       ///< Full HOG detections (here or ahead).
+  uint64_t detections_ahead = 0; ///< ... of which computed ahead by a DetectionAhead.
+  uint64_t ahead_rejected = 0;   ///< Detections ahead not for this frame (digest/size differ).
   uint64_t tracked = 0;          ///< Frames served by tracking alone.
   uint64_t lost = 0;             ///< Fit check failures (forced a re-detection).
   uint64_t left_frame = 0;       ///< Tracked box left the image (forced a re-detection).
   uint64_t no_face = 0;          ///< Frames without a face.
 };
-
-/// Most faces DetectFaces() reports.
-constexpr int kMaxDetectedFaces = 16;
 
 /// See the file comment. Landmarks::detection_score is the HOG score of the detection; on
 /// tracked frames, that of the detection the track started from. Per-point confidence: dlib gives none; a point inside the image
@@ -87,6 +91,9 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   void set_redetect_every(int frames);
   /// Changes DlibDetectorOptions::detect_threshold after Init() (lower finds more, weaker faces).
   void set_detect_threshold(double threshold);
+  /// Takes full detections from `ahead` when it has them (null = always detect here).
+  /// `ahead` must outlive its use; it is called from the thread that calls Detect().
+  void set_detection_ahead(DetectionAhead* ahead);
 
  private:
   struct Impl;
