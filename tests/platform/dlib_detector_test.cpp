@@ -358,6 +358,180 @@ TEST_F(DlibAstronaut, NoFaceIsNotAnError) {
   EXPECT_TRUE(std::isnan(lm.x_px[0]));
 }
 
+// --- Detections computed ahead (DetectionAhead, what `myoface run --threads 2` uses) ---
+
+// Frame i of a pan over the photo: a 448x448 window moving 1 px right per frame.
+GrayView PanFrame(const GrayView& photo, int i) {
+  GrayView v = photo;
+  v.data = photo.data + 32 * photo.stride_bytes + 32 + i;
+  v.width = 448;
+  v.height = 448;
+  v.frame = static_cast<uint64_t>(i);
+  v.time_s = i / 30.0;
+  return v;
+}
+
+// Test double of the pipelined run's detect-ahead stage: computes the detection when it
+// is taken (on the same thread), records what was scheduled and taken, and can hand out
+// a detection of other pixels under the asked frame's number.
+class RecordingAhead final : public DetectionAhead {
+ public:
+  RecordingAhead() { ok_ = face_.Init(640, 640, 640, 0.0).ok(); }
+  bool Take(const GrayView& frame, FaceDetection* out) override {
+    taken.push_back(frame.frame);
+    GrayView v = other ? *other : frame;
+    v.frame = frame.frame;
+    return face_.DetectPrimary(v, out).ok();
+  }
+  void Schedule(uint64_t frame) override { scheduled.push_back(frame); }
+  bool ok() const { return ok_; }
+  std::vector<uint64_t> taken, scheduled;
+  const GrayView* other = nullptr;
+
+ private:
+  DlibFaceDetector face_;
+  bool ok_ = false;
+};
+
+// Restores the shared detector's settings at the end of a test.
+struct AheadGuard {
+  DlibLandmarkDetector* d;
+  ~AheadGuard() {
+    d->set_detection_ahead(nullptr);
+    d->set_redetect_every(0);
+    d->Reset();
+  }
+};
+
+// Runs frames 0..n-1 of the pan and returns their landmarks; `detected` gets the frames
+// that ran a full detection.
+std::vector<Landmarks> RunPan(DlibLandmarkDetector* d, const GrayView& photo, int n,
+                              std::vector<uint64_t>* detected) {
+  std::vector<Landmarks> out(static_cast<std::size_t>(n));
+  d->Reset();
+  for (int i = 0; i < n; ++i) {
+    const uint64_t before = d->stats().detections;
+    EXPECT_TRUE(d->Detect(PanFrame(photo, i), &out[static_cast<std::size_t>(i)]).ok());
+    if (detected && d->stats().detections > before) detected->push_back(static_cast<uint64_t>(i));
+  }
+  return out;
+}
+
+bool SameLandmarks(const Landmarks& a, const Landmarks& b) {
+  return a.success == b.success && a.tracked == b.tracked &&
+         std::memcmp(a.x_px, b.x_px, sizeof(a.x_px)) == 0 &&
+         std::memcmp(a.y_px, b.y_px, sizeof(a.y_px)) == 0 && a.detection_score == b.detection_score;
+}
+
+TEST_F(DlibAstronaut, ScheduleNamesTheFramesThatDetect) {
+  AheadGuard guard{detector_};
+  RecordingAhead ahead;
+  ASSERT_TRUE(ahead.ok());
+  detector_->set_redetect_every(5);
+  detector_->set_detection_ahead(&ahead);
+  std::vector<uint64_t> detected;
+  RunPan(detector_, photo_, 20, &detected);
+  // Detection on frame 0, then every 6th frame (5 tracked frames since the last one; the
+  // same rule as RedetectsEveryNFramesWhenAsked).
+  EXPECT_EQ(detected, (std::vector<uint64_t>{0, 6, 12, 18}));
+  // Every detection was asked of the stage ahead...
+  EXPECT_EQ(ahead.taken, detected);
+  // ...and each one after the first was announced by the Schedule() after the frame before.
+  ASSERT_EQ(ahead.scheduled.size(), 20u);
+  for (uint64_t f : {6u, 12u, 18u}) EXPECT_EQ(ahead.scheduled[f - 1], f) << "frame " << f;
+  // Between detections the schedule stays on the next one.
+  for (int i = 0; i < 20; ++i) {
+    const uint64_t next = (static_cast<uint64_t>(i) / 6 + 1) * 6;
+    EXPECT_EQ(ahead.scheduled[static_cast<std::size_t>(i)], next) << "after frame " << i;
+  }
+}
+
+TEST_F(DlibAstronaut, DetectionsTakenFromAheadGiveTheSameLandmarks) {
+  AheadGuard guard{detector_};
+  detector_->set_redetect_every(5);
+  const std::vector<Landmarks> here = RunPan(detector_, photo_, 20, nullptr);
+  RecordingAhead ahead;
+  ASSERT_TRUE(ahead.ok());
+  detector_->set_detection_ahead(&ahead);
+  const uint64_t used_before = detector_->stats().detections_ahead;
+  const std::vector<Landmarks> taken = RunPan(detector_, photo_, 20, nullptr);
+  EXPECT_EQ(detector_->stats().detections_ahead - used_before, 4u);
+  for (std::size_t i = 0; i < here.size(); ++i)
+    EXPECT_TRUE(SameLandmarks(here[i], taken[i])) << "frame " << i;
+}
+
+TEST_F(DlibAstronaut, ADetectionOfOtherPixelsIsNotUsed) {
+  AheadGuard guard{detector_};
+  detector_->set_redetect_every(5);
+  const std::vector<Landmarks> here = RunPan(detector_, photo_, 8, nullptr);
+  // The stage hands out, under each asked frame's number, the detection of a frame 30 px
+  // to the right (same size, different pixels: only the digest tells them apart).
+  RecordingAhead ahead;
+  ASSERT_TRUE(ahead.ok());
+  const GrayView shifted = PanFrame(photo_, 30);
+  ahead.other = &shifted;
+  detector_->set_detection_ahead(&ahead);
+  const uint64_t rejected = detector_->stats().ahead_rejected;
+  const uint64_t used = detector_->stats().detections_ahead;
+  const std::vector<Landmarks> got = RunPan(detector_, photo_, 8, nullptr);
+  EXPECT_EQ(ahead.taken, (std::vector<uint64_t>{0, 6}));
+  EXPECT_EQ(detector_->stats().ahead_rejected - rejected, 2u);
+  EXPECT_EQ(detector_->stats().detections_ahead, used);
+  for (std::size_t i = 0; i < here.size(); ++i)
+    EXPECT_TRUE(SameLandmarks(here[i], got[i])) << "frame " << i;
+}
+
+TEST_F(DlibAstronaut, FaceDetectorAloneFindsTheSameFaceAsTheLandmarkDetector) {
+  DlibFaceDetector face;
+  ASSERT_TRUE(face.Init(640, 640, 640, 0.0).ok());
+  FaceBox a[kMaxDetectedFaces], b[kMaxDetectedFaces];
+  float sa[kMaxDetectedFaces], sb[kMaxDetectedFaces];
+  int na = 0, nb = 0;
+  ASSERT_TRUE(face.DetectFaces(photo_, a, sa, kMaxDetectedFaces, &na).ok());
+  ASSERT_TRUE(detector_->DetectFaces(photo_, b, sb, kMaxDetectedFaces, &nb).ok());
+  ASSERT_GE(na, 1);
+  ASSERT_EQ(na, nb);
+  for (int i = 0; i < na; ++i) {
+    EXPECT_EQ(a[i].left, b[i].left);
+    EXPECT_EQ(a[i].top, b[i].top);
+    EXPECT_EQ(a[i].width, b[i].width);
+    EXPECT_EQ(sa[i], sb[i]);
+  }
+  FaceDetection primary;
+  ASSERT_TRUE(face.DetectPrimary(photo_, &primary).ok());
+  EXPECT_TRUE(primary.found);
+  EXPECT_EQ(primary.box.left, a[0].left);
+  EXPECT_EQ(primary.digest, FrameDigest(photo_));
+  EXPECT_NE(primary.digest, FrameDigest(PanFrame(photo_, 0)));
+  // Her face is inside the rectangle read off the photo by eye (file top).
+  EXPECT_GE(primary.box.left, kFaceLeft - 20);
+  EXPECT_LE(primary.box.left + primary.box.width, kFaceRight + 20);
+  // Not initialised: an error, not a crash.
+  DlibFaceDetector raw;
+  int n = 5;
+  EXPECT_FALSE(raw.DetectFaces(photo_, a, sa, kMaxDetectedFaces, &n).ok());
+  EXPECT_EQ(n, 0);
+}
+
+TEST(FrameDigest, EveryPixelAndTheSizeCountTheStrideDoesNot) {
+  std::vector<uint8_t> a(64 * 10, 7), b(80 * 10, 9);
+  GrayView va{a.data(), 61, 10, 64};  // 61: the tail bytes after the 8-byte words count too
+  GrayView vb{b.data(), 61, 10, 80};
+  for (int r = 0; r < 10; ++r)
+    for (int c = 0; c < 61; ++c) b[static_cast<std::size_t>(r * 80 + c)] = 7;
+  EXPECT_EQ(FrameDigest(va), FrameDigest(vb)) << "same pixels, other stride";
+  for (int r : {0, 9})
+    for (int c : {0, 7, 8, 60}) {
+      uint8_t& px = b[static_cast<std::size_t>(r * 80 + c)];
+      px = 8;
+      EXPECT_NE(FrameDigest(va), FrameDigest(vb)) << "pixel " << r << "," << c;
+      px = 7;
+    }
+  GrayView narrower = va;
+  narrower.width = 60;
+  EXPECT_NE(FrameDigest(va), FrameDigest(narrower));
+}
+
 TEST(DlibDetector, MissingModelIsAClearError) {
   if (!DlibSupportBuiltIn()) GTEST_SKIP() << "built without dlib";
   DlibDetectorOptions options;
