@@ -2,7 +2,9 @@
 # tools/bench.sh: the one end-to-end benchmark report of issue 9.
 #   tools/bench.sh [BUILD_DIR] [OUT_DIR]      (defaults: build-perf, BUILD_DIR/bench-report)
 # Makes a 640x480, 300-frame Y4M clip (a slow pan over the astronaut photo, ffmpeg), runs
-# the run loop of `myoface run` (bench_run_clip) on it single-threaded and with --threads 2,
+# the run loop of `myoface run` (bench_run_clip) on it single-threaded, with --threads 2,
+# and with --threads 2 --detect-ahead off, BENCH_RUNS times each, interleaved (default 3;
+# the tables take each case's median run, the threads ratio is the median of the paired runs),
 # streaming all three UDP protocols to a loopback port, and the naive dlib pipeline
 # (bench_naive_dlib: HOG face detection + shape prediction on every frame, no tracking); then the component benchmarks
 # (bench_solver, bench_deform, bench_sinks) for the per-stage rows and the baselines.
@@ -31,8 +33,12 @@ run_case() {  # name, extra args...
   /usr/bin/time -v "$RUNCLIP" --input "$CLIP" --udp-port "$PORT" "$@" \
     >"$OUT/$name.summary" 2>"$OUT/$name.time" || { cat "$OUT/$name.time" >&2; exit 1; }
 }
-run_case ours_t1 --threads 1
-run_case ours_t2 --threads 2
+RUNS=${BENCH_RUNS:-3}
+for i in $(seq 1 "$RUNS"); do
+  run_case "ours_t1_$i" --threads 1
+  run_case "ours_t2_$i" --threads 2
+  run_case "ours_t2n_$i" --threads 2 --detect-ahead 0
+done
 NAIVE=$BUILD/tests/bench/bench_naive_dlib
 if [ -x "$NAIVE" ]; then
   /usr/bin/time -v "$NAIVE" "$CLIP" >"$OUT/naive.summary" 2>"$OUT/naive.time"
@@ -65,9 +71,10 @@ COMMIT=$(git -C "$(dirname "$0")/.." rev-parse --short HEAD 2>/dev/null || echo 
 DIRTY=$(git -C "$(dirname "$0")/.." status --porcelain --untracked-files=no 2>/dev/null | head -c1 | wc -c)
 COMPILER=$(grep -E '^CMAKE_CXX_COMPILER:' "$BUILD/CMakeCache.txt" | cut -d= -f2)
 FLAGS="$(grep -E '^CMAKE_BUILD_TYPE:' "$BUILD/CMakeCache.txt" | cut -d= -f2) $(grep -E '^CMAKE_CXX_FLAGS_RELEASE:' "$BUILD/CMakeCache.txt" | cut -d= -f2)"
-python3 - "$OUT" "$COMMIT" "$DIRTY" "$COMPILER" "$FLAGS" <<'PY'
-import json, os, platform, re, subprocess, sys
-out, commit, dirty, compiler, flags = sys.argv[1:6]
+python3 - "$OUT" "$COMMIT" "$DIRTY" "$COMPILER" "$FLAGS" "$RUNS" <<'PY'
+import json, os, platform, re, statistics, subprocess, sys
+out, commit, dirty, compiler, flags, nruns = sys.argv[1:7]
+nruns = int(nruns)
 def summary(name):
     text = open(os.path.join(out, name + ".summary")).read()
     tim = open(os.path.join(out, name + ".time")).read()
@@ -99,7 +106,14 @@ def gbench(fname):
                            "family_index", "per_family_instance_index", "aggregate_name")}}
     return r
 used_bins = {}
-runs = {k: summary(k) for k in ("ours_t1", "ours_t2")}
+# Each case ran nruns times, interleaved: the table shows its median run (by wall fps);
+# the threads ratio is the median of the per-round ratios (rounds share the VM's mood).
+every = {k: [summary(f"{k}_{i}") for i in range(1, nruns + 1)] for k in ("ours_t1", "ours_t2", "ours_t2n")}
+def median_run(rs):
+    return sorted(rs, key=lambda r: r["fps_wall"])[(len(rs) - 1) // 2]
+runs = {k: median_run(v) for k, v in every.items()}
+for k, v in every.items(): runs[k]["fps_wall_all_runs"] = [r["fps_wall"] for r in v]
+paired = {k: [a["fps_wall"] / b["fps_wall"] for a, b in zip(every[k], every["ours_t1"])] for k in ("ours_t2", "ours_t2n")}
 def naive():
     p = os.path.join(out, "naive.summary")
     if not os.path.exists(p): return None
@@ -142,7 +156,10 @@ report = {
     "baselines": {"naive_dlib_over_ours_cpu": ratio(nv["cpu_s"], t1["cpu_s"]) if nv else None, "target_naive": 5,
                   "direct_over_tables": ratio(direct_us, deform_us), "target_tables": 20,
                   "generic_qr_over_bounded": ratio(generic_us, fixed_us),
-                  "threads2_over_threads1_fps_wall": ratio(t2["fps_wall"], t1["fps_wall"])},
+                  "threads2_over_threads1_fps_wall": statistics.median(paired["ours_t2"]),
+                  "threads2_over_threads1_each_round": paired["ours_t2"],
+                  "threads2_no_detect_ahead_over_threads1_fps_wall": statistics.median(paired["ours_t2n"]),
+                  "threads2_no_detect_ahead_each_round": paired["ours_t2n"]},
 }
 json.dump(report, open(os.path.join(out, "bench.json"), "w"), indent=2)
 f = lambda x, d=3: "n/a" if x is None else f"{x:.{d}f}"
@@ -170,11 +187,13 @@ for p, v in enc.items(): print(f"| encode {p} | {f(v, 2)} |")
 for n, v in udp.items(): print(f"| UDP send {n} B (loopback) | {f(v, 2)} |")
 print(f"| **solve + deform + 3 encoders** (target < 50) | **{f(budget, 2)}** |")
 print()
-print("| end to end (clip, 300 frames) | faces (tracked) | wall fps | CPU-time fps | loop CPU s | peak RSS MB | latency median / p99 ms |")
+print(f"| end to end (clip, 300 frames; median of {nruns} runs) | faces (tracked) | wall fps (each run) | CPU-time fps | loop CPU s | peak RSS MB | latency median / p99 ms |")
 print("|---|---|---|---|---|---|---|")
-for k, label in (("ours_t1", "ours, threads 1"), ("ours_t2", "ours, threads 2")):
+for k, label in (("ours_t1", "ours, threads 1"), ("ours_t2", "ours, threads 2 (detect-ahead)"),
+                 ("ours_t2n", "ours, threads 2, --detect-ahead off")):
     r = runs[k]; l = r["latency_ms"] or [None, None]
-    print(f"| {label} | {r['faces']} ({r['tracked']}) | {f(r['fps_wall'],1)} | {f(r['fps_cpu'],1)} | {f(r['cpu_s'],2)} | {r['peak_rss_kb']/1024:.1f} | {f(l[0])} / {f(l[1])} |")
+    each = ", ".join(f"{x:.0f}" for x in r["fps_wall_all_runs"])
+    print(f"| {label} | {r['faces']} ({r['tracked']}) | {f(r['fps_wall'],1)} ({each}) | {f(r['fps_cpu'],1)} | {f(r['cpu_s'],2)} | {r['peak_rss_kb']/1024:.1f} | {f(l[0])} / {f(l[1])} |")
 if nv:
     print(f"| naive dlib (detect + predict every frame, landmarks only) | {nv['faces']} (0) | | {f(nv['fps_cpu'],1)} | {f(nv['cpu_s'],2)} | {nv['peak_rss_kb']/1024:.1f} | |")
 print()
@@ -186,7 +205,9 @@ print(f"| direct muscle evaluation / tables, default rig | {f(b['direct_over_tab
 ga = solver.get("BM_ContractionStep_GenericQrClamp", {}).get("allocs_per_frame")
 fa = solver.get("BM_ContractionStep_FixedSizeBoxQp", {}).get("allocs_per_frame")
 print(f"| generic MatrixXf + ColPivHouseholderQR + clamp / bounded solver step, CPU time | {f(b['generic_qr_over_bounded'],1)}x (allocations {f(ga,0)} vs {f(fa,0)}) | faster, 0 allocations |")
-print(f"| threads 2 / threads 1, wall fps | {f(b['threads2_over_threads1_fps_wall'],2)}x | > 1 |")
+each = lambda xs: ", ".join(f"{x:.2f}" for x in xs)
+print(f"| threads 2 / threads 1, wall fps (median of the rounds: {each(b['threads2_over_threads1_each_round'])}) | {f(b['threads2_over_threads1_fps_wall'],2)}x | > 1 |")
+print(f"| (threads 2 without detect-ahead / threads 1: {each(b['threads2_no_detect_ahead_each_round'])}) | {f(b['threads2_no_detect_ahead_over_threads1_fps_wall'],2)}x | |")
 print()
 print(f"JSON: {os.path.join(out, 'bench.json')}")
 PY

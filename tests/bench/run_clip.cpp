@@ -1,7 +1,8 @@
 // bench_run_clip: the run loop of `myoface run` on one input, for tools/bench.sh. It is
 // the same RunLoop the CLI drives (tools/run), without the CLI layer, so the end-to-end
 // report does not depend on every subcommand building.
-//   bench_run_clip --input CLIP [--threads N] [--redetect-every N] [--udp-port P]
+//   bench_run_clip --input CLIP [--threads N] [--detect-ahead 0|1] [--redetect-every N]
+//                  [--udp-port P]
 // Streams the three protocols to 127.0.0.1:P (when given) and prints the run summary and
 // the process CPU time of Run() (both threads).
 #include <time.h>
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     if (k == "--input") o.input = v;
     else if (k == "--threads") o.threads = std::atoi(v);
     else if (k == "--redetect-every") o.redetect_every = std::atoi(v);
+    else if (k == "--detect-ahead") o.detect_ahead = std::atoi(v) != 0;
     else if (k == "--udp-port") port = std::atoi(v);
     else if (k == "--max-width") o.max_width = std::atoi(v);
     else if (k == "--max-height") o.max_height = std::atoi(v);

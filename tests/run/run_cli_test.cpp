@@ -123,6 +123,24 @@ TEST_F(RunCliTest, CheckConfigAcceptsTheShippedExampleAndSaysWhatWouldRun) {
   EXPECT_NE(out.find("udp: 192.168.1.50:39539 (vmc)"), std::string::npos) << out;
 }
 
+TEST_F(RunCliTest, DetectAheadIsOnOrOffAndTheCommandLineOverridesTheConfig) {
+  std::string out;
+  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--threads", "2", "--check-config"}, &out), 0) << out;
+  EXPECT_NE(out.find("threads: 2, smoothing"), std::string::npos) << out;
+  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--threads", "2", "--detect-ahead", "off",
+                    "--check-config"}, &out), 0) << out;
+  EXPECT_NE(out.find("threads: 2 (no detect-ahead)"), std::string::npos) << out;
+  std::string cfg = dir_ + "/ahead.toml";
+  std::ofstream(cfg) << "[run]\nthreads = 2\ndetect_ahead = false\n";
+  EXPECT_EQ(RunCli({"run", "--config", cfg, "--input", "x.y4m", "--check-config"}, &out), 0) << out;
+  EXPECT_NE(out.find("(no detect-ahead)"), std::string::npos) << out;
+  EXPECT_EQ(RunCli({"run", "--config", cfg, "--input", "x.y4m", "--detect-ahead", "on",
+                    "--check-config"}, &out), 0) << out;
+  EXPECT_EQ(out.find("(no detect-ahead)"), std::string::npos) << out;
+  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--detect-ahead", "maybe", "--check-config"}, &out), 2);
+  EXPECT_NE(out.find("--detect-ahead"), std::string::npos) << out;
+}
+
 TEST_F(RunCliTest, CheckConfigRejectsABadFieldAndABadRig) {
   std::string cfg = dir_ + "/bad.toml";
   std::ofstream(cfg) << "[solver]\nbeta = -3\n";

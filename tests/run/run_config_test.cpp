@@ -62,6 +62,7 @@ method = "eq4"
 redetect_every = 7
 [run]
 threads = 2
+detect_ahead = false
 max_frames = 100
 on_source_loss = "stop"
 [[udp]]
@@ -88,6 +89,7 @@ protocol = "openseeface"
   EXPECT_EQ(o.method, "eq4");
   EXPECT_EQ(o.redetect_every, 7);
   EXPECT_EQ(o.threads, 2);
+  EXPECT_FALSE(o.detect_ahead);
   EXPECT_EQ(o.max_frames, 100);
   EXPECT_EQ(o.on_source_loss, myoface::run::SourceLossPolicy::kStop);
   ASSERT_EQ(o.udp.size(), 2u);

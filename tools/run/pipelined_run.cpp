@@ -8,6 +8,10 @@
 //     the older ones; when the ring is full the capture thread drops the frame it just
 //     read (it never waits, so the camera's own queue never overruns). Drops are counted
 //     (RunCounters::dropped, the summary). The tracker still sees every frame.
+// On a file input with the dlib detector, a third thread detects the next scheduled
+// re-detection frame ahead from a second reader of the file (detect_ahead_stage.h): that is
+// where the second core pays off, since landmarks are ~97 % of a frame and a detection
+// costs 10-15 tracked frames. It changes no output.
 // No allocation per frame: slots, pixel copies and counters are sized in Init().
 #include <algorithm>
 #include <cstring>

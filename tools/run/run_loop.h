@@ -8,7 +8,9 @@
 // the loop keeps the last good state and goes on.
 // With options.threads >= 2, Run() pipelines: capture + landmarks on a second thread,
 // solve + deform + sinks on the calling thread, over a ring of preallocated slots
-// (pipelined_run.cpp, pipelined_frame.h; policies in docs/performance.md "End to end").
+// (pipelined_run.cpp, pipelined_frame.h; policies in docs/performance.md "End to end"),
+// and on a file input scheduled face detections run ahead on a third
+// (detect_ahead_stage.h).
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
