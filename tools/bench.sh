@@ -3,7 +3,7 @@
 #   tools/bench.sh [BUILD_DIR] [OUT_DIR]      (defaults: build-perf, BUILD_DIR/bench-report)
 # Makes a 640x480, 300-frame Y4M clip (a slow pan over the astronaut photo, ffmpeg), runs
 # the run loop of `myoface run` (bench_run_clip) on it single-threaded, with --threads 2,
-# and with --threads 2 --detect-ahead off, BENCH_RUNS times each, interleaved (default 3;
+# and with --threads 2 --detect-ahead off, BENCH_RUNS times each, interleaved (default 5;
 # the tables take each case's median run, the threads ratio is the median of the paired runs),
 # streaming all three UDP protocols to a loopback port, and the naive dlib pipeline
 # (bench_naive_dlib: HOG face detection + shape prediction on every frame, no tracking); then the component benchmarks
@@ -33,7 +33,7 @@ run_case() {  # name, extra args...
   /usr/bin/time -v "$RUNCLIP" --input "$CLIP" --udp-port "$PORT" "$@" \
     >"$OUT/$name.summary" 2>"$OUT/$name.time" || { cat "$OUT/$name.time" >&2; exit 1; }
 }
-RUNS=${BENCH_RUNS:-3}
+RUNS=${BENCH_RUNS:-5}
 for i in $(seq 1 "$RUNS"); do
   run_case "ours_t1_$i" --threads 1
   run_case "ours_t2_$i" --threads 2
