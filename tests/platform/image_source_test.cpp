@@ -127,6 +127,35 @@ TEST(ImageSource, DirectoryIsSortedAndIgnoresOtherFiles) {
   EXPECT_EQ(source.Next(&view, &why), FrameResult::kEnd);
 }
 
+// Skip() (the detect-ahead stage's reader) numbers frames exactly as Next() does, a bad
+// file included, without reading the files it passes.
+TEST(ImageSource, SkipNumbersFramesAsNextDoesWithoutReadingThem) {
+  const std::string dir = test::ScratchDir("skip");
+  test::WriteBytes(dir + "/a.pgm", Pgm(4, 2, 1));
+  test::WriteText(dir + "/b.pgm", "not a PGM");
+  test::WriteBytes(dir + "/c.pgm", Pgm(4, 2, 3));
+  test::WriteBytes(dir + "/d.pgm", Pgm(4, 2, 4));
+  ImageSource source(dir);
+  uint64_t frame = 99;
+  Status why;
+  EXPECT_EQ(source.Skip(&frame, &why), FrameResult::kFatal) << "not open";
+  ASSERT_TRUE(source.Open().ok());
+  // Make a.pgm and c.pgm unreadable after Open(): skipping them must not notice.
+  std::remove((dir + "/a.pgm").c_str());
+  std::remove((dir + "/c.pgm").c_str());
+  ASSERT_EQ(source.Skip(&frame, &why), FrameResult::kFrame);
+  EXPECT_EQ(frame, 0u);
+  ASSERT_EQ(source.Skip(&frame, &why), FrameResult::kFrame) << "the bad file uses up a number";
+  EXPECT_EQ(frame, 1u);
+  ASSERT_EQ(source.Skip(&frame, &why), FrameResult::kFrame);
+  EXPECT_EQ(frame, 2u);
+  GrayView view;
+  ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
+  EXPECT_EQ(view.frame, 3u);
+  EXPECT_EQ(view.data[0], 4);
+  EXPECT_EQ(source.Skip(&frame, &why), FrameResult::kEnd);
+}
+
 TEST(ImageSource, GlobPattern) {
   const std::string dir = test::ScratchDir("glob");
   test::WriteBytes(dir + "/shot_2.pgm", Pgm(4, 2, 20));

@@ -58,12 +58,13 @@ class DetectAhead : public ::testing::Test {
   }
 
   // Runs the clip and returns the --record and --record-landmarks CSV texts.
-  std::string RunClip(int threads, bool detect_ahead, int redetect_every, RunCounters* counters) {
+  std::string RunClip(int threads, bool detect_ahead, int redetect_every, RunCounters* counters,
+                      const std::string& input = "") {
     rigc::LoadedRig rig;
     EXPECT_TRUE(test::LoadDefaultRig(&rig).ok());
     RunOptions o;
     o.quiet = true;
-    o.input = *clip_;
+    o.input = input.empty() ? *clip_ : input;
     o.dlib_model = MYOFACE_DLIB_MODEL;
     o.threads = threads;
     o.detect_ahead = detect_ahead;
@@ -117,6 +118,29 @@ TEST_F(DetectAhead, OffAndFrequentRedetectionStillMatch) {
   EXPECT_GE(c3.detections_ahead, 90u / 5);
   EXPECT_EQ(one, off);
   EXPECT_EQ(one, ahead);
+}
+
+// Still images with a corrupt file among them: the skipped file uses up a frame number, so
+// the schedule (announced as "frame + remaining") moves by one after it; both readers skip
+// the same file and the outputs still match.
+TEST_F(DetectAhead, AnImageSequenceWithABadFileGivesTheSameRecords) {
+  const std::string dir = test::ScratchDir("frames");
+  ASSERT_TRUE(test::Ffmpeg("-i " + *clip_ + " -frames:v 24 " + dir + "/f%03d.png"));
+  test::WriteText(dir + "/f010.png", "this is not a PNG file");
+  RunCounters c1, c2;
+  const std::string one = RunClip(1, true, 5, &c1, dir);
+  const std::string two = RunClip(2, true, 5, &c2, dir);
+  EXPECT_EQ(c1.frames, 23u);
+  EXPECT_EQ(c1.skipped, 1u);
+  EXPECT_EQ(c2.skipped, 1u);
+  EXPECT_GE(c1.detections, 23u / 6);
+  EXPECT_EQ(c2.detections, c1.detections);
+  EXPECT_GE(c2.detections_ahead, 3u);
+  EXPECT_FALSE(one.empty());
+  EXPECT_EQ(one, two);
+  std::printf("[ info ] %llu detections, %llu computed ahead\n",
+              static_cast<unsigned long long>(c2.detections),
+              static_cast<unsigned long long>(c2.detections_ahead));
 }
 
 // The stage alone: a detection asked for a frame it will never deliver returns at once.

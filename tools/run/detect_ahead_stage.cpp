@@ -87,15 +87,26 @@ void DetectAheadStage::Loop() {
     GrayView view;
     bool got = false;
     while (!stop_ && next_read_ <= target_) {
+      // Frames before the target are skipped (image files: not even read), the target
+      // itself is decoded.
+      const bool skip = next_read_ < target_;
       lock.unlock();
       Status why;
-      const FrameResult r = source_->Next(&view, &why);
+      uint64_t number = 0;
+      FrameResult r;
+      if (skip) {
+        r = source_->Skip(&number, &why);
+      } else {
+        r = source_->Next(&view, &why);
+        number = view.frame;
+      }
       lock.lock();
       if (r == FrameResult::kFrame) {
         idle_reads = 0;
         ++stats_.frames_read;
-        next_read_ = view.frame + 1;
-        if (view.frame == target_) {
+        if (!skip) ++stats_.frames_decoded;
+        next_read_ = number + 1;
+        if (!skip && number == target_) {
           got = true;
           break;
         }
@@ -111,7 +122,14 @@ void DetectAheadStage::Loop() {
       cv_.notify_all();
       return;
     }
-    if (!got) continue;
+    if (!got) {
+      // Passed the target without meeting it (frame numbers not consecutive, or it moved
+      // back): a tracker waiting for it must hear that it is not coming.
+      lock.unlock();
+      cv_.notify_all();
+      lock.lock();
+      continue;
+    }
     busy_ = true;
     busy_frame_ = view.frame;
     lock.unlock();

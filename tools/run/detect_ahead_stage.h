@@ -3,7 +3,8 @@
 // input). A full HOG detection costs 10-15 tracked frames (docs/performance.md), and the
 // tracker schedules one every `redetect_every` frames, so the frame it will fall on is
 // known in advance. This stage has its own reader of the same file and its own HOG
-// detector (dlib_face_detector.h): it reads forward to the scheduled frame, detects the
+// detector (dlib_face_detector.h): it skips forward to the scheduled frame
+// (FrameSource::Skip: image files are not even read), decodes and detects the
 // face there on the second core while tracking goes on, and hands the result to the
 // tracker through DetectionAhead. The tracker uses it only for that exact frame (number,
 // size and pixel digest checked), so the landmarks, and every output, are those of the
@@ -32,7 +33,8 @@ namespace myoface::run {
 
 /// Counters of the stage (a snapshot).
 struct DetectAheadStats {
-  uint64_t frames_read = 0;     ///< Frames its reader delivered.
+  uint64_t frames_read = 0;     ///< Frames its reader passed (skipped or decoded).
+  uint64_t frames_decoded = 0;  ///< ... of which decoded (the targets).
   uint64_t detections = 0;      ///< Detections it computed.
   uint64_t taken = 0;           ///< ... that the tracker used.
   uint64_t waits = 0;           ///< Times the tracker waited for one.

@@ -555,11 +555,12 @@ void RunLoop::PrintSummary(std::FILE* out) {
     std::fprintf(out, "face detections: %llu", static_cast<unsigned long long>(counters_.detections));
     if (ahead_) {
       const DetectAheadStats a = ahead_->stats();
-      std::fprintf(out, ", %llu computed ahead (the stage detected %llu, read %llu frames; the "
-                   "tracker waited for it %llu times)",
+      std::fprintf(out, ", %llu computed ahead (the stage detected %llu, passed %llu frames, "
+                   "decoded %llu; the tracker waited for it %llu times)",
                    static_cast<unsigned long long>(counters_.detections_ahead),
                    static_cast<unsigned long long>(a.detections),
                    static_cast<unsigned long long>(a.frames_read),
+                   static_cast<unsigned long long>(a.frames_decoded),
                    static_cast<unsigned long long>(a.waits));
       const Status why = ahead_->end_status();
       if (!why.ok()) std::fprintf(out, "; detect-ahead stopped: %s", why.message());

@@ -162,6 +162,21 @@ Status ImageSource::ReadFile(const std::string& file, uint64_t frame) {
   return Status::Ok();
 }
 
+FrameResult ImageSource::Skip(uint64_t* frame, Status* why) {
+  if (!open_) {
+    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
+                                  path_.c_str());
+    return FrameResult::kFatal;
+  }
+  if (next_index_ >= files_.size()) {
+    if (!options_.loop) return FrameResult::kEnd;
+    next_index_ = 0;
+  }
+  ++next_index_;
+  *frame = frame_++;  // numbered exactly as Next() numbers it, bad file or not
+  return FrameResult::kFrame;
+}
+
 FrameResult ImageSource::Next(GrayView* view, Status* why) {
   if (!open_) {
     if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",

@@ -28,6 +28,17 @@ class FrameSource {
   virtual void Close() = 0;
   /// Human-readable description ("camera 0 (imx219) 640x480", "clip.y4m").
   virtual const char* Describe() const = 0;
+  /// Moves past the next frame without producing it, for a reader that needs only some
+  /// frames (the pipelined run's detect-ahead stage): kFrame with *frame = the number
+  /// Next() would have given it (a file Next() would skip as bad still uses up its
+  /// number, so numbers stay those of Next()); kEnd / kFatal as Next(). The default
+  /// decodes it with Next(); a source that can skip cheaply (image files) overrides it.
+  virtual FrameResult Skip(uint64_t* frame, Status* why) {
+    GrayView view;
+    const FrameResult r = Next(&view, why);
+    if (r == FrameResult::kFrame) *frame = view.frame;
+    return r;
+  }
   /// Frames the source had to drop (camera queue overrun), cumulative.
   virtual uint64_t dropped_frames() const { return 0; }
 };

@@ -30,6 +30,8 @@ class ImageSource final : public FrameSource {
 
   Status Open() override;
   FrameResult Next(GrayView* view, Status* why) override;
+  /// Moves to the next file without reading it (its frame number is used up).
+  FrameResult Skip(uint64_t* frame, Status* why) override;
   void Close() override;
   const char* Describe() const override;
 
