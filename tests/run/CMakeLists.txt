@@ -23,7 +23,7 @@ myoface_add_test(test_run_pipeline pipeline_test.cpp
   LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
 target_include_directories(test_run_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 myoface_add_test(test_run_detect_ahead detect_ahead_test.cpp
-  LIBS myoface_run myoface_rigc myoface_default_rig LABELS integration)
+  LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
 target_include_directories(test_run_detect_ahead PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/tests/platform)
 find_program(RUN_TEST_FFMPEG ffmpeg)

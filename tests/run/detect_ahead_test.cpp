@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "alloc_counter.h"
 #include "detect_ahead_stage.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
@@ -118,6 +119,41 @@ TEST_F(DetectAhead, OffAndFrequentRedetectionStillMatch) {
   EXPECT_GE(c3.detections_ahead, 90u / 5);
   EXPECT_EQ(one, off);
   EXPECT_EQ(one, ahead);
+}
+
+// With the detections on the stage's thread, the tracking and emit threads allocate
+// nothing at all, detection frames included: dlib's HOG detector, the one per-frame
+// allocator of a run (163 blocks per detection), now runs on the stage's thread only.
+// (With --detect-ahead off the same window counts 325 allocations: two detections.)
+TEST_F(DetectAhead, TrackingAndEmitThreadsAllocateNothingEvenOnDetectionFrames) {
+  if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
+  rigc::LoadedRig rig;
+  ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());
+  RunOptions o;
+  o.quiet = true;
+  o.input = *clip_;
+  o.dlib_model = MYOFACE_DLIB_MODEL;
+  o.threads = 2;
+  o.max_width = 640;
+  o.max_height = 480;
+  const std::string base = ::testing::TempDir() + "/detect_ahead_alloc_" + std::to_string(getpid());
+  o.record_csv = base + ".csv";
+  o.max_frames = 5;  // warm-up: frame 0's detection, lazy stdio state
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(o, *rig.rig()).ok());
+  ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
+  const uint64_t detections = loop.counters().detections;
+  const uint64_t ahead = loop.counters().detections_ahead;
+  loop.set_max_frames(90);
+  loop.set_thread_hook([](bool on) { test::SetCountingThisThread(on); });
+  const uint64_t before = test::AllocationsSoFar();
+  EXPECT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);  // the limit is the clip's length
+  const uint64_t allocations = test::AllocationsSoFar() - before;
+  EXPECT_EQ(loop.counters().frames, 90u);
+  // Frames 31 and 62 are scheduled detections; both came from the stage.
+  EXPECT_GE(loop.counters().detections - detections, 2u);
+  EXPECT_EQ(loop.counters().detections_ahead - ahead, loop.counters().detections - detections);
+  EXPECT_EQ(allocations, 0u) << "heap allocations on the tracking and emit threads, frames 5-89";
 }
 
 // Still images with a corrupt file among them: the skipped file uses up a frame number, so
