@@ -23,6 +23,7 @@ option(MYOFACE_WITH_LIBCAMERA "Build the libcamera frame source" ON)
 option(MYOFACE_WITH_DLIB "Build the dlib landmark detector" ON)
 option(MYOFACE_WERROR "Treat warnings as errors (CI)" OFF)
 option(MYOFACE_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
+option(MYOFACE_TSAN "Build with ThreadSanitizer" OFF)
 option(MYOFACE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; instruments the whole build)" OFF)
 set(MYOFACE_WATERS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/reference/waters-face"
     CACHE PATH "Parke-Waters reference data for conformance tests")

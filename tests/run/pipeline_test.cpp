@@ -10,6 +10,8 @@
 #include <string>
 #include <thread>
 
+#include <pthread.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -143,9 +145,18 @@ TEST_F(PipelineTest, LivePolicyCountsEveryDropAndKeepsOrder) {
   }
 }
 
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void OnTestSignal(int) { g_stop = 1; }
+
+// A real SIGTERM, sent to the process from another thread, as `kill` or systemd would:
+// the stage threads block it, so the handler runs on the main thread, which forwards the
+// stop to them (the volatile flag is only touched by the thread whose handler set it).
 TEST_F(PipelineTest, SignalStopsBothThreads) {
-  static volatile std::sig_atomic_t stop = 0;
-  stop = 0;
+  g_stop = 0;
+  struct sigaction sa {}, old {};
+  sa.sa_handler = OnTestSignal;
+  sigemptyset(&sa.sa_mask);
+  ASSERT_EQ(sigaction(SIGTERM, &sa, &old), 0);
   RunOptions o = opts_;
   o.threads = 2;
   RunLoop loop;
@@ -153,11 +164,16 @@ TEST_F(PipelineTest, SignalStopsBothThreads) {
                         std::make_unique<ScriptedSource>(std::vector<Cue>(2000000, Cue::kFrame)),
                         std::make_unique<ScriptedDetector>(frames_)).ok());
   std::thread raiser([] {
+    sigset_t block;  // not this thread: the signal must find the main thread
+    sigemptyset(&block);
+    sigaddset(&block, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &block, nullptr);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    stop = 1;
+    kill(getpid(), SIGTERM);
   });
-  EXPECT_EQ(loop.Run(&stop), RunEnd::kSignal);  // returns: both threads joined
+  EXPECT_EQ(loop.Run(&g_stop), RunEnd::kSignal);  // returns: both threads joined
   raiser.join();
+  sigaction(SIGTERM, &old, nullptr);
   EXPECT_GT(loop.counters().frames, 0u);
   EXPECT_LT(loop.counters().frames, 2000000u);
 }

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <string>
 
+#include <chrono>
+
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
@@ -81,6 +83,21 @@ TEST_F(RunLoopTest, ProcessesEveryFrameAndEndsWithTheInput) {
   EXPECT_EQ(loop.counters().faces, 20u);
   EXPECT_EQ(loop.counters().solved, 20u);
   EXPECT_TRUE(loop.last_valid().valid);
+}
+
+// --realtime paces a file at its frame times: 16 frames at 30 fps (ScriptedSource's time
+// stamps) span 15/30 s, so the run cannot end sooner (a lower bound, not a speed limit:
+// a slow machine only makes it take longer; unpaced, these 16 frames take ~1 ms).
+TEST_F(RunLoopTest, RealtimePacesFramesAtTheirTimeStamps) {
+  RunOptions o = opts_;
+  o.realtime = true;
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(16)), Detector()).ok());
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(loop.counters().frames, 16u);
+  EXPECT_GE(took, 15.0 / 30.0 - 0.005);
 }
 
 TEST_F(RunLoopTest, StallsAndBadFramesAreNotFatal) {

@@ -91,6 +91,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     if (given("--redetect-every")) o.redetect_every = cli.redetect_every;
     if (given("--threads")) o.threads = cli.threads;
     if (given("--max-frames")) o.max_frames = cli.max_frames;
+    if (given("--realtime")) o.realtime = cli.realtime;
     if (given("--quiet")) o.quiet = cli.quiet;
     if (given("--width")) o.camera_width = cli.camera_width;
     if (given("--height")) o.camera_height = cli.camera_height;
@@ -237,6 +238,8 @@ void Setup(CLI::App& app, int* exit_code) {
                   "on another thread, on|off")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  cmd->add_flag("--realtime", o.realtime,
+                "Pace a file input at its frame times (Y4M rate; --fps for images), as a camera would");
   cmd->add_option("--max-frames", o.max_frames, "Stop after N frames (0 = no limit)");
   cmd->add_option("--on-source-loss", args->on_source_loss, "retry | stop when the camera is lost")
       ->check(CLI::IsMember({"retry", "stop"}));

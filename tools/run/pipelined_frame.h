@@ -39,6 +39,7 @@ struct RunLoop::Pipeline {
   Landmarks landmarks;                ///< Capture thread's current landmarks.
   RunCounters counters;               ///< Owned by the capture thread while it runs.
   std::atomic<uint64_t> dropped{0};   ///< Frames dropped (live policy).
+  std::atomic<bool> stop_requested{false};  ///< The main thread saw the stop flag.
 };
 
 }  // namespace myoface::run

@@ -13,6 +13,9 @@
 // where the second core pays off, since landmarks are ~97 % of a frame and a detection
 // costs 10-15 tracked frames. It changes no output.
 // No allocation per frame: slots, pixel copies and counters are sized in Init().
+#include <pthread.h>
+#include <signal.h>
+
 #include <algorithm>
 #include <cstring>
 #include <thread>
@@ -44,13 +47,14 @@ void CopyFrame(const GrayView& in, std::vector<uint8_t>* pixels, GrayView* out) 
 
 }  // namespace
 
-void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
+void RunLoop::CaptureStage() {
   if (thread_hook_) thread_hook_(true);
   Pipeline& p = *pipe_;
+  const StopFlag stopped{nullptr, &p.stop_requested};
   RunCounters* c = &p.counters;
   RunEnd end = RunEnd::kInputEnded;
   for (;;) {
-    if (stop && *stop) {
+    if (stopped()) {
       end = RunEnd::kSignal;
       break;
     }
@@ -67,8 +71,8 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
       break;
     }
     if (s == Step::kLost) {
-      if (!ReopenSource(stop, c)) {
-        end = (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
+      if (!ReopenSource(stopped, c)) {
+        end = stopped() ? RunEnd::kSignal : RunEnd::kSourceLost;
         break;
       }
       continue;
@@ -123,15 +127,27 @@ void RunLoop::CaptureStage(volatile std::sig_atomic_t* stop) {
 RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   Pipeline& p = *pipe_;
   p.counters = counters_;  // continue the counts of an earlier Run()
+  p.stop_requested.store(false, std::memory_order_release);
+  // The stage threads start with SIGINT/SIGTERM/SIGHUP blocked (a new thread inherits the
+  // mask), so the handler runs on this thread, which forwards the flag to them.
+  sigset_t block, old;
+  sigemptyset(&block);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+  pthread_sigmask(SIG_BLOCK, &block, &old);
   if (ahead_) {
     // Frame numbers of a file count from 0 on, one per frame read.
     ahead_->Start(p.counters.frames);
     dlib_->set_detection_ahead(ahead_.get());
   }
-  std::thread capture([this, stop] { CaptureStage(stop); });
+  std::thread capture([this] { CaptureStage(); });
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
   if (thread_hook_) thread_hook_(true);
   RunEnd end = RunEnd::kInputEnded;
   for (;;) {
+    if (stop && *stop && !p.stop_requested.load(std::memory_order_relaxed)) {
+      p.stop_requested.store(true, std::memory_order_release);
+      p.bell.Ring();  // a capture thread waiting for a free slot looks again
+    }
     const uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.Front();
     if (!slot) {

@@ -316,6 +316,7 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
     lm->frame = c->frames;
     lm->time_s = c->frames / std::max(1.0, opts_.camera_fps);
     ++c->frames;
+    Pace(lm->time_s);
     return Step::kFrame;
   }
   FrameResult r = source_->Next(view, &why);
@@ -334,6 +335,8 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
       return Step::kLost;
   }
   ++c->frames;
+  Pace(view->time_s);
+  t1 = NowSeconds();  // the pacing wait is not landmark time
   Status st = detector_->Detect(*view, lm);
   *t_lmk = NowSeconds() - t1;
   if (!st.ok()) {
@@ -343,6 +346,17 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
   lm->frame = view->frame;
   lm->time_s = view->time_s;
   return Step::kFrame;
+}
+
+void RunLoop::Pace(double frame_time_s) {
+  // --realtime: hand a file's frames on no sooner than their time stamps say (relative to
+  // the first one), as a camera would, e.g. to rehearse a live set-up from a recording.
+  if (!opts_.realtime || !std::isfinite(frame_time_s)) return;
+  const double now = NowSeconds();
+  if (pace_base_s_ < 0) pace_base_s_ = now - frame_time_s;
+  const double wait = pace_base_s_ + frame_time_s - now;
+  // A time stamp far ahead (a corrupt or looping clip) must not stall the run: at most 1 s.
+  if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 1.0)));
 }
 
 void RunLoop::MaybeCalibrate() {
@@ -423,7 +437,7 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
   times_->Add(kTotal, t5 - t0);
 }
 
-bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c) {
+bool RunLoop::ReopenSource(const StopFlag& stopped, RunCounters* c) {
   if (opts_.on_source_loss == SourceLossPolicy::kStop) {
     Log("%s lost: %s; stopping (run.on_source_loss = stop)", source_->Describe(),
         end_status_.message());
@@ -436,7 +450,7 @@ bool RunLoop::ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c) {
         attempt, opts_.retry_max, backoff);
     double until = NowSeconds() + backoff;
     while (NowSeconds() < until) {
-      if (stop && *stop) return false;
+      if (stopped()) return false;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     ++c->source_retries;
@@ -487,7 +501,7 @@ RunEnd RunLoop::RunSingle(volatile std::sig_atomic_t* stop) {
       return RunEnd::kError;
     }
     if (s == Step::kLost) {
-      if (!ReopenSource(stop, &counters_)) {
+      if (!ReopenSource(StopFlag{stop, nullptr}, &counters_)) {
         StatusLine(true);
         return (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
       }

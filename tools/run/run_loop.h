@@ -11,6 +11,7 @@
 // (pipelined_run.cpp, pipelined_frame.h; policies in docs/performance.md "End to end"),
 // and on a file input scheduled face detections run ahead on a third
 // (detect_ahead_stage.h).
+#include <atomic>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -112,14 +113,25 @@ class RunLoop {
 
  private:
   enum class Step { kFrame, kNoFrame, kEnd, kLost, kError };
+  // Has a stop been asked for? The single-threaded loop reads the signal handler's flag;
+  // the pipelined stages read the atomic the main thread forwards it to (signals are
+  // blocked on the stage threads, so the handler always runs on the main thread and the
+  // volatile sig_atomic_t is only ever touched there, as the standard allows).
+  struct StopFlag {
+    volatile std::sig_atomic_t* signal = nullptr;
+    const std::atomic<bool>* forwarded = nullptr;
+    bool operator()() const {
+      return (signal && *signal) || (forwarded && forwarded->load(std::memory_order_acquire));
+    }
+  };
   Step ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_read,
                      double* t_lmk);
   void SolveAndEmit(double t0, double t_read, double t_lmk);
-  bool ReopenSource(volatile std::sig_atomic_t* stop, RunCounters* c);
+  bool ReopenSource(const StopFlag& stopped, RunCounters* c);
   RunEnd RunSingle(volatile std::sig_atomic_t* stop);
   RunEnd RunPipelined(volatile std::sig_atomic_t* stop);
   void UpdateDetectorCounters();
-  void CaptureStage(volatile std::sig_atomic_t* stop);
+  void CaptureStage();
   void StatusLine(bool final_line);
   void Log(const char* fmt, ...)
 #if defined(__GNUC__)
@@ -127,6 +139,7 @@ class RunLoop {
 #endif
       ;
   void MaybeCalibrate();
+  void Pace(double frame_time_s);
 
   RunOptions opts_;
   const Rig* rig_ = nullptr;
@@ -165,6 +178,7 @@ class RunLoop {
   std::unique_ptr<StageTimes> times_;
   Status end_status_;
   double start_s_ = 0;
+  double pace_base_s_ = -1;  // --realtime: NowSeconds() - time_s of the first frame
   double last_status_s_ = 0;
   double last_log_s_ = 0;
   uint64_t suppressed_logs_ = 0;

@@ -67,7 +67,7 @@ struct RunOptions {
   SourceLossPolicy on_source_loss = SourceLossPolicy::kRetry;
   int retry_max = 10;        ///< Reopen attempts before giving up (kRetry).
   double retry_backoff_s = 0.5;  ///< First back-off; doubles per attempt, capped at 8 s.
-  bool realtime = false;     ///< Pace file inputs at the clip's frame rate.
+  bool realtime = false;     ///< Pace file inputs at their frame times (as a camera would deliver them).
 };
 
 /// Reads a TOML config file into `opts` (keys absent from the file keep their values).
