@@ -60,7 +60,7 @@ class DetectAhead : public ::testing::Test {
 
   // Runs the clip and returns the --record and --record-landmarks CSV texts.
   std::string RunClip(int threads, bool detect_ahead, int redetect_every, RunCounters* counters,
-                      const std::string& input = "") {
+                      const std::string& input = "", long max_frames = 0) {
     rigc::LoadedRig rig;
     EXPECT_TRUE(test::LoadDefaultRig(&rig).ok());
     RunOptions o;
@@ -70,6 +70,7 @@ class DetectAhead : public ::testing::Test {
     o.threads = threads;
     o.detect_ahead = detect_ahead;
     o.redetect_every = redetect_every;
+    o.max_frames = max_frames;
     o.max_width = 640;
     o.max_height = 480;
     const std::string base = ::testing::TempDir() + "/detect_ahead_" + std::to_string(getpid()) +
@@ -80,7 +81,7 @@ class DetectAhead : public ::testing::Test {
     Status st = loop.Init(o, *rig.rig());
     EXPECT_TRUE(st.ok()) << st.message();
     if (!st.ok()) return "";
-    EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
+    EXPECT_EQ(loop.Run(nullptr), max_frames > 0 ? RunEnd::kMaxFrames : RunEnd::kInputEnded);
     *counters = loop.counters();
     std::FILE* devnull = std::fopen("/dev/null", "w");
     loop.PrintSummary(devnull);  // closes (flushes) the record files
@@ -112,11 +113,13 @@ TEST_F(DetectAhead, TwoThreadsWithDetectAheadGiveTheSameRecordsAsOne) {
 
 TEST_F(DetectAhead, OffAndFrequentRedetectionStillMatch) {
   RunCounters c1, c2, c3;
-  const std::string one = RunClip(1, true, 4, &c1);
-  const std::string off = RunClip(2, false, 4, &c2);
-  const std::string ahead = RunClip(2, true, 4, &c3);
+  // 40 frames (a detection every 5th: 0, 5, ..., 35) keep it short under emulation.
+  const std::string one = RunClip(1, true, 4, &c1, "", 40);
+  const std::string off = RunClip(2, false, 4, &c2, "", 40);
+  const std::string ahead = RunClip(2, true, 4, &c3, "", 40);
+  EXPECT_EQ(c1.frames, 40u);
   EXPECT_EQ(c2.detections_ahead, 0u) << "--detect-ahead off";
-  EXPECT_GE(c3.detections_ahead, 90u / 5);
+  EXPECT_GE(c3.detections_ahead, 40u / 5);
   EXPECT_EQ(one, off);
   EXPECT_EQ(one, ahead);
 }
