@@ -15,6 +15,8 @@
 #              qemu-aarch64
 #     armhf    cross build for 32-bit Raspberry Pi OS (runtime + solver), their tests
 #              under qemu-arm
+#     tsan     (not in the default run: ~10 min more) ThreadSanitizer on the threaded
+#              code: the pipelined run, the detect-ahead stage, the dlib detector
 # Environment: JOBS (default nproc), FUZZ_SECONDS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -129,6 +131,11 @@ stage_aarch64() {
   done
 }
 stage_armhf() { tools/cross-build.sh armhf host configure build test | count_tests; }
+stage_tsan() {
+  cmake --preset tsan -G Ninja
+  cmake --build --preset tsan -j"$JOBS" --target test_run_pipeline test_run_detect_ahead test_dlib_detector
+  ctest --preset tsan -j"$JOBS" -R "PipelineTest|DetectAhead|DlibAstronaut" | count_tests
+}
 
 for s in "${stages[@]}"; do
   declare -F "stage_$s" > /dev/null || { echo "run-tests: unknown stage '$s'" >&2; exit 2; }
