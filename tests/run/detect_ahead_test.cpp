@@ -3,8 +3,6 @@
 // scheduled detections come from the other thread; and the stage on its own never makes
 // the tracker wait for a frame it will not deliver (passed, past the end, stopped).
 // Skips without dlib, its model, ffmpeg or the astronaut photo (python3-skimage).
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -22,12 +20,7 @@
 namespace myoface::run {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::ReadAll;
 
 class DetectAhead : public ::testing::Test {
  protected:
@@ -58,21 +51,28 @@ class DetectAhead : public ::testing::Test {
     ASSERT_NE(clip_, nullptr) << "ffmpeg could not make the clip";
   }
 
-  // Runs the clip and returns the --record and --record-landmarks CSV texts.
-  std::string RunClip(int threads, bool detect_ahead, int redetect_every, RunCounters* counters,
-                      const std::string& input = "", long max_frames = 0) {
-    rigc::LoadedRig rig;
-    EXPECT_TRUE(test::LoadDefaultRig(&rig).ok());
+  // A quiet run of `input` (the clip when empty) through the real dlib detector, frames
+  // sized for the clip.
+  static RunOptions ClipOptions(int threads, const std::string& input = "") {
     RunOptions o;
     o.quiet = true;
     o.input = input.empty() ? *clip_ : input;
     o.dlib_model = MYOFACE_DLIB_MODEL;
     o.threads = threads;
+    o.max_width = 640;
+    o.max_height = 480;
+    return o;
+  }
+
+  // Runs the clip and returns the --record and --record-landmarks CSV texts.
+  std::string RunClip(int threads, bool detect_ahead, int redetect_every, RunCounters* counters,
+                      const std::string& input = "", long max_frames = 0) {
+    rigc::LoadedRig rig;
+    EXPECT_TRUE(test::LoadDefaultRig(&rig).ok());
+    RunOptions o = ClipOptions(threads, input);
     o.detect_ahead = detect_ahead;
     o.redetect_every = redetect_every;
     o.max_frames = max_frames;
-    o.max_width = 640;
-    o.max_height = 480;
     const std::string base = ::testing::TempDir() + "/detect_ahead_" + std::to_string(getpid()) +
                              "_" + std::to_string(threads) + (detect_ahead ? "a" : "n");
     o.record_csv = base + ".csv";
@@ -132,13 +132,7 @@ TEST_F(DetectAhead, TrackingAndEmitThreadsAllocateNothingEvenOnDetectionFrames) 
   if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
   rigc::LoadedRig rig;
   ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());
-  RunOptions o;
-  o.quiet = true;
-  o.input = *clip_;
-  o.dlib_model = MYOFACE_DLIB_MODEL;
-  o.threads = 2;
-  o.max_width = 640;
-  o.max_height = 480;
+  RunOptions o = ClipOptions(2);
   const std::string base = ::testing::TempDir() + "/detect_ahead_alloc_" + std::to_string(getpid());
   o.record_csv = base + ".csv";
   o.max_frames = 5;  // warm-up: frame 0's detection, lazy stdio state

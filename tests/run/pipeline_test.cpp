@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -24,15 +23,9 @@ namespace myoface::run {
 namespace {
 
 using test::Cue;
+using test::ReadAll;
 using test::ScriptedDetector;
 using test::ScriptedSource;
-
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// Prints the summary to /dev/null, which also closes (flushes) the record files.
 void Finish(RunLoop* loop) {

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,14 @@
 #include "myoface/runtime/rig_solver_binding.h"
 
 namespace myoface::test {
+
+/// The whole text of a file ("" when it cannot be read).
+inline std::string ReadAll(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 /// Loads the compiled-in default rig.
 inline Status LoadDefaultRig(rigc::LoadedRig* out) {

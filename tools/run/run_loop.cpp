@@ -40,6 +40,26 @@ double UnixNow() {
   return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+// The source and detector settings of a run: the main reader and the detect-ahead
+// stage's second reader are made from the same ones, so they deliver the same frames and
+// detect them the same way.
+FrameSourceOptions SourceOptions(const RunOptions& o) {
+  FrameSourceOptions fo;
+  fo.max_width = o.max_width;
+  fo.max_height = o.max_height;
+  fo.width = o.camera_width;
+  fo.height = o.camera_height;
+  fo.fps = o.camera_fps;
+  return fo;
+}
+
+DlibDetectorOptions DetectorOptions(const RunOptions& o) {
+  DlibDetectorOptions d;
+  d.model_path = o.dlib_model;
+  d.redetect_every = o.redetect_every;
+  return d;
+}
+
 sinks::Protocol ProtocolFromName(const std::string& name) {
   sinks::Protocol p = sinks::Protocol::kMyoface;
   sinks::ParseProtocol(name.c_str(), &p);  // validated by ValidateRunOptions
@@ -195,14 +215,8 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
       source_ = std::move(source);
     } else {
       // --input and --camera share the platform's source syntax (frame_source_factory.h).
-      FrameSourceOptions fo;
-      fo.max_width = opts_.max_width;
-      fo.max_height = opts_.max_height;
-      fo.width = opts_.camera_width;
-      fo.height = opts_.camera_height;
-      fo.fps = opts_.camera_fps;
       std::string spec = !opts_.input.empty() ? opts_.input : "camera:" + opts_.camera;
-      source_ = MakeFrameSource(spec, fo);
+      source_ = MakeFrameSource(spec, SourceOptions(opts_));
       if (!source_)
         return Status::Error(StatusCode::kUnavailable,
                              "%s: this build has no camera support (libcamera); give --input "
@@ -216,10 +230,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
       if (!DlibSupportBuiltIn())
         return Status::Error(StatusCode::kUnavailable,
                              "this build has no landmark detector (dlib); give --landmarks FILE");
-      DlibDetectorOptions dopt;
-      dopt.model_path = opts_.dlib_model;
-      dopt.redetect_every = opts_.redetect_every;
-      auto dlib = std::make_unique<DlibLandmarkDetector>(dopt);
+      auto dlib = std::make_unique<DlibLandmarkDetector>(DetectorOptions(opts_));
       dlib_ = dlib.get();
       detector_ = std::move(dlib);
     }
@@ -271,15 +282,9 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     // cannot be read twice). Without it the run still pipelines; say why once.
     if (opts_.detect_ahead && dlib_ && !injected_source && !opts_.input.empty() &&
         opts_.input != "-" && !IsCameraSpec(opts_.input)) {
-      FrameSourceOptions fo;
-      fo.max_width = opts_.max_width;
-      fo.max_height = opts_.max_height;
-      fo.width = opts_.camera_width;
-      fo.height = opts_.camera_height;
-      fo.fps = opts_.camera_fps;
-      DlibDetectorOptions dopt;  // the tracker's detection settings (only the model path differs)
+      const DlibDetectorOptions dopt = DetectorOptions(opts_);  // the tracker's own
       ahead_ = std::make_unique<DetectAheadStage>();
-      Status st = ahead_->Init(MakeFrameSource(opts_.input, fo), opts_.max_width,
+      Status st = ahead_->Init(MakeFrameSource(opts_.input, SourceOptions(opts_)), opts_.max_width,
                                opts_.max_height, dopt.detect_max_width, dopt.detect_threshold);
       if (!st.ok()) {
         Log("detect-ahead off: %s", st.message());

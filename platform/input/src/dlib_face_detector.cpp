@@ -56,23 +56,6 @@ struct DlibFaceDetector::Impl {
     *factor_out = f;
     return static_cast<int>(detections.size());
   }
-
-  Status CheckFrame(const GrayView& frame) const {
-    if (!ready) return Status::Error(StatusCode::kInvalidArgument, "dlib face detector: Init() first");
-    if (frame.empty() || frame.stride_bytes < frame.width) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "dlib detector: frame %llu is empty or has stride %d < width %d",
-                           static_cast<unsigned long long>(frame.frame), frame.stride_bytes,
-                           frame.width);
-    }
-    if (frame.width > max_width || frame.height > max_height) {
-      return Status::Error(StatusCode::kOutOfMemory,
-                           "dlib detector: frame %llu is %dx%d, larger than the %dx%d given to Init()",
-                           static_cast<unsigned long long>(frame.frame), frame.width, frame.height,
-                           max_width, max_height);
-    }
-    return Status::Ok();
-  }
 };
 
 DlibFaceDetector::DlibFaceDetector() : impl_(std::make_unique<Impl>()) {}
@@ -98,11 +81,29 @@ Status DlibFaceDetector::Init(int max_width, int max_height, int detect_max_widt
   return Status::Ok();
 }
 
+Status DlibFaceDetector::CheckFrame(const GrayView& frame) const {
+  const Impl& m = *impl_;
+  if (!m.ready) return Status::Error(StatusCode::kInvalidArgument, "dlib face detector: Init() first");
+  if (frame.empty() || frame.stride_bytes < frame.width) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "dlib detector: frame %llu is empty or has stride %d < width %d",
+                         static_cast<unsigned long long>(frame.frame), frame.stride_bytes,
+                         frame.width);
+  }
+  if (frame.width > m.max_width || frame.height > m.max_height) {
+    return Status::Error(StatusCode::kOutOfMemory,
+                         "dlib detector: frame %llu is %dx%d, larger than the %dx%d given to Init()",
+                         static_cast<unsigned long long>(frame.frame), frame.width, frame.height,
+                         m.max_width, m.max_height);
+  }
+  return Status::Ok();
+}
+
 Status DlibFaceDetector::DetectFaces(const GrayView& frame, FaceBox* boxes, float* scores,
                                      int capacity, int* count) {
   Impl& m = *impl_;
   *count = 0;
-  MYOFACE_RETURN_IF_ERROR(m.CheckFrame(frame));
+  MYOFACE_RETURN_IF_ERROR(CheckFrame(frame));
   int f = 1;
   const int n = std::min(m.Detections(frame, &f), std::max(0, capacity));
   for (int i = 0; i < n; ++i) {

@@ -230,7 +230,6 @@ struct DlibLandmarkDetector::Impl {
   CascadePredictor predictor;          // allocation-free (default)
   dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
-  int max_width = 0, max_height = 0;
   DlibDetectorStats stats;
 
   // Tracking state.
@@ -247,21 +246,11 @@ struct DlibLandmarkDetector::Impl {
   // Detector box relative to the landmarks' ShapeFrame at the last detection.
   float box_dx = 0, box_dy = 0, box_w = 0, box_h = 0;
 
+  // The model must be loaded; the frame checks are the face detector's (it was sized for
+  // the same frames at Init()).
   Status CheckFrame(const GrayView& frame) const {
     if (!ready) return Status::Error(StatusCode::kInvalidArgument, "dlib detector: Init() first");
-    if (frame.empty() || frame.stride_bytes < frame.width) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "dlib detector: frame %llu is empty or has stride %d < width %d",
-                           static_cast<unsigned long long>(frame.frame), frame.stride_bytes,
-                           frame.width);
-    }
-    if (frame.width > max_width || frame.height > max_height) {
-      return Status::Error(StatusCode::kOutOfMemory,
-                           "dlib detector: frame %llu is %dx%d, larger than the %dx%d given to Init()",
-                           static_cast<unsigned long long>(frame.frame), frame.width, frame.height,
-                           max_width, max_height);
-    }
-    return Status::Ok();
+    return face.CheckFrame(frame);
   }
 
   void Predict(const GrayView& frame, const FaceBox& box, Landmarks* out) {
@@ -439,8 +428,6 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
   }
   MYOFACE_RETURN_IF_ERROR(
       m.face.Init(max_width, max_height, m.options.detect_max_width, m.options.detect_threshold));
-  m.max_width = max_width;
-  m.max_height = max_height;
   m.ref_features.assign(m.predictor.last_feature_count(), 0.0f);
   m.cur_features.assign(m.predictor.last_feature_count(), 0.0f);
   m.stats = DlibDetectorStats{};
@@ -452,8 +439,8 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
 Status DlibLandmarkDetector::DetectFaces(const GrayView& frame, FaceBox* boxes, float* scores,
                                          int capacity, int* count) {
   *count = 0;
-  MYOFACE_RETURN_IF_ERROR(impl_->CheckFrame(frame));
-  return impl_->face.DetectFaces(frame, boxes, scores, capacity, count);
+  if (!impl_->ready) return Status::Error(StatusCode::kInvalidArgument, "dlib detector: Init() first");
+  return impl_->face.DetectFaces(frame, boxes, scores, capacity, count);  // checks the frame
 }
 
 Status DlibLandmarkDetector::PredictInBox(const GrayView& frame, const FaceBox& box,

@@ -45,6 +45,7 @@ Status DlibFaceDetector::DetectPrimary(const GrayView&, FaceDetection* out) {
   *out = FaceDetection{};
   return NotBuilt();
 }
+Status DlibFaceDetector::CheckFrame(const GrayView&) const { return NotBuilt(); }
 void DlibFaceDetector::set_threshold(double) {}
 
 }  // namespace myoface::platform

@@ -162,7 +162,7 @@ Status ImageSource::ReadFile(const std::string& file, uint64_t frame) {
   return Status::Ok();
 }
 
-FrameResult ImageSource::Skip(uint64_t* frame, Status* why) {
+FrameResult ImageSource::NextFile(size_t* index, uint64_t* frame, Status* why) {
   if (!open_) {
     if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
                                   path_.c_str());
@@ -172,23 +172,22 @@ FrameResult ImageSource::Skip(uint64_t* frame, Status* why) {
     if (!options_.loop) return FrameResult::kEnd;
     next_index_ = 0;
   }
-  ++next_index_;
-  *frame = frame_++;  // numbered exactly as Next() numbers it, bad file or not
+  *index = next_index_++;
+  *frame = frame_++;  // a bad file uses up its number too
   return FrameResult::kFrame;
 }
 
+FrameResult ImageSource::Skip(uint64_t* frame, Status* why) {
+  size_t index = 0;
+  return NextFile(&index, frame, why);  // numbered exactly as Next() numbers it, unread
+}
+
 FrameResult ImageSource::Next(GrayView* view, Status* why) {
-  if (!open_) {
-    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
-                                  path_.c_str());
-    return FrameResult::kFatal;
-  }
-  if (next_index_ >= files_.size()) {
-    if (!options_.loop) return FrameResult::kEnd;
-    next_index_ = 0;
-  }
-  const std::string& file = files_[next_index_++];
-  const uint64_t frame = frame_++;
+  size_t index = 0;
+  uint64_t frame = 0;
+  const FrameResult taken = NextFile(&index, &frame, why);
+  if (taken != FrameResult::kFrame) return taken;
+  const std::string& file = files_[index];
   // The file is read whole and decoded from memory: stb_image's FILE reader "rewinds" only
   // within its 128-byte buffer, so after a failed JPEG attempt it may parse the next
   // format from the middle of the file (found by fuzz_image_source); from memory every

@@ -32,6 +32,9 @@ class DlibFaceDetector {
   /// The primary (highest-scoring) face of `frame`, with the frame's number, size and
   /// FrameDigest() filled in, as DetectionAhead hands it on.
   Status DetectPrimary(const GrayView& frame, FaceDetection* out);
+  /// The checks every detection makes of a frame: Init() done, the frame not empty, its
+  /// stride not below its width, and no larger than the size given to Init().
+  Status CheckFrame(const GrayView& frame) const;
   /// Changes the HOG score threshold.
   void set_threshold(double threshold);
 

@@ -39,6 +39,9 @@ class ImageSource final : public FrameSource {
   const std::vector<std::string>& files() const { return files_; }
 
  private:
+  /// Takes the next file and its frame number (Next() and Skip() alike): kFrame, or kEnd
+  /// at the end of the list (unless looping), kFatal when not open.
+  FrameResult NextFile(size_t* index, uint64_t* frame, Status* why);
   /// Reads `file` into file_bytes_ (refusing files too large for the size limit).
   Status ReadFile(const std::string& file, uint64_t frame);
 
