@@ -140,7 +140,7 @@ generic_us = find(solver, "BM_ContractionStep_GenericQrClamp")
 enc = {p: find(sinks, "BM_Encode/" + p) for p in ("myoface", "vmc", "openseeface")}
 udp = {k.split("/")[-1]: v["cpu_us"] for k, v in sinks.items() if k.startswith("BM_UdpSendLoopback")}
 def ratio(a, b): return None if not a or not b else a / b
-t1, t2 = runs["ours_t1"], runs["ours_t2"]
+t1 = runs["ours_t1"]
 budget = None if None in (solve_us, deform_us, *enc.values()) else solve_us + deform_us + sum(enc.values())
 report = {
     "machine": {"host": platform.node(), "cpu": next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine()),
