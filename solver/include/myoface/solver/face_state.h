@@ -28,6 +28,23 @@ struct HeadPose {
   float scale = 0;             ///< Pixels per model unit.
 };
 
+/// Which neutral face the displacements are measured from.
+enum class NeutralSource : uint8_t {
+  kModel = 0,   ///< The rig's own neutral (identity not separated by calibration).
+  kAutomatic,   ///< A running estimate of this person's neutral from the least expressive frames.
+  kCalibrated,  ///< The person's calibrated neutral (--calibrate-neutral, a calibration file).
+};
+
+/// One eye as the image shows it (subject's left or right).
+struct EyeState {
+  float openness = 1;        ///< 0 closed .. 1 open, normalised to the person's own range.
+  bool pupil_found = false;  ///< pupil_x/y_px were found in this frame's image.
+  float pupil_x_px = 0, pupil_y_px = 0;  ///< Pupil centre, image pixels (origin top-left).
+  bool gaze_valid = false;   ///< False while the lid is closed or no pupil was found.
+  float gaze_yaw_deg = 0;    ///< Relative to the head; + = the eye turns to the subject's left.
+  float gaze_pitch_deg = 0;  ///< Relative to the head; + = the eye turns up.
+};
+
 /// The solver's output for one frame.
 struct FaceState {
   uint64_t frame = 0;
@@ -36,6 +53,8 @@ struct FaceState {
   bool holding = false;                 ///< Values are the last valid state (decaying), not this frame's.
   InvalidReason reason = InvalidReason::kNone;
   bool calibrated = false;              ///< Displacements are from the person's calibrated neutral.
+  NeutralSource neutral_source = NeutralSource::kModel;  ///< kCalibrated iff calibrated.
+  float neutral_confidence = 0;         ///< kAutomatic: 0..1 (how settled the estimate is); else 0 / 1.
 
   HeadPose pose;
   float residual_px = 0;                ///< RMS landmark reprojection error.
@@ -55,6 +74,7 @@ struct FaceState {
   float eye_closure_left = 0;   ///< 0 open .. 1 closed (subject's left).
   float eye_closure_right = 0;
   float jaw_open = 0;           ///< 0 closed .. 1 fully open.
+  EyeState eye_left, eye_right; ///< Subject's left / right eye (openness, pupil, gaze).
 };
 
 }  // namespace myoface
