@@ -1,6 +1,21 @@
 # myoface_platform_input: frame sources (stb_image stills, Y4M video, libcamera) and
 # landmark detectors (dlib with tracking, landmark files). libcamera and dlib are private
 # dependencies: no public header includes them, each sits behind a factory function.
+# The compact landmark model (.myl) loader and predictor: standard library only (+ zlib's
+# CRC-32), no dlib, so a board build can run the compact model; the arena is runtime's.
+find_package(ZLIB REQUIRED)
+add_library(myoface_shape_model
+  src/shape_model_loader.cpp
+  src/shape_predictor.cpp
+)
+target_include_directories(myoface_shape_model PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/platform/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(myoface_shape_model PUBLIC myoface_runtime PRIVATE ZLIB::ZLIB myoface_warnings)
+# The per-frame cascade: optimised whatever the build type (it is the tracked frame's cost).
+set_source_files_properties(src/shape_predictor.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+install(TARGETS myoface_shape_model EXPORT myofaceTargets)
+
 add_library(myoface_platform_input
   src/image_source.cpp
   src/jpeg_huffman_check.cpp
@@ -24,7 +39,8 @@ target_include_directories(myoface_platform_input PUBLIC
 # (and its tests run) independently of the runtime's own sources.
 target_include_directories(myoface_platform_input PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>)
-target_link_libraries(myoface_platform_input PUBLIC myoface_solver PRIVATE myoface_warnings)
+target_link_libraries(myoface_platform_input PUBLIC myoface_solver myoface_shape_model
+                      PRIVATE myoface_warnings ZLIB::ZLIB)
 
 # stb_image: Debian's libstb-dev ships a compiled libstb exporting the stbi_* symbols,
 # so we link it instead of compiling STB_IMAGE_IMPLEMENTATION ourselves.
@@ -42,7 +58,8 @@ endif()
 
 if(MYOFACE_WITH_DLIB)
   find_package(dlib REQUIRED)
-  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp)
+  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp
+                 src/shape_model_compiler.cpp)
   target_link_libraries(myoface_platform_input PRIVATE dlib::dlib)
   target_compile_definitions(myoface_platform_input PUBLIC MYOFACE_HAVE_DLIB=1)
   # dlib is mostly templates instantiated in our own translation unit: without
@@ -51,7 +68,8 @@ if(MYOFACE_WITH_DLIB)
   set_source_files_properties(src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp
                               PROPERTIES COMPILE_OPTIONS "-O3")
 else()
-  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector_absent.cpp)
+  target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector_absent.cpp
+                 src/shape_model_compiler_absent.cpp)
 endif()
 
 install(TARGETS myoface_platform_input EXPORT myofaceTargets)

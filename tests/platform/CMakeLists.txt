@@ -29,3 +29,15 @@ if(MYOFACE_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_input.c
   target_compile_definitions(bench_input PRIVATE MYOFACE_FFMPEG="${MYOFACE_FFMPEG_EXECUTABLE}"
                                                  MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}")
 endif()
+
+# The compact landmark model against dlib itself (compiles Debian's model at test time).
+if(MYOFACE_WITH_DLIB)
+  myoface_platform_test(test_shape_model shape_model_test.cpp)
+  if(TARGET test_shape_model)
+    find_package(dlib REQUIRED)
+    find_package(ZLIB REQUIRED)
+    target_link_libraries(test_shape_model PRIVATE dlib::dlib ZLIB::ZLIB)
+    # dlib's reference predictor runs in this file: optimised, as in the detector.
+    set_source_files_properties(shape_model_test.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+  endif()
+endif()
