@@ -42,3 +42,27 @@ if(TARGET myoface_rigc AND TARGET myoface_default_rig)
   target_link_libraries(myoface PRIVATE myoface_rigc myoface_default_rig)
 endif()
 install(TARGETS myoface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The compact landmark model, built from Debian's dlib model at build time by the
+# `compile-landmarks` just built, installed as <datadir>/myoface/face68.myl (the default
+# model when present: platform::DefaultLandmarkModel()). About 2 s natively. Cross builds
+# skip it by default (the compiler would run under QEMU); their packages then fall back to
+# the dlib model, and `myoface compile-landmarks` on the board builds the file.
+if(CMAKE_CROSSCOMPILING)
+  set(_myoface_build_model_default OFF)
+else()
+  set(_myoface_build_model_default ON)
+endif()
+option(MYOFACE_BUILD_LANDMARK_MODEL "Build and install the compact landmark model (face68.myl)"
+       ${_myoface_build_model_default})
+if(MYOFACE_BUILD_LANDMARK_MODEL AND MYOFACE_WITH_DLIB AND TARGET myoface_platform_input
+   AND EXISTS "${MYOFACE_DLIB_MODEL}")
+  set(MYOFACE_COMPACT_MODEL ${CMAKE_BINARY_DIR}/face68.myl)
+  add_custom_command(OUTPUT ${MYOFACE_COMPACT_MODEL}
+    COMMAND myoface compile-landmarks "${MYOFACE_DLIB_MODEL}" -o ${MYOFACE_COMPACT_MODEL}
+    DEPENDS myoface "${MYOFACE_DLIB_MODEL}"
+    COMMENT "Compiling the compact landmark model from ${MYOFACE_DLIB_MODEL}"
+    VERBATIM)
+  add_custom_target(myoface_landmark_model ALL DEPENDS ${MYOFACE_COMPACT_MODEL})
+  install(FILES ${MYOFACE_COMPACT_MODEL} DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface)
+endif()

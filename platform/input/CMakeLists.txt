@@ -29,6 +29,7 @@ add_library(myoface_platform_input
   src/frame_recycler.cpp
   src/frame_source_factory.cpp
   src/frame_digest.cpp
+  src/landmark_model_path.cpp
 )
 add_library(myoface::platform_input ALIAS myoface_platform_input)
 target_include_directories(myoface_platform_input PUBLIC
@@ -71,5 +72,11 @@ else()
   target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector_absent.cpp
                  src/shape_model_compiler_absent.cpp)
 endif()
+
+# The compact model the package installs (built from Debian's dlib model at build time,
+# see MyofaceLandmarkModel.cmake); the default model when the file exists.
+set(MYOFACE_INSTALLED_LANDMARK_MODEL "${CMAKE_INSTALL_FULL_DATADIR}/myoface/face68.myl")
+set_source_files_properties(src/landmark_model_path.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "MYOFACE_INSTALLED_LANDMARK_MODEL=\"${MYOFACE_INSTALLED_LANDMARK_MODEL}\"")
 
 install(TARGETS myoface_platform_input EXPORT myofaceTargets)

@@ -27,7 +27,11 @@ if(MYOFACE_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_input.c
   add_executable(bench_input bench_input.cpp)
   target_link_libraries(bench_input PRIVATE myoface_platform_input benchmark::benchmark myoface_warnings)
   target_compile_definitions(bench_input PRIVATE MYOFACE_FFMPEG="${MYOFACE_FFMPEG_EXECUTABLE}"
-                                                 MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}")
+                                                 MYOFACE_DLIB_MODEL="${MYOFACE_DLIB_MODEL}"
+                                                 MYOFACE_COMPACT_MODEL="${CMAKE_BINARY_DIR}/face68.myl")
+  if(TARGET myoface_landmark_model)
+    add_dependencies(bench_input myoface_landmark_model)
+  endif()
 endif()
 
 # The compact landmark model against dlib itself (compiles Debian's model at test time).

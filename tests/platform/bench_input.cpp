@@ -2,6 +2,8 @@
 //   detect      full HOG detection + landmarks (dlib), 512x512 photo and 640x480 frame
 //   track       tracking frame: shape predictor only (myoface's allocation-free cascade)
 //   dlib_own    the same prediction through dlib's own shape_predictor, for comparison
+//   compact     the same tracking frame with the compact model (.myl, int8 leaves); its
+//               predictor alone with and without SIMD; model load, .dat against .myl
 //   y4m         a 640x480 Y4M frame read from disk; and read + tracking
 //   png         stb_image decode of the 512x512 RGB photo
 // The 640x480 clip is made from the astronaut photo with ffmpeg at start-up.
@@ -14,6 +16,7 @@
 
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/image_source.h"
+#include "myoface/platform/input/shape_model.h"
 #include "myoface/platform/input/y4m_source.h"
 
 namespace {
@@ -51,12 +54,12 @@ Photo& ThePhoto() {
   return p;
 }
 
-DlibLandmarkDetector* Detector(bool dlib_own) {
-  static std::unique_ptr<DlibLandmarkDetector> ours, theirs;
-  auto& d = dlib_own ? theirs : ours;
+DlibLandmarkDetector* Detector(bool dlib_own, bool compact = false) {
+  static std::unique_ptr<DlibLandmarkDetector> ours, theirs, small;
+  auto& d = compact ? small : dlib_own ? theirs : ours;
   if (!d) {
     DlibDetectorOptions options;
-    options.model_path = MYOFACE_DLIB_MODEL;
+    options.model_path = compact ? MYOFACE_COMPACT_MODEL : MYOFACE_DLIB_MODEL;
     options.redetect_every = 0;
     options.use_dlib_shape_predictor = dlib_own;
     d = std::make_unique<DlibLandmarkDetector>(options);
@@ -96,8 +99,8 @@ void BM_Detect640x480(benchmark::State& state) {
 }
 BENCHMARK(BM_Detect640x480)->Unit(benchmark::kMillisecond);
 
-void TrackOn(benchmark::State& state, bool dlib_own) {
-  auto* det = Detector(dlib_own);
+void TrackOn(benchmark::State& state, bool dlib_own, bool compact = false) {
+  auto* det = Detector(dlib_own, compact);
   if (!det || !ThePhoto().ok) return state.SkipWithError("no dlib model or photo");
   Landmarks lm;
   det->Reset();
@@ -113,6 +116,45 @@ void BM_Track(benchmark::State& state) { TrackOn(state, false); }
 void BM_TrackDlibOwnPredictor(benchmark::State& state) { TrackOn(state, true); }
 BENCHMARK(BM_Track)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TrackDlibOwnPredictor)->Unit(benchmark::kMicrosecond);
+void BM_TrackCompact(benchmark::State& state) { TrackOn(state, false, true); }
+BENCHMARK(BM_TrackCompact)->Unit(benchmark::kMicrosecond);
+
+// The compact predictor alone in the photo's face box: SIMD leaf sums against the plain loop.
+void PredictCompact(benchmark::State& state, bool simd) {
+  size_t bytes = 0;
+  if (!ThePhoto().ok || !ShapeModelFileArenaBytes(MYOFACE_COMPACT_MODEL, &bytes).ok())
+    return state.SkipWithError("no compact model or photo");
+  std::unique_ptr<unsigned char[]> buffer(new unsigned char[bytes]);
+  Arena arena(buffer.get(), bytes);
+  const ShapeModel* model = nullptr;
+  ShapePredictor p;
+  if (!LoadShapeModelFile(MYOFACE_COMPACT_MODEL, &arena, &model).ok() || !p.Init(model, &arena).ok())
+    return state.SkipWithError("compact model does not load");
+  p.set_simd(simd);
+  float x[68], y[68];
+  for (auto _ : state) {
+    p.Predict(ThePhoto().view, 170, 75, 290, 195, x, y);
+    benchmark::DoNotOptimize(x[0]);
+  }
+}
+void BM_PredictCompactSimd(benchmark::State& state) { PredictCompact(state, true); }
+void BM_PredictCompactPlain(benchmark::State& state) { PredictCompact(state, false); }
+BENCHMARK(BM_PredictCompactSimd)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PredictCompactPlain)->Unit(benchmark::kMicrosecond);
+
+// Model load: the detector's Init() (HOG set-up + the landmark model), .dat against .myl.
+void LoadModel(benchmark::State& state, const char* path) {
+  for (auto _ : state) {
+    DlibDetectorOptions options;
+    options.model_path = path;
+    DlibLandmarkDetector d(options);
+    if (!d.Init(640, 640).ok()) return state.SkipWithError("model does not load");
+  }
+}
+void BM_InitWithDlibModel(benchmark::State& state) { LoadModel(state, MYOFACE_DLIB_MODEL); }
+void BM_InitWithCompactModel(benchmark::State& state) { LoadModel(state, MYOFACE_COMPACT_MODEL); }
+BENCHMARK(BM_InitWithDlibModel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_InitWithCompactModel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_Y4mNext640x480(benchmark::State& state) {
   const std::string clip = Clip640();

@@ -22,6 +22,7 @@
 
 #include "alloc_counter.h"
 #include "myoface/platform/input/dlib_face_detector.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/image_source.h"
 #include "myoface/platform/input/shape_model.h"
 #include "myoface/platform/input/shape_model_compiler.h"
@@ -335,6 +336,41 @@ TEST_F(ShapeModelVsDlib, DamagedFilesAreRefusedWithTheReason) {
   const uint32_t c32 = static_cast<uint32_t>(crc);
   std::memcpy(&b[12], &c32, 4);
   expect_refused(b, "section splits: node 0: feature 65535");
+}
+
+// The detector takes the compact file for the same option as a dlib .dat: it finds and
+// tracks her face, a tracked frame allocates nothing, and the points stay within a pixel of
+// the detector running Debian's dlib model in the same box.
+TEST_F(ShapeModelVsDlib, DetectorRunsTheCompactModelGivenAsItsModelPath) {
+  DlibDetectorOptions options;
+  options.redetect_every = 0;
+  options.model_path = *dir_ + "/face68_int8.myl";
+  DlibLandmarkDetector compact(options);
+  ASSERT_TRUE(compact.Init(640, 640).ok());
+  options.model_path = MYOFACE_DLIB_MODEL;
+  DlibLandmarkDetector dat(options);
+  ASSERT_TRUE(dat.Init(640, 640).ok());
+  const GrayView& photo = frames_->front()->view;
+  Landmarks a, b;
+  ASSERT_TRUE(compact.Detect(photo, &a).ok());
+  ASSERT_TRUE(a.success);
+  {
+    test::AllocCounter counter;
+    ASSERT_TRUE(compact.Detect(photo, &a).ok());
+    EXPECT_TRUE(a.tracked);
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  ASSERT_TRUE(dat.PredictInBox(photo, a.box, &b).ok());
+  float worst = 0;
+  for (int i = 0; i < kPoints; ++i)
+    worst = std::max(worst,
+                     static_cast<float>(std::hypot(a.x_px[i] - b.x_px[i], a.y_px[i] - b.y_px[i])));
+  EXPECT_LE(worst, 1.5f);
+  // A .myl cannot be run by dlib's own predictor: a clear refusal, not a crash.
+  options.model_path = *dir_ + "/face68_int8.myl";
+  options.use_dlib_shape_predictor = true;
+  DlibLandmarkDetector refused(options);
+  EXPECT_FALSE(refused.Init(640, 640).ok());
 }
 
 }  // namespace

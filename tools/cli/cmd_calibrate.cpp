@@ -35,7 +35,7 @@ struct CalibrateArgs {
   std::string landmarks;
   std::string rig;
   std::string output = "calibration.txt";
-  std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  std::string dlib_model = myoface::platform::DefaultLandmarkModel();
   int frames = 30;
   double countdown_s = 3.0;
   bool neutral_only = false;
@@ -225,7 +225,8 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--countdown", a->countdown_s, "Seconds to get ready (camera)")
       ->capture_default_str();
   cmd->add_flag("--neutral-only", a->neutral_only, "Only the neutral face (no gains)");
-  cmd->add_option("--dlib-model", a->dlib_model, "dlib 68-point shape predictor")
+  cmd->add_option("--landmark-model,--dlib-model", a->dlib_model,
+                  "68-point landmark model: compact .myl or dlib .dat")
       ->capture_default_str();
   cmd->callback([a, exit_code] { *exit_code = Execute(*a); });
 }

@@ -17,7 +17,7 @@ struct Options {
   std::string input;
   std::string csv;
   std::string pts;
-  std::string model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  std::string model = myoface::platform::DefaultLandmarkModel();
   int max_width = 1920, max_height = 1080;
   int redetect_every = 30;
   int detect_max_width = 640;
@@ -143,7 +143,9 @@ void Setup(CLI::App& app, int* exit_code) {
                   "Write landmarks per frame as CSV (frame,x0,y0,...; - = stdout, the frame lines then "
                   "go to stderr)");
   cmd->add_option("--pts", opts->pts, "Write the last frame's landmarks as an iBUG .pts file");
-  cmd->add_option("--model", opts->model, "dlib 68-point shape predictor")->capture_default_str();
+  cmd->add_option("--model,--landmark-model", opts->model,
+                  "68-point landmark model: compact .myl or dlib .dat")
+      ->capture_default_str();
   cmd->add_option("--max-width", opts->max_width, "Largest frame width accepted")->capture_default_str();
   cmd->add_option("--max-height", opts->max_height, "Largest frame height accepted")->capture_default_str();
   cmd->add_option("--redetect-every", opts->redetect_every,

@@ -12,6 +12,7 @@
 
 #include "command.h"
 #include "myoface/platform/input/camera_source.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
 #include "rig_loading.h"
 #include "run_loop.h"
 #include "run_options.h"
@@ -87,7 +88,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     if (given("--beta")) o.beta = cli.beta;
     if (given("--hold")) o.hold_seconds = cli.hold_seconds;
     if (given("--method")) o.method = cli.method;
-    if (given("--dlib-model")) o.dlib_model = cli.dlib_model;
+    if (given("--landmark-model")) o.dlib_model = cli.dlib_model;
     if (given("--redetect-every")) o.redetect_every = cli.redetect_every;
     if (given("--threads")) o.threads = cli.threads;
     if (given("--max-frames")) o.max_frames = cli.max_frames;
@@ -226,8 +227,9 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--method", o.method, "Solver: lsq (bounded least squares) | eq4 (the paper's)")
       ->check(CLI::IsMember({"lsq", "eq4"}))
       ->capture_default_str();
-  cmd->add_option("--dlib-model", o.dlib_model, "dlib 68-point shape predictor")
-      ->capture_default_str();
+  cmd->add_option("--landmark-model,--dlib-model", o.dlib_model,
+                  "68-point landmark model: compact .myl (myoface compile-landmarks) or dlib .dat "
+                  "[default: " + myoface::platform::DefaultLandmarkModel() + "]");
   cmd->add_option("--redetect-every", o.redetect_every, "Full face detection every N frames")
       ->capture_default_str();
   cmd->add_option("--threads", o.threads, "1 = single-threaded, 2..4 = pipelined stages")

@@ -55,7 +55,7 @@ FrameSourceOptions SourceOptions(const RunOptions& o) {
 
 DlibDetectorOptions DetectorOptions(const RunOptions& o) {
   DlibDetectorOptions d;
-  d.model_path = o.dlib_model;
+  if (!o.dlib_model.empty()) d.model_path = o.dlib_model;  // else the default model
   d.redetect_every = o.redetect_every;
   return d;
 }

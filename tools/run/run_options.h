@@ -53,7 +53,9 @@ struct RunOptions {
   std::string method = "lsq";  ///< lsq | eq4 (the seed paper's eq. (4) baseline).
 
   // detector
-  std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  /// Landmark model, dlib .dat or compact .myl; empty = platform::DefaultLandmarkModel()
+  /// (the installed compact model, else Debian's dlib model).
+  std::string dlib_model;
   int redetect_every = 30;
 
   // run loop

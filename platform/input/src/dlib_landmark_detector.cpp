@@ -11,6 +11,7 @@
 #include <dlib/serialize.h>
 
 #include "dlib_gray_view_image.h"
+#include "myoface/platform/input/shape_model.h"
 
 namespace myoface::platform {
 namespace {
@@ -227,7 +228,13 @@ struct DlibLandmarkDetector::Impl {
   DlibDetectorOptions options;
   DlibFaceDetector face;                 // HOG detection
   DetectionAhead* ahead = nullptr;       // detections computed ahead, or none
-  CascadePredictor predictor;          // allocation-free (default)
+  CascadePredictor predictor;          // allocation-free, from a dlib .dat
+  // The compact model (.myl) instead, when options.model_path is one: file and scratch in
+  // one arena sized at Init().
+  bool compact = false;
+  std::unique_ptr<unsigned char[]> compact_buffer;
+  std::unique_ptr<Arena> compact_arena;
+  ShapePredictor compact_predictor;
   dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
   DlibDetectorStats stats;
@@ -265,6 +272,8 @@ struct DlibLandmarkDetector::Impl {
         out->x_px[i] = static_cast<float>(shape.part(static_cast<unsigned long>(i)).x());
         out->y_px[i] = static_cast<float>(shape.part(static_cast<unsigned long>(i)).y());
       }
+    } else if (compact) {
+      compact_predictor.Predict(frame, left, top, right, bottom, out->x_px, out->y_px);
     } else {
       predictor.Predict(frame, left, top, right, bottom, out->x_px, out->y_px);
     }
@@ -279,6 +288,35 @@ struct DlibLandmarkDetector::Impl {
     out->image_height = frame.height;
     out->frame = frame.frame;
     out->time_s = frame.time_s;
+  }
+
+  const float* LastFeatures() const {
+    return compact ? compact_predictor.last_features() : predictor.last_features().data();
+  }
+  size_t LastFeatureCount() const {
+    return compact ? static_cast<size_t>(compact_predictor.last_feature_count()) : predictor.last_feature_count();
+  }
+
+  // Either model format, told apart by the file's first bytes.
+  Status LoadModel() {
+    const char* path = options.model_path.c_str();
+    compact = IsShapeModelFile(path);
+    if (!compact) return predictor.Load(options.model_path);
+    if (options.use_dlib_shape_predictor) {
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "landmark model %s is a compact .myl; dlib's own predictor needs a dlib .dat", path);
+    }
+    size_t bytes = 0;
+    MYOFACE_RETURN_IF_ERROR(ShapeModelFileArenaBytes(path, &bytes));
+    compact_buffer.reset(new unsigned char[bytes]);
+    compact_arena = std::make_unique<Arena>(compact_buffer.get(), bytes);
+    const ShapeModel* model = nullptr;
+    MYOFACE_RETURN_IF_ERROR(LoadShapeModelFile(path, compact_arena.get(), &model));
+    if (model->num_points != kPoints) {
+      return Status::Error(StatusCode::kCorrupt, "landmark model %s has %d points; the iBUG-68 model is needed", path,
+                           model->num_points);
+    }
+    return compact_predictor.Init(model, compact_arena.get());
   }
 
   FaceBox TrackedBox() const {
@@ -298,7 +336,7 @@ struct DlibLandmarkDetector::Impl {
     prev_scale = f.scale;
     if (detected) {
       have_ref_features = !options.use_dlib_shape_predictor && !ref_features.empty() &&
-                          Normalise(predictor.last_features().data(), ref_features.size(),
+                          Normalise(LastFeatures(), ref_features.size(),
                                     ref_features.data());
       std::copy(prev_x, prev_x + kPoints, ref_x);
       std::copy(prev_y, prev_y + kPoints, ref_y);
@@ -339,7 +377,7 @@ struct DlibLandmarkDetector::Impl {
         if (have_ref_features) {
           const size_t n = ref_features.size();
           last_correlation = 0;
-          if (Normalise(predictor.last_features().data(), n, cur_features.data())) {
+          if (Normalise(LastFeatures(), n, cur_features.data())) {
             double c = 0;
             for (size_t i = 0; i < n; ++i) c += ref_features[i] * cur_features[i];
             last_correlation = static_cast<float>(c);
@@ -416,7 +454,7 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
     return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d",
                          max_width, max_height);
   }
-  MYOFACE_RETURN_IF_ERROR(m.predictor.Load(m.options.model_path));
+  MYOFACE_RETURN_IF_ERROR(m.LoadModel());
   if (m.options.use_dlib_shape_predictor) {
     // dlib reports failures by exception; they stop here, as Status.
     try {
@@ -428,8 +466,8 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
   }
   MYOFACE_RETURN_IF_ERROR(
       m.face.Init(max_width, max_height, m.options.detect_max_width, m.options.detect_threshold));
-  m.ref_features.assign(m.predictor.last_feature_count(), 0.0f);
-  m.cur_features.assign(m.predictor.last_feature_count(), 0.0f);
+  m.ref_features.assign(m.LastFeatureCount(), 0.0f);
+  m.cur_features.assign(m.LastFeatureCount(), 0.0f);
   m.stats = DlibDetectorStats{};
   m.tracking = false;
   m.ready = true;

@@ -22,10 +22,19 @@
 
 namespace myoface::platform {
 
+/// Debian's 68-point model (libdlib-data), dlib format.
+constexpr const char* kDebianDlibLandmarkModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+
+/// The landmark model used when none is given: the compact model the package installs
+/// (built from Debian's at build time; <datadir>/myoface/face68.myl) when that file exists,
+/// else Debian's dlib model.
+std::string DefaultLandmarkModel();
+
 /// Configuration of the dlib detector.
 struct DlibDetectorOptions {
-  /// The 68-point shape predictor (Debian libdlib-data installs it here).
-  std::string model_path = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  /// The 68-point shape predictor: a dlib .dat (any dlib-format 68-point model) or a
+  /// compact .myl from `myoface compile-landmarks`, told apart by the file's first bytes.
+  std::string model_path = DefaultLandmarkModel();
   /// Full detection at least every this many frames (0 = only when tracking is lost).
   int redetect_every = 30;
   /// Detection runs on the frame downscaled by an integer factor so that its width is at
