@@ -9,6 +9,7 @@ add_library(myoface_platform_sinks
   stream_frame.cpp
   frame_encoder.cpp
   myoface_encoder.cpp
+  retarget.cpp
   vmc_encoder.cpp
   openseeface_packet.cpp
   openseeface_encoder.cpp

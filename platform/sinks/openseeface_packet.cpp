@@ -89,8 +89,8 @@ void WriteOpenSeeFaceFace(const OpenSeeFaceFace& f, uint8_t* out) {
   for (float v : f.translation) w.F32(v);
   for (float v : f.confidence) w.F32(v);
   for (int k = 0; k < kOpenSeeFaceLandmarks; ++k) {
-    w.F32(f.landmark_y[k]);
     w.F32(f.landmark_x[k]);
+    w.F32(f.landmark_y[k]);
   }
   for (const auto& p : f.points3d_wire) {
     w.F32(p[0]);
@@ -132,8 +132,8 @@ Status DecodeOpenSeeFace(const uint8_t* data, std::size_t size, OpenSeeFaceFace*
     for (float& v : f.translation) v = r.F32();
     for (float& v : f.confidence) v = r.F32();
     for (int k = 0; k < kOpenSeeFaceLandmarks; ++k) {
-      f.landmark_y[k] = r.F32();
       f.landmark_x[k] = r.F32();
+      f.landmark_y[k] = r.F32();
     }
     for (auto& p : f.points3d_wire) {
       p[0] = r.F32();
@@ -156,8 +156,8 @@ Status DecodeOpenSeeFace(const uint8_t* data, std::size_t size, OpenSeeFaceFace*
         {"left_eye_open", &f.left_eye_open, 1}, {"pnp_error", &f.pnp_error, 1},
         {"quaternion", f.quaternion_xyzw, 4}, {"euler", f.euler_deg, 3},
         {"translation", f.translation, 3}, {"confidence", f.confidence, kOpenSeeFaceLandmarks},
-        {"landmark_y", f.landmark_y, kOpenSeeFaceLandmarks},
         {"landmark_x", f.landmark_x, kOpenSeeFaceLandmarks},
+        {"landmark_y", f.landmark_y, kOpenSeeFaceLandmarks},
         {"points3d", &f.points3d_wire[0][0], kOpenSeeFacePoints3d * 3},
         {"features", f.features, kOpenSeeFaceFeatures}};
     for (const Field& fl : fields) {

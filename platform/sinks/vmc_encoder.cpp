@@ -1,93 +1,48 @@
-// The VMC protocol encoder (performer -> marionette). One bundle per frame, 640
-// bytes: /VMC/Ext/OK, /VMC/Ext/T, /VMC/Ext/Bone/Pos, 12 x /VMC/Ext/Blend/Val, Apply.
+// The VMC protocol encoder (performer -> marionette): serialises ReceiverValues into
+// /VMC/Ext/* bundles of at most kSafeDatagramBytes each.
 #include "myoface/platform/sinks/vmc_encoder.h"
 
 #include <cmath>
-#include <cstring>
-#include <initializer_list>
 
 #include "finite_value.h"
 #include "osc_sizes.h"
 #include "osc_writer.h"
 
 namespace myoface::sinks {
-
-const char* const kVmcBlendShapeNames[kNumVmcBlendShapes] = {
-    "Joy", "Angry", "Sorrow", "Fun", "Surprised", "A", "I", "U", "E", "O", "Blink_L", "Blink_R"};
-
 namespace {
 
-int FindExpression(const StreamNames& names, std::initializer_list<const char*> candidates) {
-  for (const char* c : candidates) {
-    for (int i = 0; i < names.num_expressions; ++i) {
-      if (names.expression_names != nullptr && names.expression_names[i] != nullptr &&
-          std::strcmp(names.expression_names[i], c) == 0) {
-        return i;
-      }
-    }
-  }
-  return -1;
+// Bytes of one /VMC/Ext/Blend/Val message inside a bundle.
+std::size_t BlendValBytes(const char* name) {
+  return osc_sizes::kElementPrefix +
+         osc_sizes::Message("/VMC/Ext/Blend/Val", 2, osc_sizes::String(name) + 4);
 }
 
-float Weight(const FaceState& s, int index) {
-  if (index < 0 || index >= s.num_expressions) return 0.0f;
-  return Clamp(s.expression_weight[index], 0.0f, 1.0f);
-}
-
-/// Hamilton product a*b, quaternions as (w, x, y, z).
-void QuatMul(const double a[4], const double b[4], double out[4]) {
-  out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-  out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-  out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-  out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+void BonePos(OscWriter* w, const char* address, const char* name, const float pos[3],
+             const float q[4]) {
+  w->BeginMessage(address);
+  w->String(name);
+  for (int i = 0; i < 3; ++i) w->Float(pos[i]);
+  for (int i = 0; i < 4; ++i) w->Float(q[i]);
+  w->EndMessage();
 }
 
 }  // namespace
 
-VmcExpressionMap MapVmcExpressions(const StreamNames& names) {
-  VmcExpressionMap m;
-  m.joy = FindExpression(names, {"happiness", "joy", "happy"});
-  m.angry = FindExpression(names, {"anger", "angry"});
-  m.sorrow = FindExpression(names, {"sadness", "sorrow", "sad"});
-  m.fun = FindExpression(names, {"fun"});
-  m.surprised = FindExpression(names, {"surprise", "surprised"});
-  return m;
-}
-
-void VmcBlendShapesFrom(const FaceState& s, const VmcExpressionMap& map, float out[kNumVmcBlendShapes]) {
-  // Mouth shapes from three 0..1 cues: how far the jaw is open, how wide the lips are
-  // stretched (AU20 lip stretcher, AU12 lip corner puller), how round they are (AU18
-  // pucker, AU22 funneler). Open+neutral lips = A, wide+closed = I, round+closed = U,
-  // wide+open = E, round+open = O; the five sum to at most 1.
-  const float open = Clamp(s.jaw_open, 0.0f, 1.0f);
-  const float wide = Clamp(std::fmax(AuIntensity(s, 20), AuIntensity(s, 12)), 0.0f, 1.0f);
-  const float round = Clamp(std::fmax(AuIntensity(s, 18), AuIntensity(s, 22)), 0.0f, 1.0f);
-  // Share the lip shape between wide and round so that wide + round <= 1.
-  const float lips = wide + round;
-  const float w = lips > 1.0f ? wide / lips : wide;
-  const float r = lips > 1.0f ? round / lips : round;
-  out[0] = Weight(s, map.joy);
-  out[1] = Weight(s, map.angry);
-  out[2] = Weight(s, map.sorrow);
-  out[3] = Weight(s, map.fun);
-  out[4] = Weight(s, map.surprised);
-  out[5] = open * (1.0f - w - r);  // A
-  out[6] = w * (1.0f - open);      // I
-  out[7] = r * (1.0f - open);      // U
-  out[8] = w * open;               // E
-  out[9] = r * open;               // O
-  out[10] = Clamp(s.eye_closure_left, 0.0f, 1.0f);   // Blink_L: subject's left eye
-  out[11] = Clamp(s.eye_closure_right, 0.0f, 1.0f);  // Blink_R
-}
-
 Status VmcEncoder::Init(const StreamNames& names, const EncoderOptions& options) {
   MYOFACE_RETURN_IF_ERROR(ValidateStreamNames(names));
-  if (!(options.vmc_metres_per_model_unit > 0) || !std::isfinite(options.vmc_metres_per_model_unit)) {
+  if (!(options.vmc_metres_per_model_unit > 0) ||
+      !std::isfinite(options.vmc_metres_per_model_unit)) {
     return Status::Error(StatusCode::kInvalidArgument, "vmc_metres_per_model_unit %g must be > 0",
                          static_cast<double>(options.vmc_metres_per_model_unit));
   }
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(options.vmc_head_local_position[i]) ||
+        !std::isfinite(options.vmc_eye_local_position[i])) {
+      return Status::Error(StatusCode::kInvalidArgument, "vmc bone local positions must be finite");
+    }
+  }
+  MYOFACE_RETURN_IF_ERROR(retarget_.Init(names));
   names_ = names;
-  map_ = MapVmcExpressions(names);
   options_ = options;
   return Status::Ok();
 }
@@ -96,76 +51,93 @@ Status VmcEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
   out->Clear();
   MYOFACE_RETURN_IF_ERROR(ValidateStreamFrame(frame, names_));
   const FaceState& s = *frame.state;
+  const ReceiverValues& v = ReceiverValuesOf(frame, retarget_, &values_);
   int bad = 0;
 
-  // Head rotation in Unity's frame (x right, y up, z forward, left-handed), built from
-  // the solver's Euler angles as Unity composes them: q = Qy(yaw) * Qx(pitch) * Qz(roll).
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  const double yaw = Finite(s.pose.yaw_deg, &bad) * kDegToRad;
-  const double pitch = Finite(s.pose.pitch_deg, &bad) * kDegToRad;
-  const double roll = Finite(s.pose.roll_deg, &bad) * kDegToRad;
-  const double qy[4] = {std::cos(yaw / 2), 0, std::sin(yaw / 2), 0};
-  const double qx[4] = {std::cos(pitch / 2), std::sin(pitch / 2), 0, 0};
-  const double qz[4] = {std::cos(roll / 2), 0, 0, std::sin(roll / 2)};
-  double tmp[4], q[4];
-  QuatMul(qy, qx, tmp);
-  QuatMul(tmp, qz, q);
+  const char* const* names = kVrm0ShapeNames;
+  const float* values = v.vrm0;
+  int count = kNumVrm0Shapes;
+  if (options_.vmc_names == VmcNames::kVrm1) {
+    names = kVrm1ShapeNames, values = v.vrm1, count = kNumVrm1Shapes;
+  } else if (options_.vmc_names == VmcNames::kArkit) {
+    names = kArkitShapeNames, values = v.arkit, count = kNumArkitShapes;
+  }
 
-  // Head position: the model origin's offset from the image centre, in model units
-  // (pixels / scale), y flipped to up, converted to metres; depth is unknown (weak
-  // perspective) and sent as 0.
-  float pos[3] = {0, 0, 0};
+  // Root position (optional): the model origin's offset from the image centre in model
+  // units (pixels / scale), y up, in metres; depth unknown under weak perspective (0).
+  float root[3] = {0, 0, 0};
   const float scale = Finite(s.pose.scale, &bad);
-  if (scale > 0) {
-    const float cx = frame.landmarks != nullptr ? 0.5f * static_cast<float>(frame.landmarks->image_width) : 0.0f;
-    const float cy = frame.landmarks != nullptr ? 0.5f * static_cast<float>(frame.landmarks->image_height) : 0.0f;
+  if (options_.vmc_root_position && scale > 0 && frame.landmarks != nullptr) {
+    const float cx = 0.5f * static_cast<float>(frame.landmarks->image_width);
+    const float cy = 0.5f * static_cast<float>(frame.landmarks->image_height);
     const float m = options_.vmc_metres_per_model_unit;
-    pos[0] = (Finite(s.pose.tx_px, &bad) - cx) / scale * m;
-    pos[1] = -(Finite(s.pose.ty_px, &bad) - cy) / scale * m;
-    pos[0] = Finite(pos[0], &bad);
-    pos[1] = Finite(pos[1], &bad);
+    // The avatar faces the camera: the subject's left (image right) is the avatar's left,
+    // -x in its Unity frame.
+    root[0] = Finite(-(Finite(s.pose.tx_px, &bad) - cx) / scale * m, &bad);
+    root[1] = Finite(-(Finite(s.pose.ty_px, &bad) - cy) / scale * m, &bad);
   }
+  const float identity[4] = {0, 0, 0, 1};
+  const float* eye_pos = options_.vmc_eye_local_position;
+  const float left_eye_pos[3] = {-eye_pos[0], eye_pos[1], eye_pos[2]};
 
-  float blend[kNumVmcBlendShapes];
-  VmcBlendShapesFrom(s, map_, blend);
-  for (float& b : blend) b = Finite(b, &bad);
-
-  OscWriter w(out->data[0], kSafeDatagramBytes);
-  w.BeginBundle(osc_sizes::TimeTagFromUnix(frame.unix_time_s));
-  // loaded = 1; calibration state 3 (calibrated) or 0; calibration mode 0 (normal);
-  // tracking status 1 when this frame was solved, 0 when lost.
-  w.BeginMessage("/VMC/Ext/OK");
-  w.Int32(1);
-  w.Int32(s.calibrated ? 3 : 0);
-  w.Int32(0);
-  w.Int32(s.valid ? 1 : 0);
-  w.EndMessage();
-  w.BeginMessage("/VMC/Ext/T");
-  w.Float(Finite(static_cast<float>(s.time_s), &bad));
-  w.EndMessage();
-  w.BeginMessage("/VMC/Ext/Bone/Pos");
-  w.String("Head");
-  for (float v : {pos[0], pos[1], pos[2], static_cast<float>(q[1]), static_cast<float>(q[2]),
-                  static_cast<float>(q[3]), static_cast<float>(q[0])}) {
-    w.Float(v);
+  const uint64_t tag = osc_sizes::TimeTagFromUnix(frame.unix_time_s);
+  int next = 0;  // next blend value to write
+  while (true) {
+    if (out->count >= kMaxDatagramsPerFrame) {
+      out->Clear();
+      return Status::Error(StatusCode::kInternal, "vmc encoder: frame needs more than %d datagrams",
+                           kMaxDatagramsPerFrame);
+    }
+    uint8_t* buf = out->data[out->count];
+    OscWriter w(buf, kSafeDatagramBytes);
+    w.BeginBundle(tag);
+    std::size_t used = osc_sizes::kBundleHeader;
+    if (out->count == 0) {
+      // loaded = 1; calibration state 3 (calibrated) or 0; mode 0 (normal); tracking 1
+      // when this frame was solved, 0 when lost.
+      w.BeginMessage("/VMC/Ext/OK");
+      w.Int32(1);
+      w.Int32(s.calibrated ? 3 : 0);
+      w.Int32(0);
+      w.Int32(s.valid ? 1 : 0);
+      w.EndMessage();
+      w.BeginMessage("/VMC/Ext/T");
+      w.Float(Finite(static_cast<float>(s.time_s), &bad));
+      w.EndMessage();
+      if (options_.vmc_root_position) BonePos(&w, "/VMC/Ext/Root/Pos", "root", root, identity);
+      BonePos(&w, "/VMC/Ext/Bone/Pos", "Head", options_.vmc_head_local_position, v.head_unity_xyzw);
+      if (v.gaze_valid) {
+        BonePos(&w, "/VMC/Ext/Bone/Pos", "LeftEye", left_eye_pos, v.eye_left_unity_xyzw);
+        BonePos(&w, "/VMC/Ext/Bone/Pos", "RightEye", eye_pos, v.eye_right_unity_xyzw);
+      }
+      used = w.size();
+    }
+    const std::size_t apply =
+        osc_sizes::kElementPrefix + osc_sizes::Message("/VMC/Ext/Blend/Apply", 0, 0);
+    while (next < count && used + BlendValBytes(names[next]) + (next + 1 == count ? apply : 0) <=
+                               kSafeDatagramBytes) {
+      w.BeginMessage("/VMC/Ext/Blend/Val");
+      w.String(names[next]);
+      w.Float(Finite(values[next], &bad));
+      w.EndMessage();
+      used += BlendValBytes(names[next]);
+      ++next;
+    }
+    const bool last = next == count;
+    if (last) {
+      w.BeginMessage("/VMC/Ext/Blend/Apply");
+      w.EndMessage();
+    }
+    w.EndBundle();
+    if (!w.complete()) {
+      out->Clear();
+      return Status::Error(StatusCode::kInternal, "vmc encoder: %s",
+                           w.ok() ? "OSC packet left unfinished" : w.error());
+    }
+    out->size[out->count] = w.size();
+    ++out->count;
+    if (last) break;
   }
-  w.EndMessage();
-  for (int i = 0; i < kNumVmcBlendShapes; ++i) {
-    w.BeginMessage("/VMC/Ext/Blend/Val");
-    w.String(kVmcBlendShapeNames[i]);
-    w.Float(blend[i]);
-    w.EndMessage();
-  }
-  w.BeginMessage("/VMC/Ext/Blend/Apply");
-  w.EndMessage();
-  w.EndBundle();
-  if (!w.complete()) {
-    // Unreachable: the bundle is a fixed 640 bytes. Reported, never sent.
-    out->Clear();
-    return Status::Error(StatusCode::kInternal, "vmc encoder: %s", w.ok() ? "OSC packet left unfinished" : w.error());
-  }
-  out->size[0] = w.size();
-  out->count = 1;
   out->nonfinite_replaced = bad;
   return Status::Ok();
 }

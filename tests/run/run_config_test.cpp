@@ -149,6 +149,20 @@ TEST(RunOptions, ValidationCatchesConflictsAndBadValues) {
   EXPECT_NE(std::string(st.message()).find("osc"), std::string::npos);
 }
 
+TEST(RunConfig, VmcNameSetAndRootPosition) {
+  RunOptions o;
+  EXPECT_EQ(o.vmc_names, "vrm0");
+  EXPECT_FALSE(o.vmc_root_position);
+  ASSERT_TRUE(LoadRunConfig(WriteTemp("[stream]\nvmc_names = \"arkit\"\nvmc_root_position = true\n"), &o).ok());
+  EXPECT_EQ(o.vmc_names, "arkit");
+  EXPECT_TRUE(o.vmc_root_position);
+  EXPECT_TRUE(ValidateRunOptions(o).ok());
+  o.vmc_names = "vrm2";
+  auto st = ValidateRunOptions(o);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(std::string(st.message()).find("stream.vmc_names"), std::string::npos) << st.message();
+}
+
 TEST(ParseHostPort, AcceptsNamesIPv4AndBracketedIPv6) {
   std::string h;
   int p = 0;

@@ -43,3 +43,18 @@ if(MYOFACE_BUILD_BENCHMARKS)
   target_link_libraries(bench_sinks PRIVATE myoface_platform_sinks myoface_sinks_test_util benchmark::benchmark
                         myoface_warnings)
 endif()
+
+# What real receivers read: our packets decoded by test decoders written from the
+# receivers' own reading code (OpenSeeFace's OpenSee.cs / OpenSeeIKTarget.cs /
+# OpenSeeVRMDriver.cs, EVMC4U's ExternalReceiver.cs), on faces posed on the default rig.
+if(TARGET myoface_rigc)
+  myoface_add_test(test_sinks_receivers openseeface_receiver_test.cpp
+                   LIBS ${SINK_TEST_LIBS} myoface_rigc myoface_runtime LABELS unit sinks)
+  # The VMC decoder parses OSC with Debian's oscpack (an OSC parser that is not ours).
+  if(SINKS_TEST_OSCPACK AND SINKS_TEST_OSCPACK_INCLUDE)
+    myoface_add_test(test_sinks_vmc_receiver vmc_receiver_test.cpp
+                     LIBS ${SINK_TEST_LIBS} myoface_rigc myoface_runtime LABELS unit sinks)
+    target_include_directories(test_sinks_vmc_receiver SYSTEM PRIVATE ${SINKS_TEST_OSCPACK_INCLUDE})
+    target_link_libraries(test_sinks_vmc_receiver PRIVATE ${SINKS_TEST_OSCPACK})
+  endif()
+endif()

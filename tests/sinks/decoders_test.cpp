@@ -262,7 +262,7 @@ TEST(Decoders, EveryTruncationIsRejectedOrAShorterValidBundle) {
         EXPECT_FALSE(vd->applied) << "vmc cut at " << len << ": Apply is the last message";
       }
     }
-    EXPECT_LE(accepted, 16) << "at most one valid cut per element boundary";
+    EXPECT_LE(accepted, 20) << "at most one valid cut per element boundary";
   }
   for (size_t len = 0; len < c.osf[0].size(); ++len) {
     EXPECT_FALSE(DecodeOpenSeeFace(c.osf[0].data(), len, faces.get(), kOpenSeeFaceMaxFaces, &n).ok());

@@ -244,7 +244,7 @@ TEST(Encoders, NonFiniteInputNeverReachesTheWire) {
   ASSERT_TRUE(ve.Encode(f, batch.get()).ok());
   EXPECT_GT(batch->nonfinite_replaced, 0);
   ASSERT_EQ(batch->count, 1);
-  EXPECT_EQ(batch->size[0], 640u) << "documented VMC bundle size";
+  EXPECT_EQ(batch->size[0], 808u) << "documented VMC bundle size";
   EXPECT_FALSE(HasNonFiniteWord(batch->data[0], batch->size[0]));
   auto v = std::make_unique<VmcDatagram>();
   EXPECT_TRUE(DecodeVmc(batch->data[0], batch->size[0], v.get()).ok());

@@ -1,5 +1,6 @@
-// OpenSeeFace packets checked by a decoder written here from the field table
-// (offsets added up by hand), not by the project's own reader.
+// OpenSeeFace packets checked by a decoder written here from the field table (offsets
+// added up by hand), not by the project's own reader. What receivers make of the fields
+// is checked in openseeface_receiver_test.cpp.
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -82,48 +83,43 @@ TEST(OpenSeeFace, PacketFieldsMatchTheStateSent) {
   ASSERT_EQ(batch->size[0], kEnd);
   const uint8_t* p = batch->data[0];
 
-  EXPECT_DOUBLE_EQ(F64(p, kTime), s.time_s);
+  EXPECT_DOUBLE_EQ(F64(p, kTime), s.time_s) << "no wall clock given: the source clock";
   EXPECT_EQ(I32(p, kId), 0);
   EXPECT_EQ(F32(p, kWidth), 640.0f);
   EXPECT_EQ(F32(p, kHeight), 480.0f);
   EXPECT_FLOAT_EQ(F32(p, kRightEye), 0.5f);   // 1 - closure right (0.5)
   EXPECT_FLOAT_EQ(F32(p, kLeftEye), 0.75f);   // 1 - closure left (0.25)
-  EXPECT_EQ(p[kSuccess], s.valid ? 1 : 0);
+  EXPECT_EQ(p[kSuccess], 1);
   EXPECT_FLOAT_EQ(F32(p, kPnp), 1.75f);
-  EXPECT_FLOAT_EQ(F32(p, kQuat + 0), 0.0f);   // x
-  EXPECT_FLOAT_EQ(F32(p, kQuat + 4), c);      // y
-  EXPECT_FLOAT_EQ(F32(p, kQuat + 8), 0.0f);   // z
-  EXPECT_FLOAT_EQ(F32(p, kQuat + 12), c);     // w
-  EXPECT_FLOAT_EQ(F32(p, kEuler + 0), s.pose.pitch_deg);
-  EXPECT_FLOAT_EQ(F32(p, kEuler + 4), s.pose.yaw_deg);
-  EXPECT_FLOAT_EQ(F32(p, kEuler + 8), s.pose.roll_deg);
-  EXPECT_FLOAT_EQ(F32(p, kTrans + 0), (400.0f - 320.0f) / 4.0f);
-  EXPECT_FLOAT_EQ(F32(p, kTrans + 4), (200.0f - 240.0f) / 4.0f);
-  EXPECT_FLOAT_EQ(F32(p, kTrans + 8), 640.0f / 4.0f);
+  // A unit quaternion (its frame is checked against OpenSee.cs in openseeface_receiver_test).
+  float qn = 0;
+  for (int i = 0; i < 4; ++i) qn += F32(p, kQuat + 4 * i) * F32(p, kQuat + 4 * i);
+  EXPECT_NEAR(qn, 1.0f, 1e-5f);
+  // OpenSeeFace's 66 points in its order (iBUG without 60 and 64), column first; the
+  // pupils 66/67 (not found here) are its fallback (0, 0) with confidence 0.
+  const int osf_to_ibug[66] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16,
+                               17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33,
+                               34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 49, 50, 51,
+                               52, 53, 55, 56, 57, 58, 59, 48, 61, 62, 63, 54, 65, 66, 67};
   for (int k = 0; k < 68; ++k) {
-    const bool missing = k == 5;
-    EXPECT_FLOAT_EQ(F32(p, kConf + 4 * k), missing ? 0.0f : lm.confidence[k]) << k;
-    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k), missing ? 0.0f : lm.y_px[k]) << "y first, point " << k;
-    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k + 4), missing ? 0.0f : lm.x_px[k]) << k;
+    const int i = k < 66 ? osf_to_ibug[k] : -1;
+    const bool missing = i == 5 || i < 0;
+    EXPECT_FLOAT_EQ(F32(p, kConf + 4 * k), missing ? 0.0f : lm.confidence[i]) << k;
+    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k), missing ? 0.0f : lm.x_px[i]) << "column first, point " << k;
+    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k + 4), missing ? 0.0f : lm.y_px[i]) << k;
   }
-  // Camera point (z, y, -x) sent as (x, -y, -z) -> (z_m, -y_m, x_m).
-  for (int k = 0; k < 68; ++k) {
-    EXPECT_NEAR(F32(p, kPts + 12 * k + 0), pts[k * 3 + 2], 1e-4) << k;
-    EXPECT_NEAR(F32(p, kPts + 12 * k + 4), -pts[k * 3 + 1], 1e-4) << k;
-    EXPECT_NEAR(F32(p, kPts + 12 * k + 8), pts[k * 3 + 0], 1e-4) << k;
-  }
-  // 68, 69: centres of the eye contours 36-41 and 42-47: x_m mean = 38.5 and 44.5.
-  EXPECT_NEAR(F32(p, kPts + 12 * 68 + 8), 38.5f, 1e-4);
-  EXPECT_NEAR(F32(p, kPts + 12 * 69 + 8), 44.5f, 1e-4);
-  // Features, from the documented formulas with the AUs above.
+  // These points have no face's shape (the nose bridge does not descend): no 3D points.
+  for (int k = 0; k < 70 * 3; ++k) EXPECT_EQ(F32(p, kPts + 4 * k), 0.0f) << k;
+  // Features from the AUs (this rig has no muscle ranges), OpenSeeFace's conventions:
+  // eyes 0 usual .. -1 closed; steepness inner-up minus outer-up minus AU4.
   const float expected_features[14] = {
-      0.75f,  0.5f,    // eye_l, eye_r
-      -0.25f, 0.25f, 0.0f,  // steepness AU4-AU1, updown max(AU1,AU2)-AU4, quirk
-      -0.25f, 0.25f, 0.0f,
-      0.5f,   -0.375f,  // corner updown AU12-AU15, inout AU20-AU18
+      -0.25f, -0.5f,         // eye_l, eye_r: open - 1
+      0.25f,  0.25f, 0.0f,   // steepness AU1-AU2-AU4, updown max(AU1,AU2)-AU4, quirk
+      0.25f,  0.25f, 0.0f,
+      0.5f,   -0.375f,       // corner updown AU12-AU15, inout max(AU20,AU14)-AU18
       0.5f,   -0.375f,
-      0.375f,  // mouth_open = jaw
-      0.75f};  // mouth_wide = max(AU20, AU12)
+      0.375f,                // mouth_open = jaw
+      0.25f};                // mouth_wide = max(AU20, AU12) - AU18
   for (int i = 0; i < 14; ++i) {
     EXPECT_FLOAT_EQ(F32(p, kFeatures + 4 * i), expected_features[i]) << kOpenSeeFaceFeatureNames[i];
   }

@@ -183,9 +183,12 @@ TEST_F(OscdumpTest, VmcStreamMatchesTheFramesSent) {
   for (int i = 0; i < s.num_action_units; ++i) s.au_intensity[i] = 0;
   s.au_intensity[3] = 0.2f;  // AU12
   s.au_intensity[6] = 0.5f;  // AU20
-  s.pose.yaw_deg = 30.0f;
-  s.pose.pitch_deg = 0.0f;
-  s.pose.roll_deg = 0.0f;
+  // yaw 30 deg in the solver's convention: R = F * Ry(30), F = 180 deg about x, so
+  // q = (0, 1, 0, 0) * (cos 15, 0, sin 15, 0) = (0, cos 15, 0, sin 15) (w, x, y, z).
+  s.pose.quat_wxyz[0] = 0.0f;
+  s.pose.quat_wxyz[1] = 0.965926f;
+  s.pose.quat_wxyz[2] = 0.0f;
+  s.pose.quat_wxyz[3] = 0.258819f;
   s.pose.scale = 2.0f;
   s.pose.tx_px = 420.0f;  // 100 px right of the centre of 640x480 -> 50 mm -> 0.05 m
   s.pose.ty_px = 200.0f;  // 40 px above the centre -> +0.02 m (y up)
@@ -194,12 +197,13 @@ TEST_F(OscdumpTest, VmcStreamMatchesTheFramesSent) {
   s.valid = false;
   ASSERT_TRUE(sink.Send({&s, &lm, nullptr, 1.7e9 + 0.5}).ok());
 
-  const size_t per_frame = 1 + 1 + 1 + 12 + 1;
+  const size_t per_frame = 1 + 1 + 1 + 16 + 1;
   std::vector<std::string> lines = dump_.ReadLines(2 * per_frame, 10.0);
   ASSERT_EQ(lines.size(), 2 * per_frame) << dump_.err();
   const std::map<std::string, double> blend = {
-      {"Joy", 0.625}, {"Angry", 0}, {"Sorrow", 0}, {"Fun", 0},  {"Surprised", 0.125}, {"A", 0.2},
-      {"I", 0.3},     {"U", 0},     {"E", 0.2},    {"O", 0},    {"Blink_L", 0.25},    {"Blink_R", 0.5}};
+      {"Joy", 0.625}, {"Angry", 0}, {"Sorrow", 0}, {"Fun", 0},  {"A", 0.2},       {"I", 0.3},
+      {"U", 0},       {"E", 0.2},   {"O", 0},      {"Blink", 0.25}, {"Blink_L", 0}, {"Blink_R", 0.25},
+      {"LookUp", 0},  {"LookDown", 0}, {"LookLeft", 0}, {"LookRight", 0}};
   for (int f = 0; f < 2; ++f) {
     std::vector<DumpLine> d;
     for (size_t i = 0; i < per_frame; ++i) d.push_back(ParseLine(lines[f * per_frame + i]));
@@ -218,15 +222,18 @@ TEST_F(OscdumpTest, VmcStreamMatchesTheFramesSent) {
     ASSERT_EQ(d[2].address, "/VMC/Ext/Bone/Pos");
     ASSERT_EQ(d[2].tags, "sfffffff");
     EXPECT_EQ(d[2].args[0], "\"Head\"");
-    ExpectFloatArg(d[2].args[1], 0.05, "head x");
-    ExpectFloatArg(d[2].args[2], 0.02, "head y");
+    // The head stays on the neck: its local position is the avatar's neck-to-head offset
+    // (EncoderOptions default), not the face's image position.
+    ExpectFloatArg(d[2].args[1], 0.0, "head x");
+    ExpectFloatArg(d[2].args[2], 0.1, "head y");
     ExpectFloatArg(d[2].args[3], 0.0, "head z");
-    // yaw 30 deg about y: (x, y, z, w) = (0, sin 15, 0, cos 15)
+    // The subject turns 30 deg to their left: the avatar (Unity, facing +z) turns to its
+    // left, -30 deg about +y: (x, y, z, w) = (0, -sin 15, 0, cos 15).
     ExpectFloatArg(d[2].args[4], 0.0, "qx");
-    ExpectFloatArg(d[2].args[5], 0.258819, "qy");
+    ExpectFloatArg(d[2].args[5], -0.258819, "qy");
     ExpectFloatArg(d[2].args[6], 0.0, "qz");
     ExpectFloatArg(d[2].args[7], 0.965926, "qw");
-    for (int i = 0; i < 12; ++i) {
+    for (int i = 0; i < 16; ++i) {
       const DumpLine& b = d[3 + i];
       ASSERT_EQ(b.address, "/VMC/Ext/Blend/Val");
       ASSERT_EQ(b.tags, "sf");
@@ -234,7 +241,7 @@ TEST_F(OscdumpTest, VmcStreamMatchesTheFramesSent) {
       ASSERT_TRUE(blend.count(name)) << name;
       ExpectFloatArg(b.args[1], blend.at(name), name);
     }
-    EXPECT_EQ(d[15].address, "/VMC/Ext/Blend/Apply");
+    EXPECT_EQ(d[19].address, "/VMC/Ext/Blend/Apply");
   }
 }
 

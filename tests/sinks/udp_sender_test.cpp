@@ -340,7 +340,7 @@ TEST(UdpStreamSink, SeveralDestinationsInOneRun) {
     FaceState s = test::MakeState(rig, n);
     for (auto& sink : sinks) ASSERT_TRUE(sink.Send({&s, nullptr, nullptr, 0}).ok());
   }
-  const size_t sizes[3] = {0, 640, 1785};  // myoface sizes vary (names on frame 0)
+  const size_t sizes[3] = {0, 808, 1785};  // myoface sizes vary (names on frame 0)
   uint8_t buf[2048];
   for (int i = 0; i < 3; ++i) {
     int got = 0;
@@ -351,7 +351,9 @@ TEST(UdpStreamSink, SeveralDestinationsInOneRun) {
         EXPECT_EQ(n, sizes[i]) << ProtocolName(protocols[i]);
       }
     }
-    EXPECT_EQ(got, i == 0 ? 5 + 2 : 5) << ProtocolName(protocols[i]);
+    // myoface: 5 frames + 2 names datagrams; openseeface: frame 3 has no face (not valid,
+    // not held) and OpenSeeFace sends nothing for it.
+    EXPECT_EQ(got, i == 0 ? 5 + 2 : (i == 2 ? 4 : 5)) << ProtocolName(protocols[i]);
     EXPECT_EQ(sinks[i].stats().total_errors(), 0u);
   }
   EXPECT_GE(sinks[3].stats().count(SendErrorKind::kRefused), 1u);

@@ -13,6 +13,7 @@
 #include "myoface/platform/sinks/myoface_decoder.h"
 #include "myoface/platform/sinks/openseeface_packet.h"
 #include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/retarget.h"
 #include "myoface/platform/sinks/udp_receiver.h"
 #include "myoface/platform/sinks/vmc_decoder.h"
 #include "myoface/platform/sinks/vmc_encoder.h"
@@ -113,12 +114,12 @@ Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
   if (csv != nullptr) {
     if (!*header) {
       std::fprintf(csv, "time,loaded,calibration,tracking");
-      for (const char* name : kVmcBlendShapeNames) std::fprintf(csv, ",%s", name);
+      for (const char* name : kVrm0ShapeNames) std::fprintf(csv, ",%s", name);
       std::fprintf(csv, ",head_x,head_y,head_z,head_qx,head_qy,head_qz,head_qw\n");
       *header = true;
     }
     std::fprintf(csv, "%.7g,%d,%d,%d", static_cast<double>(d.time_s), d.ok[0], d.ok[1], d.ok[3]);
-    for (const char* name : kVmcBlendShapeNames) {
+    for (const char* name : kVrm0ShapeNames) {
       float v = d.Blend(name, -1.0f);
       if (v < 0) std::fprintf(csv, ",");
       else PrintCsvFloat(csv, v);

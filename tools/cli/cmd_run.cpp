@@ -47,7 +47,8 @@ int PrintCheckedConfig(const RunOptions& o) {
   std::printf("myoface run: configuration OK\n  input: %s\n  rig: %s\n", input.c_str(),
               o.rig.empty() ? "default (compiled in)" : o.rig.c_str());
   for (const auto& t : o.udp)
-    std::printf("  udp: %s:%d (%s)\n", t.host.c_str(), t.port, t.protocol.c_str());
+    std::printf("  udp: %s:%d (%s%s%s)\n", t.host.c_str(), t.port, t.protocol.c_str(),
+                t.protocol == "vmc" ? ", names " : "", t.protocol == "vmc" ? o.vmc_names.c_str() : "");
   if (!o.record_csv.empty()) std::printf("  record: %s\n", o.record_csv.c_str());
   if (!o.fap.empty()) std::printf("  fap: %s\n", o.fap.c_str());
   if (!o.preview_dir.empty()) std::printf("  preview: %s\n", o.preview_dir.c_str());
@@ -84,6 +85,8 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     if (given("--preview")) o.preview_dir = cli.preview_dir;
     if (given("--preview-every")) o.preview_every = cli.preview_every;
     if (given("--send-landmarks")) o.send_landmarks = cli.send_landmarks;
+    if (given("--vmc-names")) o.vmc_names = cli.vmc_names;
+    if (given("--vmc-root-position")) o.vmc_root_position = cli.vmc_root_position;
     if (given("--min-cutoff")) o.min_cutoff = cli.min_cutoff;
     if (given("--beta")) o.beta = cli.beta;
     if (given("--hold")) o.hold_seconds = cli.hold_seconds;
@@ -211,6 +214,11 @@ void Setup(CLI::App& app, int* exit_code) {
                   "Protocol of the --udp at the same position: myoface | vmc | openseeface")
       ->check(CLI::IsMember({"myoface", "vmc", "openseeface"}));
   cmd->add_flag("--send-landmarks", o.send_landmarks, "Add /myoface/landmarks to the myoface stream");
+  cmd->add_option("--vmc-names", o.vmc_names,
+                  "VMC blend-shape names: vrm0 (VRM 0.x presets) | vrm1 (VRM 1.0) | arkit (ARKit-52, Perfect Sync)")
+      ->check(CLI::IsMember({"vrm0", "vrm1", "arkit"}));
+  cmd->add_flag("--vmc-root-position", o.vmc_root_position,
+                "VMC: also send the face's image offset as /VMC/Ext/Root/Pos (moves the avatar)");
   cmd->add_option("--record", o.record_csv, "Write one CSV row per frame");
   cmd->add_option("--record-landmarks", o.record_landmarks, "Write the landmarks as CSV");
   cmd->add_option("--fap", o.fap, "Write an MPEG-4 FAP file");

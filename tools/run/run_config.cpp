@@ -137,6 +137,8 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
       {"preview.dir", Kind::kString, &o->preview_dir, 0, 0},
       {"preview.every", Kind::kInt, &o->preview_every, 1, 1000000},
       {"stream.landmarks", Kind::kBool, &o->send_landmarks, 0, 0},
+      {"stream.vmc_names", Kind::kString, &o->vmc_names, 0, 0},
+      {"stream.vmc_root_position", Kind::kBool, &o->vmc_root_position, 0, 0},
       {"solver.smoothing", Kind::kBool, &o->smoothing, 0, 0},
       {"solver.min_cutoff", Kind::kDouble, &o->min_cutoff, 1e-3, 1000},
       {"solver.beta", Kind::kDouble, &o->beta, 0, 1000},
@@ -245,6 +247,9 @@ Status ValidateRunOptions(const RunOptions& o) {
                            "protocol '%s' for %s:%d: must be myoface, vmc or openseeface",
                            t.protocol.c_str(), t.host.c_str(), t.port);
   }
+  if (o.vmc_names != "vrm0" && o.vmc_names != "vrm1" && o.vmc_names != "arkit")
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "stream.vmc_names '%s': must be vrm0, vrm1 or arkit", o.vmc_names.c_str());
   if (o.method != "lsq" && o.method != "eq4")
     return Status::Error(StatusCode::kInvalidArgument, "solver.method '%s': must be lsq or eq4",
                          o.method.c_str());

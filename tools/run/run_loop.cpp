@@ -196,7 +196,11 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   }
 
   // --- names for the sinks --------------------------------------------------------
-  for (int m = 0; m < rig.num_muscles(); ++m) muscle_names_.push_back(rig.muscle(m).name);
+  for (int m = 0; m < rig.num_muscles(); ++m) {
+    muscle_names_.push_back(rig.muscle(m).name);
+    muscle_lo_.push_back(rig.muscle(m).range_lo);
+    muscle_hi_.push_back(rig.muscle(m).range_hi);
+  }
   for (int e = 0; e < rig.num_expressions(); ++e)
     expression_names_.push_back(rig.expression(e).name);
   sinks::StreamNames names;
@@ -205,6 +209,9 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   names.muscle_names = muscle_names_.data();
   names.num_expressions = rig.num_expressions();
   names.expression_names = expression_names_.data();
+  names.muscle_range_lo = muscle_lo_.data();
+  names.muscle_range_hi = muscle_hi_.data();
+  MYOFACE_RETURN_IF_ERROR(retarget_.Init(names));
 
   // --- input ----------------------------------------------------------------------
   if (!opts_.landmarks.empty()) {
@@ -248,6 +255,8 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
                            : t.host + ":" + std::to_string(t.port);
     cfg.destination = dest.c_str();
     cfg.encoder.send_landmarks = opts_.send_landmarks;
+    sinks::ParseVmcNames(opts_.vmc_names.c_str(), &cfg.encoder.vmc_names);  // validated with the options
+    cfg.encoder.vmc_root_position = opts_.vmc_root_position;
     Status st = sink->Init(cfg, names, send_log_.get());
     if (!st.ok())
       return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), t.protocol.c_str(),
@@ -415,6 +424,8 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
   frame.landmarks = &landmarks_;
   frame.points3d_model = points3d_.data();
   frame.unix_time_s = UnixNow();
+  retarget_.Compute(state_, &receiver_);
+  frame.receiver = &receiver_;
   uint64_t packets = 0, errors = 0;
   for (auto& sink : udp_) {
     Status ss = sink->Send(frame);

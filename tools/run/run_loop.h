@@ -23,6 +23,7 @@
 #include "myoface/runtime/frame_source.h"
 #include "myoface/runtime/landmark_detector.h"
 #include "myoface/runtime/rig.h"
+#include "myoface/platform/sinks/retarget.h"
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
 #include "run_options.h"
@@ -164,6 +165,10 @@ class RunLoop {
   std::unique_ptr<PreviewWriter> preview_;
   std::vector<const char*> muscle_names_;
   std::vector<const char*> expression_names_;
+  std::vector<float> muscle_lo_, muscle_hi_;  // [num_muscles] contraction ranges
+  // What the receivers get, computed once per frame for every sink (retarget.h).
+  sinks::Retargeter retarget_;
+  sinks::ReceiverValues receiver_;
 
   // calibration (--calibrate-neutral N): neutral frames collected at start
   std::vector<Landmarks> calib_frames_;

@@ -44,6 +44,8 @@ struct RunOptions {
   std::string preview_dir;
   int preview_every = 30;
   bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
+  std::string vmc_names = "vrm0";  ///< VMC blend-shape names: vrm0 | vrm1 | arkit.
+  bool vmc_root_position = false;  ///< VMC: also send the head's image offset as /VMC/Ext/Root/Pos.
 
   // solver
   bool smoothing = true;

@@ -7,6 +7,7 @@
 
 #include "myoface/platform/sinks/datagram_batch.h"
 #include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/retarget.h"
 #include "myoface/platform/sinks/stream_frame.h"
 #include "myoface/solver/status.h"
 
@@ -21,6 +22,18 @@ struct EncoderOptions {
   bool send_landmarks = false;
   /// vmc: metres per rig model unit for the head position (rigs are in mm: 0.001).
   float vmc_metres_per_model_unit = 0.001f;
+  /// vmc: which blend-shape names the avatar has (VRM 0.x presets, VRM 1.0, ARKit-52).
+  VmcNames vmc_names = VmcNames::kVrm0;
+  /// vmc: also send the head's offset in the image as /VMC/Ext/Root/Pos (moves the
+  /// whole avatar; receivers apply it only with root synchronisation on).
+  bool vmc_root_position = false;
+  /// vmc: the Head bone's local position sent with its rotation (metres, Unity frame).
+  /// Receivers that apply bone positions (EVMC4U's default) put the head there relative
+  /// to the neck, so it must be the avatar's own offset, not the face's image position;
+  /// 0.1 m up is a typical VRM neck-to-head offset.
+  float vmc_head_local_position[3] = {0.0f, 0.1f, 0.0f};
+  /// vmc: the RightEye bone's local position (the LeftEye one mirrors x), metres.
+  float vmc_eye_local_position[3] = {0.032f, 0.065f, 0.055f};
 };
 
 /// Interface of the three protocol encoders.

@@ -1,11 +1,15 @@
 #pragma once
 // The OpenSeeFace tracking packet: little-endian binary, 1 785 bytes per face, several
 // faces concatenated in one datagram. Field order (what OpenSeeFace's facetracker.py
-// sends and VSeeFace-style receivers read):
+// sends and its Unity/OpenSee.cs reads):
 //   f64 time, i32 id, f32 width, f32 height, f32 right_eye_open, f32 left_eye_open,
-//   u8 success, f32 pnp_error, f32 quaternion[4] (x, y, z, w), f32 euler[3] (deg),
-//   f32 translation[3], f32 confidence[68], 68 x (f32 y, f32 x) landmarks (y first),
+//   u8 success, f32 pnp_error, f32 quaternion[4], f32 euler[3] (deg),
+//   f32 translation[3], f32 confidence[68], 68 x (f32 column, f32 row) landmarks,
 //   70 x (f32 x, f32 -y, f32 -z) 3D points, f32 features[14].
+// facetracker.py writes each landmark as (y, x) of its own arrays, whose [:, 0] is the
+// image row: the column goes first. The 68 points are OpenSeeFace's 66 (iBUG-68 without
+// the inner mouth corners 60 and 64, in its own order) and the two pupils; the 70 3D
+// points add the two eyeball centres. openseeface_encoder.h has the index map.
 #include <cstddef>
 #include <cstdint>
 
@@ -39,11 +43,11 @@ struct OpenSeeFaceFace {
   uint8_t success = 0;
   float pnp_error = 0;
   float quaternion_xyzw[4] = {0, 0, 0, 1};
-  float euler_deg[3] = {};  ///< pitch, yaw, roll.
+  float euler_deg[3] = {};  ///< cv2.RQDecomp3x3 angles of the rotation matrix (deg).
   float translation[3] = {};
   float confidence[kOpenSeeFaceLandmarks] = {};
-  float landmark_y[kOpenSeeFaceLandmarks] = {};  ///< Row, px (sent first).
-  float landmark_x[kOpenSeeFaceLandmarks] = {};  ///< Column, px.
+  float landmark_x[kOpenSeeFaceLandmarks] = {};  ///< Column, px (sent first).
+  float landmark_y[kOpenSeeFaceLandmarks] = {};  ///< Row, px.
   float points3d_wire[kOpenSeeFacePoints3d][3] = {};  ///< As on the wire: (x, -y, -z).
   float features[kOpenSeeFaceFeatures] = {};
 };

@@ -25,7 +25,13 @@ struct StreamNames {
   /// the CSV writer takes them from the first frame's FaceState.
   int num_action_units = 0;
   const int* au_numbers = nullptr;                ///< [num_action_units]
+  /// Optional: each muscle's contraction range [lo, hi], rig order (the retargeting
+  /// normalises by them; without them it falls back to the action-unit intensities).
+  const float* muscle_range_lo = nullptr;         ///< [num_muscles]
+  const float* muscle_range_hi = nullptr;         ///< [num_muscles]
 };
+
+struct ReceiverValues;
 
 /// One frame as the sinks see it.
 struct StreamFrame {
@@ -37,6 +43,9 @@ struct StreamFrame {
   /// Wall-clock capture time, seconds since the Unix epoch, for OSC timetags; 0 sends
   /// the OSC "immediately" timetag instead.
   double unix_time_s = 0;
+  /// Optional: what the receivers get (retarget.h), computed once for all sinks of this
+  /// frame; null makes each encoder compute it itself.
+  const ReceiverValues* receiver = nullptr;
 };
 
 }  // namespace myoface::sinks

@@ -1,32 +1,17 @@
 #pragma once
-// VmcEncoder: the VMC protocol (OSC over UDP, default port 39539), as the performer
-// side would send it to a marionette (VSeeFace, VMC-compatible apps). One bundle per
-// frame: /VMC/Ext/OK, /VMC/Ext/T, /VMC/Ext/Bone/Pos "Head", 12 x /VMC/Ext/Blend/Val,
-// /VMC/Ext/Blend/Apply. The blend-shape mapping is VmcBlendShapesFrom (docs/protocol.md).
+// VmcEncoder: the VMC protocol (OSC over UDP, default port 39539), as a performer sends
+// it to a marionette (EVMC4U, VSeeFace, VNyan, Warudo). Per frame: /VMC/Ext/OK,
+// /VMC/Ext/T, optionally /VMC/Ext/Root/Pos, /VMC/Ext/Bone/Pos "Head" (and "LeftEye" /
+// "RightEye" when the eyes have a gaze), /VMC/Ext/Blend/Val for every name of the chosen
+// set (VRM 0.x, VRM 1.0 or ARKit-52: EncoderOptions::vmc_names), /VMC/Ext/Blend/Apply.
+// The values come from the retargeting (retarget.h); this file only serialises them.
 #include "myoface/platform/sinks/frame_encoder.h"
 
 namespace myoface::sinks {
 
-/// The VRM 0.x preset blend shapes we drive, in the order they are sent.
-constexpr int kNumVmcBlendShapes = 12;
-/// Their names on the wire: Joy, Angry, Sorrow, Fun, Surprised, A, I, U, E, O, Blink_L, Blink_R.
-extern const char* const kVmcBlendShapeNames[kNumVmcBlendShapes];
-
-/// Indices of the rig expressions the VRM emotion presets come from (-1: none).
-struct VmcExpressionMap {
-  int joy = -1, angry = -1, sorrow = -1, fun = -1, surprised = -1;
-};
-
-/// Finds the rig expressions by name: joy <- "happiness"/"joy"/"happy", angry <-
-/// "anger"/"angry", sorrow <- "sadness"/"sorrow"/"sad", fun <- "fun", surprised <-
-/// "surprise"/"surprised".
-VmcExpressionMap MapVmcExpressions(const StreamNames& names);
-
-/// The 12 preset values in 0..1 for one state (non-finite inputs count as 0).
-void VmcBlendShapesFrom(const FaceState& state, const VmcExpressionMap& map,
-                        float out[kNumVmcBlendShapes]);
-
-/// Encoder of the `vmc` protocol.
+/// Encoder of the `vmc` protocol. The VRM sets fit one bundle; ARKit-52's 52 values do
+/// not fit one 1 400-byte datagram, so they continue in further bundles of the same
+/// frame, /VMC/Ext/Blend/Apply last (receivers apply the values they hold at Apply).
 class VmcEncoder final : public FrameEncoder {
  public:
   Status Init(const StreamNames& names, const EncoderOptions& options) override;
@@ -35,8 +20,9 @@ class VmcEncoder final : public FrameEncoder {
 
  private:
   StreamNames names_;
-  VmcExpressionMap map_;
   EncoderOptions options_;
+  Retargeter retarget_;
+  ReceiverValues values_;
 };
 
 }  // namespace myoface::sinks
