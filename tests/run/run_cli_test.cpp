@@ -120,7 +120,7 @@ TEST_F(RunCliTest, CheckConfigAcceptsTheShippedExampleAndSaysWhatWouldRun) {
   EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
   EXPECT_NE(out.find("input: camera 0"), std::string::npos) << out;
   EXPECT_NE(out.find("udp: 192.168.1.50:9000 (myoface)"), std::string::npos) << out;
-  EXPECT_NE(out.find("udp: 192.168.1.50:39539 (vmc)"), std::string::npos) << out;
+  EXPECT_NE(out.find("udp: 192.168.1.50:39539 (vmc, names vrm0)"), std::string::npos) << out;
 }
 
 TEST_F(RunCliTest, DetectAheadIsOnOrOffAndTheCommandLineOverridesTheConfig) {
