@@ -13,6 +13,7 @@ add_library(myoface_platform_sinks
   vmc_encoder.cpp
   openseeface_packet.cpp
   openseeface_encoder.cpp
+  ifacialmocap_encoder.cpp
   send_stats.cpp
   udp_sender.cpp
   udp_receiver.cpp

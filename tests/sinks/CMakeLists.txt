@@ -48,7 +48,7 @@ endif()
 # receivers' own reading code (OpenSeeFace's OpenSee.cs / OpenSeeIKTarget.cs /
 # OpenSeeVRMDriver.cs, EVMC4U's ExternalReceiver.cs), on faces posed on the default rig.
 if(TARGET myoface_rigc)
-  myoface_add_test(test_sinks_receivers openseeface_receiver_test.cpp
+  myoface_add_test(test_sinks_receivers openseeface_receiver_test.cpp ifacialmocap_receiver_test.cpp
                    LIBS ${SINK_TEST_LIBS} myoface_rigc myoface_runtime LABELS unit sinks)
   # The VMC decoder parses OSC with Debian's oscpack (an OSC parser that is not ours).
   if(SINKS_TEST_OSCPACK AND SINKS_TEST_OSCPACK_INCLUDE)

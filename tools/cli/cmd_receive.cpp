@@ -234,6 +234,11 @@ int Run(const Options& o) {
       case Protocol::kMyoface: st = myoface_sink->Handle(buf, n, o, &c, &frame); break;
       case Protocol::kVmc: st = HandleVmc(buf, n, csv, o, &header, &frame); break;
       case Protocol::kOpenSeeFace: st = HandleOsf(buf, n, csv, o, &header, &frame); break;
+      case Protocol::kIFacialMocap:
+        // Text: shown as received (the reference readers are the receivers' own).
+        frame = true;
+        if (!o.quiet) std::printf("%.*s\n", static_cast<int>(n), reinterpret_cast<const char*>(buf));
+        break;
     }
     if (!st.ok()) {
       ++c.rejected;
@@ -262,7 +267,7 @@ void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("receive", "Receive, decode and validate a myoface/vmc/openseeface UDP stream");
   cmd->add_option("--port,-p", opts->port, "UDP port to listen on")->required();
-  cmd->add_option("--protocol", opts->protocol, "myoface | vmc | openseeface")->capture_default_str();
+  cmd->add_option("--protocol", opts->protocol, "myoface | vmc | openseeface | ifacialmocap")->capture_default_str();
   cmd->add_option("--bind", opts->bind, "Local address to bind (numeric IPv4/IPv6)")->capture_default_str();
   cmd->add_option("--csv", opts->csv, "Write the decoded frames as CSV here instead of printing them");
   cmd->add_option("--count,-n", opts->count, "Stop after this many frames (0: no limit)");

@@ -211,8 +211,8 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--calibration", o.calibration, "Load a saved calibration (myoface calibrate)");
   cmd->add_option("--udp", args->udp, "Stream to HOST:PORT (repeatable)");
   cmd->add_option("--protocol", args->protocols,
-                  "Protocol of the --udp at the same position: myoface | vmc | openseeface")
-      ->check(CLI::IsMember({"myoface", "vmc", "openseeface"}));
+                  "Protocol of the --udp at the same position: myoface | vmc | openseeface | ifacialmocap")
+      ->check(CLI::IsMember({"myoface", "vmc", "openseeface", "ifacialmocap"}));
   cmd->add_flag("--send-landmarks", o.send_landmarks, "Add /myoface/landmarks to the myoface stream");
   cmd->add_option("--vmc-names", o.vmc_names,
                   "VMC blend-shape names: vrm0 (VRM 0.x presets) | vrm1 (VRM 1.0) | arkit (ARKit-52, Perfect Sync)")

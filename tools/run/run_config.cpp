@@ -242,9 +242,10 @@ Status ValidateRunOptions(const RunOptions& o) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "give only one of --camera, --input, --landmarks");
   for (const UdpTarget& t : o.udp) {
-    if (t.protocol != "myoface" && t.protocol != "vmc" && t.protocol != "openseeface")
+    if (t.protocol != "myoface" && t.protocol != "vmc" && t.protocol != "openseeface" &&
+        t.protocol != "ifacialmocap")
       return Status::Error(StatusCode::kInvalidArgument,
-                           "protocol '%s' for %s:%d: must be myoface, vmc or openseeface",
+                           "protocol '%s' for %s:%d: must be myoface, vmc, openseeface or ifacialmocap",
                            t.protocol.c_str(), t.host.c_str(), t.port);
   }
   if (o.vmc_names != "vrm0" && o.vmc_names != "vrm1" && o.vmc_names != "arkit")

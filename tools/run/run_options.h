@@ -13,7 +13,7 @@ namespace myoface::run {
 struct UdpTarget {
   std::string host;          ///< Name or address.
   int port = 0;              ///< 1..65535.
-  std::string protocol = "myoface";  ///< myoface | vmc | openseeface.
+  std::string protocol = "myoface";  ///< myoface | vmc | openseeface | ifacialmocap.
 };
 
 /// What to do when a camera disappears or fails.

@@ -10,16 +10,17 @@ enum class Protocol : uint8_t {
   kMyoface = 0,   ///< Our own OSC schema: /myoface/* bundles.
   kVmc,           ///< VMC protocol (OSC), VRM 0.x blend shapes + head bone.
   kOpenSeeFace,   ///< OpenSeeFace's binary tracking packet (1 785 bytes per face).
+  kIFacialMocap,  ///< The iFacialMocap app's text datagram (ARKit-52 values, head, eyes).
 };
 
-/// "myoface", "vmc" or "openseeface".
+/// "myoface", "vmc", "openseeface" or "ifacialmocap".
 const char* ProtocolName(Protocol p);
 
 /// Parses a protocol name (exact, lower case); false if unknown.
 bool ParseProtocol(const char* name, Protocol* out);
 
 /// The port receivers of that protocol listen on by default (myoface 9000, VMC 39539,
-/// OpenSeeFace 11573).
+/// OpenSeeFace 11573, iFacialMocap 49983).
 uint16_t DefaultPort(Protocol p);
 
 }  // namespace myoface::sinks
