@@ -233,6 +233,11 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       if (std::strcmp(tags, "fff") != 0) return BAD("myoface: /myoface/eyes_jaw type tags \",%s\" are not ,fff", tags);
       MYOFACE_RETURN_IF_ERROR(ReadFloats(it, 3, out->eyes_jaw, address));
       ++main_parts;
+    } else if (std::strcmp(address, schema::kArkit) == 0) {
+      if (ntags != static_cast<std::size_t>(schema::kArkitFloats) || !AllTags(tags, ntags, 'f'))
+        return BAD("myoface: /myoface/arkit type tags \",%.60s\" are not %d floats", tags, schema::kArkitFloats);
+      MYOFACE_RETURN_IF_ERROR(ReadFloats(it, schema::kArkitFloats, out->arkit, address));
+      out->has_arkit = true;
     } else if (std::strcmp(address, schema::kMuscleNames) == 0) {
       MYOFACE_RETURN_IF_ERROR(DecodeNames(m, kMaxMuscles, muscle_names_, muscle_have_, &num_muscle_names_));
       out->has_names = true;

@@ -97,6 +97,7 @@ Status MyofaceEncoder::Init(const StreamNames& names, const EncoderOptions& opti
     return Status::Error(StatusCode::kInvalidArgument, "names_every_n_frames %d is negative",
                          options.names_every_n_frames);
   }
+  MYOFACE_RETURN_IF_ERROR(retarget_.Init(names));
   names_ = names;
   options_ = options;
   sequence_ = 0;
@@ -142,7 +143,7 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       }
     }
     // 2. The main bundle. Its worst case (64 muscles, 16 expressions, 32 AUs, a 47-byte
-    // label) is 1 044 bytes, under kSafeDatagramBytes, so it is never split.
+    // label, the 52 ARKit values) is 1 328 bytes, under kSafeDatagramBytes: never split.
     {
       OscWriter w(out->data[out->count], kSafeDatagramBytes);
       w.BeginBundle(tt);
@@ -167,6 +168,12 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
         w.Int32(s.au_number[i]);
         w.Float(Finite(s.au_intensity[i], &bad));
       }
+      w.EndMessage();
+      // ARKit-52 from the retargeting (already finite: never sanitised here). Not last:
+      // a bundle cut before its final message must lose part of the state (rejected).
+      const ReceiverValues& rv = ReceiverValuesOf(frame, retarget_, &values_);
+      w.BeginMessage(schema::kArkit);
+      for (float v : rv.arkit) w.Float(v);
       w.EndMessage();
       w.BeginMessage(schema::kEyesJaw);
       w.Float(Finite(s.eye_closure_left, &bad));

@@ -32,6 +32,7 @@ void CheckDatagram(const myoface::sinks::MyofaceDatagram& d) {
     CheckFinite(d.expression_weights, d.num_expressions);
     CheckFinite(d.au_intensity, d.num_action_units);
     CheckFinite(d.eyes_jaw, 3);
+    CheckFinite(d.arkit, myoface::sinks::schema::kArkitFloats);
     if (!std::isfinite(d.top_confidence)) std::abort();
     if (std::memchr(d.top_label, '\0', sizeof(d.top_label)) == nullptr) std::abort();
   }

@@ -86,8 +86,8 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
     ASSERT_TRUE(sink.Send({&sent.back(), &lm, nullptr, 1.7e9 + 0.25 * n}).ok());
   }
   EXPECT_EQ(sink.stats().total_errors(), 0u);
-  // Frame 0: 2 name bundles (2 messages each); every frame: main (6) + landmarks (2).
-  const size_t expected_lines = 4 + kFrames * 8;
+  // Frame 0: 2 name bundles (2 messages each); every frame: main (7) + landmarks (2).
+  const size_t expected_lines = 4 + kFrames * 9;
   std::vector<std::string> lines = dump_.ReadLines(expected_lines, 10.0);
   ASSERT_EQ(lines.size(), expected_lines) << "oscdump stderr: " << dump_.err();
 
@@ -139,6 +139,13 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
       ExpectFloatArg(d.args[0], 0.25, "eye closure left");
       ExpectFloatArg(d.args[1], 0.5, "eye closure right");
       ExpectFloatArg(d.args[2], 0.375, "jaw");
+    } else if (d.address == "/myoface/arkit") {
+      ASSERT_EQ(d.tags, std::string(52, 'f')) << line;
+      // ARKit order: eyeBlinkLeft first, jawOpen 18th (index 17); closures 0.25 / 0.5.
+      ExpectFloatArg(d.args[0], 0.25, "eyeBlinkLeft");
+      ExpectFloatArg(d.args[7], 0.5, "eyeBlinkRight");
+      ExpectFloatArg(d.args[17], 0.375, "jawOpen");
+      ExpectFloatArg(d.args[51], 0.0, "tongueOut (not estimated)");
     } else if (d.address == "/myoface/muscle_names") {
       ASSERT_EQ(d.tags, "iisssss") << line;
       EXPECT_EQ(d.args[0], "0");

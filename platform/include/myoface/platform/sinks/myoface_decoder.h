@@ -36,6 +36,9 @@ struct MyofaceDatagram {
   int32_t au_number[kMaxActionUnits] = {};
   float au_intensity[kMaxActionUnits] = {};
   float eyes_jaw[3] = {};
+  /// /myoface/arkit was in the main bundle (senders before it did not send one).
+  bool has_arkit = false;
+  float arkit[schema::kArkitFloats] = {};
   /// A names chunk was in this datagram.
   bool has_names = false;
   /// A landmark chunk: points [landmark_first, landmark_first + landmark_n) of landmark_total.

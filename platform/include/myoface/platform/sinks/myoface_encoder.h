@@ -19,6 +19,8 @@ class MyofaceEncoder final : public FrameEncoder {
   StreamNames names_;
   EncoderOptions options_;
   uint32_t sequence_ = 0;  ///< Frames encoded so far; first frame is 0.
+  Retargeter retarget_;    ///< For /myoface/arkit when the frame carries no ReceiverValues.
+  ReceiverValues values_;
 };
 
 }  // namespace myoface::sinks

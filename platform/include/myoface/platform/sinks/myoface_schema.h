@@ -11,6 +11,9 @@ constexpr const char* kMuscles = "/myoface/muscles";         ///< ,f*M
 constexpr const char* kExpression = "/myoface/expression";   ///< ,f*E s f
 constexpr const char* kAu = "/myoface/au";                   ///< ,(if)*A
 constexpr const char* kEyesJaw = "/myoface/eyes_jaw";        ///< ,fff
+constexpr const char* kArkit = "/myoface/arkit";             ///< ,f*52 (retarget.h order)
+/// Floats in /myoface/arkit: ARKit's 52 blend shapes (ArkitShape order).
+constexpr int kArkitFloats = 52;
 constexpr const char* kMuscleNames = "/myoface/muscle_names";          ///< ,ii s*n
 constexpr const char* kExpressionNames = "/myoface/expression_names";  ///< ,ii s*n
 constexpr const char* kLandmarks = "/myoface/landmarks";     ///< ,ii (fff)*n
