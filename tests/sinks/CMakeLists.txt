@@ -12,6 +12,7 @@ target_link_libraries(myoface_sinks_test_util PUBLIC myoface_platform_sinks PRIV
 
 set(SINK_TEST_LIBS myoface_platform_sinks myoface_sinks_test_util myoface_test_alloc)
 myoface_add_test(test_sinks_encoders encoders_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
+myoface_add_test(test_sinks_retarget retarget_test.cpp LIBS ${SINK_TEST_LIBS} LABELS unit sinks)
 myoface_add_test(test_sinks_oscdump oscdump_test.cpp LIBS ${SINK_TEST_LIBS} LABELS integration sinks)
 if(OSCDUMP_EXECUTABLE)
   target_compile_definitions(test_sinks_oscdump PRIVATE MYOFACE_OSCDUMP="${OSCDUMP_EXECUTABLE}")
