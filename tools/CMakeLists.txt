@@ -17,7 +17,7 @@ file(GLOB MYOFACE_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli
 # build, -DMYOFACE_BUILD_PLATFORM=OFF, still gets compile/deform/render/inspect/...).
 if(NOT TARGET myoface_run)
   # `run` needs the platform layer and the renderer; a core-only build has no main job.
-  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(run|calibrate)\\.cpp$")
+  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(run|calibrate|bench)\\.cpp$")
 endif()
 if(NOT TARGET myoface_platform_input)
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(cameras|detect|compile_landmarks)\\.cpp$")
@@ -26,7 +26,8 @@ if(NOT TARGET myoface_platform_sinks)
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_receive\\.cpp$")
 endif()
 add_executable(myoface cli/main.cpp ${MYOFACE_CLI_COMMANDS})
-target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}"
+  MYOFACE_BENCH_PHOTO_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/myoface/bench-face.png")
 target_include_directories(myoface PRIVATE cli)
 target_link_libraries(myoface PRIVATE CLI11::CLI11 myoface_runtime myoface_warnings)
 # Libraries the subcommands need, linked only when their folder exists in this build.
@@ -36,6 +37,10 @@ foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input my
     target_link_libraries(myoface PRIVATE ${lib})
   endif()
 endforeach()
+# `bench` counts allocations with this operator new.
+if(TARGET myoface_run)
+  target_sources(myoface PRIVATE cli/new_counter.cpp)
+endif()
 # The `--rig FILE` helper every rig subcommand shares, with the compiled-in default rig.
 if(TARGET myoface_rigc AND TARGET myoface_default_rig)
   target_sources(myoface PRIVATE cli/rig_loading.cpp cli/contraction_args.cpp)
@@ -65,4 +70,12 @@ if(MYOFACE_BUILD_LANDMARK_MODEL AND MYOFACE_WITH_DLIB AND TARGET myoface_platfor
     VERBATIM)
   add_custom_target(myoface_landmark_model ALL DEPENDS ${MYOFACE_COMPACT_MODEL})
   install(FILES ${MYOFACE_COMPACT_MODEL} DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface)
+endif()
+
+# `myoface bench` makes its clip from a face photo: the public-domain NASA astronaut
+# portrait python3-skimage ships, installed beside the model when present at build time.
+set(MYOFACE_BENCH_PHOTO_SOURCE "/usr/lib/python3/dist-packages/skimage/data/astronaut.png")
+if(EXISTS "${MYOFACE_BENCH_PHOTO_SOURCE}" AND TARGET myoface_run)
+  install(FILES "${MYOFACE_BENCH_PHOTO_SOURCE}" DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface
+          RENAME bench-face.png)
 endif()

@@ -2,6 +2,7 @@
 #include "myoface/platform/input/dlib_landmark_detector.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -235,6 +236,7 @@ struct DlibLandmarkDetector::Impl {
   std::unique_ptr<unsigned char[]> compact_buffer;
   std::unique_ptr<Arena> compact_arena;
   ShapePredictor compact_predictor;
+  double model_load_s = 0;  // the landmark model's read and check at the last Init()
   dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
   DlibDetectorStats stats;
@@ -454,7 +456,9 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
     return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d",
                          max_width, max_height);
   }
+  const auto load_start = std::chrono::steady_clock::now();
   MYOFACE_RETURN_IF_ERROR(m.LoadModel());
+  m.model_load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   if (m.options.use_dlib_shape_predictor) {
     // dlib reports failures by exception; they stop here, as Status.
     try {
@@ -512,6 +516,8 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
 void DlibLandmarkDetector::Reset() { impl_->tracking = false; }
 
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
+
+double DlibLandmarkDetector::model_load_seconds() const { return impl_->model_load_s; }
 
 float DlibLandmarkDetector::last_appearance_correlation() const { return impl_->last_correlation; }
 

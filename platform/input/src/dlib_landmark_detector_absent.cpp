@@ -27,6 +27,7 @@ Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landm
   return NotBuilt();
 }
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
+double DlibLandmarkDetector::model_load_seconds() const { return 0; }
 void DlibLandmarkDetector::set_detect_threshold(double) {}
 void DlibLandmarkDetector::set_redetect_every(int) {}
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead*) {}

@@ -94,6 +94,9 @@ class DlibLandmarkDetector final : public LandmarkDetector {
 
   /// Counters since Init().
   const DlibDetectorStats& stats() const;
+  /// Seconds the last Init() took to read and check the landmark model (HOG set-up not
+  /// included).
+  double model_load_seconds() const;
   /// Appearance correlation of the last tracked frame with the last detection (fit check).
   float last_appearance_correlation() const;
   /// Changes DlibDetectorOptions::redetect_every after Init().
