@@ -41,6 +41,12 @@ if [ -n "$qemu" ]; then
   fi
 fi
 dlib_model=${MYOFACE_DLIB_MODEL:-/usr/share/dlib/shape_predictor_68_face_landmarks.dat}
+# The compact model: the same bytes on every architecture, so a cross build can use the
+# host build's (a cross build does not make its own: tools/CMakeLists.txt).
+compact_model=${MYOFACE_COMPACT_MODEL:-}
+for m in "$build/face68.myl" build/face68.myl /usr/share/myoface/face68.myl; do
+  [ -n "$compact_model" ] || { [ -f "$m" ] && compact_model=$m; }
+done
 astronaut=${ASTRONAUT:-/usr/lib/python3/dist-packages/skimage/data/astronaut.png}
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/myoface-footprint.XXXXXX")
@@ -127,6 +133,13 @@ if [ -x "$build/tools/myoface" ]; then
     echo "rss_run_y4m_with_dlib_model_kib $with  ($frames frames 512x512, detection + tracking; +$((with - base)) over --version)"
     without=$(peak_rss "${emu[@]}" "$build/tools/myoface" run --landmarks "$tmp/lm.csv" --quiet)
     echo "rss_run_landmarks_without_model_kib $without  (the same $frames frames' landmarks from a file; +$((without - base)) over --version)"
+    if [ -n "$compact_model" ]; then
+      small=$(peak_rss "${emu[@]}" "$build/tools/myoface" run --input "$tmp/clip.y4m" \
+                --landmark-model "$compact_model" --quiet)
+      echo "rss_run_y4m_with_compact_model_kib $small  (the same frames, $compact_model; +$((small - base)) over --version)"
+    else
+      echo "skipped: no compact model (build/face68.myl); set MYOFACE_COMPACT_MODEL"
+    fi
   else
     echo "skipped: no dlib model at $dlib_model"
   fi

@@ -102,6 +102,11 @@ if [ "$with_tools" = 1 ]; then
   expect_file /usr/share/myoface/examples/myoface.toml
   expect_file /usr/share/doc/myoface/README.md
 fi
+# The compact landmark model, built at build time from Debian's dlib model (native builds).
+if [ "$with_tools" = 1 ] && [ "$deb_arch" = "$(dpkg --print-architecture)" ] \
+   && [ -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
+  expect_file /usr/share/myoface/face68.myl
+fi
 if [ "$with_tools" = 1 ] && [ "$system_prefix" = 1 ]; then
   expect_file /etc/myoface/myoface.toml
   expect_file /lib/systemd/system/myoface.service

@@ -41,6 +41,11 @@ if(MYOFACE_WITH_DLIB)
     find_package(dlib REQUIRED)
     find_package(ZLIB REQUIRED)
     target_link_libraries(test_shape_model PRIVATE dlib::dlib ZLIB::ZLIB)
+    target_compile_definitions(test_shape_model PRIVATE
+                               MYOFACE_BUILT_COMPACT_MODEL="${CMAKE_BINARY_DIR}/face68.myl")
+    if(TARGET myoface_landmark_model)
+      add_dependencies(test_shape_model myoface_landmark_model)
+    endif()
     # dlib's reference predictor runs in this file: optimised, as in the detector.
     set_source_files_properties(shape_model_test.cpp PROPERTIES COMPILE_OPTIONS "-O2")
   endif()

@@ -121,20 +121,6 @@ class ShapeModelVsDlib : public ::testing::Test {
   static void SetUpTestSuite() {
     if (!test::FileExists(MYOFACE_DLIB_MODEL) || !test::FileExists(test::AstronautPath())) return;
     dir_ = new std::string(test::ScratchDir("myl"));
-    reference_ = new DlibReference;
-    if (!reference_->Load(MYOFACE_DLIB_MODEL)) return;
-    for (int bits : {8, 16}) {
-      ShapeModelCompileOptions o;
-      o.leaf_bits = bits;
-      std::vector<uint8_t> bytes;
-      ShapeModelCompileReport report;
-      const std::string path = *dir_ + "/face68_int" + std::to_string(bits) + ".myl";
-      if (!CompileShapeModel(MYOFACE_DLIB_MODEL, o, &bytes, &report).ok() ||
-          !WriteShapeModelFile(path, bytes).ok())
-        return;
-      std::printf("[ info ] int%d: %zu bytes, largest leaf error %.3g, mean %.3g (box units)\n",
-                  bits, bytes.size(), report.max_leaf_error, report.mean_leaf_error);
-    }
     // The photo, and 16 frames of the tracking test's clip (2 px right, 1 px down and
     // 0.25 degrees per frame).
     ImageSource photo(test::AstronautPath());
@@ -161,6 +147,34 @@ class ShapeModelVsDlib : public ::testing::Test {
     }
     ready_ = true;
   }
+  // The model compiled with `bits`-bit leaves, compiled on first use in this process (each
+  // test runs in its own process: compiling costs a read of the 100 MB .dat, slow under
+  // QEMU, so a test compiles only what it uses). Empty on failure.
+  static std::string Model(int bits) {
+    const std::string path = *dir_ + "/face68_int" + std::to_string(bits) + ".myl";
+    if (test::FileExists(path)) return path;
+    // The build's own face68.myl (the same compiler, int8) when this build made one.
+    if (bits == 8 && test::FileExists(MYOFACE_BUILT_COMPACT_MODEL))
+      return MYOFACE_BUILT_COMPACT_MODEL;
+    ShapeModelCompileOptions o;
+    o.leaf_bits = bits;
+    std::vector<uint8_t> bytes;
+    ShapeModelCompileReport report;
+    if (!CompileShapeModel(MYOFACE_DLIB_MODEL, o, &bytes, &report).ok() ||
+        !WriteShapeModelFile(path, bytes).ok())
+      return "";
+    std::printf("[ info ] int%d: %zu bytes, largest leaf error %.3g, mean %.3g (box units)\n", bits,
+                bytes.size(), report.max_leaf_error, report.mean_leaf_error);
+    return path;
+  }
+  static DlibReference* Reference() {
+    if (!reference_) {
+      reference_ = new DlibReference;
+      if (!reference_->Load(MYOFACE_DLIB_MODEL))
+        ADD_FAILURE() << "dlib cannot load " << MYOFACE_DLIB_MODEL;
+    }
+    return reference_;
+  }
   static void TearDownTestSuite() {
     delete reference_;
     delete frames_;
@@ -180,7 +194,9 @@ class ShapeModelVsDlib : public ::testing::Test {
   static void Compare(const std::string& path, float* worst_mean, float* worst_point, int* boxes,
                       std::vector<float>* means) {
     Compact c;
+    ASSERT_FALSE(path.empty());
     ASSERT_TRUE(c.Load(path).ok());
+    DlibReference* reference = Reference();
     DlibFaceDetector hog;
     ASSERT_TRUE(hog.Init(640, 640, 640, 0.0).ok());
     *worst_mean = *worst_point = 0;
@@ -199,9 +215,9 @@ class ShapeModelVsDlib : public ::testing::Test {
       for (const auto& s : shifts) {
         const dlib::rectangle rect(l0 + s[0], t0 + s[1], r0 + s[2], b0 + s[3]);
         double rx[kPoints], ry[kPoints];
-        reference_->Predict(f->dlib_image, rect, rx, ry);
+        reference->Predict(f->dlib_image, rect, rx, ry);
         // The reference is dlib's predictor: rounded, it is exactly dlib's answer.
-        const dlib::full_object_detection d = reference_->predictor(f->dlib_image, rect);
+        const dlib::full_object_detection d = reference->predictor(f->dlib_image, rect);
         for (int i = 0; i < kPoints; ++i) {
           ASSERT_EQ(static_cast<long>(std::floor(rx[i] + 0.5)),
                     d.part(static_cast<unsigned long>(i)).x());
@@ -249,7 +265,7 @@ TEST_F(ShapeModelVsDlib, Int8LeavesStayWithinAThirdOfAPixelOfDlibOnTheMedianBox)
   float mean = 0, point = 0;
   int boxes = 0;
   std::vector<float> means;
-  Compare(*dir_ + "/face68_int8.myl", &mean, &point, &boxes, &means);
+  Compare(Model(8), &mean, &point, &boxes, &means);
   std::printf(
       "[ info ] int8 leaves: %d boxes on %zu frames; median box mean %.4f px, worst box mean %.4f "
       "px, "
@@ -265,7 +281,7 @@ TEST_F(ShapeModelVsDlib, Int16LeavesStayWithinATenthOfAPixelOfDlibOnTheMedianBox
   float mean = 0, point = 0;
   int boxes = 0;
   std::vector<float> means;
-  Compare(*dir_ + "/face68_int16.myl", &mean, &point, &boxes, &means);
+  Compare(Model(16), &mean, &point, &boxes, &means);
   std::printf(
       "[ info ] int16 leaves: %d boxes on %zu frames; median box mean %.4f px, worst box mean %.4f "
       "px, "
@@ -278,7 +294,7 @@ TEST_F(ShapeModelVsDlib, Int16LeavesStayWithinATenthOfAPixelOfDlibOnTheMedianBox
 
 TEST_F(ShapeModelVsDlib, PredictAllocatesNothingAndSimdEqualsPlain) {
   Compact c;
-  ASSERT_TRUE(c.Load(*dir_ + "/face68_int8.myl").ok());
+  ASSERT_TRUE(c.Load(Model(8)).ok());
   const GrayView& v = frames_->front()->view;
   float x[kPoints], y[kPoints], px[kPoints], py[kPoints];
   c.predictor.Predict(v, 170, 80, 290, 200, x, y);  // warm
@@ -299,7 +315,7 @@ TEST_F(ShapeModelVsDlib, PredictAllocatesNothingAndSimdEqualsPlain) {
 
 // Damaged files: each refused with a message naming the rule; the arena is left as it was.
 TEST_F(ShapeModelVsDlib, DamagedFilesAreRefusedWithTheReason) {
-  const std::vector<uint8_t> good = test::ReadBytes(*dir_ + "/face68_int8.myl");
+  const std::vector<uint8_t> good = test::ReadBytes(Model(8));
   ASSERT_GT(good.size(), 1000u);
   const auto expect_refused = [&](const std::vector<uint8_t>& bytes, const char* needle) {
     const std::string path = *dir_ + "/bad.myl";
@@ -344,7 +360,7 @@ TEST_F(ShapeModelVsDlib, DamagedFilesAreRefusedWithTheReason) {
 TEST_F(ShapeModelVsDlib, DetectorRunsTheCompactModelGivenAsItsModelPath) {
   DlibDetectorOptions options;
   options.redetect_every = 0;
-  options.model_path = *dir_ + "/face68_int8.myl";
+  options.model_path = Model(8);
   DlibLandmarkDetector compact(options);
   ASSERT_TRUE(compact.Init(640, 640).ok());
   options.model_path = MYOFACE_DLIB_MODEL;
@@ -367,7 +383,7 @@ TEST_F(ShapeModelVsDlib, DetectorRunsTheCompactModelGivenAsItsModelPath) {
                      static_cast<float>(std::hypot(a.x_px[i] - b.x_px[i], a.y_px[i] - b.y_px[i])));
   EXPECT_LE(worst, 1.5f);
   // A .myl cannot be run by dlib's own predictor: a clear refusal, not a crash.
-  options.model_path = *dir_ + "/face68_int8.myl";
+  options.model_path = Model(8);
   options.use_dlib_shape_predictor = true;
   DlibLandmarkDetector refused(options);
   EXPECT_FALSE(refused.Init(640, 640).ok());
