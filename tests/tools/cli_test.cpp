@@ -13,6 +13,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "myoface/rigc/obj_mesh.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/rigc/rig_json.h"
@@ -253,6 +255,65 @@ TEST_F(Cli, DeformUsageErrors) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("absent.json"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Path("x.obj")));
+}
+
+
+// `compile-landmarks` and `bench` exist when the build has dlib (a core-only build has
+// neither).
+bool HaveLandmarkCommands() { return Myoface({"compile-landmarks", "--help"}).exit_code == 0; }
+
+TEST_F(Cli, CompileLandmarksRefusesAFileThatIsNotADlibModelAndWritesNothing) {
+  if (!HaveLandmarkCommands()) GTEST_SKIP() << "built without dlib";
+  {
+    std::ofstream f(Path("bad.dat"));
+    f << "not a shape predictor\n";
+  }
+  const CliRun r = Myoface({"compile-landmarks", Path("bad.dat"), "-o", Path("out.myl")});
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("dlib shape predictor " + Path("bad.dat")), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("out.myl")));
+  EXPECT_EQ(Myoface({"compile-landmarks", Path("bad.dat"), "-o", Path("out.myl"), "--leaf-bits", "12"}).exit_code,
+            2);
+}
+
+// Debian's model compiled by the command, then `bench --json` runs the whole chain on it:
+// the file is the compact format within issue 17's 30 MB, and the bench's report holds a
+// tracked run with every stage timed.
+TEST_F(Cli, CompileLandmarksThenBenchRunsTheChainOnTheCompactModel) {
+  if (!HaveLandmarkCommands()) GTEST_SKIP() << "built without dlib";
+#ifdef MYOFACE_TEST_CROSS_BUILD
+  GTEST_SKIP() << "reads the 100 MB model and runs dlib's detector: minutes under emulation; "
+                  "the native stage runs it";
+#endif
+  if (!fs::exists(MYOFACE_DLIB_MODEL)) GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
+  const char* photo = "/usr/lib/python3/dist-packages/skimage/data/astronaut.png";
+  if (!fs::exists(photo)) GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
+  CliRun r = Myoface({"compile-landmarks", MYOFACE_DLIB_MODEL, "-o", Path("face68.myl")});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::exists(Path("face68.myl")));
+  EXPECT_LE(fs::file_size(Path("face68.myl")), 30u * 1000 * 1000);
+  {
+    std::ifstream f(Path("face68.myl"), std::ios::binary);
+    char magic[4] = {};
+    f.read(magic, 4);
+    EXPECT_EQ(std::string(magic, 4), "MYLM");
+  }
+  r = Myoface({"bench", "--json", "--frames", "20", "--threads", "1", "--photo", photo, "--landmark-model",
+               Path("face68.myl")});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('[')));
+  ASSERT_EQ(j.size(), 1u) << r.output;
+  EXPECT_EQ(j[0]["landmark_model"], Path("face68.myl"));
+  EXPECT_EQ(j[0]["frames"], 20);
+  EXPECT_GE(j[0]["tracked"].get<int>(), 15);
+  EXPECT_GT(j[0]["fps"].get<double>(), 0.0);
+  EXPECT_GT(j[0]["model_load_s"].get<double>(), 0.0);
+  EXPECT_GT(j[0]["peak_rss_mb"].get<double>(), 0.0);
+  for (const char* stage : {"read", "landmarks", "solve", "deform", "sinks", "total"}) {
+    ASSERT_TRUE(j[0]["stages_ms"].contains(stage)) << stage;
+    EXPECT_GE(j[0]["stages_ms"][stage]["p99"].get<double>(), j[0]["stages_ms"][stage]["median"].get<double>());
+  }
+  EXPECT_GT(j[0]["stages_ms"]["landmarks"]["median"].get<double>(), 0.0);
 }
 
 }  // namespace
