@@ -22,7 +22,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS="${JOBS:-$(nproc)}"
 export JOBS
-# Issue 8 asks for at least 60 s of fuzzing per target per CI run: 11 targets = 11 min.
+# Issue 8 asks for at least 60 s of fuzzing per target per CI run: 12 targets = 12 min.
 FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
 stages=("$@")
 [ "${#stages[@]}" -gt 0 ] || stages=(native fuzz asan aarch64 armhf)

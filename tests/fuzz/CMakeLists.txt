@@ -33,6 +33,8 @@ if(TARGET myoface_platform_input)
   myoface_add_fuzzer(pts_reader SOURCES fuzz_pts_reader.cpp LIBS myoface_platform_input)
   myoface_add_fuzzer(landmark_csv SOURCES fuzz_landmark_csv.cpp LIBS myoface_platform_input)
   myoface_add_fuzzer(y4m SOURCES fuzz_y4m.cpp LIBS myoface_platform_input)
+  find_package(ZLIB REQUIRED)
+  myoface_add_fuzzer(myl_loader SOURCES fuzz_myl_loader.cpp LIBS myoface_shape_model ZLIB::ZLIB)
   # stb_image compiled from the system header into the target (instrumented decoder).
   pkg_check_modules(FUZZ_STB REQUIRED stb)
   myoface_add_fuzzer(image_source SOURCES fuzz_image_source.cpp stb_image_instrumented.cpp
