@@ -4,7 +4,9 @@ add_library(myoface_solver
   src/face_state.cpp
   src/box_qp.cpp
   src/weak_perspective_pose.cpp
+  src/auto_neutral.cpp
   src/expression_fit.cpp
+  src/identity_basis.cpp
   src/one_euro_filter.cpp
   src/person_calibration.cpp
   src/contraction_solver.cpp

@@ -20,7 +20,7 @@ if(NOT TARGET myoface_run)
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(run|calibrate|bench)\\.cpp$")
 endif()
 if(NOT TARGET myoface_platform_input)
-  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(cameras|detect|compile_landmarks)\\.cpp$")
+  list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_(cameras|detect|compile_landmarks|eval_real)\.cpp$")
 endif()
 if(NOT TARGET myoface_platform_sinks)
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_receive\\.cpp$")
@@ -29,7 +29,9 @@ add_executable(myoface cli/main.cpp ${MYOFACE_CLI_COMMANDS})
 target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}"
   MYOFACE_BENCH_PHOTO_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/myoface/bench-face.png")
 target_include_directories(myoface PRIVATE cli)
-target_link_libraries(myoface PRIVATE CLI11::CLI11 myoface_runtime myoface_warnings)
+find_package(nlohmann_json 3.9 REQUIRED)
+target_link_libraries(myoface PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json myoface_runtime
+                                      myoface_warnings)
 # Libraries the subcommands need, linked only when their folder exists in this build.
 foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input myoface_platform_sinks
             myoface_run)

@@ -10,7 +10,9 @@
 
 #include "box_qp.h"
 #include "eigen_types.h"
+#include "auto_neutral.h"
 #include "expression_fit.h"
+#include "identity_basis.h"
 #include "myoface/solver/one_euro_filter.h"
 #include "weak_perspective_pose.h"
 
@@ -123,6 +125,48 @@ struct ContractionSolver::Impl {
 
   ExpressionFit expressions;
 
+  // Identity modes (face shape) and their coefficients: solved on a cold frame with the
+  // rig's neutral, held on the warm-started frames that follow; unused with a calibrated
+  // neutral (which carries the person's shape itself).
+  solver_detail::IdentityBasis identity_basis;
+  int K = 0;
+  bool solve_identity = false;  // this frame's system includes the identity unknowns
+  float identity[solver_detail::kMaxIdentityModes] = {};
+  float prev_identity[solver_detail::kMaxIdentityModes] = {};
+  float identity_prior = 0.0f;  // noise variance the identity prior is weighted with
+  float hpi_buf[6 * solver_detail::kMaxIdentityModes] = {};  // pose-identity cross block
+
+  // The automatic neutral (video): in use once settled, unless a calibration is set.
+  solver_detail::AutoNeutral auto_neutral;
+  bool auto_active = false;
+  float auto_sample[kMaxLandmarks * 3] = {};
+
+  bool IdentityInUse() const {
+    return K > 0 && config.identity && !calibration.has_neutral && !auto_active;
+  }
+
+  // Offers this frame's shape (landmarks back into model space at the solved pose, minus
+  // the rig's neutral) and expressiveness to the automatic neutral.
+  void OfferAutoNeutral(double time_s) {
+    const float inv_s = 1.0f / pose.s;
+    const float* est = auto_neutral.estimate();
+    for (int i = 0; i < 3 * L; ++i) auto_sample[i] = auto_active ? est[i] : 0.0f;
+    for (int i = 0; i < n_used; ++i) {
+      const int k = used_point[i];
+      const float ru = (u[i] - pose.t.x()) * inv_s, rv = (v[i] - pose.t.y()) * inv_s;
+      // The point in model axes within the image plane; depth from the rig (not observed).
+      const Eigen::Vector3f X0(model.neutral_xyz[3 * k], model.neutral_xyz[3 * k + 1],
+                               model.neutral_xyz[3 * k + 2]);
+      const Eigen::Vector3f Y = pose.R * X0;
+      const Eigen::Vector3f o = pose.R.row(0).transpose() * (ru - Y.x()) + pose.R.row(1).transpose() * (rv - Y.y());
+      for (int a = 0; a < 3; ++a) auto_sample[3 * k + a] = o[a];
+    }
+    float expressive = 0.0f;
+    for (int m = 0; m < M; ++m) expressive += std::fabs(c_out[m] - rest[m]) / range[m];
+    if (auto_neutral.Offer(time_s, auto_sample, expressive) && auto_neutral.ready()) auto_active = true;
+  }
+
+
   SolverStats stats;
   // Result of the last SolveFrame.
   float c_out[kMaxMuscles] = {};
@@ -154,6 +198,11 @@ struct ContractionSolver::Impl {
     return in;
   }
 
+  void ResetNeutral() {
+    auto_neutral.Reset();
+    auto_active = false;
+  }
+
   void ResetTemporal() {
     has_prev = false;
     has_last_valid = false;
@@ -179,6 +228,17 @@ struct ContractionSolver::Impl {
     model.evaluate(model.evaluate_ctx, c_eval, xyz, with_jacobian ? jac : nullptr);
     if (calibration.has_neutral) {
       for (int i = 0; i < 3 * L; ++i) xyz[i] += calibration.neutral_offset[i];
+    } else if (auto_active) {
+      const float* est = auto_neutral.estimate();
+      for (int i = 0; i < 3 * L; ++i) xyz[i] += est[i];
+    } else if (IdentityInUse()) {
+      for (int k = 0; k < L; ++k) {
+        for (int q = identity_basis.start[k]; q < identity_basis.start[k + 1]; ++q) {
+          const int j = identity_basis.modes[q];
+          const float* d = identity_basis.basis + (j * L + k) * 3;
+          for (int a = 0; a < 3; ++a) xyz[3 * k + a] += identity[j] * d[a];
+        }
+      }
     }
   }
 
@@ -253,6 +313,9 @@ struct ContractionSolver::Impl {
     stats = SolverStats();
     for (int m = 0; m < M; ++m) c_out[m] = use_prev ? prev_c[m] : rest[m];
     if (use_prev) pose = prev_pose;
+    const bool joint = config.joint_pose;
+    solve_identity = IdentityInUse() && joint && !use_prev;
+    for (int j = 0; j < K; ++j) identity[j] = use_prev && IdentityInUse() ? prev_identity[j] : 0.0f;
     Evaluate(c_out, true);
     if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
       return InvalidReason::kDegenerateLandmarks;
@@ -261,8 +324,8 @@ struct ContractionSolver::Impl {
     // joint iterations below refine the pose anyway.
     solver_detail::RefinePose(PoseInput(w_pose), use_prev ? 1 : config.pose_iterations, &pose);
     const float mu = use_prev ? config.mu : 0.0f;
-    const bool joint = config.joint_pose;
-    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
+    const int id0 = M + solver_detail::kPoseUnknowns;  // first identity unknown
+    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0) + (solve_identity ? K : 0);
     // Sparsity prior weight sparsity * noise variance: from the previous frame's fit when
     // warm-started, else none on the first (plain least-squares) iteration, whose
     // residual then gives the estimate (rss / (rows - unknowns)).
@@ -277,6 +340,18 @@ struct ContractionSolver::Impl {
       if (!(pose.s > 0.0f) || !pose.R.allFinite() || !pose.t.allFinite()) {
         return InvalidReason::kSolverFailed;
       }
+      // The identity prior is weighted like the sparsity prior (MAP with the landmark
+      // noise), with a floor so it holds on noise-free input too.
+      // Both priors take the landmark noise, which the residual estimates on the rig's own
+      // faces. Measured from the person's own neutral (calibrated or automatic), the rest of
+      // a real face's residual is mostly the rig's misfit to the expression, so the
+      // estimate is capped at the tracker's noise (prior_noise_cap_px, model units at this
+      // scale). From the rig's neutral the person's unmodelled shape is part of the
+      // residual and rightly keeps the priors strong.
+      const float cap = config.prior_noise_cap_px / pose.s;
+      const bool own_neutral = calibration.has_neutral || auto_active;
+      const float prior_noise = own_neutral ? std::min(noise, cap * cap) : noise;
+      identity_prior = std::max(prior_noise, config.identity_noise_floor);
       const float rss = BuildSystem(joint, mu);
       bool penalised = false;
       if (it > 0) {
@@ -294,12 +369,16 @@ struct ContractionSolver::Impl {
       // Warm-started, the reweighting and noise come from the previous frame and stay
       // fixed, so each frame is one convex problem (Gauss-Newton converges as without the
       // prior); cold, they are refreshed from each iterate.
-      const float prior_weight = penalised ? config.sparsity * noise : 0.0f;
+      const float prior_weight =
+          penalised ? config.sparsity * (own_neutral ? std::min(noise, cap * cap) : noise) : 0.0f;
       const float* c_ref = use_prev ? prev_c : c_out;
       AddSparsity(prior_weight, c_ref);
       c.resize(nx);
       for (int m = 0; m < M; ++m) c[m] = c_out[m];
       for (int j = M; j < nx; ++j) c[j] = 0.0f;
+      if (solve_identity) {
+        for (int j = 0; j < K; ++j) c[id0 + j] = identity[j];
+      }
       stats.iterations = it + 1;
       // A two-sided muscle held at rest by the prior crosses to its other side if the data
       // pull that way harder than the prior's slope there. The crossing is a property of
@@ -330,6 +409,12 @@ struct ContractionSolver::Impl {
         change = std::max(change, d);
         nonlinear_step = std::max(nonlinear_step, curvature[m] * d);
         c_out[m] = c[m];
+      }
+      if (solve_identity) {
+        for (int j = 0; j < K; ++j) {
+          change = std::max(change, std::fabs(c[id0 + j] - identity[j]) / identity_basis.sd[j]);
+          identity[j] = c[id0 + j];
+        }
       }
       if (joint) {
         // Pose increment: rotation w (left), relative scale, shift in model units.
@@ -393,7 +478,12 @@ struct ContractionSolver::Impl {
   // short rows: the cost is sum_k (nnz_k + 6)^2 instead of 2L (M + 6)^2.
   float BuildSystem(bool joint, float mu) {
     float rss = 0.0f;
-    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0);
+    const int id0 = M + solver_detail::kPoseUnknowns;
+    const int nid = solve_identity ? K : 0;
+    const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0) + nid;
+    float* hpi = hpi_buf;  // [6 * K], identity mode j at hpi + 6 j
+    for (int i = 0; i < 6 * nid; ++i) hpi[i] = 0.0f;
+    float qx[solver_detail::kMaxIdentityModes], qy[solver_detail::kMaxIdentityModes];
     const float inv_s = 1.0f / pose.s;
     const Eigen::Matrix3f& R = pose.R;
     H.setZero(nx, nx);
@@ -429,6 +519,16 @@ struct ContractionSolver::Impl {
         ax += rx[j] * c_out[m];
         ay += ry[j] * c_out[m];
       }
+      // Identity rows: the modes that move this point (linear, like the linear kinds).
+      const int* idm = identity_basis.modes + identity_basis.start[k];
+      const int ni = nid > 0 ? identity_basis.start[k + 1] - identity_basis.start[k] : 0;
+      for (int j = 0; j < ni; ++j) {
+        const float* d = identity_basis.basis + (idm[j] * L + k) * 3;
+        qx[j] = (R(0, 0) * d[0] + R(0, 1) * d[1] + R(0, 2) * d[2]) * sw;
+        qy[j] = (R(1, 0) * d[0] + R(1, 1) * d[1] + R(1, 2) * d[2]) * sw;
+        ax += qx[j] * identity[idm[j]];
+        ay += qy[j] * identity[idm[j]];
+      }
       const Eigen::Vector3f Y = R * Eigen::Vector3f(X[0], X[1], X[2]);
       const float bx = sw * ((u[i] - pose.t.x()) * inv_s - Y.x()) + ax;
       const float by = sw * ((v[i] - pose.t.y()) * inv_s - Y.y()) + ay;
@@ -441,12 +541,27 @@ struct ContractionSolver::Impl {
         for (int bb = 0; bb <= a; ++bb) col[nz[bb]] += xa * rx[bb] + ya * ry[bb];
         g[nz[a]] += xa * bx + ya * by;
       }
+      // Identity-identity and identity-muscle blocks, both triangles (outside the blocks
+      // mirrored below).
+      for (int j = 0; j < ni; ++j) {
+        const int r = id0 + idm[j];
+        for (int jj = 0; jj < ni; ++jj) H(r, id0 + idm[jj]) += qx[j] * qx[jj] + qy[j] * qy[jj];
+        for (int a = 0; a < n; ++a) {
+          const float v = qx[j] * rx[a] + qy[j] * ry[a];
+          H(r, nz[a]) += v;
+          H(nz[a], r) += v;
+        }
+        g[r] += qx[j] * bx + qy[j] * by;
+      }
       if (joint) {
         const float yx = Y.x(), yy = Y.y(), yz = Y.z();
         moments.Add<float>(w, yx, yy, yz);
         solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * bx, sw * by, gp);
         for (int a = 0; a < n; ++a) {
           solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * rx[a], sw * ry[a], hpc + 6 * nz[a]);
+        }
+        for (int j = 0; j < ni; ++j) {
+          solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * qx[j], sw * qy[j], hpi + 6 * idm[j]);
         }
       }
     }
@@ -464,8 +579,16 @@ struct ContractionSolver::Impl {
       H(m, m) += (config.lambda + mu) * inv_r2;
       if (mu > 0.0f) g[m] += mu * inv_r2 * prev_c[m];
     }
+    for (int j = 0; j < nid; ++j) {
+      const float sd = identity_basis.sd[j];
+      H(id0 + j, id0 + j) += identity_prior / (sd * sd);
+      for (int a = 0; a < 6; ++a) {
+        H(M + a, id0 + j) = hpi[6 * j + a];
+        H(id0 + j, M + a) = hpi[6 * j + a];
+      }
+    }
     // A whisper of damping on the pose increment keeps H definite with few points.
-    for (int j = M; j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
+    for (int j = M; j < M + solver_detail::kPoseUnknowns && j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
     // Symmetric fill: the muscle block was accumulated in its upper triangle, the pose
     // rows (cross block and 6 x 6 block) in the lower one.
     auto hcc = H.topLeftCorner(M, M);
@@ -576,6 +699,19 @@ struct ContractionSolver::Impl {
     return std::max(0.0f, std::min(1.0f, (c - rest_value) / span));
   }
 
+  void FillNeutralSource(FaceState* st) const {
+    if (calibration.has_neutral) {
+      st->neutral_source = NeutralSource::kCalibrated;
+      st->neutral_confidence = 1.0f;
+    } else if (auto_active) {
+      st->neutral_source = NeutralSource::kAutomatic;
+      st->neutral_confidence = auto_neutral.confidence();
+    } else {
+      st->neutral_source = NeutralSource::kModel;
+      st->neutral_confidence = 0.0f;
+    }
+  }
+
   // Expression weights, AUs and the eye/jaw scalars from state->contraction.
   void FillDerived(FaceState* st) {
     const float* cc = st->contraction;
@@ -622,6 +758,7 @@ struct ContractionSolver::Impl {
     st->valid = false;
     st->reason = reason;
     st->calibrated = calibration.has_neutral;
+    FillNeutralSource(st);
     FillDerived(st);
   }
 
@@ -687,6 +824,13 @@ Status ValidateConfig(const SolverConfig& c) {
   if (c.landmark_count < 1 || c.landmark_count > kMaxLandmarks) return bad("landmark_count", c.landmark_count, "1..kMaxLandmarks (128)");
   if (!(c.lambda >= 0.0f) || !Finite(c.lambda)) return bad("lambda", c.lambda, "finite and >= 0");
   if (!(c.mu >= 0.0f) || !Finite(c.mu)) return bad("mu", c.mu, "finite and >= 0");
+  if (!(c.prior_noise_cap_px > 0.0f)) return bad("prior_noise_cap_px", c.prior_noise_cap_px, "> 0");
+  if (!(c.expression_intensity > 0.0f) || !(c.expression_intensity <= 1.0f)) {
+    return bad("expression_intensity", c.expression_intensity, "in (0, 1]");
+  }
+  if (!(c.identity_noise_floor > 0.0f) || !Finite(c.identity_noise_floor)) {
+    return bad("identity_noise_floor", c.identity_noise_floor, "finite and > 0");
+  }
   if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity)) return bad("sparsity", c.sparsity, "finite and >= 0");
   if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps)) return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
   if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");
@@ -802,10 +946,13 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
     s.x_lo[m] = s.lo[m];
     s.x_hi[m] = s.hi[m];
   }
-  for (int j = s.M; j < s.M + solver_detail::kPoseUnknowns; ++j) {
+  for (int j = s.M; j < solver_detail::kMaxUnknowns; ++j) {
     s.x_lo[j] = -INFINITY;
     s.x_hi[j] = INFINITY;
   }
+  solver_detail::BuildIdentityBasis(model, config.landmark_count, &s.identity_basis);
+  s.K = s.identity_basis.num_modes;
+  s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
   for (int k = 0; k < s.L; ++k) s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
   s.calibration.num_points = s.L;
   s.calibration.num_muscles = s.M;
@@ -814,7 +961,7 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   s.H.resize(solver_detail::kMaxUnknowns, solver_detail::kMaxUnknowns);
   s.g.resize(solver_detail::kMaxUnknowns);
   s.c.resize(solver_detail::kMaxUnknowns);
-  s.expressions.Init(model, s.range);
+  s.expressions.Init(model, s.range, config.expression_intensity);
   s.ConfigureFilters();
   // Jacobian sparsity: an entry counts as structurally non-zero if it is non-zero at rest,
   // at either bound or half-way; kinds whose support does not depend on c (all of the
@@ -894,7 +1041,9 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
 }
 
 void ContractionSolver::Reset() {
-  if (impl_) impl_->ResetTemporal();
+  if (!impl_) return;
+  impl_->ResetTemporal();
+  impl_->ResetNeutral();
 }
 
 Status ContractionSolver::SetCalibration(const PersonCalibration& cal) {
@@ -919,6 +1068,7 @@ Status ContractionSolver::SetCalibration(const PersonCalibration& cal) {
   s.calibration = cal;
   for (int m = 0; m < s.M; ++m) s.gain[m] = cal.has_gains ? cal.gain[m] : 1.0f;
   s.ResetTemporal();
+  s.ResetNeutral();
   return Status::Ok();
 }
 
@@ -931,6 +1081,7 @@ void ContractionSolver::ClearCalibration() {
   for (int m = 0; m < kMaxMuscles; ++m) s.calibration.gain[m] = 1.0f;
   for (int m = 0; m < s.M; ++m) s.gain[m] = 1.0f;
   s.ResetTemporal();
+  s.ResetNeutral();
 }
 
 Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out) {
@@ -1000,6 +1151,32 @@ Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_fram
     for (int m = 0; m < kMaxMuscles; ++m) out->gain[m] = 1.0f;
   }
   return Status::Ok();
+}
+
+Status ContractionSolver::EstimateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out) {
+  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: EstimateNeutral before Init");
+  if (!frames || num_frames < 1 || !out) {
+    return Status::Error(StatusCode::kInvalidArgument, "EstimateNeutral: need frames (got %d) and an output", num_frames);
+  }
+  Impl& s = *impl_;
+  // How expressive each frame reads with the neutral in use: identity differences add
+  // about the same to every frame of the person, so the ranking still finds the frames
+  // with least expression.
+  std::vector<std::pair<float, int>> score;
+  for (int f = 0; f < num_frames; ++f) {
+    if (s.SolveFrame(frames[f], false) != InvalidReason::kNone) continue;
+    float sum = 0.0f;
+    for (int m = 0; m < s.M; ++m) sum += std::fabs(s.c_out[m] - s.rest[m]) / s.range[m];
+    score.emplace_back(sum, f);
+  }
+  if (score.empty()) {
+    return Status::Error(StatusCode::kInvalidArgument, "EstimateNeutral: none of the %d frames could be solved", num_frames);
+  }
+  std::sort(score.begin(), score.end());
+  const size_t keep = std::max<size_t>(1, static_cast<size_t>(kAutoNeutralShare * score.size() + 0.5f));
+  std::vector<Landmarks> least;
+  for (size_t i = 0; i < keep; ++i) least.push_back(frames[score[i].second]);
+  return CalibrateNeutral(least.data(), static_cast<int>(least.size()), out);
 }
 
 Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* expression_index, int num_frames,
@@ -1077,7 +1254,11 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   for (int m = 0; m < s.M; ++m) s.prev_c[m] = s.c_out[m];
   s.prev_pose = s.pose;
   s.prev_noise_var = s.noise_var;
+  for (int j = 0; j < s.K; ++j) s.prev_identity[j] = s.identity[j];
   s.has_prev = true;
+  if (s.config.auto_neutral && !s.calibration.has_neutral && s.config.method == SolverMethod::kBoundedLeastSquares) {
+    s.OfferAutoNeutral(lm.time_s);
+  }
   if (s.config.smoothing.enabled) s.Smooth(dt, !recent);
 
   FaceState& st = *state;
@@ -1088,6 +1269,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   st.holding = false;
   st.reason = InvalidReason::kNone;
   st.calibrated = s.calibration.has_neutral;
+  s.FillNeutralSource(&st);
   PoseToHeadPose(s.pose, &st.pose);
   st.residual_px = s.residual_px;
   st.num_muscles = s.M;

@@ -4,6 +4,7 @@
 // on it runs without touching the heap (see tests/solver/solver_no_malloc_test.cpp).
 #include <Eigen/Core>
 
+#include "identity_basis.h"
 #include "myoface/solver/limits.h"
 
 namespace myoface::solver_detail {
@@ -13,8 +14,9 @@ constexpr int kMaxRows = 2 * kMaxLandmarks;
 
 /// Pose increments solved jointly with the contractions (rotation 3, scale 1, shift 2).
 constexpr int kPoseUnknowns = 6;
-/// Unknowns of the bounded least-squares step: contractions plus the pose increment.
-constexpr int kMaxUnknowns = kMaxMuscles + kPoseUnknowns;
+/// Unknowns of the bounded least-squares step: contractions, the pose increment and the
+/// identity modes (solved on cold frames).
+constexpr int kMaxUnknowns = kMaxMuscles + kPoseUnknowns + kMaxIdentityModes;
 
 /// Square matrix over the unknowns (normal equations, Hessians).
 using MatM = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxUnknowns,

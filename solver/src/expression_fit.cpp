@@ -4,7 +4,7 @@
 
 namespace myoface::solver_detail {
 
-void ExpressionFit::Init(const SolverModel& model, const float* range) {
+void ExpressionFit::Init(const SolverModel& model, const float* range, float intensity) {
   num_muscles_ = model.num_muscles;
   num_expressions_ = model.num_expressions;
   num_fit_ = 0;
@@ -19,7 +19,7 @@ void ExpressionFit::Init(const SolverModel& model, const float* range) {
   v_.setZero(num_muscles_, num_fit_);
   for (int j = 0; j < num_fit_; ++j) {
     const float* v = model.expression_c + fit_index_[j] * num_muscles_;
-    for (int m = 0; m < num_muscles_; ++m) v_(m, j) = v[m] * inv_range_[m];
+    for (int m = 0; m < num_muscles_; ++m) v_(m, j) = intensity * v[m] * inv_range_[m];
   }
   gram_.resize(num_fit_, num_fit_);
   gram_.noalias() = v_.transpose() * v_;

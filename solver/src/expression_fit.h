@@ -14,8 +14,10 @@ namespace myoface::solver_detail {
 class ExpressionFit {
  public:
   /// Precomputes the fit for the model's expressions (all but the neutral one, and only
-  /// those with a non-zero vector). `range` is hi - lo per muscle.
-  void Init(const SolverModel& model, const float* range);
+  /// those with a non-zero vector). `range` is hi - lo per muscle. Each expression vector
+  /// is taken at `intensity` times the rig's (the share of a prototype a typical posed
+  /// expression reaches), so such an expression reads with weight ~1.
+  void Init(const SolverModel& model, const float* range, float intensity);
   /// Fits contraction vector c: weight_out[e] per rig expression (0 for neutral/unused),
   /// *top = best expression or -1 for neutral, *confidence = the winning weight.
   void Fit(const float* c, float* weight_out, int* top, float* confidence);

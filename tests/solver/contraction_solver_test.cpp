@@ -189,9 +189,12 @@ float ReprojectionRms(const SyntheticFace& face, const float* c, const HeadPose&
 TEST_F(SolverTest, BoundedSolveFitsBetterThanClampingTheUnboundedSolution) {
   // Motion beyond muscle 0's range: the exact bounded solve re-fits the other muscles
   // (and the pose) given c0 = hi; clamping an unbounded solve does not, so its
-  // reprojection is worse. (lambda = 0 so that both minimise the same data term.)
+  // reprojection is worse. (lambda = 0 so that both minimise the same data term; no
+  // identity modes, which would take up part of the motion beyond the range and which
+  // ReprojectionRms does not model.)
   SolverConfig config = NoSmoothing();
   config.lambda = 0.0f;
+  config.identity = false;
   InitSolver(config);
   std::vector<float> lo(kM, -1e6f), hi(kM, 1e6f);
   SolverModel loose = face_.model();
@@ -259,8 +262,11 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
   // (warm_step_tol = 0, up to 10 iterations) on a moving face: a smile and the jaw (the
   // rotation kind) building up and relaxing, a two-sided muscle swinging through rest,
   // the head turning +-20 deg and nodding, 0.5 px noise. Both see the same frames.
+  // The automatic neutral is off: each solver would settle its own from its own answers,
+  // so the two would no longer solve the same problem.
   SolverConfig fast = NoSmoothing();
-  SolverConfig exact = NoSmoothing();
+  fast.auto_neutral = false;
+  SolverConfig exact = fast;
   exact.warm_step_tol = 0.0f;
   exact.alternations = 10;
   exact.convergence_tol = 1e-5f;
@@ -346,8 +352,11 @@ TEST_F(SolverTest, OneEuroSmoothingReducesJitterAndCanBeOff) {
 
 TEST_F(SolverTest, CalibratedNeutralRemovesIdentityShape) {
   // A person whose face differs from the model (wider mouth, higher brows): without
-  // calibration their neutral reads as expression; with it, as neutral.
-  InitSolver(NoSmoothing());
+  // calibration and without the identity modes their expression is misread; the identity
+  // modes take up most of the shape, and the calibration nearly all of it.
+  SolverConfig no_identity = NoSmoothing();
+  no_identity.identity = false;
+  InitSolver(no_identity);
   std::mt19937 rng(Seed());
   std::normal_distribution<float> gauss(0.0f, 1.0f);
   std::vector<float> identity(3 * SyntheticFace::kPoints, 0.0f);
@@ -373,6 +382,16 @@ TEST_F(SolverTest, CalibratedNeutralRemovesIdentityShape) {
   ASSERT_TRUE(solver_.Solve(*lm_, st_.get()).ok());
   double err_uncal = 0;
   for (int m = 0; m < kM; ++m) err_uncal += std::fabs(st_->contraction[m] - expr[m]);
+  {
+    ContractionSolver with_identity;
+    ASSERT_TRUE(with_identity.Init(face_.model(), NoSmoothing()).ok());
+    auto st = std::make_unique<FaceState>();
+    ASSERT_TRUE(with_identity.Solve(*lm_, st.get()).ok());
+    double err_identity = 0;
+    for (int m = 0; m < kM; ++m) err_identity += std::fabs(st->contraction[m] - expr[m]);
+    std::printf("sum |c error|: without identity modes %.3f, with %.3f\n", err_uncal, err_identity);
+    EXPECT_LT(err_identity, 0.25 * err_uncal);
+  }
 
   auto cal = std::make_unique<PersonCalibration>();
   const Status s = solver_.CalibrateNeutral(neutral.data(), 9, cal.get());

@@ -13,6 +13,7 @@
 #include "myoface/runtime/default_rig.h"
 #include "myoface/runtime/rig_loader.h"
 #include "myoface/runtime/rig_solver_binding.h"
+#include "myoface/solver/contraction_solver.h"
 #include "myoface/solver/solver_accuracy.h"
 
 namespace myoface {
@@ -100,3 +101,91 @@ TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {
 
 }  // namespace
 }  // namespace myoface
+
+// A synthetic stranger on video: the default rig's face with its brows 3 mm higher and its
+// mouth 4 mm narrower (what real people's neutral photos showed), frontal, 30 fps, 0.3 px
+// noise: 5 s neutral, a smile held for 10 s, 2 s neutral again. The automatic neutral takes
+// over within the first seconds; the held smile still reads as a smile at its end (it did
+// not become the neutral), and the face reads neutral again afterwards.
+class StrangerVideo : public DefaultRigAccuracy {
+ protected:
+  Landmarks Frame(const float* c, double t, unsigned* seed) {
+    const SolverModel& m = binding_->model();
+    std::vector<float> xyz(3 * m.num_points);
+    m.evaluate(m.evaluate_ctx, c, xyz.data(), nullptr);
+    Landmarks lm;
+    lm.count = 68;
+    lm.success = true;
+    lm.time_s = t;
+    lm.frame = static_cast<uint64_t>(t * 30.0 + 0.5);
+    auto noise = [seed] {
+      *seed = *seed * 1664525u + 1013904223u;  // LCG: fixed frames for a fixed seed
+      return 0.3f * (static_cast<float>(*seed >> 8) / 16777216.0f - 0.5f) * 3.4641f;
+    };
+    for (int k = 0; k < m.num_points; ++k) {
+      const int li = m.landmark_index[k];
+      if (li < 0) continue;
+      float x = xyz[3 * k], y = xyz[3 * k + 1];
+      if (li >= 17 && li <= 26) y += 3.0f;               // brows higher
+      if (li >= 48 && li <= 67) x *= 1.0f - 4.0f / 50.0f;  // mouth 4 mm narrower
+      lm.x_px[li] = 320.0f + 1.5f * x + noise();
+      lm.y_px[li] = 240.0f - 1.5f * y + noise();
+      lm.confidence[li] = 1.0f;
+    }
+    return lm;
+  }
+};
+
+TEST_F(StrangerVideo, AutomaticNeutralSettlesAndAHeldSmileDoesNotBecomeIt) {
+  const SolverModel& m = binding_->model();
+  ContractionSolver solver;
+  ASSERT_TRUE(solver.Init(m, SolverConfig()).ok());
+  const int happiness = rig_->FindExpression("happiness");
+  ASSERT_GE(happiness, 0);
+  std::vector<float> rest(m.num_muscles, 0.0f), smile(m.num_muscles, 0.0f);
+  const float* proto = rig_->expression_contractions(happiness);
+  for (int i = 0; i < m.num_muscles; ++i) smile[i] = proto[i];
+  unsigned seed = 7;
+  FaceState st;
+  int frame = 0;
+  bool automatic_by_5s = false;
+  int smile_end_happy = 0, after_neutral = 0, after_frames = 0;
+  for (; frame < 17 * 30; ++frame) {
+    const double t = frame / 30.0;
+    const bool smiling = t >= 5.0 && t < 15.0;
+    const Landmarks lm = Frame(smiling ? smile.data() : rest.data(), t, &seed);
+    ASSERT_TRUE(solver.Solve(lm, &st).ok());
+    ASSERT_TRUE(st.valid);
+    if (frame == 5 * 30 - 1) automatic_by_5s = st.neutral_source == NeutralSource::kAutomatic;
+    if (t >= 14.0 && t < 15.0) smile_end_happy += st.top_expression == happiness;
+    if (t >= 16.0) {
+      ++after_frames;
+      after_neutral += st.top_expression == -1;
+    }
+  }
+  EXPECT_TRUE(automatic_by_5s);
+  EXPECT_EQ(st.neutral_source, NeutralSource::kAutomatic);
+  EXPECT_GT(st.neutral_confidence, 0.5f);
+  EXPECT_GE(smile_end_happy, 27) << "of 30 frames in the smile's last second";
+  EXPECT_GE(after_neutral, after_frames - 3) << "of " << after_frames << " frames after the smile";
+}
+
+TEST_F(StrangerVideo, CalibrationTakesPrecedenceOverTheAutomaticNeutral) {
+  const SolverModel& m = binding_->model();
+  ContractionSolver solver;
+  ASSERT_TRUE(solver.Init(m, SolverConfig()).ok());
+  std::vector<float> rest(m.num_muscles, 0.0f);
+  unsigned seed = 11;
+  std::vector<Landmarks> neutral;
+  for (int f = 0; f < 10; ++f) neutral.push_back(Frame(rest.data(), f / 30.0, &seed));
+  PersonCalibration cal;
+  ASSERT_TRUE(solver.CalibrateNeutral(neutral.data(), 10, &cal).ok());
+  ASSERT_TRUE(solver.SetCalibration(cal).ok());
+  FaceState st;
+  for (int f = 0; f < 150; ++f) {
+    ASSERT_TRUE(solver.Solve(Frame(rest.data(), f / 30.0, &seed), &st).ok());
+  }
+  EXPECT_EQ(st.neutral_source, NeutralSource::kCalibrated);
+  EXPECT_FLOAT_EQ(st.neutral_confidence, 1.0f);
+  EXPECT_EQ(st.top_expression, -1);
+}

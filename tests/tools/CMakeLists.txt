@@ -26,4 +26,11 @@ if(TARGET myoface)
   endif()
   target_compile_definitions(test_cli_rig PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
   add_dependencies(test_cli_rig myoface)
+  if(TARGET myoface_platform_input)
+    # Reads the development data from ../shared beside the source tree (skips without it).
+    myoface_add_test(test_cli_eval_real eval_real_test.cpp
+      LIBS nlohmann_json::nlohmann_json LABELS tools cli)
+    target_compile_definitions(test_cli_eval_real PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
+    add_dependencies(test_cli_eval_real myoface)
+  endif()
 endif()

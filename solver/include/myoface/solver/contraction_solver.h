@@ -20,6 +20,11 @@ struct SolverStats {
   int qp_iterations = 0;  ///< Active-set iterations summed over them.
 };
 
+/// Share of a person's frames EstimateNeutral takes as their neutral: the least
+/// expressive 15 % (posed-expression sets hold about one neutral photo in seven; ordinary
+/// video holds far more neutral frames than that).
+constexpr float kAutoNeutralShare = 0.15f;
+
 /// Per-frame solver from 2D landmarks to a FaceState. Not thread-safe; one per camera.
 class ContractionSolver {
  public:
@@ -43,6 +48,13 @@ class ContractionSolver {
   /// Frames that fail validation are skipped; fails if none is usable. Set-up time: may
   /// allocate. Does not change the solver's calibration (call SetCalibration).
   Status CalibrateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out);
+
+  /// Automatic neutral from unlabelled frames of one person (photos, or a video's frames):
+  /// each frame is solved with the solver's current neutral, the least expressive share
+  /// (`kAutoNeutralShare`, at least one frame) by the sum of normalised contractions is
+  /// kept, and their robust neutral is made as CalibrateNeutral makes it. Set-up time: may
+  /// allocate. Does not change the solver's calibration.
+  Status EstimateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out);
 
   /// Per-muscle gains from posed frames: frame f shows the rig's expression
   /// expression_index[f]. The frames are solved with `cal`'s neutral and unit gains, and

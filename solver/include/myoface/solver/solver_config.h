@@ -45,8 +45,34 @@ struct SolverConfig {
   /// rate `sparsity`) near rest, flattening for large x so active muscles are not shrunk.
   /// 0 turns it off. See docs/solver.md for the derivation and the measured sweep.
   float sparsity = 40.0f;
+  /// Largest landmark noise (pixels, 1 sd per coordinate) the priors are weighted with
+  /// when displacements are measured from the person's own neutral (calibrated or
+  /// automatic). The noise is estimated from the fit's residual, which on the rig's own
+  /// faces is the noise, but on a real face is mostly the rig's misfit: uncapped, it
+  /// inflates the priors until weaker muscles (levator labii alaeque nasi, the lid
+  /// tightener) never leave rest. docs/solver.md, "Real faces".
+  float prior_noise_cap_px = 1.0f;
   /// eps of the log penalty, as a fraction of the range; 0 = plain L1.
   float reweight_eps = 0.04f;
+  /// Share of the rig's expression prototypes a typical real posed expression reaches:
+  /// the expression weights fit the contractions to the prototypes scaled by it, so such
+  /// an expression reads with weight ~1 (the contractions themselves stay physical). 1 =
+  /// the prototypes as they are. Fitted leave-one-person-out on real posed expressions
+  /// (`myoface eval-real --fit-intensity`; docs/solver.md, "Real faces").
+  float expression_intensity = 1.0f;
+  /// Identity (face-shape) modes solved with a Gaussian prior jointly with pose and
+  /// contractions on a cold frame with the rig's neutral, so a person's own shape (brows
+  /// higher, a narrower mouth) is not read as expression; warm-started frames hold them.
+  /// Not used with a calibrated neutral. docs/solver.md, "Real faces".
+  bool identity = true;
+  /// Least noise variance (model units^2) the identity prior is weighted with: the prior
+  /// is sigma^2 * 0.5 * sum (a_j / sd_j)^2 like the sparsity prior's sigma^2 * P, and the
+  /// floor keeps it on noise-free input (where the contractions then explain everything).
+  float identity_noise_floor = 0.25f;
+  /// Automatic neutral on video (no calibration set): a running robust estimate of the
+  /// person's neutral from the least expressive frames, used once settled (~2 s of
+  /// frames) and adapting slowly; FaceState::neutral_source says which neutral is in use.
+  bool auto_neutral = true;
   /// Temporal weight mu * ((c_m - c_prev_m) / range_m)^2 towards the previous frame
   /// (same units as lambda; a muscle's own data term is ~10..1000, so 5 is a mild pull).
   float mu = 5.0f;

@@ -1,0 +1,556 @@
+// `myoface eval-real DIR`: how the solver reads real faces. DIR holds labelled photos or
+// landmark files and a labels.csv (`file,subject,expression`; a file is a landmark CSV in
+// the project's format, its first row used, or an image run through dlib). Each photo is
+// solved on its own (no smoothing) in three neutral modes, each leave-one-photo-out:
+//   single      the rig's neutral (what a stranger's single photo gives);
+//   automatic   the neutral the solver estimates from the same person's other photos,
+//               unlabelled (the least expressive of them, as on video);
+//   calibrated  the person's own labelled neutral photos (CalibrateNeutral), the photo
+//               itself left out.
+// Printed per mode: top-1 accuracy, neutral accuracy, the labelled expression's weight,
+// the confusion matrix, and per expression the firing rate (normalised contraction >= a
+// threshold) and mean of each muscle of its prototype. `--json` prints the same as JSON.
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/input/frame_source_factory.h"
+#include "myoface/platform/input/landmark_csv.h"
+#include "myoface/runtime/arena.h"
+#include "myoface/runtime/rig_solver_binding.h"
+#include "myoface/solver/contraction_solver.h"
+#include "rig_loading.h"
+
+namespace {
+
+using myoface::Landmarks;
+using myoface::Status;
+using Json = nlohmann::ordered_json;
+
+struct Options {
+  std::string dir;
+  std::string labels;
+  std::string rig;
+  std::string modes = "single,automatic,calibrated";
+  std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+  float fire = 0.1f;
+  float sparsity = -1.0f;
+  float intensity = -1.0f;
+  float noise_cap = -1.0f;
+  bool fit_intensity = false;
+  bool no_identity = false;
+  bool json = false;
+};
+
+struct Photo {
+  std::string file, subject, expression;
+  Landmarks lm;
+};
+
+// The classes in the order the tables use; a prediction outside them is "other".
+const char* const kClasses[] = {"neutral", "happiness", "sadness", "surprise",
+                                "anger",   "disgust",   "fear"};
+constexpr int kNumClasses = 7;
+
+int ClassIndex(const std::string& name) {
+  for (int i = 0; i < kNumClasses; ++i) {
+    if (name == kClasses[i]) return i;
+  }
+  return -1;
+}
+
+bool IsImage(const std::string& path) {
+  const std::string ext = path.substr(path.find_last_of('.') + 1);
+  return ext == "png" || ext == "jpg" || ext == "jpeg" || ext == "pgm" || ext == "ppm" ||
+         ext == "tiff" || ext == "tif" || ext == "bmp";
+}
+
+Status ReadLandmarkFile(const std::string& path, Landmarks* out) {
+  myoface::platform::LandmarkCsvSource csv(path);
+  MYOFACE_RETURN_IF_ERROR(csv.Open());
+  Status why;
+  for (;;) {
+    const myoface::FrameResult r = csv.Next(out, &why);
+    if (r == myoface::FrameResult::kFrame && out->success) return Status::Ok();
+    if (r == myoface::FrameResult::kEnd || r == myoface::FrameResult::kFatal) break;
+  }
+  return Status::Error(myoface::StatusCode::kInvalidArgument, "%s: no row with a face%s%s",
+                       path.c_str(), why.ok() ? "" : ": ", why.ok() ? "" : why.message());
+}
+
+Status DetectInImage(const std::string& path, const std::string& model, Landmarks* out) {
+  myoface::platform::FrameSourceOptions fo;
+  auto source = myoface::platform::MakeFrameSource(path, fo);
+  if (!source) {
+    return Status::Error(myoface::StatusCode::kUnavailable, "%s: cannot read images in this build",
+                         path.c_str());
+  }
+  MYOFACE_RETURN_IF_ERROR(source->Open());
+  myoface::platform::DlibDetectorOptions d;
+  d.model_path = model;
+  myoface::platform::DlibLandmarkDetector detector(d);
+  MYOFACE_RETURN_IF_ERROR(detector.Init(fo.max_width, fo.max_height));
+  myoface::GrayView view;
+  Status why;
+  if (source->Next(&view, &why) != myoface::FrameResult::kFrame) {
+    return Status::Error(myoface::StatusCode::kInvalidArgument, "%s: no frame: %s", path.c_str(),
+                         why.message());
+  }
+  MYOFACE_RETURN_IF_ERROR(detector.Detect(view, out));
+  if (!out->success) {
+    return Status::Error(myoface::StatusCode::kInvalidArgument, "%s: dlib found no face",
+                         path.c_str());
+  }
+  return Status::Ok();
+}
+
+Status ReadPhotos(const Options& o, std::vector<Photo>* photos) {
+  const std::string labels = o.labels.empty() ? o.dir + "/labels.csv" : o.labels;
+  std::ifstream in(labels);
+  if (!in) {
+    return Status::Error(myoface::StatusCode::kNotFound, "cannot open %s", labels.c_str());
+  }
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || (number == 1 && line.rfind("file,", 0) == 0)) continue;
+    std::stringstream ss(line);
+    Photo p;
+    if (!std::getline(ss, p.file, ',') || !std::getline(ss, p.subject, ',') ||
+        !std::getline(ss, p.expression, ',') || p.file.empty() || p.subject.empty()) {
+      return Status::Error(myoface::StatusCode::kInvalidArgument,
+                           "%s:%d: want file,subject,expression", labels.c_str(), number);
+    }
+    if (ClassIndex(p.expression) < 0) {
+      return Status::Error(myoface::StatusCode::kInvalidArgument,
+                           "%s:%d: expression \"%s\" is not one of neutral, happiness, sadness, "
+                           "surprise, anger, disgust, fear",
+                           labels.c_str(), number, p.expression.c_str());
+    }
+    const std::string path = o.dir + "/" + p.file;
+    MYOFACE_RETURN_IF_ERROR(IsImage(path) ? DetectInImage(path, o.dlib_model, &p.lm)
+                                          : ReadLandmarkFile(path, &p.lm));
+    photos->push_back(p);
+  }
+  if (photos->empty()) {
+    return Status::Error(myoface::StatusCode::kInvalidArgument, "%s lists no photos",
+                         labels.c_str());
+  }
+  return Status::Ok();
+}
+
+/// One photo's reading in one mode.
+struct PhotoResult {
+  bool solved = false;
+  int predicted = kNumClasses;  // class index, kNumClasses = other
+  float label_weight = 0.0f;    // weight of the labelled expression (neutral: 1 - sum)
+  std::vector<float> normalised;  // per muscle, fraction of the range from rest
+};
+
+/// What one mode measured.
+struct ModeResult {
+  std::string mode;
+  int photos = 0, correct = 0, neutral_photos = 0, neutral_correct = 0, unsolved = 0;
+  int confusion[kNumClasses][kNumClasses + 1] = {};  // [label][prediction], last = other
+  std::vector<float> true_weight[kNumClasses];        // the labelled expression's weight
+  std::vector<std::vector<float>> normalised[kNumClasses];  // per photo, per muscle
+};
+
+float Median(std::vector<float> v) {
+  if (v.empty()) return 0.0f;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5f * (v[n / 2 - 1] + v[n / 2]);
+}
+
+class Evaluator {
+ public:
+  Status Init(const Options& o) {
+    MYOFACE_RETURN_IF_ERROR(myoface::cli::LoadCommandRig(o.rig, &loaded_));
+    const myoface::Rig& rig = *loaded_.rig();
+    arena_bytes_.resize(myoface::RigSolverBinding::ArenaBytes(rig) + 256);
+    arena_ = std::make_unique<myoface::Arena>(arena_bytes_.data(), arena_bytes_.size());
+    MYOFACE_RETURN_IF_ERROR(binding_.Init(rig, arena_.get()));
+    config_.smoothing.enabled = false;  // every photo on its own
+    config_.auto_neutral = false;       // photos, not video: the modes set the neutral
+    if (o.sparsity >= 0.0f) config_.sparsity = o.sparsity;
+    if (o.intensity > 0.0f) config_.expression_intensity = o.intensity;
+    if (o.noise_cap > 0.0f) config_.prior_noise_cap_px = o.noise_cap;
+    config_.identity = !o.no_identity;
+    MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), config_));
+    const myoface::SolverModel& m = binding_.model();
+    for (int c = 0; c < kNumClasses; ++c) class_expression_[c] = rig.FindExpression(kClasses[c]);
+    for (int k = 0; k < m.num_muscles; ++k) {
+      rest_.push_back(std::max(m.lo[k], std::min(m.hi[k], 0.0f)));
+      hi_.push_back(m.hi[k]);
+    }
+    fire_ = o.fire;
+    return Status::Ok();
+  }
+
+  /// Re-initialises the solver with another expression intensity.
+  Status SetIntensity(float intensity) {
+    config_.expression_intensity = intensity;
+    return solver_.Init(binding_.model(), config_);
+  }
+  float intensity() const { return config_.expression_intensity; }
+
+  const myoface::Rig& rig() const { return *loaded_.rig(); }
+  const myoface::SolverModel& model() const { return binding_.model(); }
+
+  float Normalised(int m, float c) const {
+    return std::max(0.0f, std::min(1.0f, (c - rest_[m]) / (hi_[m] - rest_[m])));
+  }
+
+  /// Solves one photo cold with the solver's current calibration.
+  bool SolveOne(const Landmarks& lm, myoface::FaceState* st) {
+    solver_.Reset();
+    return solver_.Solve(lm, st).ok() && st->valid;
+  }
+
+  /// Sets the neutral for `photo` in `mode` from the other photos of the same person.
+  Status SetNeutral(const std::string& mode, const std::vector<Photo>& photos, size_t photo) {
+    solver_.ClearCalibration();
+    if (mode == "single") return Status::Ok();
+    std::vector<Landmarks> frames;
+    for (size_t j = 0; j < photos.size(); ++j) {
+      if (j == photo || photos[j].subject != photos[photo].subject) continue;
+      if (mode == "calibrated" && photos[j].expression != "neutral") continue;
+      frames.push_back(photos[j].lm);
+    }
+    if (frames.empty()) {
+      return Status::Error(myoface::StatusCode::kInvalidArgument,
+                           "%s: no other %sphoto of %s for the %s neutral", photos[photo].file.c_str(),
+                           mode == "calibrated" ? "neutral " : "", photos[photo].subject.c_str(),
+                           mode.c_str());
+    }
+    myoface::PersonCalibration cal;
+    if (mode == "automatic") {
+      MYOFACE_RETURN_IF_ERROR(solver_.EstimateNeutral(frames.data(), static_cast<int>(frames.size()), &cal));
+    } else {
+      MYOFACE_RETURN_IF_ERROR(
+          solver_.CalibrateNeutral(frames.data(), static_cast<int>(frames.size()), &cal));
+    }
+    return solver_.SetCalibration(cal);
+  }
+
+  Status Run(const std::string& mode, const std::vector<Photo>& photos,
+             std::vector<PhotoResult>* out) {
+    const int M = model().num_muscles;
+    out->assign(photos.size(), PhotoResult());
+    for (size_t i = 0; i < photos.size(); ++i) {
+      MYOFACE_RETURN_IF_ERROR(SetNeutral(mode, photos, i));
+      const int label = ClassIndex(photos[i].expression);
+      PhotoResult& r = (*out)[i];
+      myoface::FaceState st;
+      if (!SolveOne(photos[i].lm, &st)) continue;
+      r.solved = true;
+      if (st.top_expression < 0) {
+        r.predicted = 0;
+      } else {
+        for (int c = 1; c < kNumClasses; ++c) {
+          if (class_expression_[c] == st.top_expression) r.predicted = c;
+        }
+      }
+      float neutral_weight = 1.0f;
+      for (int e = 0; e < st.num_expressions; ++e) neutral_weight -= st.expression_weight[e];
+      const int e = class_expression_[label];
+      r.label_weight = label == 0 || e < 0 ? neutral_weight : st.expression_weight[e];
+      r.normalised.resize(M);
+      for (int m = 0; m < M; ++m) r.normalised[m] = Normalised(m, st.contraction[m]);
+    }
+    solver_.ClearCalibration();
+    return Status::Ok();
+  }
+
+  /// The prototype muscles of class c (non-zero, on the side of the range away from rest).
+  std::vector<int> PrototypeMuscles(int c) const {
+    std::vector<int> out;
+    const int e = class_expression_[c];
+    if (e < 0) return out;
+    const float* v = rig().expression_contractions(e);
+    for (int m = 0; m < model().num_muscles; ++m) {
+      if (v[m] > rest_[m]) out.push_back(m);
+    }
+    return out;
+  }
+
+  float fire() const { return fire_; }
+
+ private:
+  myoface::rigc::LoadedRig loaded_;
+  std::vector<uint8_t> arena_bytes_;
+  std::unique_ptr<myoface::Arena> arena_;
+  myoface::RigSolverBinding binding_;
+  myoface::SolverConfig config_;
+  myoface::ContractionSolver solver_;
+  int class_expression_[kNumClasses] = {};
+  std::vector<float> rest_, hi_;
+  float fire_ = 0.1f;
+};
+
+ModeResult Aggregate(const std::string& mode, const std::vector<Photo>& photos,
+                     const std::vector<PhotoResult>& results) {
+  ModeResult r;
+  r.mode = mode;
+  for (size_t i = 0; i < photos.size(); ++i) {
+    const int label = ClassIndex(photos[i].expression);
+    const PhotoResult& p = results[i];
+    ++r.photos;
+    r.neutral_photos += label == 0;
+    r.confusion[label][p.predicted]++;
+    if (!p.solved) {
+      ++r.unsolved;
+      continue;
+    }
+    r.correct += p.predicted == label;
+    if (label == 0) r.neutral_correct += p.predicted == 0;
+    r.true_weight[label].push_back(p.label_weight);
+    r.normalised[label].push_back(p.normalised);
+  }
+  return r;
+}
+
+struct Firing {
+  int muscle;
+  float rate, mean;
+};
+
+std::vector<Firing> FiringOf(const Evaluator& ev, const ModeResult& r, int c) {
+  std::vector<Firing> out;
+  for (int m : ev.PrototypeMuscles(c)) {
+    int fired = 0;
+    double sum = 0.0;
+    for (const auto& n : r.normalised[c]) {
+      fired += n[m] >= ev.fire();
+      sum += n[m];
+    }
+    const size_t count = r.normalised[c].size();
+    out.push_back({m, count ? static_cast<float>(fired) / count : 0.0f,
+                   count ? static_cast<float>(sum / count) : 0.0f});
+  }
+  return out;
+}
+
+void PrintMode(const Evaluator& ev, const ModeResult& r) {
+  std::printf("== %s: top-1 %d/%d = %.1f %%, neutral photos read neutral %d/%d = %.1f %%%s\n",
+              r.mode.c_str(), r.correct, r.photos, 100.0 * r.correct / r.photos, r.neutral_correct,
+              r.neutral_photos, r.neutral_photos ? 100.0 * r.neutral_correct / r.neutral_photos : 0.0,
+              r.unsolved ? " (some photos unsolved)" : "");
+  std::printf("%-10s", "label\\read");
+  for (int c = 0; c < kNumClasses; ++c) std::printf(" %5.5s", kClasses[c]);
+  std::printf(" %5s %8s\n", "other", "w(label)");
+  for (int c = 0; c < kNumClasses; ++c) {
+    std::printf("%-10s", kClasses[c]);
+    for (int p = 0; p <= kNumClasses; ++p) std::printf(" %5d", r.confusion[c][p]);
+    std::printf(" %8.2f\n", static_cast<double>(Median(r.true_weight[c])));
+  }
+  std::printf("prototype muscles: share of the expression's photos with contraction >= %.0f %% "
+              "of range, and mean %% of range\n",
+              100.0 * ev.fire());
+  for (int c = 1; c < kNumClasses; ++c) {
+    std::printf("  %-10s", kClasses[c]);
+    for (const Firing& f : FiringOf(ev, r, c)) {
+      std::printf(" %s %.0f%%/%.0f", ev.rig().muscle(f.muscle).name, 100.0 * f.rate, 100.0 * f.mean);
+    }
+    std::printf("\n");
+  }
+  std::printf("\n");
+}
+
+Json ModeJson(const Evaluator& ev, const ModeResult& r) {
+  Json j;
+  j["mode"] = r.mode;
+  j["photos"] = r.photos;
+  j["top1"] = static_cast<double>(r.correct) / r.photos;
+  j["neutral_photos"] = r.neutral_photos;
+  j["neutral_read_neutral"] = r.neutral_photos ? static_cast<double>(r.neutral_correct) / r.neutral_photos : 0.0;
+  j["unsolved"] = r.unsolved;
+  Json confusion = Json::object();
+  Json weight = Json::object();
+  Json firing = Json::object();
+  for (int c = 0; c < kNumClasses; ++c) {
+    Json row = Json::object();
+    for (int p = 0; p < kNumClasses; ++p) row[kClasses[p]] = r.confusion[c][p];
+    row["other"] = r.confusion[c][kNumClasses];
+    confusion[kClasses[c]] = row;
+    weight[kClasses[c]] = Median(r.true_weight[c]);
+    if (c == 0) continue;
+    Json muscles = Json::object();
+    for (const Firing& f : FiringOf(ev, r, c)) {
+      muscles[ev.rig().muscle(f.muscle).name] = {{"fires", f.rate}, {"mean", f.mean}};
+    }
+    firing[kClasses[c]] = muscles;
+  }
+  j["confusion"] = confusion;
+  j["median_label_weight"] = weight;
+  j["firing"] = firing;
+  return j;
+}
+
+int Execute(const Options& o) {
+  using namespace myoface::cli;
+  std::vector<std::string> modes;
+  {
+    std::stringstream ss(o.modes);
+    std::string m;
+    while (std::getline(ss, m, ',')) {
+      if (m != "single" && m != "automatic" && m != "calibrated") {
+        std::fprintf(stderr, "myoface eval-real: --modes takes single, automatic, calibrated; got \"%s\"\n",
+                     m.c_str());
+        return kExitUsage;
+      }
+      modes.push_back(m);
+    }
+  }
+  std::vector<Photo> photos;
+  Status st = ReadPhotos(o, &photos);
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+    return kExitError;
+  }
+  Evaluator ev;
+  if (!(st = ev.Init(o)).ok()) {
+    std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+    return kExitError;
+  }
+  std::set<std::string> subjects;
+  for (const Photo& p : photos) subjects.insert(p.subject);
+  Json out;
+  out["photos"] = photos.size();
+  out["subjects"] = subjects.size();
+  out["fire_threshold"] = o.fire;
+  out["modes"] = Json::array();
+  if (!o.json) {
+    std::printf("%zu photos of %zu people, rig \"%s\"; each photo solved on its own, its neutral "
+                "from the same person's other photos (leave-one-photo-out)\n\n",
+                photos.size(), subjects.size(), ev.rig().name());
+  }
+  // Per mode, the photos' readings: at the configured intensity, or with --fit-intensity
+  // at the intensity fitted on the other people (leave-one-person-out).
+  std::vector<std::vector<PhotoResult>> chosen(modes.size());
+  if (!o.fit_intensity) {
+    for (size_t k = 0; k < modes.size(); ++k) {
+      if (!(st = ev.Run(modes[k], photos, &chosen[k])).ok()) {
+        std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+        return kExitError;
+      }
+    }
+  } else {
+    std::vector<float> grid;
+    for (int g = 2; g <= 10; ++g) grid.push_back(0.1f * g);
+    // results[g][mode][photo]
+    std::vector<std::vector<std::vector<PhotoResult>>> results(grid.size());
+    for (size_t g = 0; g < grid.size(); ++g) {
+      results[g].resize(modes.size());
+      if (!(st = ev.SetIntensity(grid[g])).ok()) {
+        std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+        return kExitError;
+      }
+      for (size_t k = 0; k < modes.size(); ++k) {
+        if (!(st = ev.Run(modes[k], photos, &results[g][k])).ok()) {
+          std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+          return kExitError;
+        }
+      }
+    }
+    // The intensity with the most right readings over every mode on `train` photos
+    // (ties: the larger, closer to the rig's prototypes).
+    auto best = [&](const std::string& held_out) {
+      size_t bg = 0;
+      int bc = -1;
+      for (size_t g = 0; g < grid.size(); ++g) {
+        int correct = 0;
+        for (size_t k = 0; k < modes.size(); ++k) {
+          for (size_t i = 0; i < photos.size(); ++i) {
+            if (photos[i].subject == held_out) continue;
+            correct += results[g][k][i].predicted == ClassIndex(photos[i].expression);
+          }
+        }
+        if (correct >= bc) {
+          bc = correct;
+          bg = g;
+        }
+      }
+      return bg;
+    };
+    Json fitted = Json::object();
+    for (size_t k = 0; k < modes.size(); ++k) chosen[k].assign(photos.size(), PhotoResult());
+    for (const std::string& subject : subjects) {
+      const size_t g = best(subject);
+      fitted[subject] = grid[g];
+      for (size_t k = 0; k < modes.size(); ++k) {
+        for (size_t i = 0; i < photos.size(); ++i) {
+          if (photos[i].subject == subject) chosen[k][i] = results[g][k][i];
+        }
+      }
+    }
+    const float all = grid[best("")];
+    out["intensity_fitted_without"] = fitted;
+    out["intensity_fitted_on_all"] = all;
+    if (!o.json) {
+      std::printf("expression intensity fitted leave-one-person-out (grid 0.2..1.0):");
+      for (auto& [subject, value] : fitted.items()) {
+        std::printf(" without %s %.1f", subject.c_str(), value.get<double>());
+      }
+      std::printf("; on all people %.1f\n\n", static_cast<double>(all));
+    }
+  }
+  for (size_t k = 0; k < modes.size(); ++k) {
+    const ModeResult r = Aggregate(modes[k], photos, chosen[k]);
+    if (o.json) {
+      out["modes"].push_back(ModeJson(ev, r));
+    } else {
+      PrintMode(ev, r);
+    }
+  }
+  if (o.json) std::printf("%s\n", out.dump(2).c_str());
+  return kExitOk;
+}
+
+void Setup(CLI::App& app, int* exit_code) {
+  auto o = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand(
+      "eval-real", "Accuracy on labelled photos of real faces (landmark CSVs or images)");
+  cmd->add_option("dir", o->dir, "Directory with the photos / landmark files and labels.csv")
+      ->required();
+  cmd->add_option("--labels", o->labels, "Labels file (file,subject,expression); default DIR/labels.csv");
+  myoface::cli::AddRigOption(cmd, &o->rig);
+  cmd->add_option("--modes", o->modes, "Comma-separated: single, automatic, calibrated")
+      ->capture_default_str();
+  cmd->add_option("--fire", o->fire, "A muscle fires at this fraction of its range")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--dlib-model", o->dlib_model, "dlib 68-point shape predictor (for images)")
+      ->capture_default_str();
+  cmd->add_option("--sparsity", o->sparsity,
+                  "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
+  cmd->add_option("--intensity", o->intensity,
+                  "Override the expression intensity (SolverConfig::expression_intensity)")
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_flag("--fit-intensity", o->fit_intensity,
+                "Fit the expression intensity leave-one-person-out and report each person at "
+                "the value fitted on the others");
+  cmd->add_option("--noise-cap", o->noise_cap,
+                  "Override the priors' noise cap, px (SolverConfig::prior_noise_cap_px)");
+  cmd->add_flag("--no-identity", o->no_identity,
+                "Solve without the identity modes (SolverConfig::identity = false)");
+  cmd->add_flag("--json", o->json, "Print JSON instead of tables");
+  cmd->callback([o, exit_code] { *exit_code = Execute(*o); });
+}
+
+}  // namespace
+
+MYOFACE_COMMAND("eval-real", Setup);
