@@ -32,8 +32,7 @@ bool AutoNeutral::Offer(double time_s, const float* sample, float expressiveness
     slot = -1;
     float worst = expressiveness;
     for (int i = 0; i < kAutoNeutralPool; ++i) {
-      const float aged =
-          score_[i] + static_cast<float>(time_s - time_[i]) / config_.adapt_time_s;
+      const float aged = score_[i] + static_cast<float>(time_s - time_[i]) / config_.adapt_time_s;
       if (aged > worst) {
         worst = aged;
         slot = i;

@@ -10,11 +10,11 @@ namespace {
 /// How one mode moves a range of iBUG-68 landmarks: dy per unit (model y up), and dx as a
 /// horizontal stretch about the midline with 1 unit at the reference landmarks' |x|.
 struct ModeSpec {
-  int first, last;     ///< iBUG-68 range, inclusive.
-  float dy;            ///< vertical shift per unit
-  bool stretch_x;      ///< horizontal stretch, 1 unit at |x| of ref_a / ref_b
+  int first, last;  ///< iBUG-68 range, inclusive.
+  float dy;         ///< vertical shift per unit
+  bool stretch_x;   ///< horizontal stretch, 1 unit at |x| of ref_a / ref_b
   int ref_a, ref_b;
-  int mode;            ///< which mode this range belongs to
+  int mode;  ///< which mode this range belongs to
 };
 
 // Each mode's spread (1 sd, mm) is about twice the adult one (Farkas 1994) because it
@@ -38,14 +38,14 @@ constexpr int kNumModes = static_cast<int>(sizeof(kModeSd) / sizeof(kModeSd[0]))
 static_assert(kNumModes <= kMaxIdentityModes, "identity modes exceed kMaxIdentityModes");
 
 constexpr ModeSpec kSpecs[] = {
-    {17, 26, 1.0f, false, 0, 0, 0},     {17, 26, 0.0f, true, 17, 26, 1},
-    {37, 38, 0.5f, false, 0, 0, 2},     {43, 44, 0.5f, false, 0, 0, 2},
-    {40, 41, -0.5f, false, 0, 0, 2},    {46, 47, -0.5f, false, 0, 0, 2},
-    {36, 47, 0.0f, true, 36, 45, 3},    {31, 35, -1.0f, false, 0, 0, 4},
-    {30, 30, -0.67f, false, 0, 0, 4},   {29, 29, -0.33f, false, 0, 0, 4},
-    {31, 35, 0.0f, true, 31, 35, 5},    {48, 67, -1.0f, false, 0, 0, 6},
-    {48, 67, 0.0f, true, 48, 54, 7},    {49, 53, 0.5f, false, 0, 0, 8},
-    {55, 59, -0.5f, false, 0, 0, 8},    {0, 16, 0.0f, true, 0, 16, 10},
+    {17, 26, 1.0f, false, 0, 0, 0},   {17, 26, 0.0f, true, 17, 26, 1},
+    {37, 38, 0.5f, false, 0, 0, 2},   {43, 44, 0.5f, false, 0, 0, 2},
+    {40, 41, -0.5f, false, 0, 0, 2},  {46, 47, -0.5f, false, 0, 0, 2},
+    {36, 47, 0.0f, true, 36, 45, 3},  {31, 35, -1.0f, false, 0, 0, 4},
+    {30, 30, -0.67f, false, 0, 0, 4}, {29, 29, -0.33f, false, 0, 0, 4},
+    {31, 35, 0.0f, true, 31, 35, 5},  {48, 67, -1.0f, false, 0, 0, 6},
+    {48, 67, 0.0f, true, 48, 54, 7},  {49, 53, 0.5f, false, 0, 0, 8},
+    {55, 59, -0.5f, false, 0, 0, 8},  {0, 16, 0.0f, true, 0, 16, 10},
 };
 
 }  // namespace

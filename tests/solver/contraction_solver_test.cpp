@@ -262,10 +262,13 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
   // (warm_step_tol = 0, up to 10 iterations) on a moving face: a smile and the jaw (the
   // rotation kind) building up and relaxing, a two-sided muscle swinging through rest,
   // the head turning +-20 deg and nodding, 0.5 px noise. Both see the same frames.
-  // The automatic neutral is off: each solver would settle its own from its own answers,
-  // so the two would no longer solve the same problem.
+  // The automatic neutral and the identity modes are off: each solver would settle its
+  // own neutral from its own answers, and hold identity coefficients from the first (cold)
+  // frame, whose iteration count differs between the two; they would no longer solve the
+  // same problem on the warm frames this compares.
   SolverConfig fast = NoSmoothing();
   fast.auto_neutral = false;
+  fast.identity = false;
   SolverConfig exact = fast;
   exact.warm_step_tol = 0.0f;
   exact.alternations = 10;

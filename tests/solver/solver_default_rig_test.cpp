@@ -99,8 +99,6 @@ TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {
   }
 }
 
-}  // namespace
-}  // namespace myoface
 
 // A synthetic stranger on video: the default rig's face with its brows 3 mm higher and its
 // mouth 4 mm narrower (what real people's neutral photos showed), frontal, 30 fps, 0.3 px
@@ -189,3 +187,6 @@ TEST_F(StrangerVideo, CalibrationTakesPrecedenceOverTheAutomaticNeutral) {
   EXPECT_FLOAT_EQ(st.neutral_confidence, 1.0f);
   EXPECT_EQ(st.top_expression, -1);
 }
+
+}  // namespace
+}  // namespace myoface

@@ -154,8 +154,8 @@ Status ReadPhotos(const Options& o, std::vector<Photo>* photos) {
 /// One photo's reading in one mode.
 struct PhotoResult {
   bool solved = false;
-  int predicted = kNumClasses;  // class index, kNumClasses = other
-  float label_weight = 0.0f;    // weight of the labelled expression (neutral: 1 - sum)
+  int predicted = kNumClasses;    // class index, kNumClasses = other
+  float label_weight = 0.0f;      // weight of the labelled expression (neutral: 1 - sum)
   std::vector<float> normalised;  // per muscle, fraction of the range from rest
 };
 
@@ -163,8 +163,8 @@ struct PhotoResult {
 struct ModeResult {
   std::string mode;
   int photos = 0, correct = 0, neutral_photos = 0, neutral_correct = 0, unsolved = 0;
-  int confusion[kNumClasses][kNumClasses + 1] = {};  // [label][prediction], last = other
-  std::vector<float> true_weight[kNumClasses];        // the labelled expression's weight
+  int confusion[kNumClasses][kNumClasses + 1] = {};         // [label][prediction], last = other
+  std::vector<float> true_weight[kNumClasses];              // the labelled expression's weight
   std::vector<std::vector<float>> normalised[kNumClasses];  // per photo, per muscle
 };
 
@@ -232,13 +232,14 @@ class Evaluator {
     }
     if (frames.empty()) {
       return Status::Error(myoface::StatusCode::kInvalidArgument,
-                           "%s: no other %sphoto of %s for the %s neutral", photos[photo].file.c_str(),
-                           mode == "calibrated" ? "neutral " : "", photos[photo].subject.c_str(),
-                           mode.c_str());
+                           "%s: no other %sphoto of %s for the %s neutral",
+                           photos[photo].file.c_str(), mode == "calibrated" ? "neutral " : "",
+                           photos[photo].subject.c_str(), mode.c_str());
     }
     myoface::PersonCalibration cal;
     if (mode == "automatic") {
-      MYOFACE_RETURN_IF_ERROR(solver_.EstimateNeutral(frames.data(), static_cast<int>(frames.size()), &cal));
+      MYOFACE_RETURN_IF_ERROR(
+          solver_.EstimateNeutral(frames.data(), static_cast<int>(frames.size()), &cal));
     } else {
       MYOFACE_RETURN_IF_ERROR(
           solver_.CalibrateNeutral(frames.data(), static_cast<int>(frames.size()), &cal));
@@ -347,7 +348,8 @@ std::vector<Firing> FiringOf(const Evaluator& ev, const ModeResult& r, int c) {
 void PrintMode(const Evaluator& ev, const ModeResult& r) {
   std::printf("== %s: top-1 %d/%d = %.1f %%, neutral photos read neutral %d/%d = %.1f %%%s\n",
               r.mode.c_str(), r.correct, r.photos, 100.0 * r.correct / r.photos, r.neutral_correct,
-              r.neutral_photos, r.neutral_photos ? 100.0 * r.neutral_correct / r.neutral_photos : 0.0,
+              r.neutral_photos,
+              r.neutral_photos ? 100.0 * r.neutral_correct / r.neutral_photos : 0.0,
               r.unsolved ? " (some photos unsolved)" : "");
   std::printf("%-10s", "label\\read");
   for (int c = 0; c < kNumClasses; ++c) std::printf(" %5.5s", kClasses[c]);
@@ -357,13 +359,15 @@ void PrintMode(const Evaluator& ev, const ModeResult& r) {
     for (int p = 0; p <= kNumClasses; ++p) std::printf(" %5d", r.confusion[c][p]);
     std::printf(" %8.2f\n", static_cast<double>(Median(r.true_weight[c])));
   }
-  std::printf("prototype muscles: share of the expression's photos with contraction >= %.0f %% "
-              "of range, and mean %% of range\n",
-              100.0 * ev.fire());
+  std::printf(
+      "prototype muscles: share of the expression's photos with contraction >= %.0f %% "
+      "of range, and mean %% of range\n",
+      100.0 * ev.fire());
   for (int c = 1; c < kNumClasses; ++c) {
     std::printf("  %-10s", kClasses[c]);
     for (const Firing& f : FiringOf(ev, r, c)) {
-      std::printf(" %s %.0f%%/%.0f", ev.rig().muscle(f.muscle).name, 100.0 * f.rate, 100.0 * f.mean);
+      std::printf(" %s %.0f%%/%.0f", ev.rig().muscle(f.muscle).name, 100.0 * f.rate,
+                  100.0 * f.mean);
     }
     std::printf("\n");
   }
@@ -376,7 +380,8 @@ Json ModeJson(const Evaluator& ev, const ModeResult& r) {
   j["photos"] = r.photos;
   j["top1"] = static_cast<double>(r.correct) / r.photos;
   j["neutral_photos"] = r.neutral_photos;
-  j["neutral_read_neutral"] = r.neutral_photos ? static_cast<double>(r.neutral_correct) / r.neutral_photos : 0.0;
+  j["neutral_read_neutral"] =
+      r.neutral_photos ? static_cast<double>(r.neutral_correct) / r.neutral_photos : 0.0;
   j["unsolved"] = r.unsolved;
   Json confusion = Json::object();
   Json weight = Json::object();
@@ -408,7 +413,8 @@ int Execute(const Options& o) {
     std::string m;
     while (std::getline(ss, m, ',')) {
       if (m != "single" && m != "automatic" && m != "calibrated") {
-        std::fprintf(stderr, "myoface eval-real: --modes takes single, automatic, calibrated; got \"%s\"\n",
+        std::fprintf(stderr,
+                     "myoface eval-real: --modes takes single, automatic, calibrated; got \"%s\"\n",
                      m.c_str());
         return kExitUsage;
       }
@@ -434,9 +440,10 @@ int Execute(const Options& o) {
   out["fire_threshold"] = o.fire;
   out["modes"] = Json::array();
   if (!o.json) {
-    std::printf("%zu photos of %zu people, rig \"%s\"; each photo solved on its own, its neutral "
-                "from the same person's other photos (leave-one-photo-out)\n\n",
-                photos.size(), subjects.size(), ev.rig().name());
+    std::printf(
+        "%zu photos of %zu people, rig \"%s\"; each photo solved on its own, its neutral "
+        "from the same person's other photos (leave-one-photo-out)\n\n",
+        photos.size(), subjects.size(), ev.rig().name());
   }
   // Per mode, the photos' readings: at the configured intensity, or with --fit-intensity
   // at the intensity fitted on the other people (leave-one-person-out).
@@ -526,7 +533,8 @@ void Setup(CLI::App& app, int* exit_code) {
       "eval-real", "Accuracy on labelled photos of real faces (landmark CSVs or images)");
   cmd->add_option("dir", o->dir, "Directory with the photos / landmark files and labels.csv")
       ->required();
-  cmd->add_option("--labels", o->labels, "Labels file (file,subject,expression); default DIR/labels.csv");
+  cmd->add_option("--labels", o->labels,
+                  "Labels file (file,subject,expression); default DIR/labels.csv");
   myoface::cli::AddRigOption(cmd, &o->rig);
   cmd->add_option("--modes", o->modes, "Comma-separated: single, automatic, calibrated")
       ->capture_default_str();
