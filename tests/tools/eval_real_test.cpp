@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,7 +19,11 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-const fs::path kData = fs::path(MYOFACE_SOURCE_DIR) / ".." / "shared" / "data" / "real-expressions";
+// MYOFACE_REAL_EXPRESSIONS overrides the place (a worktree has no ../shared beside it).
+const fs::path kData =
+    std::getenv("MYOFACE_REAL_EXPRESSIONS")
+        ? fs::path(std::getenv("MYOFACE_REAL_EXPRESSIONS"))
+        : fs::path(MYOFACE_SOURCE_DIR) / ".." / "shared" / "data" / "real-expressions";
 
 struct CliRun {
   int exit_code = -1;
