@@ -147,11 +147,13 @@ class ShapeModelVsDlib : public ::testing::Test {
     }
     ready_ = true;
   }
-  // The model compiled with `bits`-bit leaves, compiled on first use in this process (each
-  // test runs in its own process: compiling costs a read of the 100 MB .dat, slow under
-  // QEMU, so a test compiles only what it uses). Empty on failure.
+  // The model compiled with `bits`-bit leaves, on first use by any test of this build (each
+  // test runs in its own process, and compiling reads the 100 MB .dat: slow under QEMU).
+  // Kept in the build tree, written whole by rename, so tests running at once are safe.
+  // Empty on failure.
   static std::string Model(int bits) {
-    const std::string path = *dir_ + "/face68_int" + std::to_string(bits) + ".myl";
+    const std::string path =
+        std::string(MYOFACE_SHAPE_TEST_DIR) + "/face68_int" + std::to_string(bits) + ".myl";
     if (test::FileExists(path)) return path;
     // The build's own face68.myl (the same compiler, int8) when this build made one.
     if (bits == 8 && test::FileExists(MYOFACE_BUILT_COMPACT_MODEL))
@@ -278,6 +280,10 @@ TEST_F(ShapeModelVsDlib, Int8LeavesStayWithinAThirdOfAPixelOfDlibOnTheMedianBox)
 }
 
 TEST_F(ShapeModelVsDlib, Int16LeavesStayWithinATenthOfAPixelOfDlibOnTheMedianBox) {
+#ifdef MYOFACE_TEST_CROSS_BUILD
+  GTEST_SKIP() << "the int16 encoding is the comparison for choosing int8 (measured natively); "
+                  "under emulation only the shipped int8 model is checked";
+#endif
   float mean = 0, point = 0;
   int boxes = 0;
   std::vector<float> means;
