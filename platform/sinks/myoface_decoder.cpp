@@ -96,6 +96,9 @@ void MyofaceDatagram::ToFaceState(FaceState* s, const char (*expression_names)[k
   s->valid = success;
   s->holding = (flags & schema::kFlagHolding) != 0;
   s->calibrated = (flags & schema::kFlagCalibrated) != 0;
+  s->neutral_source = s->calibrated                              ? NeutralSource::kCalibrated
+                      : (flags & schema::kFlagAutoNeutral) != 0 ? NeutralSource::kAutomatic
+                                                                : NeutralSource::kModel;
   s->reason = static_cast<InvalidReason>(reason);
   s->pose.yaw_deg = pose[0];
   s->pose.pitch_deg = pose[1];

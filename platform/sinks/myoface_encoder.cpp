@@ -47,6 +47,7 @@ int32_t FlagsOf(const StreamFrame& f, bool sanitised) {
   int32_t flags = 0;
   if (s.holding) flags |= schema::kFlagHolding;
   if (s.calibrated) flags |= schema::kFlagCalibrated;
+  if (s.neutral_source == NeutralSource::kAutomatic) flags |= schema::kFlagAutoNeutral;
   if (f.landmarks != nullptr && f.landmarks->tracked) flags |= schema::kFlagTracked;
   if (sanitised) flags |= schema::kFlagSanitised;
   return flags;

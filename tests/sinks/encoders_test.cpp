@@ -33,6 +33,38 @@ bool HasNonFiniteWord(const uint8_t* d, size_t n) {
   return false;
 }
 
+TEST(MyofaceEncoder, FlagsSayWhichNeutralIsInUse) {
+  // Bit 2 = calibrated, bit 16 = the automatic neutral, neither = the rig's neutral; the
+  // decoder gives FaceState::neutral_source back from them.
+  TestRig rig;
+  MyofaceEncoder enc;
+  ASSERT_TRUE(enc.Init(rig.names(), EncoderOptions()).ok());
+  auto batch = std::make_unique<DatagramBatch>();
+  MyofaceDecoder dec;
+  auto d = std::make_unique<MyofaceDatagram>();
+  const NeutralSource sources[3] = {NeutralSource::kModel, NeutralSource::kAutomatic,
+                                    NeutralSource::kCalibrated};
+  for (int n = 0; n < 3; ++n) {
+    FaceState s = MakeState(rig, 4);
+    s.neutral_source = sources[n];
+    s.calibrated = sources[n] == NeutralSource::kCalibrated;
+    StreamFrame f{&s, nullptr, nullptr, 0};
+    ASSERT_TRUE(enc.Encode(f, batch.get()).ok());
+    bool seen = false;
+    for (int i = 0; i < batch->count; ++i) {
+      ASSERT_TRUE(dec.Decode(batch->data[i], batch->size[i], d.get()).ok());
+      if (!d->has_state) continue;
+      seen = true;
+      EXPECT_EQ((d->flags & schema::kFlagAutoNeutral) != 0, n == 1);
+      EXPECT_EQ((d->flags & schema::kFlagCalibrated) != 0, n == 2);
+      FaceState back;
+      d->ToFaceState(&back, nullptr, 0);
+      EXPECT_EQ(back.neutral_source, sources[n]);
+    }
+    EXPECT_TRUE(seen);
+  }
+}
+
 TEST(MyofaceEncoder, RoundTripsThroughTheDecoder) {
   TestRig rig;
   MyofaceEncoder enc;
@@ -76,6 +108,7 @@ TEST(MyofaceEncoder, RoundTripsThroughTheDecoder) {
       EXPECT_FLOAT_EQ(d->au_intensity[3], 0.05f * ((9 + 4) % 20));
       EXPECT_FLOAT_EQ(d->eyes_jaw[2], 0.375f);
       EXPECT_TRUE(d->flags & schema::kFlagCalibrated);
+      EXPECT_FALSE(d->flags & schema::kFlagAutoNeutral);
       EXPECT_FALSE(d->flags & schema::kFlagSanitised);
     }
     if (d->has_landmarks) {

@@ -38,6 +38,8 @@ FaceState MakeState(const TestRig& rig, int n) {
   s.valid = (n % 7) != 3;  // one lost frame in seven
   s.reason = s.valid ? InvalidReason::kNone : InvalidReason::kNoFace;
   s.calibrated = true;
+  s.neutral_source = NeutralSource::kCalibrated;
+  s.neutral_confidence = 1.0f;
   s.pose.yaw_deg = 10.0f + 0.5f * static_cast<float>(n);
   s.pose.pitch_deg = -4.25f;
   s.pose.roll_deg = 2.0f - 0.125f * static_cast<float>(n);

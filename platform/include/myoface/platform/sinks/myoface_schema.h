@@ -24,6 +24,7 @@ enum FrameFlag : int32_t {
   kFlagCalibrated = 1 << 1,  ///< Contractions are relative to a calibrated neutral.
   kFlagTracked = 1 << 2,     ///< Landmarks came from tracking (not a fresh detection).
   kFlagSanitised = 1 << 3,   ///< Some non-finite input was replaced by 0 in this datagram.
+  kFlagAutoNeutral = 1 << 4, ///< Contractions are relative to the automatic (running) neutral.
 };
 
 /// Number of floats in /myoface/pose: yaw, pitch, roll (deg), tx, ty (px), scale
