@@ -4,6 +4,8 @@
 #include <cstdarg>
 #include <cstdio>
 
+#include "myoface/platform/sinks/retarget.h"
+
 namespace myoface::sinks {
 namespace {
 
@@ -46,11 +48,14 @@ std::size_t CsvRecordWriter::FormatHeader(char* buf, std::size_t cap) const {
     ok = Put(buf, cap, &len, ",expr_%s", names_.expression_names[i]);
   }
   for (int i = 0; ok && i < num_aus_; ++i) ok = Put(buf, cap, &len, ",AU%02d", au_numbers_[i]);
+  for (int i = 0; ok && i < kNumArkitShapes; ++i) {
+    if (ArkitMapped(i)) ok = Put(buf, cap, &len, ",arkit_%s", kArkitShapeNames[i]);
+  }
   ok = ok && Put(buf, cap, &len, "\n");
   return ok ? len : 0;
 }
 
-std::size_t CsvRecordWriter::FormatRow(const FaceState& s, char* buf, std::size_t cap) const {
+std::size_t CsvRecordWriter::FormatRow(const FaceState& s, const float* arkit, char* buf, std::size_t cap) const {
   std::size_t len = 0;
   bool ok = Put(buf, cap, &len, "%llu", static_cast<unsigned long long>(s.frame));
   ok = ok && (std::isfinite(s.time_s) ? Put(buf, cap, &len, ",%.6f", s.time_s) : Put(buf, cap, &len, ","));
@@ -67,11 +72,14 @@ std::size_t CsvRecordWriter::FormatRow(const FaceState& s, char* buf, std::size_
     }
     ok = PutFloat(buf, cap, &len, v);
   }
+  for (int i = 0; ok && i < kNumArkitShapes; ++i) {
+    if (ArkitMapped(i)) ok = PutFloat(buf, cap, &len, arkit != nullptr ? arkit[i] : NAN);
+  }
   ok = ok && Put(buf, cap, &len, "\n");
   return ok ? len : 0;
 }
 
-Status CsvRecordWriter::Write(const FaceState& s) {
+Status CsvRecordWriter::Write(const FaceState& s, const float* arkit) {
   if (!file_.is_open()) return Status::Error(StatusCode::kInternal, "csv record: Write before Open");
   if (s.num_muscles != names_.num_muscles || s.num_expressions != names_.num_expressions) {
     return Status::Error(StatusCode::kInvalidArgument,
@@ -88,7 +96,7 @@ Status CsvRecordWriter::Write(const FaceState& s) {
     file_.Append(row_, n);
     header_written_ = true;
   }
-  std::size_t n = FormatRow(s, row_, sizeof row_);
+  std::size_t n = FormatRow(s, arkit, row_, sizeof row_);
   if (n == 0) return Status::Error(StatusCode::kOutOfMemory, "csv record: row exceeds %zu bytes", sizeof row_);
   file_.Append(row_, n);
   ++rows_;

@@ -39,6 +39,17 @@ const char* const kVrm1ShapeNames[kNumVrm1Shapes] = {
     "ou",     "ee",       "oh",       "blink",     "blinkLeft", "blinkRight",
     "lookUp", "lookDown", "lookLeft", "lookRight", "surprised"};
 
+bool ArkitMapped(int s) {
+  switch (s) {
+    case kJawForward: case kJawLeft: case kJawRight: case kMouthClose: case kMouthLeft:
+    case kMouthRight: case kMouthRollLower: case kMouthRollUpper: case kMouthShrugUpper:
+    case kMouthPressLeft: case kMouthPressRight: case kCheekPuff: case kTongueOut:
+      return false;
+    default:
+      return s >= 0 && s < kNumArkitShapes;
+  }
+}
+
 const char* VmcNamesName(VmcNames n) {
   switch (n) {
     case VmcNames::kVrm0:

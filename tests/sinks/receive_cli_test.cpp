@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "myoface/platform/sinks/csv_record_writer.h"
+#include "myoface/platform/sinks/retarget.h"
 #include "myoface/platform/sinks/udp_sender.h"
 #include "myoface/platform/sinks/udp_stream_sink.h"
 #include "sink_test_util.h"
@@ -62,14 +63,21 @@ class ReceiveCliTest : public ::testing::Test {
     ASSERT_TRUE(sink.Init(cfg, rig.names(), nullptr).ok());
     CsvRecordWriter record;
     ASSERT_TRUE(record.Open(record_.c_str(), rig.names()).ok());
+    // As the run loop does: the receivers' values computed once, for the stream and the record.
+    Retargeter retarget;
+    ASSERT_TRUE(retarget.Init(rig.names()).ok());
+    ReceiverValues values;
     for (int n = 0; n < kFrames; ++n) {
       sent->push_back(MakeState(rig, n));
       // The solver holds the last state through a lost frame; OpenSeeFace, like its own
       // tracker, sends nothing for a frame with no face to show at all.
       if (protocol == Protocol::kOpenSeeFace && !sent->back().valid) sent->back().holding = true;
       Landmarks lm = MakeLandmarks(n);
-      ASSERT_TRUE(sink.Send({&sent->back(), &lm, nullptr, 0}).ok());
-      ASSERT_TRUE(record.Write(sent->back()).ok());
+      retarget.Compute(sent->back(), &values);
+      StreamFrame frame{&sent->back(), &lm, nullptr, 0};
+      frame.receiver = &values;
+      ASSERT_TRUE(sink.Send(frame).ok());
+      ASSERT_TRUE(record.Write(sent->back(), values.arkit).ok());
     }
     ASSERT_TRUE(record.Close().ok());
     EXPECT_EQ(sink.stats().total_errors(), 0u);

@@ -60,9 +60,11 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
   CsvRecordWriter w;
   ASSERT_TRUE(w.Open(path.c_str(), rig.names()).ok());
   std::vector<FaceState> states;
+  float arkit[52];
+  for (int i = 0; i < 52; ++i) arkit[i] = 0.01f * static_cast<float>(i);
   for (int n = 0; n < 3; ++n) {
     states.push_back(MakeState(rig, n));
-    ASSERT_TRUE(w.Write(states.back()).ok());
+    ASSERT_TRUE(w.Write(states.back(), n == 1 ? arkit : nullptr).ok());
   }
   states[2].pose.roll_deg = NAN;  // written after: only for the expectation below
   FaceState bad = MakeState(rig, 3);
@@ -73,12 +75,26 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
 
   std::vector<std::string> lines = Lines(test::ReadFile(path));
   ASSERT_EQ(lines.size(), 5u);
-  EXPECT_EQ(lines[0],
-            "frame,time,success,yaw,pitch,roll,tx,ty,scale,zygomatic_major_L,zygomatic_major_R,frontalis_inner_L,"
-            "orbicularis_oris,jaw_rotation,expr_neutral,expr_happiness,expr_anger,expr_surprise,expr_sadness,"
-            "expr_fear,expr_disgust,expr_blink,expr_jaw_open,AU01,AU02,AU04,AU12,AU15,AU18,AU20,AU26");
-  const size_t columns = Split(lines[0], ',').size();
-  ASSERT_EQ(columns, 9u + 5 + 9 + 8);
+  const std::string fixed =
+      "frame,time,success,yaw,pitch,roll,tx,ty,scale,zygomatic_major_L,zygomatic_major_R,frontalis_inner_L,"
+      "orbicularis_oris,jaw_rotation,expr_neutral,expr_happiness,expr_anger,expr_surprise,expr_sadness,"
+      "expr_fear,expr_disgust,expr_blink,expr_jaw_open,AU01,AU02,AU04,AU12,AU15,AU18,AU20,AU26,";
+  EXPECT_EQ(lines[0].substr(0, fixed.size()), fixed);
+  const std::vector<std::string> h = Split(lines[0], ',');
+  const size_t columns = h.size();
+  // The ARKit shapes the retargeting maps: 52 less the 13 without any source.
+  ASSERT_EQ(columns, 9u + 5 + 9 + 8 + 39);
+  EXPECT_EQ(h[31], "arkit_eyeBlinkLeft");
+  EXPECT_EQ(h[columns - 1], "arkit_noseSneerRight");
+  int jaw_open = -1;
+  for (size_t i = 31; i < columns; ++i) {
+    EXPECT_NE(h[i], "arkit_tongueOut") << "not estimated: no column";
+    EXPECT_NE(h[i], "arkit_mouthClose") << "not estimated: no column";
+    if (h[i] == "arkit_jawOpen") jaw_open = static_cast<int>(i);
+  }
+  ASSERT_GT(jaw_open, 0);
+  EXPECT_NEAR(std::stod(Split(lines[2], ',')[static_cast<size_t>(jaw_open)]), 0.17, 1e-6) << "ARKit index 17";
+  EXPECT_EQ(Split(lines[1], ',')[static_cast<size_t>(jaw_open)], "") << "no values given: empty cells";
   for (int n = 0; n < 3; ++n) {
     std::vector<std::string> c = Split(lines[1 + n], ',');
     ASSERT_EQ(c.size(), columns) << lines[1 + n];

@@ -69,7 +69,7 @@ class MyofaceSink {
         csv_open_ = true;
       }
       d_.ToFaceState(&state_, decoder_.expression_names(), decoder_.num_expression_names());
-      Status st = csv_.Write(state_);
+      Status st = csv_.Write(state_, d_.has_arkit ? d_.arkit : nullptr);
       if (!st.ok()) ++c->skipped;
       return Status::Ok();
     }

@@ -3,6 +3,8 @@
 #include <cstring>
 #include <string>
 
+#include "myoface/platform/sinks/retarget.h"
+
 namespace myoface::run {
 
 void FileSinks::LogThunk(void* ctx, const char* line) {
@@ -81,7 +83,7 @@ void FileSinks::Init(const RunOptions& opts, const Rig& rig, const sinks::Stream
 }
 
 void FileSinks::Write(const sinks::StreamFrame& frame, const Landmarks& landmarks) {
-  if (csv_) csv_->Write(*frame.state);
+  if (csv_) csv_->Write(*frame.state, frame.receiver != nullptr ? frame.receiver->arkit : nullptr);
   if (landmarks_) landmarks_->Write(landmarks);
   if (fap_) fap_->Write(frame);
 }

@@ -72,6 +72,9 @@ enum ArkitShape : int {
 };
 /// Apple's names ("eyeBlinkLeft", ..., "tongueOut"), in ArkitShape order.
 extern const char* const kArkitShapeNames[kNumArkitShapes];
+/// Whether the mapping has a source for shape s at all (39 of 52; the other 13 have no
+/// muscle, AU or eye signal behind them and are never estimated, whatever the rig).
+bool ArkitMapped(int s);
 
 /// VRM 0.x BlendShapePreset names we drive, in the order the VMC encoder sends them.
 /// ("Surprised" is not a VRM 0.x preset; Neutral carries no signal and is not sent.)
