@@ -13,6 +13,9 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   # core + platform libraries
   libeigen3-dev libstb-dev libcamera-dev libdlib-dev libdlib-data
+  # dlib's CMake config links these by path and libdlib-dev does not depend on them
+  # (a minimal Debian root lacks libjpeg.so; the BLAS/LAPACK .so links come from these)
+  libjpeg62-turbo-dev libblas-dev liblapack-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libtinyobjloader-dev libtinygltf-dev
   # tests and benchmarks (oscpack: test-only, an independent check of our OSC codec)
@@ -20,8 +23,8 @@ PACKAGES=(
   liblo-tools ffmpeg python3-skimage
   # fuzzing and sanitizers
   clang libclang-rt-14-dev
-  # packaging
-  dpkg-dev file
+  # packaging: .deb checks, man pages from the CLI's help, the minimal-root CI stage
+  dpkg-dev file lintian help2man debootstrap
 )
 
 missing=()

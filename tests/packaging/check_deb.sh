@@ -67,6 +67,15 @@ lib_owner() {
   return 0
 }
 
+# The Depends names (one a line in $2) that package $1 of the target architecture
+# Provides, e.g. libopenblas0-pthread -> libblas.so.3; empty when it provides none.
+provided_by() {
+  local p
+  dpkg-query -W -f='${Provides}\n' "$1:$deb_arch" 2>/dev/null | tr ',' '\n' \
+    | sed -e 's/([^)]*)//g' -e 's/^[[:space:]]*//' -e 's/[[:space:]]*$//' | grep -v '^$' \
+    | while read -r p; do printf '%s\n' "$2" | grep -qxF -- "$p" && echo "$p"; done | head -1
+}
+
 mkdir "$scratch/root"
 dpkg-deb -x "$deb" "$scratch/root"
 dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|' >"$scratch/files"
@@ -123,8 +132,12 @@ if [ "$with_tools" = 1 ] && [ "$system_prefix" = 1 ]; then
     if [ -z "$owner" ]; then fail "NEEDED $lib: no $deb_arch package owns it in /usr/lib/$triple or /lib/$triple"; continue; fi
     if printf '%s\n' "$depends_names" | grep -qxF -- "$owner"; then
       ok "NEEDED $lib -> $owner is in Depends"
+    elif provided=$(provided_by "$owner" "$depends_names") && [ -n "$provided" ]; then
+      # A virtual alternative ("libblas3 | libblas.so.3") that this machine's provider
+      # (libopenblas0-pthread, ...) satisfies: any provider is right, not only ours.
+      ok "NEEDED $lib -> $owner provides $provided, which Depends names"
     else
-      fail "NEEDED $lib -> $owner missing from Depends"
+      fail "NEEDED $lib -> $owner missing from Depends (neither named nor a virtual it provides)"
     fi
   done
   # It must not depend on -dev packages or on the host's architecture explicitly.
