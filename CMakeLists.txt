@@ -34,6 +34,9 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MyofaceWarnings)
 include(MyofaceFuzz)
 
+# install() calls without a COMPONENT ship in the -dev package (cmake/MyofacePackaging.cmake).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME dev)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig)
 

@@ -1,67 +1,88 @@
-# CMake package (find_package(myoface)) and pkg-config file for downstream users.
-# The targets installed here are registered with EXPORT myofaceTargets by each folder.
-install(EXPORT myofaceTargets NAMESPACE myoface:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/myoface)
+# What `cmake --install` and the .deb packages ship, and for whom:
+#   component `program` -> package `myoface`:     the CLI, its man pages, the example and
+#                                                 service config, the systemd unit, docs;
+#   component `dev`     -> package `myoface-dev`: headers, static libraries, the CMake
+#                                                 package (find_package(myoface)) and one
+#                                                 pkg-config file per library.
+# Every install() without a COMPONENT is `dev` (CMAKE_INSTALL_DEFAULT_COMPONENT_NAME in the
+# top-level CMakeLists.txt), so the library folders need not know about packaging.
+
+# --- CMake package --------------------------------------------------------------------
+# Exported names follow the folder: myoface::solver, myoface::runtime, myoface::default_rig,
+# myoface::shape_model (the compact landmark model), myoface::platform_input,
+# myoface::platform_sinks (myoface::platform = both), and any
+# later library named myoface_<x> becomes myoface::<x>. myoface_warnings is exported only
+# because static libraries carry their private links; it is build-internal.
+set(MYOFACE_EXPORTED_LIBS "")
+foreach(lib core solver runtime default_rig pipeline shape_model platform_input platform_sinks
+            platform)
+  if(TARGET myoface_${lib})
+    set_target_properties(myoface_${lib} PROPERTIES EXPORT_NAME ${lib})
+    list(APPEND MYOFACE_EXPORTED_LIBS ${lib})
+  endif()
+endforeach()
+set_target_properties(myoface_warnings PROPERTIES EXPORT_NAME internal_warnings)
+# What the exported static libraries link privately, so the config file finds them again.
+set(MYOFACE_CONFIG_WITH_STB OFF)
+set(MYOFACE_CONFIG_WITH_LIBCAMERA OFF)
+set(MYOFACE_CONFIG_WITH_DLIB OFF)
+set(MYOFACE_CONFIG_WITH_ZLIB OFF)
+if(TARGET myoface_shape_model)
+  set(MYOFACE_CONFIG_WITH_ZLIB ON)
+endif()
+if(TARGET myoface_platform_input)
+  set(MYOFACE_CONFIG_WITH_STB ON)
+  set(MYOFACE_CONFIG_WITH_LIBCAMERA ${MYOFACE_WITH_LIBCAMERA})
+  set(MYOFACE_CONFIG_WITH_DLIB ${MYOFACE_WITH_DLIB})
+endif()
+set(cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/myoface)
+install(EXPORT myofaceTargets NAMESPACE myoface:: DESTINATION ${cmake_dir})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/myofaceConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/myofaceConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/myoface)
+  ${PROJECT_BINARY_DIR}/myofaceConfig.cmake INSTALL_DESTINATION ${cmake_dir})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/myofaceConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/myofaceConfig.cmake ${PROJECT_BINARY_DIR}/myofaceConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/myoface)
-configure_file(${PROJECT_SOURCE_DIR}/cmake/myoface.pc.in ${PROJECT_BINARY_DIR}/myoface.pc @ONLY)
-install(FILES ${PROJECT_BINARY_DIR}/myoface.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+  DESTINATION ${cmake_dir})
 
-# Deployment files: example config, systemd unit (for the .deb and `cmake --install`).
+# --- pkg-config -------------------------------------------------------------------------
+# One file per library (myoface-solver.pc, ...) and myoface.pc for the runtime path with
+# the default rig. Relocatable: prefix is found from the file's own place (${pcfiledir}),
+# so an install moved elsewhere, or made with --prefix, still compiles and links. The
+# libraries are static, so what they link is in Requires/Libs, not the .private fields.
+include(MyofacePkgConfig)
+
+# --- the program --------------------------------------------------------------------------
 if(MYOFACE_BUILD_TOOLS)
   install(FILES ${PROJECT_SOURCE_DIR}/tools/deploy/myoface.toml
-          DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface/examples)
-  # /etc/myoface/myoface.toml is the service's config: installed as a conffile by the
-  # .deb (dpkg keeps local edits on upgrade). With a non-/usr prefix it goes under the prefix.
-  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-    install(FILES ${PROJECT_SOURCE_DIR}/tools/deploy/myoface.toml DESTINATION /etc/myoface)
-    install(FILES ${PROJECT_SOURCE_DIR}/tools/deploy/myoface.service
-            DESTINATION /lib/systemd/system)
-  else()
-    install(FILES ${PROJECT_SOURCE_DIR}/tools/deploy/myoface.toml
-            DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/myoface)
-    install(FILES ${PROJECT_SOURCE_DIR}/tools/deploy/myoface.service
-            DESTINATION ${CMAKE_INSTALL_LIBDIR}/systemd/system)
-  endif()
-  install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface/examples COMPONENT program)
+  # The service's config and the systemd unit: /etc/myoface and /lib/systemd/system for the
+  # /usr prefix (GNUInstallDirs' rule for /etc), else <prefix>/etc/myoface and
+  # <prefix>/lib/systemd/system. Decided when installing, from the prefix given then
+  # (`cmake --install --prefix X` stays inside X), and the unit names that prefix's paths.
+  install(CODE "
+    set(unit_in \"${PROJECT_SOURCE_DIR}/tools/deploy/myoface.service.in\")
+    set(config \"${PROJECT_SOURCE_DIR}/tools/deploy/myoface.toml\")
+    if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr\")
+      set(etc_dir /etc/myoface)
+      set(unit_dir /lib/systemd/system)
+    else()
+      set(etc_dir \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_SYSCONFDIR}/myoface\")
+      set(unit_dir \"\${CMAKE_INSTALL_PREFIX}/lib/systemd/system\")
+    endif()
+    file(READ \"\${unit_in}\" unit)
+    string(REPLACE \"@BINDIR@\" \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}\" unit \"\${unit}\")
+    string(REPLACE \"@CONFDIR@\" \"\${etc_dir}\" unit \"\${unit}\")
+    string(REPLACE \"@DOCDIR@\" \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DOCDIR}\" unit \"\${unit}\")
+    file(WRITE \"${PROJECT_BINARY_DIR}/deploy/myoface.service\" \"\${unit}\")
+    file(INSTALL DESTINATION \"\${etc_dir}\" TYPE FILE FILES \"\${config}\")
+    file(INSTALL DESTINATION \"\${unit_dir}\" TYPE FILE
+         FILES \"${PROJECT_BINARY_DIR}/deploy/myoface.service\")
+  " COMPONENT program)
+  install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR}
+          COMPONENT program)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}
+          COMPONENT program)
 endif()
 
-# CPack: a .deb for the architecture being built (amd64 natively, arm64/armhf when
-# cross-compiling). Depends: comes from dpkg-shlibdeps on the built binaries, so it names
-# exactly the target libraries linked (libcamera, dlib, toml++, ...).
-# The .deb installs under /usr (CPACK_PACKAGING_INSTALL_PREFIX). Configure with
-# -DCMAKE_INSTALL_PREFIX=/usr so that the library directory is the multiarch one
-# (lib/<triple>) and the /etc conffile and systemd unit are included.
-if(NOT CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  message(STATUS "myoface packaging: CMAKE_INSTALL_PREFIX is ${CMAKE_INSTALL_PREFIX}; configure "
-                 "with -DCMAKE_INSTALL_PREFIX=/usr for a .deb with /etc/myoface and the systemd unit")
-endif()
-set(CPACK_PACKAGING_INSTALL_PREFIX "/usr")
-set(CPACK_GENERATOR "DEB")
-set(CPACK_PACKAGE_NAME "myoface")
-set(CPACK_PACKAGE_VENDOR "myoface")
-set(CPACK_PACKAGE_CONTACT "myoface maintainers <myoface@localhost>")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
-set(CPACK_DEBIAN_PACKAGE_SECTION "video")
-set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-if(CMAKE_CROSSCOMPILING)
-  if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
-    set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE arm64)
-  elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
-    set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE armhf)
-  endif()
-  # dpkg-shlibdeps must look at the target's multiarch directory.
-  set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}")
-endif()
-# The landmark model is a separate Debian package; recommended, not required (landmark
-# files and other trackers work without it).
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "libdlib-data")
-if(MYOFACE_BUILD_TOOLS AND CMAKE_INSTALL_PREFIX STREQUAL "/usr")
-  set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${PROJECT_SOURCE_DIR}/tools/deploy/conffiles")
-endif()
-include(CPack)
+# --- Debian packages (CPack) ------------------------------------------------------------
+include(MyofaceDebian)

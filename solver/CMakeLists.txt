@@ -16,6 +16,8 @@ add_library(myoface::solver ALIAS myoface_solver)
 target_include_directories(myoface_solver PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(myoface_solver PRIVATE Eigen3::Eigen myoface_warnings)
+# Eigen only inside the build: it is header-only, so the installed static library needs
+# nothing of it and find_package(myoface) does not look for it.
+target_link_libraries(myoface_solver PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> myoface_warnings)
 install(TARGETS myoface_solver EXPORT myofaceTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -48,7 +48,9 @@ if(TARGET myoface_rigc AND TARGET myoface_default_rig)
   target_sources(myoface PRIVATE cli/rig_loading.cpp cli/contraction_args.cpp)
   target_link_libraries(myoface PRIVATE myoface_rigc myoface_default_rig)
 endif()
-install(TARGETS myoface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS myoface RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT program)
+# man pages generated from the built CLI's own --help (myoface(1), myoface-<command>(1)).
+include(MyofaceManPages)
 
 # The compact landmark model, built from Debian's dlib model at build time by the
 # `compile-landmarks` just built, installed as <datadir>/myoface/face68.myl (the default
@@ -71,7 +73,8 @@ if(MYOFACE_BUILD_LANDMARK_MODEL AND MYOFACE_WITH_DLIB AND TARGET myoface_platfor
     COMMENT "Compiling the compact landmark model from ${MYOFACE_DLIB_MODEL}"
     VERBATIM)
   add_custom_target(myoface_landmark_model ALL DEPENDS ${MYOFACE_COMPACT_MODEL})
-  install(FILES ${MYOFACE_COMPACT_MODEL} DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface)
+  install(FILES ${MYOFACE_COMPACT_MODEL} DESTINATION ${CMAKE_INSTALL_DATADIR}/myoface
+          COMPONENT program)
 endif()
 
 # `myoface bench` makes its clip from a face photo: the public-domain NASA astronaut

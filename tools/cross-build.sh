@@ -89,7 +89,7 @@ stage_test() {
 
 stage_package() {
   (cd "$BUILD_DIR" && cpack -G DEB)
-  ls -l "$BUILD_DIR"/myoface_*_"$deb_arch".deb
+  ls -l "$BUILD_DIR"/myoface*_"$deb_arch".deb   # myoface (not for armhf) and myoface-dev
 }
 
 declare -A took

@@ -21,8 +21,10 @@ target_link_libraries(myoface-thread-fork-probe PRIVATE Threads::Threads myoface
 add_test(NAME emulator_thread_fork COMMAND myoface-thread-fork-probe)
 set_tests_properties(emulator_thread_fork PROPERTIES LABELS packaging TIMEOUT 60)
 
-# deb_package: builds this build's .deb with CPack (into a scratch directory) and inspects
-# it with dpkg-deb — architecture, Depends against every NEEDED library, installed files.
+# deb_package: builds this build's .deb packages (myoface, myoface-dev) with CPack (into a
+# scratch directory) and inspects them with dpkg-deb and lintian — architecture, Depends
+# against every NEEDED library and pkg-config Requires, installed files, no lintian error
+# or warning (check_deb.sh).
 # Host tools only (no emulator). Needs the whole build, as `cpack` installs every target.
 # On by default in cross builds (where the package is the deliverable); natively opt in
 # with -DMYOFACE_TEST_DEB=ON (cpack re-installs the whole build).
@@ -62,5 +64,16 @@ if(MYOFACE_TEST_DEB AND MYOFACE_DPKG_DEB AND deb_arch AND CMAKE_LIBRARY_ARCHITEC
             ${deb_arch} ${CMAKE_LIBRARY_ARCHITECTURE}
             ${CMAKE_INSTALL_LIBDIR} ${with_tools} ${system_prefix})
   # CPack installs into its own staging directory; keep two runs from sharing anything.
-  set_tests_properties(deb_package PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL ON)
+  set_tests_properties(deb_package PROPERTIES LABELS packaging TIMEOUT 900 RUN_SERIAL ON)
+endif()
+
+# install_tree: `cmake --install` stays inside its prefix (and uses /etc and
+# /lib/systemd/system for /usr only), and two downstream projects, one with
+# find_package(myoface), one a Makefile with pkg-config, build against the moved install
+# tree and run (check_install.sh). Native builds with the CLI only: the consumers run here.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET myoface AND TARGET myoface_platform)
+  add_test(NAME install_tree
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR} ${CMAKE_INSTALL_LIBDIR})
+  set_tests_properties(install_tree PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL ON)
 endif()
