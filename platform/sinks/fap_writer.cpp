@@ -145,7 +145,8 @@ Status FapWriter::Close() {
   if (!file_.is_open()) return Status::Ok();
   char count[16];
   int n = std::snprintf(count, sizeof count, "%-10llu", static_cast<unsigned long long>(frames_));
-  file_.WriteAt(header_count_offset_, count, static_cast<std::size_t>(n));
+  // On a pipe (--fap -) the header keeps the count it was opened with: nothing can go back.
+  if (file_.seekable()) file_.WriteAt(header_count_offset_, count, static_cast<std::size_t>(n));
   return file_.Close();
 }
 

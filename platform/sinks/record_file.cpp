@@ -31,6 +31,8 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
   if (path == nullptr || path[0] == '\0') {
     return Status::Error(StatusCode::kInvalidArgument, "%s: empty output path", what_);
   }
+  // "-" is standard output, as everywhere on the command line (--record -, --fap -).
+  if (std::strcmp(path, "-") == 0) return OpenStandardOutput(what, log, log_ctx);
   if (std::strlen(path) >= sizeof path_) {
     return Status::Error(StatusCode::kInvalidArgument, "%s: path longer than %zu bytes", what_, sizeof path_ - 1);
   }
@@ -51,6 +53,8 @@ Status RecordFile::OpenStandardOutput(const char* what, LogFn log, void* log_ctx
   fd_ = fd;
   return Status::Ok();
 }
+
+bool RecordFile::seekable() const { return fd_ >= 0 && ::lseek(fd_, 0, SEEK_CUR) >= 0; }
 
 void RecordFile::Fail(int err, std::size_t dropped) {
   ++stats_.write_errors;

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include "run_test_fixtures.h"
@@ -243,12 +245,85 @@ TEST_F(RunCliTest, CalibrateWritesAFileThatRunLoads) {
   // Synthetic frames come from the rig itself, so every fitted gain must be close to 1.
   EXPECT_NE(out.find("gains:"), std::string::npos) << out;
   std::string record = dir_ + "/cal_record.csv";
-  ASSERT_EQ(RunCli({"run", "--landmarks", csv, "--calibration", cal, "--quiet", "--record", record},
-                   &out), 0) << out;
+  ASSERT_EQ(RunCli({"run", "--landmarks", csv, "--calibration", cal, "--record", record}, &out), 0)
+      << out;
   EXPECT_NE(out.find("calibrated neutral"), std::string::npos) << out;
   // Too few frames: a clear error, exit 1.
   EXPECT_EQ(RunCli({"calibrate", "--landmarks", csv, "--frames", "50", "-o", cal}, &out), 1);
   EXPECT_NE(out.find("ended after"), std::string::npos) << out;
+}
+
+// Runs the CLI with standard output and standard error kept apart.
+int RunCliSplit(const std::vector<std::string>& args, std::string* out, std::string* err) {
+  st::Child child;
+  std::vector<std::string> argv = {MYOFACE_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  if (!child.Start(argv)) return -1;
+  std::vector<std::string> lines = child.ReadLines(100000, 60.0);
+  int rc = child.Wait(60.0);
+  out->clear();
+  for (const auto& l : lines) *out += l + "\n";
+  *err = child.err();
+  return rc;
+}
+
+TEST_F(RunCliTest, AnUnknownCommandIsNamedWithTheCommandsThatExist) {
+  std::string out, err;
+  EXPECT_EQ(RunCliSplit({"bogus"}, &out, &err), 2);
+  EXPECT_NE(err.find("unknown command 'bogus'"), std::string::npos) << err;
+  EXPECT_NE(err.find("receive"), std::string::npos) << err;
+  EXPECT_NE(err.find("run"), std::string::npos) << err;
+}
+
+TEST_F(RunCliTest, AnUnknownOptionIsNamedWithTheOptionsThatExist) {
+  std::string out, err;
+  EXPECT_EQ(RunCliSplit({"run", "--landmarks", "x.csv", "--bogus"}, &out, &err), 2);
+  EXPECT_NE(err.find("myoface run: unknown option or argument '--bogus'"), std::string::npos) << err;
+  EXPECT_NE(err.find("--record"), std::string::npos) << err;
+}
+
+TEST_F(RunCliTest, ProtocolWithoutUdpIsAUsageError) {
+  std::string csv = WriteLandmarkCsv(*rig_.rig(), {"neutral"}, 2, dir_ + "/two.csv");
+  std::string out, err;
+  EXPECT_EQ(RunCliSplit({"run", "--landmarks", csv, "--protocol", "vmc"}, &out, &err), 2);
+  EXPECT_NE(err.find("--protocol needs an --udp"), std::string::npos) << err;
+}
+
+// --record - writes the record to standard output (no file named "-"), byte for byte the
+// record a file gets, and with --quiet nothing else is printed there.
+TEST_F(RunCliTest, RecordDashIsStandardOutputAndQuietAddsNothing) {
+  std::string csv = WriteLandmarkCsv(*rig_.rig(), {"neutral", "happiness"}, 3, dir_ + "/six.csv");
+  std::string record = dir_ + "/record.csv";
+  std::string out, err;
+  ASSERT_EQ(RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record",
+                         record},
+                        &out, &err),
+            0)
+      << err;
+  EXPECT_EQ(out, "") << "--quiet printed on stdout";
+  const std::string from_file = st::ReadFile(record);
+  ASSERT_FALSE(from_file.empty());
+  struct stat before;
+  const bool dash_existed = ::stat("-", &before) == 0;
+  ASSERT_EQ(RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record",
+                         "-"},
+                        &out, &err),
+            0)
+      << err;
+  EXPECT_EQ(out, from_file);
+  struct stat after;
+  if (!dash_existed) {
+    EXPECT_NE(::stat("-", &after), 0) << "a file named '-' was created";
+  }
+}
+
+// -o - puts the written file on standard output and says what it wrote on standard error.
+TEST_F(RunCliTest, OutputDashIsStandardOutputForRender) {
+  std::string out, err;
+  ASSERT_EQ(RunCliSplit({"render", "--size", "64", "-o", "-"}, &out, &err), 0) << err;
+  ASSERT_GE(out.size(), 8u);
+  EXPECT_EQ(out.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "not a PNG on stdout";
+  EXPECT_NE(err.find("wrote standard output"), std::string::npos) << err;
 }
 
 }  // namespace

@@ -36,12 +36,14 @@ int Run(const Options& o) {
   }
   if (!o.quiet) {
     const Rig& rig = *loaded.rig();
-    std::printf("%s -> %s: rig \"%s\", %u vertices, %u triangles, %d muscles, %d feature "
-                "points, %d expressions, %u influence entries; %zu bytes, arena %zu bytes\n",
-                o.input.c_str(), o.output.c_str(), rig.name(), rig.num_vertices(),
-                rig.num_triangles(), rig.num_muscles(), rig.num_feature_points(),
-                rig.num_expressions(), rig.num_influence_entries(), blob.size(),
-                rig.arena_bytes());
+    // With -o - the blob is on standard output; the summary goes to standard error.
+    std::fprintf(o.output == "-" ? stderr : stdout,
+                 "%s -> %s: rig \"%s\", %u vertices, %u triangles, %d muscles, %d feature "
+                 "points, %d expressions, %u influence entries; %zu bytes, arena %zu bytes\n",
+                 o.input.c_str(), o.output.c_str(), rig.name(), rig.num_vertices(),
+                 rig.num_triangles(), rig.num_muscles(), rig.num_feature_points(),
+                 rig.num_expressions(), rig.num_influence_entries(), blob.size(),
+                 rig.arena_bytes());
   }
   return cli::kExitOk;
 }

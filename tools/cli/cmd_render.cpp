@@ -76,8 +76,10 @@ int Run(const Options& o) {
     std::fprintf(stderr, "render: %s\n", st.message());
     return cli::kExitError;
   }
-  std::printf("wrote %s (%dx%d) of rig \"%s\" (%s)\n", o.output.c_str(), image.width,
-              image.height, rig.name(), loaded.origin().c_str());
+  // With -o - the PNG is on standard output; what was written is said on standard error.
+  std::fprintf(o.output == "-" ? stderr : stdout, "wrote %s (%dx%d) of rig \"%s\" (%s)\n",
+               o.output == "-" ? "standard output" : o.output.c_str(), image.width, image.height,
+               rig.name(), loaded.origin().c_str());
   return cli::kExitOk;
 }
 

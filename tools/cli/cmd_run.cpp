@@ -128,8 +128,11 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     else if (!a.protocols.empty()) t.protocol = a.protocols.back();
     o.udp.push_back(t);
   }
-  if (a.protocols.size() > a.udp.size() && !a.udp.empty()) {
-    std::fprintf(stderr, "myoface run: more --protocol than --udp options\n");
+  // --protocol only says what an --udp sends: without one it would do nothing.
+  if (a.protocols.size() > a.udp.size()) {
+    std::fprintf(stderr,
+                 a.udp.empty() ? "myoface run: --protocol needs an --udp HOST:PORT to apply to\n"
+                               : "myoface run: more --protocol than --udp options\n");
     return kExitUsage;
   }
   Status st = myoface::run::ValidateRunOptions(o);
@@ -175,7 +178,9 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   std::signal(SIGPIPE, SIG_IGN);
 
   myoface::run::RunEnd end = loop.Run(&g_stop);
-  loop.PrintSummary(stdout);
+  // --quiet: errors only. An output on standard output ("-") keeps it for the data.
+  const bool data_on_stdout = o.record_csv == "-" || o.record_landmarks == "-" || o.fap == "-";
+  if (!o.quiet) loop.PrintSummary(data_on_stdout ? stderr : stdout);
   std::fflush(stdout);
   switch (end) {
     case myoface::run::RunEnd::kInputEnded:

@@ -38,6 +38,12 @@ Status ReadFileBytes(const std::string& path, std::vector<uint8_t>* out) {
 }
 
 Status WriteFileBytes(const std::string& path, const void* data, size_t size) {
+  // "-" is standard output, as everywhere on the command line (compile -o -).
+  if (path == "-") {
+    if ((size > 0 && std::fwrite(data, 1, size, stdout) != size) || std::fflush(stdout) != 0)
+      return Status::Error(StatusCode::kIoError, "standard output: write failed");
+    return Status::Ok();
+  }
   std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), &std::fclose);
   if (!f) return Status::Error(StatusCode::kIoError, "%s: cannot open for writing", path.c_str());
   if (size > 0 && std::fwrite(data, 1, size, f.get()) != size)

@@ -33,7 +33,8 @@ class RecordFile {
   RecordFile(const RecordFile&) = delete;
   RecordFile& operator=(const RecordFile&) = delete;
 
-  /// Creates/truncates `path`. `what` names the recorder in messages ("csv record").
+  /// Creates/truncates `path` ("-": standard output, as OpenStandardOutput). `what` names
+  /// the recorder in messages ("csv record").
   Status Open(const char* path, const char* what, LogFn log, void* log_ctx);
   /// Writes to a duplicate of standard output instead (path "stdout" in messages), so the
   /// rows share the shell's file offset; Close() closes only the duplicate.
@@ -48,6 +49,8 @@ class RecordFile {
   Status Close();
 
   bool is_open() const { return fd_ >= 0; }
+  /// False for a pipe or terminal (standard output, usually): WriteAt cannot work there.
+  bool seekable() const;
   const RecordStats& stats() const { return stats_; }
   const char* path() const { return path_; }
 

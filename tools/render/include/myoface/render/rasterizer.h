@@ -30,6 +30,7 @@ struct RgbImage {
 };
 
 /// Writes `image` as a PNG file (stb_image_write).
+/// ("-": standard output.)
 Status WritePng(const RgbImage& image, const std::string& path);
 
 /// Orthographic view: model points are rotated by yaw (about y) then pitch (about x), then

@@ -59,7 +59,7 @@ Status LoadRigFile(const std::string& path, LoadedRig* out);
 /// Reads a whole file into `out`.
 Status ReadFileBytes(const std::string& path, std::vector<uint8_t>* out);
 
-/// Writes `size` bytes to `path` (replacing it).
+/// Writes `size` bytes to `path` (replacing it; "-": standard output).
 Status WriteFileBytes(const std::string& path, const void* data, size_t size);
 
 }  // namespace myoface::rigc
