@@ -3,6 +3,11 @@
 # stage took. This is the README's test command and exactly what CI runs (.ci/run).
 #
 #   tools/run-tests.sh [stage...]   (default: native fuzz asan aarch64 armhf)
+#     minroot  the README's quick start on a fresh minimal Debian 12 root (debootstrap
+#              minbase): a clone of HEAD, `tools/install-deps.sh && tools/demo.sh` exactly
+#              as written, then the native stage in there (tools/check-minimal-root.sh; as
+#              root). Meant to replace native in the default run once a whole run of it
+#              has passed and been timed (docs/packaging.md).
 #     native   Release build, warnings as errors, every CTest test (unit, integration,
 #              soak, packaging incl. the .deb), then the .deb installed with apt, checked
 #              and purged (tools/check-deb-install.sh; as root only)
@@ -56,6 +61,9 @@ stage_native() {
   # real run) and purged again; skipped when not root or myoface is already installed.
   tools/check-deb-install.sh build
 }
+
+# README command 1 and this script's native stage, in a minimal root made for the run.
+stage_minroot() { tools/check-minimal-root.sh | count_tests; }
 
 asan_build() {
   cmake --preset asan -G Ninja
