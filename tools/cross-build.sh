@@ -2,8 +2,8 @@
 # Cross-builds myoface for an ARM board and runs its tests under QEMU user-mode emulation.
 #
 #   tools/cross-build.sh ARCH [stage...] [-- extra cmake configure arguments]
-#     ARCH    aarch64 (arm64, the whole project: libcamera, dlib, CLI, every test)
-#             armhf   (32-bit: runtime + solver and their tests)
+#     ARCH    aarch64 (arm64) or armhf (32-bit): the whole project either way (libcamera,
+#             dlib, the CLI, every test), from Debian multiarch packages
 #     stages  host configure build test package   (default: host configure build test)
 #
 # Environment: BUILD_DIR (default build-<ARCH>), HOST_DIR (default build-host), JOBS
@@ -28,10 +28,7 @@ case "$arch" in
   aarch64|arm64) arch=aarch64; toolchain=toolchains/aarch64-linux-gnu.cmake; deb_arch=arm64
                  arch_args=() ;;
   armhf|arm)     arch=armhf; toolchain=toolchains/arm-linux-gnueabihf.cmake; deb_arch=armhf
-                 # 32-bit: the core only (the platform layer and CLI need the full
-                 # multiarch set, which tools/install-cross-deps.sh installs for arm64 only).
-                 arch_args=(-DMYOFACE_BUILD_TOOLS=OFF -DMYOFACE_BUILD_PLATFORM=OFF
-                            -DMYOFACE_WITH_LIBCAMERA=OFF -DMYOFACE_WITH_DLIB=OFF) ;;
+                 arch_args=() ;;
   -h|--help) usage ;;
   *) echo "cross-build: unknown architecture '$arch' (aarch64 or armhf)" >&2; exit 2 ;;
 esac

@@ -2,8 +2,8 @@
 # Installs the ARM cross toolchains, QEMU user-mode emulation and the target libraries
 # from Debian multiarch (arm64 and armhf), as root on Debian 12. Idempotent.
 #   tools/install-cross-deps.sh [arm64] [armhf]     (both by default)
-# arm64 gets everything the full build needs (libcamera, dlib, ...); armhf gets what the
-# runtime + solver tests need (their build needs Eigen, header-only, and GoogleTest).
+# Each architecture gets everything the full build needs (libcamera, dlib, toml++, ...):
+# every one of them is a Multi-Arch: same package in Debian 12 for arm64 and armhf alike.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
 arches=("$@")
@@ -13,17 +13,18 @@ pkgs=(qemu-user)
 for a in "${arches[@]}"; do
   dpkg --print-foreign-architectures | grep -qx "$a" || dpkg --add-architecture "$a"
   case "$a" in
-    arm64)
-      pkgs+=(g++-aarch64-linux-gnu
-             libcamera-dev:arm64 libdlib-dev:arm64 libstb-dev:arm64
-             libtomlplusplus-dev:arm64 libtinyobjloader-dev:arm64 libtinygltf-dev:arm64
-             libgtest-dev:arm64 libgmock-dev:arm64
-             # dlib's CMake config links these by path; libdlib-dev does not depend on them.
-             libjpeg62-turbo-dev:arm64 libblas-dev:arm64 liblapack-dev:arm64) ;;
-    armhf)
-      pkgs+=(g++-arm-linux-gnueabihf libgtest-dev:armhf libgmock-dev:armhf) ;;
+    arm64) pkgs+=(g++-aarch64-linux-gnu) ;;
+    armhf) pkgs+=(g++-arm-linux-gnueabihf) ;;
     *) echo "install-cross-deps: unknown architecture '$a' (arm64 or armhf)" >&2; exit 2 ;;
   esac
+  # The same target libraries for both: the whole program builds for either.
+  for p in libcamera-dev libdlib-dev libstb-dev libtomlplusplus-dev libtinyobjloader-dev \
+           libtinygltf-dev libgtest-dev libgmock-dev \
+           libjpeg62-turbo-dev libblas-dev liblapack-dev; do
+    # (the last three: dlib's CMake config links them by path; libdlib-dev does not
+    # depend on them)
+    pkgs+=("$p:$a")
+  done
 done
 
 missing=()

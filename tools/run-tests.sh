@@ -20,6 +20,9 @@
 #              qemu-aarch64
 #     armhf    cross build for 32-bit Raspberry Pi OS (runtime + solver), their tests
 #              under qemu-arm
+#     armhf-full (not in the default run yet) the whole program for 32-bit Raspberry Pi
+#              OS (libcamera + dlib) and its .deb; the suites the 32-bit ABI touches under
+#              qemu-arm (see stage_armhf-full)
 #     tsan     (not in the default run: ~10 min more) ThreadSanitizer on the threaded
 #              code: the pipelined run, the detect-ahead stage, the dlib detector
 # Environment: JOBS (default nproc), FUZZ_SECONDS.
@@ -35,7 +38,7 @@ stages=("$@")
 t_install=$SECONDS
 tools/install-deps.sh
 for s in "${stages[@]}"; do
-  case "$s" in aarch64) need_cross+=(arm64) ;; armhf) need_cross+=(armhf) ;; esac
+  case "$s" in aarch64) need_cross+=(arm64) ;; armhf*) need_cross+=(armhf) ;; esac
 done
 if [ -n "${need_cross[*]:-}" ]; then tools/install-cross-deps.sh "${need_cross[@]}"; fi
 t_install=$((SECONDS - t_install))
@@ -138,7 +141,35 @@ stage_aarch64() {
       --no-tests=error --timeout 900 | count_tests
   done
 }
-stage_armhf() { tools/cross-build.sh armhf host configure build test | count_tests; }
+# armhf: the runtime and solver suites on the 32-bit ABI under qemu-arm (the core build:
+# tools, platform, libcamera and dlib off).
+stage_armhf() {
+  tools/cross-build.sh armhf host configure build test -- -DMYOFACE_BUILD_TOOLS=OFF \
+    -DMYOFACE_BUILD_PLATFORM=OFF -DMYOFACE_WITH_LIBCAMERA=OFF -DMYOFACE_WITH_DLIB=OFF | count_tests
+}
+# armhf-full (32-bit Raspberry Pi OS; not in the default run yet, see docs/cross-compiling.md):
+# the whole program cross-built as for aarch64 (libcamera + dlib from Debian's :armhf
+# multiarch packages) with its .deb; under qemu-arm the suites whose code meets what the
+# 32-bit ABI changes (4-byte size_t, long and pointers in the parsers' and loaders' size
+# arithmetic, the arena's alignment, the OSC codec's byte layout, dlib and libcamera as
+# 32-bit libraries, threads and fork): common, runtime, solver, platform, run (run loop,
+# pipeline, detect-ahead, live detection), sinks, fuzz (every parser's replays) and
+# packaging (the armhf .deb: Depends, apt-get install -s). Left out, because the aarch64
+# stage runs them and their code has no 32-bit-specific path the suites above do not
+# already exercise: tools and rig (the rig compiler, renderer and glTF export: float code;
+# their parsers are in the fuzz replays) and soak (the run suite's loop 20 000 times).
+stage_armhf-full() {
+  BUILD_DIR=build-armhf-full tools/cross-build.sh armhf host configure -- \
+    -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
+  local dirs=(common runtime solver platform run sinks fuzz packaging)
+  local targets=(tools/all)
+  for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
+  cmake --build build-armhf-full -j"$JOBS" --target "${targets[@]}"
+  for d in "${dirs[@]}"; do
+    ctest --test-dir "build-armhf-full/tests/$d" -j"$JOBS" --output-on-failure --no-tests=error \
+      --timeout 900 | count_tests
+  done
+}
 stage_tsan() {
   cmake --preset tsan -G Ninja
   cmake --build --preset tsan -j"$JOBS" --target test_run_pipeline test_run_detect_ahead test_dlib_detector
