@@ -60,8 +60,9 @@ endif()
 if(MYOFACE_WITH_DLIB)
   find_package(dlib REQUIRED)
   target_sources(myoface_platform_input PRIVATE src/dlib_landmark_detector.cpp src/dlib_face_detector.cpp
-                 src/shape_model_compiler.cpp)
-  target_link_libraries(myoface_platform_input PRIVATE dlib::dlib)
+                 src/shape_model_compiler.cpp src/face_search_worker.cpp)
+  find_package(Threads REQUIRED)  # the live detector's face-search thread
+  target_link_libraries(myoface_platform_input PRIVATE dlib::dlib Threads::Threads)
   target_compile_definitions(myoface_platform_input PUBLIC MYOFACE_HAVE_DLIB=1)
   # dlib is mostly templates instantiated in our own translation unit: without
   # optimisation the HOG detector and shape predictor are 10-50x slower, so this one

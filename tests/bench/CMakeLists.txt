@@ -11,3 +11,8 @@ if(dlib_FOUND)
   # dlib is templates instantiated here: optimise them like the detector's own file.
   target_compile_options(bench_naive_dlib PRIVATE -O3)
 endif()
+# Live-source latency, today's detections vs the detector's background thread (issue 17).
+add_executable(bench_live_latency live_latency.cpp)
+target_include_directories(bench_live_latency PRIVATE ${PROJECT_SOURCE_DIR}/tests/run)
+target_link_libraries(bench_live_latency PRIVATE myoface_run myoface_rigc myoface_default_rig
+  myoface_warnings)

@@ -28,3 +28,6 @@ target_include_directories(test_run_detect_ahead PRIVATE ${CMAKE_CURRENT_SOURCE_
   ${PROJECT_SOURCE_DIR}/tests/platform)
 find_program(RUN_TEST_FFMPEG ffmpeg)
 target_compile_definitions(test_run_detect_ahead PRIVATE MYOFACE_FFMPEG="${RUN_TEST_FFMPEG}")
+myoface_add_test(test_run_live_detection live_detection_test.cpp
+  LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
+target_include_directories(test_run_live_detection PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -15,7 +15,8 @@
 //     and schedules the next; what the stage computed for the old schedule is unused.
 //   - The second reader fails or ends early: the stage stops and the tracker detects
 //     everything itself, as with --threads 1.
-// Live cameras cannot be read twice, so a camera run has no detect-ahead stage.
+// Live cameras and pipes cannot be read twice, so their runs have no detect-ahead stage:
+// the detector runs their detections on a thread of its own (background_detection).
 // Memory: a second source (its frame buffer) and a second detection image; no allocation
 // per frame in this file. dlib's HOG detector allocates per detection on this thread as it
 // does on the tracker's (dlib's own allocations, counted separately in the performance doc).

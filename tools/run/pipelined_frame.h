@@ -24,6 +24,7 @@ struct PipelineSlot {
   std::vector<uint8_t> pixels;        ///< max_width * max_height, only with --preview.
   double t0 = 0;                      ///< Capture start (NowSeconds()).
   double t_read = 0, t_lmk = 0;       ///< Stage times of the capture thread, s.
+  double t_push = 0;                  ///< When it was handed to the emit stage (NowSeconds()).
   uint64_t frames = 0, skipped = 0, source_retries = 0;  ///< Producer counters after it.
 };
 

@@ -62,9 +62,8 @@ void RunLoop::CaptureStage() {
       end = RunEnd::kMaxFrames;
       break;
     }
-    double t0 = NowSeconds();
-    double t_read = 0, t_lmk = 0;
-    Step s = ReadAndDetect(&p.view, &p.landmarks, c, &t_read, &t_lmk);
+    double t0 = 0, t_read = 0, t_lmk = 0;
+    Step s = ReadAndDetect(&p.view, &p.landmarks, c, &t0, &t_read, &t_lmk);
     if (s == Step::kEnd) break;
     if (s == Step::kError) {
       end = RunEnd::kError;
@@ -103,6 +102,7 @@ void RunLoop::CaptureStage() {
     slot->frames = c->frames;
     slot->skipped = c->skipped;
     slot->source_retries = c->source_retries;
+    slot->t_push = NowSeconds();
     p.ring.CommitPush();
     p.bell.Ring();
   }
@@ -176,7 +176,7 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
     }
     landmarks_ = slot->landmarks;
     view_ = slot->view;
-    SolveAndEmit(slot->t0, slot->t_read, slot->t_lmk);
+    SolveAndEmit(slot->t0, slot->t_read, slot->t_lmk, NowSeconds() - slot->t_push);
     view_.data = nullptr;  // the slot is released next
     p.ring.Pop();
     p.bell.Ring();

@@ -237,7 +237,11 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
       if (!DlibSupportBuiltIn())
         return Status::Error(StatusCode::kUnavailable,
                              "this build has no landmark detector (dlib); give --landmarks FILE");
-      auto dlib = std::make_unique<DlibLandmarkDetector>(DetectorOptions(opts_));
+      DlibDetectorOptions dopt = DetectorOptions(opts_);
+      // A live source (camera, pipe) must never wait for a detection: the detector then
+      // runs them on a thread of its own and reconciles them with its track.
+      dopt.background_detection = opts_.detect_ahead && source_->live();
+      auto dlib = std::make_unique<DlibLandmarkDetector>(dopt);
       dlib_ = dlib.get();
       detector_ = std::move(dlib);
     }
@@ -306,9 +310,10 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   return Status::Ok();
 }
 
-RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_read,
-                                     double* t_lmk) {
+RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_capture,
+                                     double* t_read, double* t_lmk) {
   double t0 = NowSeconds();
+  *t_capture = t0;
   Status why;
   if (feed_) {
     FrameResult r = feed_->Next(lm, &why);
@@ -330,7 +335,7 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
     lm->frame = c->frames;
     lm->time_s = c->frames / std::max(1.0, opts_.camera_fps);
     ++c->frames;
-    Pace(lm->time_s);
+    if (Pace(lm->time_s)) *t_capture = NowSeconds();
     return Step::kFrame;
   }
   FrameResult r = source_->Next(view, &why);
@@ -349,7 +354,14 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
       return Step::kLost;
   }
   ++c->frames;
-  Pace(view->time_s);
+  // When the frame was captured, as far as this process can tell: a live source's Next()
+  // waits for the frame to happen, so it exists from Next()'s return on; a paced file's
+  // frame "happens" when the pacing releases it; an unpaced file's frame existed all along
+  // and its read is part of its latency. (Measured from the start of a waiting Next(),
+  // --realtime or a camera reported about a frame period of latency that was the wait for
+  // the frame, not a queue.)
+  if (source_->live()) *t_capture = t1;
+  if (Pace(view->time_s)) *t_capture = NowSeconds();
   t1 = NowSeconds();  // the pacing wait is not landmark time
   Status st = detector_->Detect(*view, lm);
   *t_lmk = NowSeconds() - t1;
@@ -362,15 +374,16 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
   return Step::kFrame;
 }
 
-void RunLoop::Pace(double frame_time_s) {
+bool RunLoop::Pace(double frame_time_s) {
   // --realtime: hand a file's frames on no sooner than their time stamps say (relative to
   // the first one), as a camera would, e.g. to rehearse a live set-up from a recording.
-  if (!opts_.realtime || !std::isfinite(frame_time_s)) return;
+  if (!opts_.realtime || !std::isfinite(frame_time_s)) return false;
   const double now = NowSeconds();
   if (pace_base_s_ < 0) pace_base_s_ = now - frame_time_s;
   const double wait = pace_base_s_ + frame_time_s - now;
   // A time stamp far ahead (a corrupt or looping clip) must not stall the run: at most 1 s.
   if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 1.0)));
+  return true;
 }
 
 void RunLoop::MaybeCalibrate() {
@@ -389,7 +402,7 @@ void RunLoop::MaybeCalibrate() {
   calib_done_ = true;
 }
 
-void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
+void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk, double t_queue) {
   if (landmarks_.success) {
     ++counters_.faces;
     if (landmarks_.tracked) ++counters_.tracked;
@@ -450,6 +463,7 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk) {
   times_->Add(kSolve, t3 - t2);
   times_->Add(kDeform, t4 - t3);
   times_->Add(kSinks, t5 - t4);
+  times_->Add(kQueue, t_queue);
   times_->Add(kTotal, t5 - t0);
 }
 
@@ -505,9 +519,8 @@ RunEnd RunLoop::RunSingle(volatile std::sig_atomic_t* stop) {
       StatusLine(true);
       return RunEnd::kMaxFrames;
     }
-    double t0 = NowSeconds();
-    double t_read = 0, t_lmk = 0;
-    Step s = ReadAndDetect(&view_, &landmarks_, &counters_, &t_read, &t_lmk);
+    double t0 = 0, t_read = 0, t_lmk = 0;
+    Step s = ReadAndDetect(&view_, &landmarks_, &counters_, &t0, &t_read, &t_lmk);
     if (s == Step::kEnd) {
       StatusLine(true);
       return RunEnd::kInputEnded;
@@ -524,7 +537,7 @@ RunEnd RunLoop::RunSingle(volatile std::sig_atomic_t* stop) {
       continue;
     }
     if (s == Step::kNoFrame) continue;
-    SolveAndEmit(t0, t_read, t_lmk);
+    SolveAndEmit(t0, t_read, t_lmk, 0.0);
     StatusLine(false);
   }
 }
@@ -574,14 +587,27 @@ void RunLoop::PrintSummary(std::FILE* out) {
   std::fprintf(out, "\n");
   // "total" runs from the start of the frame read to the last datagram handed to the
   // kernel; in the pipelined mode it includes the wait in the ring.
-  std::fprintf(out, "latency capture -> packet sent (ms): median %.3f, p99 %.3f; threads %d",
+  std::fprintf(out, "latency capture -> packet sent (ms): median %.3f, p99 %.3f, max %.3f; threads %d",
                times_->Quantile(kTotal, 0.5) * 1e3, times_->Quantile(kTotal, 0.99) * 1e3,
-               opts_.threads >= 2 ? 2 : 1);
+               times_->max(kTotal) * 1e3, opts_.threads >= 2 ? 2 : 1);
   if (opts_.threads >= 2)
     std::fprintf(out, " (%s when slow), dropped %llu", drop_when_slow_ ? "drop" : "back-pressure",
                  static_cast<unsigned long long>(counters_.dropped));
   std::fprintf(out, "\n");
-  if (dlib_) {
+  if (dlib_ && dlib_->background_detection()) {
+    // Live source: every detection ran on the detector's own thread.
+    const DlibDetectorStats& d = dlib_->stats();
+    std::fprintf(out, "face detections: %llu, all on the detector's thread (asked %llu: "
+                 "%llu found near the last face, %llu found nothing; %llu agreed with the track "
+                 "and refreshed it, %llu restarted it; %llu doubtful tracked frames)\n",
+                 static_cast<unsigned long long>(d.detections),
+                 static_cast<unsigned long long>(d.searches),
+                 static_cast<unsigned long long>(d.found_near),
+                 static_cast<unsigned long long>(d.search_misses),
+                 static_cast<unsigned long long>(d.refreshed),
+                 static_cast<unsigned long long>(d.restarts),
+                 static_cast<unsigned long long>(d.doubtful));
+  } else if (dlib_) {
     std::fprintf(out, "face detections: %llu", static_cast<unsigned long long>(counters_.detections));
     if (ahead_) {
       const DetectAheadStats a = ahead_->stats();

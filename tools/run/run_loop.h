@@ -125,9 +125,11 @@ class RunLoop {
       return (signal && *signal) || (forwarded && forwarded->load(std::memory_order_acquire));
     }
   };
-  Step ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_read,
-                     double* t_lmk);
-  void SolveAndEmit(double t0, double t_read, double t_lmk);
+  // *t_capture: when the frame was captured (see the comment in ReadAndDetect()).
+  Step ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters* c, double* t_capture,
+                     double* t_read, double* t_lmk);
+  // t_queue: how long the frame waited between the stages (pipelined; 0 single-threaded).
+  void SolveAndEmit(double t0, double t_read, double t_lmk, double t_queue);
   bool ReopenSource(const StopFlag& stopped, RunCounters* c);
   RunEnd RunSingle(volatile std::sig_atomic_t* stop);
   RunEnd RunPipelined(volatile std::sig_atomic_t* stop);
@@ -140,7 +142,7 @@ class RunLoop {
 #endif
       ;
   void MaybeCalibrate();
-  void Pace(double frame_time_s);
+  bool Pace(double frame_time_s);  // true = --realtime paced this frame
 
   RunOptions opts_;
   const Rig* rig_ = nullptr;

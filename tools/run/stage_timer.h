@@ -9,12 +9,14 @@
 namespace myoface::run {
 
 /// Stages of one frame, in order.
-enum Stage : int { kRead = 0, kLandmarks, kSolve, kDeform, kSinks, kTotal, kNumStages };
+/// kQueue: the wait between the capture and the emit thread (pipelined mode; 0 otherwise).
+/// kTotal: capture -> packet handed to the kernel, the sum of the others plus any wait.
+enum Stage : int { kRead = 0, kLandmarks, kSolve, kDeform, kSinks, kQueue, kTotal, kNumStages };
 
 /// Short names of the stages for the status line and summary.
 inline const char* StageName(int s) {
-  static const char* const kNames[kNumStages] = {"read", "landmarks", "solve",
-                                                 "deform", "sinks", "total"};
+  static const char* const kNames[kNumStages] = {"read",  "landmarks", "solve", "deform",
+                                                 "sinks", "queue",     "total"};
   return kNames[s];
 }
 
@@ -37,8 +39,11 @@ class StageTimes {
     if (r.count < kWindow) ++r.count;
     r.ema = r.total == 0 ? seconds : 0.9 * r.ema + 0.1 * seconds;
     r.sum += seconds;
+    r.max = std::max(r.max, seconds);
     ++r.total;
   }
+  /// Largest sample ever recorded, seconds.
+  double max(int stage) const { return rings_[stage].max; }
   /// Moving average, seconds.
   double ema(int stage) const { return rings_[stage].ema; }
   /// Mean over every sample, seconds.
@@ -64,6 +69,7 @@ class StageTimes {
     int count = 0;
     double ema = 0;
     double sum = 0;
+    double max = 0;
     uint64_t total = 0;
   };
   Ring rings_[kNumStages];

@@ -68,6 +68,7 @@ class LibcameraSource final : public FrameSource {
   FrameResult Next(GrayView* view, Status* why) override;
   void Close() override;
   const char* Describe() const override { return describe_.c_str(); }
+  bool live() const override { return true; }
   uint64_t dropped_frames() const override { return recycler_.dropped(); }
 
  private:

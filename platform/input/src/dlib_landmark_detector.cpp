@@ -13,6 +13,7 @@
 
 #include "dlib_gray_view_image.h"
 #include "myoface/platform/input/shape_model.h"
+#include "face_search_worker.h"
 
 namespace myoface::platform {
 namespace {
@@ -223,6 +224,16 @@ bool Normalise(const float* v, size_t n, float* out) {
   return true;
 }
 
+// Intersection over union of two boxes (0 when either is empty).
+float Iou(const FaceBox& a, const FaceBox& b) {
+  const float ix = std::min(a.left + a.width, b.left + b.width) - std::max(a.left, b.left);
+  const float iy = std::min(a.top + a.height, b.top + b.height) - std::max(a.top, b.top);
+  if (ix <= 0 || iy <= 0) return 0.0f;
+  const float inter = ix * iy;
+  const float uni = a.width * a.height + b.width * b.height - inter;
+  return uni > 0 ? inter / uni : 0.0f;
+}
+
 }  // namespace
 
 struct DlibLandmarkDetector::Impl {
@@ -254,6 +265,20 @@ struct DlibLandmarkDetector::Impl {
   float last_score = 0;
   // Detector box relative to the landmarks' ShapeFrame at the last detection.
   float box_dx = 0, box_dy = 0, box_w = 0, box_h = 0;
+
+  // background_detection: the search thread and what the track was when it was asked.
+  FaceSearchWorker worker;
+  uint32_t ticket = 0;           // of the search in flight; Reset() and restarts move it on
+  uint32_t track_id = 0;         // counts track (re)starts
+  bool search_for_track = false; // the search in flight was asked by track `search_track`
+  uint32_t search_track = 0;
+  float search_x[kPoints] = {}, search_y[kPoints] = {};  // landmarks of the searched frame
+  std::vector<float> search_features;  // their normalised appearance (sized at Init())
+  bool search_have_features = false;
+  int frames_since_search = 0;
+  bool have_last_box = false;    // where the face was last (neighbourhood of the next search)
+  FaceBox last_box;
+  float last_error = 0;             // this frame's aligned shape error
 
   // The model must be loaded; the frame checks are the face detector's (it was sized for
   // the same frames at Init()).
@@ -351,53 +376,177 @@ struct DlibLandmarkDetector::Impl {
     tracking = true;
   }
 
+  // A frame without a face: NaN points, confidence 0, no track.
+  void NoFace(const GrayView& frame, Landmarks* out) {
+    ++stats.no_face;
+    tracking = false;
+    out->count = kPoints;
+    for (int i = 0; i < kPoints; ++i) {
+      out->x_px[i] = out->y_px[i] = std::numeric_limits<float>::quiet_NaN();
+      out->confidence[i] = 0.0f;
+    }
+    out->success = false;
+    out->tracked = false;
+    out->detection_score = 0;
+    out->box = FaceBox{};
+    out->image_width = frame.width;
+    out->image_height = frame.height;
+    out->frame = frame.frame;
+    out->time_s = frame.time_s;
+  }
+
+  // Is the tracked box still in the frame? "Left the frame": its centre is outside, or
+  // less than half of it is inside.
+  static bool Inside(const FaceBox& box, const GrayView& frame) {
+    const float cx = box.left + 0.5f * box.width, cy = box.top + 0.5f * box.height;
+    const float ix = std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
+                                        std::max(box.left, 0.0f));
+    const float iy = std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
+                                        std::max(box.top, 0.0f));
+    return cx >= 0 && cy >= 0 && cx < frame.width && cy < frame.height &&
+           ix * iy >= 0.5f * box.width * box.height;
+  }
+
+  // Predicts in the tracked box and runs the fit check; true = the track holds (out is
+  // then the tracked frame, remembered). Leaves this frame's appearance in cur_features.
+  bool TrackOnce(const GrayView& frame, const FaceBox& box, Landmarks* out) {
+    if (!Inside(box, frame)) {
+      ++stats.left_frame;
+      return false;
+    }
+    Predict(frame, box, out);
+    const ShapeFrame f = FrameOf(out->x_px, out->y_px, kPoints);
+    last_error = AlignedShapeError(ref_x, ref_y, out->x_px, out->y_px, kPoints);
+    const float scale_change = prev_scale > 0 ? std::fabs(f.scale / prev_scale - 1.0f) : 1.0f;
+    // Appearance: the pixels the last cascade level sampled (anchored to the landmarks)
+    // must still correlate with those at the last detection. The shape alone cannot
+    // tell: on a blank image the predictor still returns a plausible face.
+    bool looks_same = true;
+    if (have_ref_features) {
+      const size_t n = ref_features.size();
+      last_correlation = 0;
+      if (Normalise(LastFeatures(), n, cur_features.data())) {
+        double c = 0;
+        for (size_t i = 0; i < n; ++i) c += ref_features[i] * cur_features[i];
+        last_correlation = static_cast<float>(c);
+      }
+      looks_same = last_correlation >= options.lost_appearance_correlation;
+    }
+    if (looks_same && last_error <= options.lost_shape_error &&
+        scale_change <= options.lost_scale_change) {
+      out->success = true;
+      out->tracked = true;
+      out->detection_score = last_score;  // the detection this track descends from
+      Remember(*out, false);
+      ++frames_since_detection;
+      ++stats.tracked;
+      return true;
+    }
+    ++stats.lost;
+    return false;
+  }
+
+  // background_detection: hands this frame to the search thread if it is free. `out`
+  // holds the frame's tracked landmarks when `for_track`.
+  void AskSearch(const GrayView& frame, const Landmarks& out, bool for_track) {
+    if (!worker.Submit(frame, have_last_box ? &last_box : nullptr, ticket)) return;
+    ++stats.searches;
+    frames_since_search = 0;
+    search_for_track = for_track;
+    search_track = track_id;
+    if (for_track) {
+      // The last prediction was of this frame (tracked or restarted): its appearance.
+      std::copy(out.x_px, out.x_px + kPoints, search_x);
+      std::copy(out.y_px, out.y_px + kPoints, search_y);
+      search_have_features = !options.use_dlib_shape_predictor && !search_features.empty() &&
+                             Normalise(LastFeatures(), search_features.size(),
+                                       search_features.data());
+    }
+  }
+
+  // background_detection: a detection that agrees with the track. The references the fit
+  // check compares against (shape, appearance) and the box's relation to the landmarks
+  // become those of the searched frame, as if it had been detected there.
+  void Refresh(const FaceSearch& s) {
+    std::copy(search_x, search_x + kPoints, ref_x);
+    std::copy(search_y, search_y + kPoints, ref_y);
+    if (search_have_features) std::copy(search_features.begin(), search_features.end(), ref_features.begin());
+    have_ref_features = search_have_features;
+    const ShapeFrame f = FrameOf(search_x, search_y, kPoints);
+    if (f.scale > 0) {
+      box_w = s.box.width / f.scale;
+      box_h = s.box.height / f.scale;
+      box_dx = (s.box.left + 0.5f * s.box.width - f.cx) / f.scale;
+      box_dy = (s.box.top + 0.5f * s.box.height - f.cy) / f.scale;
+    }
+    frames_since_detection = frames_since_search;
+    last_score = s.score;
+  }
+
+  // One frame of Detect() with background_detection: reconcile a finished search, track,
+  // and ask for a search when the track is lost, doubtful or due; never detect here.
+  void TrackLive(const GrayView& frame, Landmarks* out) {
+    ++frames_since_search;
+    FaceSearch s;
+    if (worker.Poll(&s) && s.ticket == ticket) {
+      ++stats.detections;
+      if (s.near) ++stats.found_near;
+      if (!s.found) {
+        ++stats.search_misses;
+      } else if (tracking && search_for_track && search_track == track_id &&
+                 Iou(TrackedBox(), s.box) >= options.agree_iou) {
+        ++stats.refreshed;
+        Refresh(s);
+      } else {
+        // No track, or a box elsewhere: restart tracking from it, on this frame.
+        ++stats.restarts;
+        ++track_id;
+        ++ticket;
+        Predict(frame, s.box, out);
+        out->success = true;
+        out->tracked = false;
+        out->detection_score = s.score;
+        last_score = s.score;
+        Remember(*out, true);
+        last_box = s.box;
+        have_last_box = true;
+        // The box is of an older frame than these landmarks: the face moved in between,
+        // so the box's relation to them (the next tracked boxes) is off by that motion.
+        // A search of this very frame follows at once; when it agrees it refreshes the
+        // relation from one frame's box and landmarks.
+        AskSearch(frame, *out, true);
+        return;
+      }
+    }
+    if (tracking) {
+      const FaceBox box = TrackedBox();
+      if (TrackOnce(frame, box, out)) {
+        last_box = box;
+        have_last_box = true;
+        const bool doubtful =
+            (have_ref_features && last_correlation < options.doubtful_appearance_correlation) ||
+            last_error > options.doubtful_shape_error;
+        if (doubtful) ++stats.doubtful;
+        const bool due = options.redetect_every > 0 && frames_since_detection >= options.redetect_every;
+        if (due || (doubtful && frames_since_search >= options.min_search_interval)) {
+          AskSearch(frame, *out, true);
+        }
+        return;
+      }
+      // Lost: the next searches start near where it was.
+      last_box = box;
+      have_last_box = true;
+    }
+    NoFace(frame, out);
+    AskSearch(frame, *out, false);
+  }
+
   // One frame of Detect(): track, or detect (here or ahead) when tracking cannot serve it.
   void Track(const GrayView& frame, Landmarks* out) {
     const bool scheduled =
         options.redetect_every > 0 && frames_since_detection >= options.redetect_every;
     if (tracking && !scheduled) {
-      const FaceBox box = TrackedBox();
-      const float cx = box.left + 0.5f * box.width, cy = box.top + 0.5f * box.height;
-      // "Left the frame": the box centre is outside, or less than half the box is inside.
-      const float ix = std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
-                                          std::max(box.left, 0.0f));
-      const float iy = std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
-                                          std::max(box.top, 0.0f));
-      const bool inside = cx >= 0 && cy >= 0 && cx < frame.width && cy < frame.height &&
-                          ix * iy >= 0.5f * box.width * box.height;
-      if (!inside) {
-        ++stats.left_frame;
-      } else {
-        Predict(frame, box, out);
-        const ShapeFrame f = FrameOf(out->x_px, out->y_px, kPoints);
-        const float error = AlignedShapeError(ref_x, ref_y, out->x_px, out->y_px, kPoints);
-        const float scale_change = prev_scale > 0 ? std::fabs(f.scale / prev_scale - 1.0f) : 1.0f;
-        // Appearance: the pixels the last cascade level sampled (anchored to the landmarks)
-        // must still correlate with those at the last detection. The shape alone cannot
-        // tell: on a blank image the predictor still returns a plausible face.
-        bool looks_same = true;
-        if (have_ref_features) {
-          const size_t n = ref_features.size();
-          last_correlation = 0;
-          if (Normalise(LastFeatures(), n, cur_features.data())) {
-            double c = 0;
-            for (size_t i = 0; i < n; ++i) c += ref_features[i] * cur_features[i];
-            last_correlation = static_cast<float>(c);
-          }
-          looks_same = last_correlation >= options.lost_appearance_correlation;
-        }
-        if (looks_same && error <= options.lost_shape_error &&
-            scale_change <= options.lost_scale_change) {
-          out->success = true;
-          out->tracked = true;
-          out->detection_score = last_score;  // the detection this track descends from
-          Remember(*out, false);
-          ++frames_since_detection;
-          ++stats.tracked;
-          return;
-        }
-        ++stats.lost;
-      }
+      if (TrackOnce(frame, TrackedBox(), out)) return;
     }
     // Full detection: computed ahead on another thread when it was, else here. Both give
     // the same box and score (a detection depends on the pixels and the options only).
@@ -416,21 +565,7 @@ struct DlibLandmarkDetector::Impl {
       det.found = n > 0;
     }
     if (!det.found) {
-      ++stats.no_face;
-      tracking = false;
-      out->count = kPoints;
-      for (int i = 0; i < kPoints; ++i) {
-        out->x_px[i] = out->y_px[i] = std::numeric_limits<float>::quiet_NaN();
-        out->confidence[i] = 0.0f;
-      }
-      out->success = false;
-      out->tracked = false;
-      out->detection_score = 0;
-      out->box = FaceBox{};
-      out->image_width = frame.width;
-      out->image_height = frame.height;
-      out->frame = frame.frame;
-      out->time_s = frame.time_s;
+      NoFace(frame, out);
       return;
     }
     Predict(frame, det.box, out);
@@ -472,8 +607,14 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
       m.face.Init(max_width, max_height, m.options.detect_max_width, m.options.detect_threshold));
   m.ref_features.assign(m.LastFeatureCount(), 0.0f);
   m.cur_features.assign(m.LastFeatureCount(), 0.0f);
+  m.search_features.assign(m.LastFeatureCount(), 0.0f);
+  if (m.options.background_detection) {
+    MYOFACE_RETURN_IF_ERROR(m.worker.Init(max_width, max_height, m.options.detect_max_width,
+                                          m.options.detect_threshold));
+  }
   m.stats = DlibDetectorStats{};
   m.tracking = false;
+  m.have_last_box = false;
   m.ready = true;
   return Status::Ok();
 }
@@ -500,6 +641,10 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
   Impl& m = *impl_;
   MYOFACE_RETURN_IF_ERROR(m.CheckFrame(frame));
   ++m.stats.frames;
+  if (m.options.background_detection) {
+    m.TrackLive(frame, out);
+    return Status::Ok();
+  }
   m.Track(frame, out);
   if (m.ahead) {
     // The frame the next scheduled detection falls on, if the track holds: the check at
@@ -513,11 +658,22 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
   return Status::Ok();
 }
 
-void DlibLandmarkDetector::Reset() { impl_->tracking = false; }
+void DlibLandmarkDetector::Reset() {
+  impl_->tracking = false;
+  impl_->have_last_box = false;
+  ++impl_->ticket;  // a search in flight is of the old stream: its result is dropped
+}
+
+void DlibLandmarkDetector::WaitForSearch() {
+  if (impl_->options.background_detection) impl_->worker.WaitUntilDone();
+}
 
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
 
 double DlibLandmarkDetector::model_load_seconds() const { return impl_->model_load_s; }
+bool DlibLandmarkDetector::background_detection() const {
+  return impl_->options.background_detection;
+}
 
 float DlibLandmarkDetector::last_appearance_correlation() const { return impl_->last_correlation; }
 
@@ -526,6 +682,7 @@ void DlibLandmarkDetector::set_redetect_every(int frames) { impl_->options.redet
 void DlibLandmarkDetector::set_detect_threshold(double threshold) {
   impl_->options.detect_threshold = threshold;
   impl_->face.set_threshold(threshold);
+  impl_->worker.set_threshold(threshold);
 }
 
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead* ahead) { impl_->ahead = ahead; }

@@ -28,9 +28,11 @@ Status DlibLandmarkDetector::PredictInBox(const GrayView&, const FaceBox&, Landm
 }
 const DlibDetectorStats& DlibLandmarkDetector::stats() const { return impl_->stats; }
 double DlibLandmarkDetector::model_load_seconds() const { return 0; }
+bool DlibLandmarkDetector::background_detection() const { return false; }
 void DlibLandmarkDetector::set_detect_threshold(double) {}
 void DlibLandmarkDetector::set_redetect_every(int) {}
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead*) {}
+void DlibLandmarkDetector::WaitForSearch() {}
 float DlibLandmarkDetector::last_appearance_correlation() const { return 0.0f; }
 bool DlibSupportBuiltIn() { return false; }
 

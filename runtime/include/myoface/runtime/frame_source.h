@@ -39,6 +39,11 @@ class FrameSource {
     if (r == FrameResult::kFrame) *frame = view.frame;
     return r;
   }
+  /// True for a source whose frames happen whether or not they are read, and cannot be
+  /// read twice: a camera, a pipe. Nothing may make it wait (the dlib detector then runs
+  /// its detections on a thread of its own), and a frame's latency is measured from the
+  /// moment Next() returned it, not from the start of a Next() that was waiting for it.
+  virtual bool live() const { return false; }
   /// Frames the source had to drop (camera queue overrun), cumulative.
   virtual uint64_t dropped_frames() const { return 0; }
 };

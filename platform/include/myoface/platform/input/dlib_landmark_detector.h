@@ -13,6 +13,20 @@
 // DetectionAhead (set_detection_ahead(): the pipelined run computes scheduled detections
 // on another thread); it is used only for the exact frame it was computed on, so the
 // landmarks are the same either way.
+//
+// Live sources (background_detection): a camera or a pipe cannot wait for a detection
+// (21-25 ms here, 210-280 ms reported on a Pi 3), so Detect() never runs one. A search
+// (near the last face first, then the whole frame; face_search_worker.h) runs on a thread
+// of the detector's own, on a copy of the frame that asked for it, while tracking goes on;
+// at the next Detect() after it finished, its box is reconciled with the track: a box
+// that agrees with the track (IoU >= agree_iou) refreshes the track's references (box
+// geometry, shape, appearance, taken from the searched frame); one that disagrees, or any
+// box while there is no track, restarts tracking from it on that frame. Frames without a
+// track report no face until a search finds one. A search is asked for when the track is
+// lost (then on every frame the worker is free), when the fit check calls it doubtful
+// (appearance correlation below doubtful_appearance_correlation or shape error above
+// doubtful_shape_error, at most every min_search_interval frames), and at the latest
+// every redetect_every frames (the ceiling).
 #include <memory>
 #include <string>
 
@@ -55,6 +69,18 @@ struct DlibDetectorOptions {
   /// instead of myoface's allocation-free evaluation of the same model (sub-pixel points).
   /// For comparison and tests; costs a second copy of the model in memory.
   bool use_dlib_shape_predictor = false;
+  /// Live sources: detections on the detector's own thread, reconciled with the track (see
+  /// the file comment). Off: they run inside Detect() (files; identical results).
+  bool background_detection = false;
+  /// background_detection: a track this doubtful asks for a detection (it is still used).
+  float doubtful_appearance_correlation = 0.9f;
+  /// background_detection: ... or one whose aligned shape error is above this.
+  float doubtful_shape_error = 0.08f;
+  /// background_detection: doubtful tracks ask at most every this many frames.
+  int min_search_interval = 5;
+  /// background_detection: a detection agrees with the track when the boxes overlap by at
+  /// least this (intersection over union); else it restarts the track.
+  float agree_iou = 0.5f;
 };
 
 /// Counters since Init().
@@ -67,6 +93,13 @@ struct DlibDetectorStats {
   uint64_t lost = 0;             ///< Fit check failures (forced a re-detection).
   uint64_t left_frame = 0;       ///< Tracked box left the image (forced a re-detection).
   uint64_t no_face = 0;          ///< Frames without a face.
+  // background_detection only (detections then counts the searches that came back):
+  uint64_t searches = 0;         ///< Searches handed to the detector's thread.
+  uint64_t found_near = 0;       ///< ... that found the face near the last one.
+  uint64_t search_misses = 0;    ///< ... that found no face.
+  uint64_t refreshed = 0;        ///< ... whose box agreed with the track and refreshed it.
+  uint64_t restarts = 0;         ///< ... whose box restarted tracking.
+  uint64_t doubtful = 0;         ///< Tracked frames the fit check called doubtful.
 };
 
 /// See the file comment. Landmarks::detection_score is the HOG score of the detection; on
@@ -97,6 +130,8 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   /// Seconds the last Init() took to read and check the landmark model (HOG set-up not
   /// included).
   double model_load_seconds() const;
+  /// DlibDetectorOptions::background_detection, as constructed.
+  bool background_detection() const;
   /// Appearance correlation of the last tracked frame with the last detection (fit check).
   float last_appearance_correlation() const;
   /// Changes DlibDetectorOptions::redetect_every after Init().
@@ -106,6 +141,9 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   /// Takes full detections from `ahead` when it has them (null = always detect here).
   /// `ahead` must outlive its use; it is called from the thread that calls Detect().
   void set_detection_ahead(DetectionAhead* ahead);
+  /// background_detection: blocks until the search in flight (if any) has finished, so
+  /// that the next Detect() reconciles it. For tests that need a run to be deterministic.
+  void WaitForSearch();
 
  private:
   struct Impl;

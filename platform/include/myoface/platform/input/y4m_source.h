@@ -30,6 +30,8 @@ class Y4mSource final : public FrameSource {
   FrameResult Next(GrayView* view, Status* why) override;
   void Close() override;
   const char* Describe() const override;
+  /// "-" (standard input, a pipe) is live: it cannot be read twice.
+  bool live() const override { return path_ == "-"; }
 
   /// The stream header (valid after a successful Open()).
   const Y4mHeader& header() const { return header_; }
