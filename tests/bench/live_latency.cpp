@@ -10,6 +10,10 @@
 // Prints one table row per configuration and round: median / p99 / max capture -> packet
 // (ms), the median queue wait between the stages, the summed stage medians of a frame,
 // frames dropped by the camera, detections.
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -76,6 +80,21 @@ int RunOne(const Config& cfg, const Rig& rig, const std::vector<test::ClipFrame>
 
 }  // namespace
 
+// A bound UDP socket on 127.0.0.1:port that nobody reads: the datagrams are accepted (and
+// dropped when its buffer is full) instead of bouncing as "connection refused".
+int Sink(int port) {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    close(fd);
+    return -1;
+  }
+  return fd;
+}
+
 int main(int argc, char** argv) {
   long frames = 600;
   double fps = 30;
@@ -91,6 +110,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--model"))
       model = argv[i + 1];
   }
+  const int sinks[] = {Sink(39540), Sink(39541), Sink(39542)};
   std::size_t size = 0;
   const uint8_t* blob = DefaultRigBlob(&size);
   rigc::LoadedRig rig;
@@ -122,5 +142,7 @@ int main(int argc, char** argv) {
       "stages = sum of the landmark, solve, deform and sink medians; age = the camera's "
       "largest tick -> Next() delay; cam drop = frames the camera replaced unread; "
       "ring drop = frames the emit stage skipped; det = detections\n");
+  for (int fd : sinks)
+    if (fd >= 0) close(fd);
   return 0;
 }
