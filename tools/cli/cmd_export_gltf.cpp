@@ -1,6 +1,7 @@
 // `myoface export-gltf [--rig R] -o face.glb`: the rig (the built-in default rig unless
-// --rig) as glTF 2.0 with one morph target per muscle, named by muscle (see
-// tools/render/include/myoface/render/gltf_export.h for how rotations are linearised).
+// --rig) as glTF 2.0 with normals, a PBR material and morph targets named by muscle,
+// weight 1 = the muscle's far bound (see tools/render/include/myoface/render/gltf_export.h
+// for the rotations' power targets and the extras).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -29,15 +30,16 @@ int Run(const Options& o) {
     std::fprintf(stderr, "export-gltf: %s\n", st.message());
     return cli::kExitError;
   }
-  std::printf("wrote %s (%s): %u vertices, %d morph targets\n", o.output.c_str(),
-              binary ? "glb" : "gltf", loaded.rig()->num_vertices(), loaded.rig()->num_muscles());
+  std::printf("wrote %s (%s): %u vertices, %d muscles as morph targets (weight 1 = far bound)\n",
+              o.output.c_str(), binary ? "glb" : "gltf", loaded.rig()->num_vertices(),
+              loaded.rig()->num_muscles());
   return cli::kExitOk;
 }
 
 void Setup(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("export-gltf",
-                                 "Export a rig as glTF 2.0 with one morph target per muscle");
+  auto* cmd = app.add_subcommand(
+      "export-gltf", "Export a rig as glTF 2.0: normals, material, morph targets per muscle");
   myoface::cli::AddRigOption(cmd, &o->rig);
   cmd->add_option("-o,--output", o->output, "Output .glb (binary) or .gltf (JSON)")->required();
   cmd->callback([o, exit_code] { *exit_code = Run(*o); });
