@@ -9,6 +9,7 @@ add_library(myoface_solver
   src/identity_basis.cpp
   src/one_euro_filter.cpp
   src/person_calibration.cpp
+  src/eye_estimator.cpp
   src/contraction_solver.cpp
   src/solver_accuracy.cpp
 )

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <initializer_list>
 
 #include "myoface/platform/sinks/retarget.h"
 
@@ -51,6 +52,11 @@ std::size_t CsvRecordWriter::FormatHeader(char* buf, std::size_t cap) const {
   for (int i = 0; ok && i < kNumArkitShapes; ++i) {
     if (ArkitMapped(i)) ok = Put(buf, cap, &len, ",arkit_%s", kArkitShapeNames[i]);
   }
+  // Eyes (subject's left L, right R), as the myoface stream carries them: openness 0..1
+  // and gaze relative to the head in degrees (empty while gaze_valid is false).
+  for (const char* e : {"L", "R"}) {
+    ok = ok && Put(buf, cap, &len, ",eye_open_%s,gaze_yaw_%s,gaze_pitch_%s", e, e, e);
+  }
   ok = ok && Put(buf, cap, &len, "\n");
   return ok ? len : 0;
 }
@@ -74,6 +80,11 @@ std::size_t CsvRecordWriter::FormatRow(const FaceState& s, const float* arkit, c
   }
   for (int i = 0; ok && i < kNumArkitShapes; ++i) {
     if (ArkitMapped(i)) ok = PutFloat(buf, cap, &len, arkit != nullptr ? arkit[i] : NAN);
+  }
+  for (const EyeState* e : {&s.eye_left, &s.eye_right}) {
+    ok = ok && PutFloat(buf, cap, &len, e->openness);
+    ok = ok && PutFloat(buf, cap, &len, e->gaze_valid ? e->gaze_yaw_deg : NAN);
+    ok = ok && PutFloat(buf, cap, &len, e->gaze_valid ? e->gaze_pitch_deg : NAN);
   }
   ok = ok && Put(buf, cap, &len, "\n");
   return ok ? len : 0;

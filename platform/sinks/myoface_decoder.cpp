@@ -125,6 +125,10 @@ void MyofaceDatagram::ToFaceState(FaceState* s, const char (*expression_names)[k
   s->eye_closure_left = eyes_jaw[0];
   s->eye_closure_right = eyes_jaw[1];
   s->jaw_open = eyes_jaw[2];
+  if (has_eyes) {
+    s->eye_left = eyes[0];
+    s->eye_right = eyes[1];
+  }
 }
 
 bool MyofaceDecoder::names_complete() const {
@@ -241,6 +245,23 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
         return BAD("myoface: /myoface/arkit type tags \",%.60s\" are not %d floats", tags, schema::kArkitFloats);
       MYOFACE_RETURN_IF_ERROR(ReadFloats(it, schema::kArkitFloats, out->arkit, address));
       out->has_arkit = true;
+    } else if (std::strcmp(address, schema::kEyes) == 0) {
+      if (std::strcmp(tags, schema::kEyesTags) != 0) {
+        return BAD("myoface: /myoface/eyes type tags \",%.40s\" are not ,%s", tags, schema::kEyesTags);
+      }
+      for (EyeState& e : out->eyes) {
+        int32_t valid = 0;
+        e = EyeState();
+        MYOFACE_RETURN_IF_ERROR(ReadFloats(it, 1, &e.openness, address));
+        MYOFACE_RETURN_IF_ERROR(ReadInt(it, &valid, address));
+        MYOFACE_RETURN_IF_ERROR(ReadFloats(it, 1, &e.gaze_yaw_deg, address));
+        MYOFACE_RETURN_IF_ERROR(ReadFloats(it, 1, &e.gaze_pitch_deg, address));
+        if (valid != 0 && valid != 1) {
+          return BAD("myoface: /myoface/eyes gaze_valid %d is not 0 or 1", static_cast<int>(valid));
+        }
+        e.gaze_valid = valid == 1;
+      }
+      out->has_eyes = true;
     } else if (std::strcmp(address, schema::kMuscleNames) == 0) {
       MYOFACE_RETURN_IF_ERROR(DecodeNames(m, kMaxMuscles, muscle_names_, muscle_have_, &num_muscle_names_));
       out->has_names = true;

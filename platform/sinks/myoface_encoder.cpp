@@ -68,6 +68,13 @@ int CountNonFiniteMain(const FaceState& s) {
   chk(s.top_confidence);
   for (int i = 0; i < s.num_action_units; ++i) chk(s.au_intensity[i]);
   chk(s.eye_closure_left); chk(s.eye_closure_right); chk(s.jaw_open);
+  for (const EyeState* e : {&s.eye_left, &s.eye_right}) {
+    chk(e->openness);
+    if (e->gaze_valid) {
+      chk(e->gaze_yaw_deg);
+      chk(e->gaze_pitch_deg);
+    }
+  }
   return n;
 }
 
@@ -144,7 +151,7 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       }
     }
     // 2. The main bundle. Its worst case (64 muscles, 16 expressions, 32 AUs, a 47-byte
-    // label, the 52 ARKit values) is 1 328 bytes, under kSafeDatagramBytes: never split.
+    // label, the 52 ARKit values, the eyes) is 1 392 bytes, under kSafeDatagramBytes: never split.
     {
       OscWriter w(out->data[out->count], kSafeDatagramBytes);
       w.BeginBundle(tt);
@@ -175,6 +182,17 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       const ReceiverValues& rv = ReceiverValuesOf(frame, retarget_, &values_);
       w.BeginMessage(schema::kArkit);
       for (float v : rv.arkit) w.Float(v);
+      w.EndMessage();
+      // Eyes: openness and gaze per eye; a gaze that is not valid goes out as 0 with its
+      // flag 0. (The pupils' pixel positions would not fit under kSafeDatagramBytes: they
+      // are in the CSV record and the preview.) Before eyes_jaw, so a cut bundle loses state.
+      w.BeginMessage(schema::kEyes);
+      for (const EyeState* e : {&s.eye_left, &s.eye_right}) {
+        w.Float(Finite(e->openness, &bad));
+        w.Int32(e->gaze_valid ? 1 : 0);
+        w.Float(e->gaze_valid ? Finite(e->gaze_yaw_deg, &bad) : 0.0f);
+        w.Float(e->gaze_valid ? Finite(e->gaze_pitch_deg, &bad) : 0.0f);
+      }
       w.EndMessage();
       w.BeginMessage(schema::kEyesJaw);
       w.Float(Finite(s.eye_closure_left, &bad));

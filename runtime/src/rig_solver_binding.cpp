@@ -253,6 +253,16 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
       if (side != 'L' && model_.eye_close_muscle_right < 0) model_.eye_close_muscle_right = m;
     }
   }
+  // Pupils: named "pupil..." or at the MPEG-4 pupil FDPs 3.5 (left) / 3.6 (right).
+  for (int k = 0; k < L; ++k) {
+    const RigFeaturePoint& fp = rig.feature_point(k);
+    const bool left = std::strcmp(fp.fdp, "3.5") == 0, right = std::strcmp(fp.fdp, "3.6") == 0;
+    const bool named = std::strncmp(fp.name, "pupil", 5) == 0;
+    if (!left && !right && !named) continue;
+    const char side = left ? 'L' : right ? 'R' : SideOf(fp.name);
+    if (side == 'L' && model_.pupil_point_left < 0) model_.pupil_point_left = k;
+    if (side == 'R' && model_.pupil_point_right < 0) model_.pupil_point_right = k;
+  }
   for (int pass = 0; pass < 2 && model_.jaw_open_muscle < 0; ++pass)
     for (int m = 0; m < M && model_.jaw_open_muscle < 0; ++m) {
       const RigMuscle& mu = rig.muscle(m);

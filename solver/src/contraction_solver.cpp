@@ -13,6 +13,7 @@
 #include "auto_neutral.h"
 #include "expression_fit.h"
 #include "identity_basis.h"
+#include "myoface/solver/eye_estimator.h"
 #include "myoface/solver/one_euro_filter.h"
 #include "weak_perspective_pose.h"
 
@@ -124,6 +125,7 @@ struct ContractionSolver::Impl {
   float eq4_dir[kMaxMuscles * 2] = {};
 
   ExpressionFit expressions;
+  EyeEstimator eyes;  // openness and gaze per eye, after the pose (eye_estimator.h)
 
   // Identity modes (face shape) and their coefficients: solved on a cold frame with the
   // rig's neutral, held on the warm-started frames that follow; unused with a calibrated
@@ -386,7 +388,9 @@ struct ContractionSolver::Impl {
       // (warm-started from its answer) rather than in another Gauss-Newton iteration.
       bool crossed = false;
       for (int pass = 0; pass < kSidePasses; ++pass) {
-        stats.qp_iterations += qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations).iterations;
+        const BoxQp::Result qr = qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations);
+        stats.qp_iterations += qr.iterations;
+        stats.converged = stats.converged && qr.converged;
         crossed = false;
         if (!penalised) break;
         for (int m = 0; m < M; ++m) {
@@ -685,12 +689,35 @@ struct ContractionSolver::Impl {
   InvalidReason SolveFrame(const Landmarks& lm, bool use_prev) {
     const InvalidReason reason = Gather(lm);
     if (reason != InvalidReason::kNone) return reason;
-    const InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveLeastSquares(use_prev);
+    InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveLeastSquares(use_prev);
+    if (r == InvalidReason::kNone && use_prev && config.method != SolverMethod::kPaperEq4 && Jumped()) {
+      const SolverStats warm = stats;
+      r = SolveLeastSquares(false);
+      stats.iterations += warm.iterations;
+      stats.qp_iterations += warm.qp_iterations;
+      stats.converged = stats.converged && warm.converged;
+      stats.cold_resolve = true;
+    }
     if (r != InvalidReason::kNone) return r;
     residual_px = Residual();
     bool finite = Finite(residual_px) && Finite(pose.s) && pose.R.allFinite() && pose.t.allFinite();
     for (int m = 0; m < M; ++m) finite = finite && Finite(c_out[m]);
     return finite ? InvalidReason::kNone : InvalidReason::kSolverFailed;
+  }
+
+  // The warm-started answer (c_out, pose) against the previous frame's (SolverConfig::
+  // jump_tol). Warm-started, the temporal prior pulls towards prev_c and the sparsity
+  // prior is linearised there with the previous frame's noise level: right for a face that
+  // moves a little, biased for one that jumped (a blink closing in two frames, a new head
+  // pose), which the cold solve has no reason to be.
+  bool Jumped() const {
+    const float tol = config.jump_tol;
+    if (!(tol > 0.0f)) return false;
+    for (int m = 0; m < M; ++m) {
+      if (std::fabs(c_out[m] - prev_c[m]) > tol * range[m]) return true;
+    }
+    const Eigen::Quaternionf turn(pose.R * prev_pose.R.transpose());
+    return Eigen::AngleAxisf(turn).angle() > tol || std::fabs(pose.s - prev_pose.s) > tol * prev_pose.s;
   }
 
   static float Normalised(float c, float rest_value, float hi_value) {
@@ -837,6 +864,7 @@ Status ValidateConfig(const SolverConfig& c) {
   if (c.pose_iterations < 1 || c.pose_iterations > 50) return bad("pose_iterations", c.pose_iterations, "1..50");
   if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol)) return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
   if (!(c.warm_step_tol >= 0.0f) || !Finite(c.warm_step_tol)) return bad("warm_step_tol", c.warm_step_tol, "finite and >= 0");
+  if (!Finite(c.jump_tol)) return bad("jump_tol", c.jump_tol, "finite (<= 0: no jump check)");
   if (c.qp_max_iterations < 1 || c.qp_max_iterations > 100000) return bad("qp_max_iterations", c.qp_max_iterations, "1..100000");
   if (c.min_valid_landmarks < 4) return bad("min_valid_landmarks", c.min_valid_landmarks, ">= 4 (the pose needs 4 points)");
   if (!(c.min_face_size_px > 0.0f) || !Finite(c.min_face_size_px)) return bad("min_face_size_px", c.min_face_size_px, "> 0");
@@ -962,6 +990,7 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   s.g.resize(solver_detail::kMaxUnknowns);
   s.c.resize(solver_detail::kMaxUnknowns);
   s.expressions.Init(model, s.range, config.expression_intensity);
+  MYOFACE_RETURN_IF_ERROR(s.eyes.Init(model, config.eyes));
   s.ConfigureFilters();
   // Jacobian sparsity: an entry counts as structurally non-zero if it is non-zero at rest,
   // at either bound or half-way; kinds whose support does not depend on c (all of the
@@ -1044,6 +1073,7 @@ void ContractionSolver::Reset() {
   if (!impl_) return;
   impl_->ResetTemporal();
   impl_->ResetNeutral();
+  impl_->eyes.Reset();
 }
 
 Status ContractionSolver::SetCalibration(const PersonCalibration& cal) {
@@ -1275,6 +1305,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   st.num_muscles = s.M;
   for (int m = 0; m < s.M; ++m) st.contraction[m] = s.c_out[m];
   s.FillDerived(&st);
+  s.eyes.Update(lm, dt, &st);
   s.last_valid = st;
   s.last_valid_time = lm.time_s;
   s.has_last_valid = true;

@@ -75,7 +75,8 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
     landmarks->count = config.landmark_count;
     landmarks->success = true;
     landmarks->frame = static_cast<uint64_t>(d);
-    landmarks->time_s = d;
+    // Video: 30 fps, well within the solver's hold time, so each frame is warm-started.
+    landmarks->time_s = eval.video ? d / 30.0 : d;
     for (int i = 0; i < config.landmark_count; ++i) {
       landmarks->x_px[i] = NAN;
       landmarks->y_px[i] = NAN;
@@ -91,7 +92,7 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
       landmarks->y_px[li] = true_v[k] + eval.noise_px * noise(rng);
       landmarks->confidence[li] = 1.0f;
     }
-    solver->Reset();
+    if (!eval.video) solver->Reset();
     MYOFACE_RETURN_IF_ERROR(solver->Solve(*landmarks, state.get()));
     if (!state->valid) {
       ++r.invalid;

@@ -22,6 +22,9 @@ myoface_platform_test(test_image_source image_source_test.cpp frame_source_facto
 myoface_platform_test(test_landmark_files landmark_files_test.cpp)
 myoface_platform_test(test_camera_frame camera_frame_test.cpp frame_recycler_test.cpp camera_source_test.cpp)
 myoface_platform_test(test_dlib_detector dlib_detector_test.cpp)
+if(TARGET test_dlib_detector)
+  target_link_libraries(test_dlib_detector PRIVATE myoface_runtime)  # PupilLocator
+endif()
 
 if(MYOFACE_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench_input.cpp)
   add_executable(bench_input bench_input.cpp)

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 
@@ -11,6 +12,7 @@
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/image_source.h"
 #include "myoface/platform/input/y4m_source.h"
+#include "myoface/runtime/pupil_locator.h"
 #include "test_files.h"
 
 namespace myoface::platform {
@@ -73,6 +75,26 @@ DlibLandmarkDetector* DlibAstronaut::detector_ = nullptr;
 ImageSource* DlibAstronaut::image_ = nullptr;
 GrayView DlibAstronaut::photo_;
 Status DlibAstronaut::why_;
+
+TEST_F(DlibAstronaut, PupilsFromTheImageLandInsideTheIrises) {
+  // Her irises read by eye off a 12x crop with a 2 px grid (finer than the reading
+  // above): centres (246, 102.5) (the subject's left eye, image right) and (203.7, 100.5),
+  // radius ~3.5 px. A pupil found within that circle is inside the iris.
+  constexpr float kIrisX[2] = {246.0f, 203.7f}, kIrisY[2] = {102.5f, 100.5f};
+  constexpr float kIrisRadius = 3.5f;
+  Landmarks lm;
+  ASSERT_TRUE(detector_->Detect(photo_, &lm).ok());
+  ASSERT_TRUE(lm.success);
+  PupilLocator locator;
+  locator.Locate(photo_, &lm);
+  for (int e = 0; e < 2; ++e) {
+    ASSERT_TRUE(lm.pupil_found[e]) << "eye " << e;
+    const float d = std::hypot(lm.pupil_x_px[e] - kIrisX[e], lm.pupil_y_px[e] - kIrisY[e]);
+    std::printf("pupil %d at (%.1f, %.1f), %.1f px from the labelled centre\n", e, lm.pupil_x_px[e],
+                lm.pupil_y_px[e], d);
+    EXPECT_LT(d, kIrisRadius) << "eye " << e;
+  }
+}
 
 TEST_F(DlibAstronaut, PrimaryFaceIsHerFaceChosenByScore) {
   Landmarks lm;

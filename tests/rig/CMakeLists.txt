@@ -12,3 +12,8 @@ if(TARGET myoface)
   target_compile_definitions(test_cli_render PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
   add_dependencies(test_cli_render myoface)
 endif()
+# Eyes and gaze on rendered faces (renderer + runtime's PupilLocator + the solver's eyes).
+if(TARGET myoface_render AND TARGET myoface_default_rig)
+  myoface_add_test(test_eye_gaze eye_gaze_test.cpp
+                   LIBS myoface_render myoface_default_rig myoface_test_alloc LABELS unit)
+endif()

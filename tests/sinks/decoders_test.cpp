@@ -207,6 +207,46 @@ TEST(VmcDecoder, RejectsWrongTypeTagsAndGarbage) {
   EXPECT_FALSE(DecodeVmc(junk, sizeof junk, d.get()).ok());
 }
 
+TEST(MyofaceDecoder, EyesRoundTripAndAnInvalidGazeGoesOutAsZero) {
+  test::TestRig rig;
+  auto batch = std::make_unique<DatagramBatch>();
+  FaceState s = test::MakeState(rig, 1);
+  s.eye_left.openness = 0.8f;
+  s.eye_left.pupil_found = true;
+  s.eye_left.pupil_x_px = 310.5f;
+  s.eye_left.pupil_y_px = 200.25f;
+  s.eye_left.gaze_valid = true;
+  s.eye_left.gaze_yaw_deg = 12.5f;
+  s.eye_left.gaze_pitch_deg = -4.0f;
+  s.eye_right.openness = 0.1f;
+  s.eye_right.gaze_valid = false;
+  s.eye_right.gaze_yaw_deg = NAN;  // not valid: sent as 0, so not a sanitised value
+  MyofaceEncoder me;
+  ASSERT_TRUE(me.Init(rig.names(), EncoderOptions()).ok());
+  ASSERT_TRUE(me.Encode({&s, nullptr, nullptr, 0}, batch.get()).ok());
+  MyofaceDecoder dec;
+  auto md = std::make_unique<MyofaceDatagram>();
+  int states = 0;
+  for (int i = 0; i < batch->count; ++i) {
+    ASSERT_TRUE(dec.Decode(batch->data[i], batch->size[i], md.get()).ok());
+    if (!md->has_state) continue;
+    ++states;
+    ASSERT_TRUE(md->has_eyes);
+    EXPECT_EQ(md->flags & schema::kFlagSanitised, 0);
+    const EyeState& l = md->eyes[0];
+    EXPECT_FLOAT_EQ(l.openness, 0.8f);
+    EXPECT_FALSE(l.pupil_found) << "pupil pixels are not streamed";
+    EXPECT_TRUE(l.gaze_valid);
+    EXPECT_FLOAT_EQ(l.gaze_yaw_deg, 12.5f);
+    EXPECT_FLOAT_EQ(l.gaze_pitch_deg, -4.0f);
+    const EyeState& r = md->eyes[1];
+    EXPECT_FLOAT_EQ(r.openness, 0.1f);
+    EXPECT_FALSE(r.gaze_valid);
+    EXPECT_EQ(r.gaze_yaw_deg, 0.0f);
+  }
+  EXPECT_EQ(states, 1);
+}
+
 /// Valid datagrams of the three protocols, for truncation and mutation.
 struct Corpus {
   std::vector<Bytes> myoface, vmc, osf;

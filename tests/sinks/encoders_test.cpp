@@ -185,8 +185,9 @@ TEST(MyofaceEncoder, WorstCaseSizesSplitUnderTheMtu) {
     landmark_points += d->has_landmarks ? d->landmark_n : 0;
     states += d->has_state ? 1 : 0;
     if (d->has_state) {
-      EXPECT_EQ(batch->size[i], 1328u) << "the documented worst-case main bundle";
+      EXPECT_EQ(batch->size[i], 1392u) << "the documented worst-case main bundle";
       EXPECT_TRUE(d->has_arkit);
+      EXPECT_TRUE(d->has_eyes);
     }
   }
   EXPECT_EQ(states, 1);

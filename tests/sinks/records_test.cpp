@@ -83,11 +83,13 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
   const std::vector<std::string> h = Split(lines[0], ',');
   const size_t columns = h.size();
   // The ARKit shapes the retargeting maps: 52 less the 13 without any source.
-  ASSERT_EQ(columns, 9u + 5 + 9 + 8 + 39);
+  ASSERT_EQ(columns, 9u + 5 + 9 + 8 + 39 + 6);
   EXPECT_EQ(h[31], "arkit_eyeBlinkLeft");
-  EXPECT_EQ(h[columns - 1], "arkit_noseSneerRight");
+  EXPECT_EQ(h[columns - 7], "arkit_noseSneerRight");
+  EXPECT_EQ(h[columns - 6], "eye_open_L");
+  EXPECT_EQ(h[columns - 1], "gaze_pitch_R");
   int jaw_open = -1;
-  for (size_t i = 31; i < columns; ++i) {
+  for (size_t i = 31; i < columns - 6; ++i) {
     EXPECT_NE(h[i], "arkit_tongueOut") << "not estimated: no column";
     EXPECT_NE(h[i], "arkit_mouthClose") << "not estimated: no column";
     if (h[i] == "arkit_jawOpen") jaw_open = static_cast<int>(i);
@@ -108,6 +110,10 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
     for (int i = 0; i < 5; ++i) EXPECT_NEAR(std::stod(c[9 + i]), s.contraction[i], 1e-6);
     EXPECT_NEAR(std::stod(c[14 + 1]), 0.625, 1e-7);  // expr_happiness
     for (int i = 0; i < 8; ++i) EXPECT_NEAR(std::stod(c[23 + i]), s.au_intensity[i], 1e-6);
+    // Eyes: openness, then the gaze cells empty while gaze_valid is false.
+    EXPECT_NEAR(std::stod(c[columns - 6]), s.eye_left.openness, 1e-6);
+    EXPECT_EQ(c[columns - 5], "");
+    EXPECT_EQ(c[columns - 4], "");
   }
   std::vector<std::string> last = Split(lines[4], ',');
   EXPECT_EQ(last[5], "") << "a non-finite value is an empty cell";

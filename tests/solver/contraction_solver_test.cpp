@@ -284,6 +284,7 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
   for (int m = 0; m < kM && two_sided < 0; ++m) two_sided = lo[m] < 0.0f && hi[m] > 0.0f ? m : -1;
   ASSERT_GE(two_sided, 0) << "the synthetic face has no two-sided muscle";
   double worst_c = 0, worst_deg = 0, iters_a = 0, iters_b = 0;
+  int cold_resolves = 0;
   constexpr int kFrames = 300;
   for (int f = 0; f < kFrames; ++f) {
     const float t = f / 30.0f;
@@ -306,6 +307,8 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
     if (f == 0) continue;
     iters_a += a.last_stats().iterations;
     iters_b += b.last_stats().iterations;
+    cold_resolves += a.last_stats().cold_resolve ? 1 : 0;
+    EXPECT_TRUE(a.last_stats().converged) << "frame " << f;
     for (int m = 0; m < kM; ++m) {
       worst_c = std::max(worst_c, std::fabs(static_cast<double>(st_->contraction[m] - sb->contraction[m])) / (hi[m] - lo[m]));
     }
@@ -320,6 +323,8 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
   // to convergence needs two or more.
   EXPECT_LT(iters_a / (kFrames - 1), 1.3);
   EXPECT_GT(iters_b / (kFrames - 1), 1.8);
+  // Smooth motion is no jump: the warm start is kept on every frame (SolverConfig::jump_tol).
+  EXPECT_EQ(cold_resolves, 0);
 }
 
 TEST_F(SolverTest, OneEuroSmoothingReducesJitterAndCanBeOff) {

@@ -41,14 +41,17 @@ class DefaultRigAccuracy : public ::testing::Test {
     ASSERT_TRUE(sb.ok()) << sb.message();
   }
 
-  AccuracyResult Eval(SolverMethod method, float noise, bool frontal, int draws) {
+  AccuracyResult Eval(SolverMethod method, float noise, bool frontal, int draws, bool video = false,
+                      float jump_tol = SolverConfig().jump_tol) {
     SolverConfig config;
     config.method = method;
+    config.jump_tol = jump_tol;
     AccuracyEvalConfig eval;
     eval.draws = draws;
     eval.seed = 2026;
     eval.noise_px = noise;
     eval.frontal = frontal;
+    eval.video = video;
     AccuracyResult r;
     const Status st = EvaluateSolverAccuracy(binding_->model(), config, eval, &r);
     EXPECT_TRUE(st.ok()) << st.message();
@@ -186,6 +189,22 @@ TEST_F(StrangerVideo, CalibrationTakesPrecedenceOverTheAutomaticNeutral) {
   EXPECT_EQ(st.neutral_source, NeutralSource::kCalibrated);
   EXPECT_FLOAT_EQ(st.neutral_confidence, 1.0f);
   EXPECT_EQ(st.top_expression, -1);
+}
+
+TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {
+  // Every frame a new random expression and head pose 1/30 s after the last (issue 15's
+  // worst case): warm-started from the previous frame, its temporal prior and the sparsity
+  // prior's weights pull towards the old face. The jump check solves such frames again
+  // cold, so video must be within 0.3 % of range of the cold solves; without the check
+  // (jump_tol 0) it is not, which shows these frames do jump.
+  for (float noise : {0.0f, 1.0f}) {
+    const AccuracyResult cold = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100);
+    const AccuracyResult video = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true);
+    const AccuracyResult unchecked = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, 0.0f);
+    EXPECT_EQ(video.invalid, 0);
+    EXPECT_LE(video.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;
+    EXPECT_GT(unchecked.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;
+  }
 }
 
 }  // namespace

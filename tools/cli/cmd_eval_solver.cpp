@@ -30,6 +30,8 @@ struct Options {
   float eps = -1.0f;
   int alternations = 0;
   bool per_muscle = false;
+  bool video = false;
+  float jump_tol = -1.0f;
 };
 
 bool ParseNoise(const std::string& spec, std::vector<float>* out) {
@@ -78,8 +80,10 @@ int Run(const Options& o) {
   std::printf("rig \"%s\" (%s): %d muscles, %d feature points (%d mapped to landmarks)\n",
               rig.name(), loaded.origin().c_str(), model.num_muscles, model.num_points, mapped);
   std::printf("%d draws per row, seed %u, face %.0f px wide, muscle active with p = %.2f, "
-              "poses: frontal, or yaw +-30 pitch +-20 roll +-15 deg\n\n",
-              o.draws, o.seed, static_cast<double>(o.face_width), static_cast<double>(o.active));
+              "poses: frontal, or yaw +-30 pitch +-20 roll +-15 deg; %s\n\n",
+              o.draws, o.seed, static_cast<double>(o.face_width), static_cast<double>(o.active),
+              o.video ? "video: each draw warm-started from the one before"
+                      : "each draw solved cold");
   std::printf("%-6s %-5s %-8s %10s %10s %10s %10s %10s %8s\n", "method", "sigma", "pose",
               "MAE %rng", "max %rng", "pose deg", "pose max", "reproj px", "invalid");
   const SolverMethod methods[2] = {SolverMethod::kBoundedLeastSquares, SolverMethod::kPaperEq4};
@@ -93,6 +97,7 @@ int Run(const Options& o) {
         if (o.sparsity >= 0.0f) config.sparsity = o.sparsity;
         if (o.eps >= 0.0f) config.reweight_eps = o.eps;
         if (o.alternations > 0) config.alternations = o.alternations;
+        if (o.jump_tol >= 0.0f) config.jump_tol = o.jump_tol;
         AccuracyEvalConfig eval;
         eval.draws = o.draws;
         eval.seed = o.seed;
@@ -100,6 +105,7 @@ int Run(const Options& o) {
         eval.frontal = posed == 0;
         eval.face_width_px = o.face_width;
         eval.active_probability = o.active;
+        eval.video = o.video;
         AccuracyResult r;
         st = EvaluateSolverAccuracy(model, config, eval, &r);
         if (!st.ok()) {
@@ -143,6 +149,10 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--sparsity", opts->sparsity, "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
   cmd->add_option("--eps", opts->eps, "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
   cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
+  cmd->add_flag("--video", opts->video,
+                "Draws as consecutive 30 fps frames, each warm-started from the one before");
+  cmd->add_option("--jump-tol", opts->jump_tol,
+                  "Override SolverConfig::jump_tol (0 = a warm start is never re-solved cold)");
   cmd->add_option("--alternations", opts->alternations, "Override the iteration count");
   cmd->callback([opts, exit_code] { *exit_code = Run(*opts); });
 }

@@ -1,5 +1,5 @@
 // `myoface render [--rig R] [--expression NAME] [--contractions name=value,...]
-//  [--yaw DEG] [--pitch DEG] [--wireframe] [--muscles] [--landmarks] [--size PX]
+//  [--yaw DEG] [--pitch DEG] [--gaze-yaw DEG] [--gaze-pitch DEG] [--wireframe] [--muscles] [--landmarks] [--size PX]
 //  [--contact-sheet [--expressions a,b,...]] -o out.png`: draws a rig (the built-in
 // default rig unless --rig) with the software rasteriser in tools/render.
 #include <cmath>
@@ -18,6 +18,7 @@ namespace {
 struct Options {
   std::string rig, expression, contractions, output, expressions;
   double yaw = 0, pitch = 0;
+  double gaze_yaw = 0, gaze_pitch = 0;
   int size = 512;
   bool wireframe = false, muscles = false, landmarks = false, sheet = false;
 };
@@ -47,6 +48,8 @@ int Run(const Options& o) {
   ro.width = ro.height = o.size;
   ro.yaw_deg = o.yaw;
   ro.pitch_deg = o.pitch;
+  ro.gaze_yaw_deg = o.gaze_yaw;
+  ro.gaze_pitch_deg = o.gaze_pitch;
   ro.wireframe = o.wireframe;
   ro.muscles = o.muscles;
   ro.feature_points = o.landmarks;
@@ -92,6 +95,11 @@ void Setup(CLI::App& app, int* exit_code) {
                   "Pose: name=value,... (applied on top of --expression)");
   cmd->add_option("--yaw", o->yaw, "Head turn in degrees (positive: face turns to its left)");
   cmd->add_option("--pitch", o->pitch, "Head tilt in degrees (positive: up)");
+  cmd->add_option("--gaze-yaw", o->gaze_yaw,
+                  "Eyes turned in degrees, relative to the head (positive: to the subject's left)")
+      ->check(CLI::Range(-60.0, 60.0));
+  cmd->add_option("--gaze-pitch", o->gaze_pitch, "Eyes turned in degrees (positive: up)")
+      ->check(CLI::Range(-60.0, 60.0));
   cmd->add_option("--size", o->size, "Image (or contact-sheet tile) size in pixels")
       ->check(CLI::Range(32, 4096))
       ->capture_default_str();

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <initializer_list>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -97,6 +98,13 @@ Status PreviewWriter::Write(const GrayView* image, const Landmarks& lm, const Fa
       if (x >= kPanel) continue;
       Dot(canvas_.rgb.data(), W, H, x, y, 3, lm.tracked ? 40 : 255, 255, lm.tracked ? 40 : 0);
     }
+    // Pupils found in the image: red, larger than a landmark.
+    for (const EyeState* e : {&state.eye_left, &state.eye_right}) {
+      if (!e->pupil_found) continue;
+      const int x = static_cast<int>((e->pupil_x_px - x0) * scale);
+      const int y = static_cast<int>((e->pupil_y_px - y0) * scale);
+      if (x >= 0 && x < kPanel) Dot(canvas_.rgb.data(), W, H, x, y, 5, 255, 30, 30);
+    }
   }
   // Right panel: the deformed rig, rendered frontal with the solved head rotation.
   // (The renderer poses the rig itself from the contractions; it allocates, which is
@@ -107,6 +115,19 @@ Status PreviewWriter::Write(const GrayView* image, const Landmarks& lm, const Fa
   ro.height = kPanel;
   ro.yaw_deg = state.pose.yaw_deg;
   ro.pitch_deg = state.pose.pitch_deg;
+  // The rig's eyes look where the person's do (both eyes share one turn: their mean).
+  const EyeState* eyes[2] = {&state.eye_left, &state.eye_right};
+  int gazing = 0;
+  for (const EyeState* e : eyes) {
+    if (!e->gaze_valid) continue;
+    ro.gaze_yaw_deg += e->gaze_yaw_deg;
+    ro.gaze_pitch_deg += e->gaze_pitch_deg;
+    ++gazing;
+  }
+  if (gazing > 0) {
+    ro.gaze_yaw_deg /= gazing;
+    ro.gaze_pitch_deg /= gazing;
+  }
   Status rs = render::RenderRig(*rig_, state.contraction, ro, &render_);
   if (!rs.ok()) return rs;
   for (int y = 0; y < kPanel; ++y)

@@ -369,6 +369,8 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
     Log("frame %llu: landmarks: %s", static_cast<unsigned long long>(view->frame), st.message());
     lm->success = false;
   }
+  // Eyes: the pupil centres in this image, in the eye regions the landmarks give.
+  pupils_.Locate(*view, lm);
   lm->frame = view->frame;
   lm->time_s = view->time_s;
   return Step::kFrame;

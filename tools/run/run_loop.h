@@ -22,6 +22,7 @@
 #include "myoface/runtime/deformer.h"
 #include "myoface/runtime/frame_source.h"
 #include "myoface/runtime/landmark_detector.h"
+#include "myoface/runtime/pupil_locator.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/platform/sinks/retarget.h"
 #include "myoface/runtime/rig_solver_binding.h"
@@ -148,6 +149,9 @@ class RunLoop {
   const Rig* rig_ = nullptr;
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<LandmarkDetector> detector_;
+  // Pupils from the frame the landmarks came from, right after Detect (the image is only
+  // valid until the next read; the pupils travel in Landmarks from there).
+  PupilLocator pupils_;
   platform::DlibLandmarkDetector* dlib_ = nullptr;  // detector_, when it is the dlib one
   class LandmarkFeed;  // --landmarks: frames from a file, no image
   std::unique_ptr<LandmarkFeed> feed_;

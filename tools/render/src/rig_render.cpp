@@ -55,6 +55,45 @@ Status Pose(const Rig& rig, const float* c, std::vector<float>* xyz) {
   return deformer.Deform(c, xyz->data());
 }
 
+// Turns each eyeball (a separate component holding a pupil feature point) about its
+// centre: the gaze g = Ry(yaw) Rx(-pitch) (0, 0, 1) = (sin yaw cos pitch, sin pitch,
+// cos yaw cos pitch) in model axes. The centre is one radius (half the component's width)
+// behind the pupil point, which is the eyeball's front pole at rest.
+void TurnEyes(const Rig& rig, double yaw_deg, double pitch_deg, std::vector<float>* xyz) {
+  if (yaw_deg == 0.0 && pitch_deg == 0.0) return;
+  const uint32_t nv = rig.num_vertices();
+  const std::vector<uint32_t> comp = Components(rig);
+  const float* x0 = rig.neutral_xyz();
+  const double a = yaw_deg * 3.14159265358979 / 180.0, b = -pitch_deg * 3.14159265358979 / 180.0;
+  const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+  // Ry(a) * Rx(b), row-major.
+  const double R[9] = {ca, sa * sb, sa * cb, 0, cb, -sb, -sa, ca * sb, ca * cb};
+  for (int k = 0; k < rig.num_feature_points(); ++k) {
+    const RigFeaturePoint& f = rig.feature_point(k);
+    if (!IsPupil(f)) continue;
+    const uint32_t id = comp[f.vertex];
+    float lo = 1e30f, hi = -1e30f;
+    uint32_t members = 0;
+    for (uint32_t v = 0; v < nv; ++v) {
+      if (comp[v] != id) continue;
+      lo = std::min(lo, x0[3 * v]);
+      hi = std::max(hi, x0[3 * v]);
+      ++members;
+    }
+    if (members * 2 > nv) continue;  // the pupil point is on the face itself: no eyeball
+    const float* p = &(*xyz)[3 * f.vertex];
+    const double c[3] = {p[0], p[1], p[2] - 0.5 * (hi - lo)};
+    for (uint32_t v = 0; v < nv; ++v) {
+      if (comp[v] != id) continue;
+      float* q = &(*xyz)[3 * v];
+      const double d[3] = {q[0] - c[0], q[1] - c[1], q[2] - c[2]};
+      for (int r = 0; r < 3; ++r) {
+        q[r] = static_cast<float>(c[r] + R[3 * r] * d[0] + R[3 * r + 1] * d[1] + R[3 * r + 2] * d[2]);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<float> RigVertexColors(const Rig& rig) {
@@ -126,6 +165,7 @@ Status RenderRig(const Rig& rig, const float* c, const RigRenderOptions& opt, Rg
   }
   std::vector<float> xyz;
   MYOFACE_RETURN_IF_ERROR(Pose(rig, c, &xyz));
+  TurnEyes(rig, opt.gaze_yaw_deg, opt.gaze_pitch_deg, &xyz);
   const View view = FitView(rig.neutral_xyz(), rig.num_vertices(), opt.width, opt.height,
                             opt.yaw_deg, opt.pitch_deg, opt.fill);
   const std::vector<float> colors = RigVertexColors(rig);

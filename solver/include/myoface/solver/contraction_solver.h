@@ -18,6 +18,12 @@ namespace myoface {
 struct SolverStats {
   int iterations = 0;     ///< Gauss-Newton / alternation iterations run.
   int qp_iterations = 0;  ///< Active-set iterations summed over them.
+  /// Every bounded solve of the frame reached its KKT point (BoxQp converged); false: at
+  /// least one stopped at qp_max_iterations with a clamped, feasible but not optimal answer.
+  bool converged = true;
+  /// The frame was warm-started, its answer had jumped from the previous frame's by more
+  /// than SolverConfig::jump_tol, and it was solved again cold (iterations include both).
+  bool cold_resolve = false;
 };
 
 /// Share of a person's frames EstimateNeutral takes as their neutral: the least

@@ -24,6 +24,11 @@ struct Landmarks {
   FaceBox box;                        ///< Box the landmarks were predicted in.
   int image_width = 0;                ///< Size of the image the points refer to.
   int image_height = 0;
+  /// Pupil centres found in the image (PupilLocator), [0] the subject's left eye (iBUG
+  /// 42-47), [1] the right (36-41). Not found, or no image (a landmarks file): false.
+  bool pupil_found[2] = {};
+  float pupil_x_px[2] = {};
+  float pupil_y_px[2] = {};
   uint64_t frame = 0;                 ///< Frame number from the source.
   double time_s = 0;                  ///< Capture time in seconds (source clock).
 };

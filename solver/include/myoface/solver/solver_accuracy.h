@@ -26,6 +26,10 @@ struct AccuracyEvalConfig {
   /// Probability that a muscle is active in a draw (sparse, like real expressions); an
   /// active muscle gets a uniform value between its rest and its far bound.
   float active_probability = 0.25f;
+  /// false: each draw is solved on its own (the solver is reset: a cold solve). true: the
+  /// draws are consecutive video frames 1/30 s apart, each warm-started from the one
+  /// before, so every frame is a jump in expression and pose (the worst case of video).
+  bool video = false;
 };
 
 /// Averages over the draws.
@@ -46,8 +50,8 @@ struct AccuracyResult {
   int muscle_active_draws[kMaxMuscles] = {};
 };
 
-/// Runs the evaluation. `solver_config.smoothing` is turned off (draws are independent
-/// frames) and the solver is reset before each draw.
+/// Runs the evaluation. `solver_config.smoothing` is turned off (it would lag the jumps
+/// the draws make) and, unless `eval.video`, the solver is reset before each draw.
 Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solver_config,
                               const AccuracyEvalConfig& eval, AccuracyResult* result);
 

@@ -28,6 +28,27 @@ struct SmoothingConfig {
   float d_cutoff_hz = 1.0f;     ///< Cutoff of the derivative estimate.
 };
 
+/// Tunables of the eye estimate.
+struct EyeConfig {
+  /// Below this openness the lid covers the pupil: no gaze (gaze_valid false).
+  float gaze_min_openness = 0.3f;
+  /// Auto-ranging of the open-eye aperture: it follows a rise with this time constant and
+  /// a fall with the slow one (after the first warm_up_s of frames, with the fast one), so
+  /// it settles on the person's usual open aperture (~ its 90th percentile) and a blink or
+  /// a squint held for seconds barely moves it.
+  float open_rise_s = 0.5f;
+  float open_fall_s = 30.0f;
+  float open_fall_warm_up_s = 1.5f;
+  float warm_up_s = 5.0f;
+  /// The closed aperture as a fraction of the open one until a lower one is seen; the
+  /// closed level then follows the lowest apertures (falls at once, rises back slowly).
+  float closed_fraction = 0.2f;
+  float closed_rise_s = 60.0f;
+  /// Eyeball radius as a fraction of the eye's corner-to-corner width, used when the
+  /// model's pupil point gives none (the default rig: 13 / 26; a human eye ~12 / 28 mm).
+  float eyeball_radius_of_width = 0.5f;
+};
+
 /// Solver tunables.
 struct SolverConfig {
   SolverMethod method = SolverMethod::kBoundedLeastSquares;
@@ -92,6 +113,12 @@ struct SolverConfig {
   /// of its range: the error left is of the order of the square of those. 0: always
   /// iterate to convergence_tol. docs/solver.md has the measured effect.
   float warm_step_tol = 0.02f;
+  /// A warm-started frame whose answer moved some contraction by more than this fraction
+  /// of its range from the previous frame's, turned the head by more than this (radians)
+  /// or rescaled it by more than this fraction was a jump: the previous frame was a poor
+  /// start (its temporal prior and the sparsity prior's weights pull towards the old face),
+  /// so the frame is solved again cold and the cold answer is used. <= 0: never.
+  float jump_tol = 0.2f;
   /// Gauss-Newton iterations of the pose step in each alternation.
   int pose_iterations = 3;
   /// Iteration cap of the bounded least-squares (active-set) solve.
@@ -111,6 +138,7 @@ struct SolverConfig {
   float min_gain = 0.25f;
   float max_gain = 4.0f;
   SmoothingConfig smoothing;
+  EyeConfig eyes;
 };
 
 }  // namespace myoface

@@ -51,6 +51,11 @@ struct SolverModel {
   int eye_close_muscle_left = -1;
   int eye_close_muscle_right = -1;
   int jaw_open_muscle = -1;
+
+  /// Feature points at the front pole of the left / right eyeball (the pupil at rest,
+  /// looking straight ahead), or -1 when the rig has none; the eye model of gaze.
+  int pupil_point_left = -1;
+  int pupil_point_right = -1;
 };
 
 }  // namespace myoface

@@ -39,6 +39,10 @@ struct MyofaceDatagram {
   /// /myoface/arkit was in the main bundle (senders before it did not send one).
   bool has_arkit = false;
   float arkit[schema::kArkitFloats] = {};
+  /// /myoface/eyes (optional: senders before it lack it): [0] left, [1] right; the
+  /// pupil's image position is not streamed (pupil_found stays false).
+  bool has_eyes = false;
+  EyeState eyes[2];
   /// A names chunk was in this datagram.
   bool has_names = false;
   /// A landmark chunk: points [landmark_first, landmark_first + landmark_n) of landmark_total.

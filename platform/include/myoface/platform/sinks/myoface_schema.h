@@ -14,6 +14,7 @@ constexpr const char* kEyesJaw = "/myoface/eyes_jaw";        ///< ,fff
 constexpr const char* kArkit = "/myoface/arkit";             ///< ,f*52 (retarget.h order)
 /// Floats in /myoface/arkit: ARKit's 52 blend shapes (ArkitShape order).
 constexpr int kArkitFloats = 52;
+constexpr const char* kEyes = "/myoface/eyes";               ///< ,(fiff)*2
 constexpr const char* kMuscleNames = "/myoface/muscle_names";          ///< ,ii s*n
 constexpr const char* kExpressionNames = "/myoface/expression_names";  ///< ,ii s*n
 constexpr const char* kLandmarks = "/myoface/landmarks";     ///< ,ii (fff)*n
@@ -30,5 +31,9 @@ enum FrameFlag : int32_t {
 /// Number of floats in /myoface/pose: yaw, pitch, roll (deg), tx, ty (px), scale
 /// (px per model unit), qw, qx, qy, qz, residual (px).
 constexpr int kPoseFloats = 11;
+
+/// /myoface/eyes type tags: per eye (subject's left, then right) openness, gaze_valid,
+/// gaze yaw, pitch (deg).
+constexpr const char* kEyesTags = "fifffiff";
 
 }  // namespace myoface::sinks::schema

@@ -20,6 +20,10 @@ struct RigRenderOptions {
   double yaw_deg = 0;         ///< Head turn (positive: the face turns to its left).
   double pitch_deg = 0;       ///< Head tilt (positive: up).
   double fill = 0.9;          ///< Fraction of the image the neutral mesh spans.
+  /// Both eyeballs turned about their centres, relative to the head: yaw positive to the
+  /// subject's left, pitch positive up (the FaceState gaze convention).
+  double gaze_yaw_deg = 0;
+  double gaze_pitch_deg = 0;
   bool wireframe = false;     ///< Draw visible triangle edges.
   bool muscles = false;       ///< Draw each muscle (linear: attachment -> insertion line).
   bool feature_points = false;///< Draw the feature points (rigid ones blue, others green).
