@@ -42,10 +42,11 @@ class DefaultRigAccuracy : public ::testing::Test {
   }
 
   AccuracyResult Eval(SolverMethod method, float noise, bool frontal, int draws, bool video = false,
-                      float jump_tol = SolverConfig().jump_tol) {
+                      float jump_tol = SolverConfig().jump_tol, bool auto_neutral = true) {
     SolverConfig config;
     config.method = method;
     config.jump_tol = jump_tol;
+    config.auto_neutral = auto_neutral;
     AccuracyEvalConfig eval;
     eval.draws = draws;
     eval.seed = 2026;
@@ -197,10 +198,15 @@ TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {
   // prior's weights pull towards the old face. The jump check solves such frames again
   // cold, so video must be within 0.3 % of range of the cold solves; without the check
   // (jump_tol 0) it is not, which shows these frames do jump.
+  // The automatic neutral is off here: on video it learns the person's neutral from the
+  // least expressive frames, which for the rig's own random frames can only add error
+  // (its own tests are StrangerVideo's); this compares the warm start alone.
+  const float tol = SolverConfig().jump_tol;
   for (float noise : {0.0f, 1.0f}) {
     const AccuracyResult cold = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100);
-    const AccuracyResult video = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true);
-    const AccuracyResult unchecked = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, 0.0f);
+    const AccuracyResult video = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, tol, false);
+    const AccuracyResult unchecked =
+        Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, 0.0f, false);
     EXPECT_EQ(video.invalid, 0);
     EXPECT_LE(video.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;
     EXPECT_GT(unchecked.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;

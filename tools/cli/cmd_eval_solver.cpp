@@ -32,6 +32,7 @@ struct Options {
   bool per_muscle = false;
   bool video = false;
   float jump_tol = -1.0f;
+  bool no_auto_neutral = false;
 };
 
 bool ParseNoise(const std::string& spec, std::vector<float>* out) {
@@ -98,6 +99,7 @@ int Run(const Options& o) {
         if (o.eps >= 0.0f) config.reweight_eps = o.eps;
         if (o.alternations > 0) config.alternations = o.alternations;
         if (o.jump_tol >= 0.0f) config.jump_tol = o.jump_tol;
+        if (o.no_auto_neutral) config.auto_neutral = false;
         AccuracyEvalConfig eval;
         eval.draws = o.draws;
         eval.seed = o.seed;
@@ -151,6 +153,8 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
   cmd->add_flag("--video", opts->video,
                 "Draws as consecutive 30 fps frames, each warm-started from the one before");
+  cmd->add_flag("--no-auto-neutral", opts->no_auto_neutral,
+                "SolverConfig::auto_neutral off (with --video: the warm start alone)");
   cmd->add_option("--jump-tol", opts->jump_tol,
                   "Override SolverConfig::jump_tol (0 = a warm start is never re-solved cold)");
   cmd->add_option("--alternations", opts->alternations, "Override the iteration count");
