@@ -18,6 +18,7 @@ install(TARGETS myoface_shape_model EXPORT myofaceTargets)
 
 add_library(myoface_platform_input
   src/image_source.cpp
+  src/image_format.cpp
   src/jpeg_huffman_check.cpp
   src/png_chunk_check.cpp
   src/pnm_header_check.cpp
@@ -40,8 +41,9 @@ target_include_directories(myoface_platform_input PUBLIC
 # (and its tests run) independently of the runtime's own sources.
 target_include_directories(myoface_platform_input PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>)
+# One runtime piece is linked: whole_file (non-blocking, fstat-checked opens of inputs).
 target_link_libraries(myoface_platform_input PUBLIC myoface_solver myoface_shape_model
-                      PRIVATE myoface_warnings ZLIB::ZLIB)
+                      PRIVATE myoface_runtime myoface_warnings ZLIB::ZLIB)
 
 # stb_image: Debian's libstb-dev ships a compiled libstb exporting the stbi_* symbols,
 # so we link it instead of compiling STB_IMAGE_IMPLEMENTATION ourselves.

@@ -18,7 +18,7 @@ function(myoface_platform_test name)
 endfunction()
 
 myoface_platform_test(test_y4m_source y4m_source_test.cpp)
-myoface_platform_test(test_image_source image_source_test.cpp frame_source_factory_test.cpp)
+myoface_platform_test(test_image_source image_source_test.cpp image_format_test.cpp frame_source_factory_test.cpp)
 myoface_platform_test(test_landmark_files landmark_files_test.cpp)
 myoface_platform_test(test_camera_frame camera_frame_test.cpp frame_recycler_test.cpp camera_source_test.cpp)
 myoface_platform_test(test_dlib_detector dlib_detector_test.cpp)

@@ -8,7 +8,10 @@
 
 #include <toml++/toml.h>
 
+#include "myoface/platform/input/frame_source_factory.h"
+#include "myoface/runtime/whole_file.h"
 #include "run_options.h"
+#include "toml_key_depth.h"
 
 namespace myoface::run {
 namespace {
@@ -105,9 +108,15 @@ Status ParseHostPort(const std::string& text, std::string* host, int* port) {
 }
 
 Status LoadRunConfig(const std::string& path, RunOptions* o) {
+  // Read with the checks of whole_file.h (a regular file, at most kMaxConfigFileBytes:
+  // not /dev/zero, not a FIFO that never ends) and the key depth checked, then parsed.
+  std::string text;
+  Status read = ReadWholeFile(path, kMaxConfigFileBytes, &text);
+  if (!read.ok()) return Status::Error(read.code(), "config %s", read.message());
+  MYOFACE_RETURN_IF_ERROR(CheckTomlKeyDepth(text, path));
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
     return Status::Error(StatusCode::kParseError, "%s:%u:%u: %.*s", path.c_str(),
@@ -129,7 +138,8 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
       {"input.max_height", Kind::kInt, &o->max_height, 16, 8192},
       {"input.realtime", Kind::kBool, &o->realtime, 0, 0},
       {"rig.file", Kind::kString, &o->rig, 0, 0},
-      {"calibration.neutral_frames", Kind::kInt, &o->calibrate_neutral, 0, 10000},
+      {"calibration.neutral_frames", Kind::kInt, &o->calibrate_neutral, 0,
+       kMaxCalibrateNeutralFrames},
       {"calibration.file", Kind::kString, &o->calibration, 0, 0},
       {"record.csv", Kind::kString, &o->record_csv, 0, 0},
       {"record.landmarks", Kind::kString, &o->record_landmarks, 0, 0},
@@ -241,6 +251,14 @@ Status ValidateRunOptions(const RunOptions& o) {
   if (inputs > 1)
     return Status::Error(StatusCode::kInvalidArgument,
                          "give only one of --camera, --input, --landmarks");
+  if (o.camera_given) {
+    Status st = platform::CheckCameraName(o.camera);
+    if (!st.ok()) return Status::Error(st.code(), "input.camera (--camera): %s", st.message());
+  }
+  if (platform::IsCameraSpec(o.input) && o.input.size() > 7) {
+    Status st = platform::CheckCameraName(o.input.substr(7));
+    if (!st.ok()) return Status::Error(st.code(), "input.file (--input): %s", st.message());
+  }
   for (const UdpTarget& t : o.udp) {
     if (t.protocol != "myoface" && t.protocol != "vmc" && t.protocol != "openseeface" &&
         t.protocol != "ifacialmocap")
@@ -254,6 +272,16 @@ Status ValidateRunOptions(const RunOptions& o) {
   if (o.method != "lsq" && o.method != "eq4")
     return Status::Error(StatusCode::kInvalidArgument, "solver.method '%s': must be lsq or eq4",
                          o.method.c_str());
+  // The command line gets the ranges of the config keys (the calibration window is
+  // allocated at Init: --calibrate-neutral 2000000000 was a std::bad_alloc).
+  if (o.calibrate_neutral < 0 || o.calibrate_neutral > kMaxCalibrateNeutralFrames)
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "calibration.neutral_frames (--calibrate-neutral) = %d: must be 0..%d",
+                         o.calibrate_neutral, kMaxCalibrateNeutralFrames);
+  if (o.max_width < 16 || o.max_width > 8192 || o.max_height < 16 || o.max_height > 8192)
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "input.max_width/max_height = %dx%d: must be 16..8192", o.max_width,
+                         o.max_height);
   if (o.threads < 1 || o.threads > 4)
     return Status::Error(StatusCode::kInvalidArgument, "threads = %d: must be 1..4", o.threads);
   if (o.preview_every < 1)

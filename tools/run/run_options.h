@@ -16,6 +16,10 @@ struct UdpTarget {
   std::string protocol = "myoface";  ///< myoface | vmc | openseeface | ifacialmocap.
 };
 
+/// Most frames `--calibrate-neutral` / calibration.neutral_frames may ask for (the window
+/// of landmark frames is allocated at start-up).
+constexpr int kMaxCalibrateNeutralFrames = 10000;
+
 /// What to do when a camera disappears or fails.
 enum class SourceLossPolicy { kRetry, kStop };
 

@@ -2,6 +2,7 @@
 #include "myoface/platform/input/frame_source_factory.h"
 
 #include <cctype>
+#include <cstdlib>
 
 #include "myoface/platform/input/image_source.h"
 #include "myoface/platform/input/y4m_source.h"
@@ -18,7 +19,29 @@ bool EndsWith(const std::string& s, const char* suffix) {
   return true;
 }
 
+// True when `which` is all digits (a camera number rather than a libcamera id).
+bool IsNumber(const std::string& which) {
+  bool numeric = !which.empty();
+  for (char c : which) numeric = numeric && std::isdigit(static_cast<unsigned char>(c));
+  return numeric;
+}
+
 }  // namespace
+
+Status CheckCameraName(const std::string& which) {
+  if (!IsNumber(which)) return Status::Ok();
+  // Digit by digit with a bound: std::stoi threw std::out_of_range (abort) on
+  // "99999999999999999999".
+  long value = 0;
+  for (char c : which) {
+    value = value * 10 + (c - '0');
+    if (value > kMaxCameraIndex) {
+      return Status::Error(StatusCode::kInvalidArgument, "camera number %s: must be 0..%d",
+                           which.c_str(), kMaxCameraIndex);
+    }
+  }
+  return Status::Ok();
+}
 
 bool IsCameraSpec(const std::string& spec) {
   return spec == "camera" || spec.rfind("camera:", 0) == 0;
@@ -29,11 +52,9 @@ std::unique_ptr<FrameSource> MakeFrameSource(const std::string& spec,
   if (IsCameraSpec(spec)) {
     CameraSourceOptions camera;
     const std::string which = spec.size() > 7 ? spec.substr(7) : "";
-    bool numeric = !which.empty();
-    for (char c : which) numeric = numeric && std::isdigit(static_cast<unsigned char>(c));
-    if (numeric) {
-      camera.camera_index = std::stoi(which);
-    } else {
+    if (IsNumber(which) && CheckCameraName(which).ok()) {
+      camera.camera_index = std::atoi(which.c_str());  // 0..kMaxCameraIndex: cannot overflow
+    } else {  // an id, or a number too large for any camera: Open() says none has that id
       camera.camera_id = which;
     }
     camera.width = options.width;

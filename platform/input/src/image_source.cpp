@@ -1,6 +1,7 @@
 // ImageSource: stb_image stills as a frame source. See image_source.h.
 #include "myoface/platform/input/image_source.h"
 
+#include "image_format.h"
 #include "jpeg_huffman_check.h"
 #include "png_chunk_check.h"
 #include "pnm_header_check.h"
@@ -8,6 +9,7 @@
 #include <dirent.h>
 #include <glob.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -17,6 +19,8 @@
 #include <cstring>
 
 #include <stb_image.h>
+
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::platform {
 namespace {
@@ -128,35 +132,27 @@ Status ImageSource::ReadFile(const std::string& file, uint64_t frame) {
       static_cast<uint64_t>(options_.max_width) * static_cast<uint64_t>(options_.max_height) * 8 +
           (1u << 20),
       static_cast<uint64_t>(INT_MAX));
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (f == nullptr) {
-    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): cannot open: %s", file.c_str(),
-                         static_cast<unsigned long long>(frame), std::strerror(errno));
-  }
-  struct stat st {};
-  if (::fstat(::fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-    std::fclose(f);
-    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): not a regular file",
-                         file.c_str(), static_cast<unsigned long long>(frame));
-  }
-  const uint64_t size = static_cast<uint64_t>(st.st_size);
-  if (size > limit) {
-    std::fclose(f);
-    return Status::Error(StatusCode::kOutOfMemory,
-                         "image %s (frame %llu) is %llu bytes, more than the %llu a %dx%d image "
-                         "may take",
-                         file.c_str(), static_cast<unsigned long long>(frame),
-                         static_cast<unsigned long long>(size), static_cast<unsigned long long>(limit),
-                         options_.max_width, options_.max_height);
+  // Opened without blocking, then checked on the descriptor: a file replaced by a FIFO
+  // after the directory listing blocked fopen() for ever (fstat came after the open).
+  int fd = -1;
+  std::size_t size = 0;
+  Status opened = OpenInputFile(file, /*allow_fifo=*/false, limit, &fd, &size);
+  if (!opened.ok()) {
+    return Status::Error(opened.code(), "image (frame %llu) %s",
+                         static_cast<unsigned long long>(frame), opened.message());
   }
   if (file_bytes_.size() < size + 1) file_bytes_.resize(size + 1);  // +1: never data() of empty
-  const size_t got = std::fread(file_bytes_.data(), 1, size, f);
-  const bool failed = std::ferror(f) != 0;
-  std::fclose(f);
-  if (failed || got != size) {
-    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): read %zu of %llu bytes",
-                         file.c_str(), static_cast<unsigned long long>(frame), got,
-                         static_cast<unsigned long long>(size));
+  std::size_t got = 0;
+  while (got < size) {
+    const ssize_t n = ::read(fd, file_bytes_.data() + got, size - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (got != size) {
+    return Status::Error(StatusCode::kIoError, "image %s (frame %llu): read %zu of %zu bytes",
+                         file.c_str(), static_cast<unsigned long long>(frame), got, size);
   }
   file_size_ = got;
   return Status::Ok();
@@ -203,8 +199,21 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
   // front of every stb call: stbi_info() already parses a JPEG's Huffman tables (heap
   // overflow), a PNG's chunk lengths (allocation of whatever a chunk claims) and a PNM's
   // header (signed overflow; 16-bit PPM read overflow). Each skips the file with the reason.
+  // Only the five formats we support, told by their first bytes (image_format.h): stb
+  // would also try GIF, PSD, PIC and HDR, whose readers crash, hang or hand out
+  // uninitialised memory on short input.
+  const ImageFormat format = SniffImageFormat(bytes, file_size_);
+  if (format == ImageFormat::kUnknown) {
+    if (why) {
+      *why = Status::Error(StatusCode::kParseError,
+                           "image %s (frame %llu): not a PNG, JPEG, PGM/PPM, BMP or TGA file",
+                           file.c_str(), static_cast<unsigned long long>(frame));
+    }
+    return FrameResult::kSkipped;
+  }
   const char* unsafe = nullptr;
-  if (!JpegHuffmanTablesAreSafe(bytes, file_size_, &unsafe) ||
+  if (!PixelDataIsPresent(format, bytes, file_size_, &unsafe) ||
+      !JpegHuffmanTablesAreSafe(bytes, file_size_, &unsafe) ||
       !PngChunksFitTheFile(bytes, file_size_, &unsafe) || !PnmHeaderIsSafe(bytes, file_size_, &unsafe)) {
     if (why) {
       *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): %s", file.c_str(),

@@ -31,6 +31,13 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
   // them (found by fuzz_image_source; 2.28 clears the state). Track which tables exist.
   bool defined[2][4] = {};  // [class: 0 DC, 1 AC][table id]
   bool progressive = false;
+  // stb_image 2.27 does not clear a component's sample (baseline) or coefficient
+  // (progressive) buffer either: a component no scan decodes (no SOS at all, a scan of
+  // another component only, a progressive file with no DC-first scan for it) comes out
+  // as uninitialised heap. Track the frame's components and which scans start them.
+  int components[4] = {};
+  bool started[4] = {};
+  int num_components = -1;  // no frame header yet
   for (;;) {
     int c = r.Byte();
     if (c < 0) break;
@@ -44,17 +51,36 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
     long length = (hi << 8 | lo) - 2;
     if (length < 0) break;
     if (m == 0xC2) progressive = true;  // SOF2; stb reads the frame header the same way
+    if ((m == 0xC0 || m == 0xC1 || m == 0xC2) && num_components < 0) {  // P, Y, X, Nf, ...
+      const std::size_t end = r.pos + static_cast<std::size_t>(length);
+      r.Skip(5);
+      const int nf = r.Byte();
+      num_components = nf >= 1 && nf <= 4 ? nf : 0;  // stb rejects other counts itself
+      for (int i = 0; i < num_components; ++i) {
+        components[i] = r.Byte();
+        r.Skip(2);
+      }
+      r.pos = end < r.size ? end : r.size;
+      continue;
+    }
     if (m == 0xDA) {                    // SOS: Ns, Ns x {component, Td/Ta}, Ss, Se, Ah/Al
       const std::size_t end = r.pos + static_cast<std::size_t>(length);
       const int ns = r.Byte();
       int tables[4] = {};
+      int ids[4] = {};
       const int count = ns >= 1 && ns <= 4 ? ns : 0;  // stb rejects other counts itself
       for (int i = 0; i < count; ++i) {
-        r.Byte();
+        ids[i] = r.Byte();
         tables[i] = r.Byte();
       }
       const int ss = r.Byte(), se = r.Byte(), a = r.Byte();
       if (count > 0 && ss >= 0 && se >= 0 && a >= 0) {
+        // A baseline scan fills its components; a progressive DC-first scan clears them.
+        if (!progressive || (ss == 0 && (a >> 4) == 0)) {
+          for (int i = 0; i < count; ++i)
+            for (int k = 0; k < num_components; ++k)
+              if (components[k] == ids[i]) started[k] = true;
+        }
         // Baseline scans use both tables (stb forces Se = 63); progressive DC first scans
         // (Ss = 0, Ah = 0) the DC table; progressive AC scans (Ss > 0) the AC table.
         const bool uses_dc = !progressive || (ss == 0 && (a >> 4) == 0);
@@ -91,6 +117,15 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
       length -= 17 + n;
       r.Skip(n);
       if ((q >> 4) <= 1 && (q & 15) <= 3) defined[q >> 4][q & 15] = true;
+    }
+  }
+  for (int k = 0; k < num_components; ++k) {
+    if (!started[k]) {
+      if (reason) {
+        *reason = progressive ? "corrupt JPEG: a component has no DC-first scan (no pixel data)"
+                              : "corrupt JPEG: a component has no scan (no pixel data)";
+      }
+      return false;
     }
   }
   return true;

@@ -1,8 +1,13 @@
 // Y4mSource: YUV4MPEG2 reader. See y4m_source.h.
 #include "myoface/platform/input/y4m_source.h"
 
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
+
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::platform {
 namespace {
@@ -39,12 +44,20 @@ Status Y4mSource::Open() {
     file_ = stdin;
     owns_file_ = false;
   } else {
-    file_ = std::fopen(path_.c_str(), "rb");
+    // Opened without blocking and checked on the descriptor: a regular file, or a FIFO
+    // the user named (a device such as /dev/zero is refused; a FIFO swapped in for a
+    // file is still the user's path).
+    int fd = -1;
+    std::size_t size = 0;
+    Status st = OpenInputFile(path_, /*allow_fifo=*/true, SIZE_MAX, &fd, &size);
+    if (!st.ok()) return Status::Error(st.code(), "Y4M %s", st.message());
+    file_ = ::fdopen(fd, "rb");
     owns_file_ = true;
     if (file_ == nullptr) {
       const int err = errno;
-      return Status::Error(err == ENOENT ? StatusCode::kNotFound : StatusCode::kIoError,
-                           "Y4M %s: cannot open: %s", path_.c_str(), std::strerror(err));
+      ::close(fd);
+      return Status::Error(StatusCode::kIoError, "Y4M %s: cannot open: %s", path_.c_str(),
+                           std::strerror(err));
     }
   }
   char line[kMaxLine];
@@ -89,7 +102,10 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
     std::fseek(file_, data_start_, SEEK_SET);
     n = ReadLine(file_, line, sizeof line);
   }
-  if (n == 0) {
+  // A read interrupted by a stop signal (stdin, a FIFO): the input ends here, quietly;
+  // the run's status says it was the signal.
+  const bool interrupted = std::ferror(file_) != 0 && errno == EINTR;
+  if (n == 0 || (n < 0 && interrupted)) {
     ended_ = true;
     return FrameResult::kEnd;
   }
@@ -106,6 +122,10 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
   }
   const size_t want = frame_buffer_.size();
   const size_t got = std::fread(frame_buffer_.data(), 1, want, file_);
+  if (got != want && std::ferror(file_) != 0 && errno == EINTR) {
+    ended_ = true;  // interrupted by a stop signal (above)
+    return FrameResult::kEnd;
+  }
   if (got != want) {
     ended_ = true;  // a short read only happens at the end of the stream
     if (why) {

@@ -6,10 +6,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include <tiny_gltf.h>
 
 #include "myoface/runtime/deformer.h"
+#include "myoface/runtime/muscle_kernels.h"
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::render {
 namespace {
@@ -314,17 +318,15 @@ Status ExportGltf(const Rig& rig, const std::string& path, bool binary) {
   model.scenes.push_back(scene);
   model.defaultScene = 0;
   tinygltf::TinyGLTF io;
-  const std::string tmp = path + ".tmp";
-  if (!io.WriteGltfSceneToFile(&model, tmp, /*embedImages=*/true, /*embedBuffers=*/true,
-                               /*prettyPrint=*/!binary, binary)) {
-    std::remove(tmp.c_str());
-    return Status::Error(StatusCode::kIoError, "gltf: cannot write %s", tmp.c_str());
+  // To memory, then whole or not at all: tinygltf's file writer does not check its writes
+  // (a full disk left a truncated file and "wrote ...").
+  std::ostringstream stream;
+  if (!io.WriteGltfSceneToStream(&model, stream, /*prettyPrint=*/!binary, binary)) {
+    return Status::Error(StatusCode::kInternal, "gltf: cannot encode %s", path.c_str());
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return Status::Error(StatusCode::kIoError, "gltf: cannot rename %s to %s", tmp.c_str(),
-                         path.c_str());
-  }
+  const std::string bytes = stream.str();
+  Status st = WriteWholeFile(path, bytes.data(), bytes.size());
+  if (!st.ok()) return Status::Error(st.code(), "gltf: %s", st.message());
   return Status::Ok();
 }
 

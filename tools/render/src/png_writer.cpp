@@ -13,10 +13,23 @@
 #endif
 
 #include <cstdio>
+#include <vector>
 
 #include "myoface/render/rasterizer.h"
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::render {
+namespace {
+
+// stbi_write_png() ignores short writes and fclose errors (a full disk left a truncated
+// PNG and "wrote ..."): the PNG is encoded to memory and written with WriteWholeFile.
+void AppendBytes(void* context, void* data, int size) {
+  auto* out = static_cast<std::vector<unsigned char>*>(context);
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  out->insert(out->end(), bytes, bytes + size);
+}
+
+}  // namespace
 
 Status WritePng(const RgbImage& image, const std::string& path) {
   if (image.width <= 0 || image.height <= 0 ||
@@ -41,10 +54,13 @@ Status WritePng(const RgbImage& image, const std::string& path) {
     }
     return Status::Ok();
   }
-  if (!stbi_write_png(path.c_str(), image.width, image.height, 3, image.rgb.data(),
-                      image.width * 3)) {
-    return Status::Error(StatusCode::kIoError, "png: cannot write %s", path.c_str());
+  std::vector<unsigned char> png;
+  if (!stbi_write_png_to_func(AppendBytes, &png, image.width, image.height, 3, image.rgb.data(),
+                              image.width * 3)) {
+    return Status::Error(StatusCode::kInternal, "png: cannot encode %s", path.c_str());
   }
+  Status st = WriteWholeFile(path, png.data(), png.size());
+  if (!st.ok()) return Status::Error(st.code(), "png: %s", st.message());
   return Status::Ok();
 }
 

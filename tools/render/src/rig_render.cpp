@@ -235,9 +235,26 @@ Status RenderContactSheet(const Rig& rig, const std::vector<std::string>& names,
                          "contact sheet: %zu names, %d columns, tile %d px", names.size(),
                          columns, tile);
   }
-  const int rows = (static_cast<int>(names.size()) + columns - 1) / columns;
+  // Everything is checked before the sheet is allocated: every name, and the sheet's size
+  // (`--expressions` with thousands of names allocated gigabytes first).
+  for (const std::string& name : names) {
+    if (rig.FindExpression(name.c_str()) < 0) {
+      return Status::Error(StatusCode::kNotFound, "contact sheet: rig %s has no expression %s",
+                           rig.name(), name.c_str());
+    }
+  }
+  const int64_t rows = (static_cast<int64_t>(names.size()) + columns - 1) / columns;
   const int label = std::max(12, tile / 14), scale = std::max(1, label / 9);
-  out->Reset(columns * tile, rows * (tile + label), {255, 255, 255});
+  const int64_t sheet_w = static_cast<int64_t>(columns) * tile;
+  const int64_t sheet_h = rows * (tile + label);
+  if (sheet_w * sheet_h > kMaxContactSheetPixels) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "contact sheet: %zu tiles of %d px make %lldx%lld pixels, more than %lld",
+                         names.size(), tile, static_cast<long long>(sheet_w),
+                         static_cast<long long>(sheet_h),
+                         static_cast<long long>(kMaxContactSheetPixels));
+  }
+  out->Reset(static_cast<int>(sheet_w), static_cast<int>(sheet_h), {255, 255, 255});
   RigRenderOptions o = opt;
   o.width = o.height = tile;
   for (size_t i = 0; i < names.size(); ++i) {

@@ -1,11 +1,20 @@
 // OBJ mesh reading (tinyobjloader) and writing (plain text) for rigs.
 #include "myoface/rigc/obj_mesh.h"
 
+#include <cerrno>
 #include <charconv>
+#include <climits>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <map>
 #include <memory>
+#include <sstream>
 
 #include <tiny_obj_loader.h>
+
+#include "myoface/rigc/rig_file.h"
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::rigc {
 
@@ -17,16 +26,76 @@ std::string FloatToText(float value) {
   return std::string(buf, res.ptr);
 }
 
+namespace {
+
+// A rig uses no materials: `mtllib` is never opened (tinyobjloader would open any path it
+// names, relative to the working directory, and read it whole: `mtllib /dev/zero` grew
+// until the OOM killer).
+class NoMaterials : public tinyobj::MaterialReader {
+ public:
+  bool operator()(const std::string&, std::vector<tinyobj::material_t>*,
+                  std::map<std::string, int>*, std::string*, std::string*) override {
+    return true;
+  }
+};
+
+// What tinyobjloader does not check (it parses numbers its own way): a vertex coordinate
+// that is not a finite number (`nan`, `inf`, `1e999`, junk) silently became 0, and a face
+// index beyond an int wrapped to a valid-looking vertex. Each is an error naming the line.
+Status CheckObjNumbers(const std::string& path, const std::string& text) {
+  std::size_t line_start = 0;
+  for (int line = 1; line_start < text.size(); ++line) {
+    std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    std::string l = text.substr(line_start, end - line_start);
+    line_start = end + 1;
+    const std::size_t hash = l.find('#');
+    if (hash != std::string::npos) l.resize(hash);
+    std::istringstream in(l);
+    std::string tag, token;
+    in >> tag;
+    if (tag == "v") {
+      for (int k = 0; k < 3 && in >> token; ++k) {
+        char* stop = nullptr;
+        const double v = std::strtod(token.c_str(), &stop);
+        if (*stop != '\0' || !std::isfinite(v) || std::fabs(v) > 3.4e38)
+          return Status::Error(StatusCode::kParseError,
+                               "%s:%d: vertex coordinate '%s' is not a finite number",
+                               path.c_str(), line, token.c_str());
+      }
+    } else if (tag == "f") {
+      while (in >> token) {
+        char* stop = nullptr;
+        errno = 0;
+        const long long v = std::strtoll(token.c_str(), &stop, 10);
+        if (stop == token.c_str() || errno == ERANGE || v > INT_MAX || v < -INT_MAX)
+          return Status::Error(StatusCode::kParseError, "%s:%d: face index '%s' is not a vertex number",
+                               path.c_str(), line, token.c_str());
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status ReadObjMesh(const std::string& path, std::vector<Vec3f>* vertices,
                    std::vector<std::array<uint32_t, 3>>* triangles) {
+  // Read whole after the checks of whole_file.h (regular file, at most kMaxRigFileBytes).
+  std::string text;
+  Status read = ReadWholeFile(path, kMaxRigFileBytes, &text);
+  if (!read.ok()) return Status::Error(read.code(), "OBJ mesh %s", read.message());
+  MYOFACE_RETURN_IF_ERROR(CheckObjNumbers(path, text));
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
   std::vector<tinyobj::material_t> materials;
   std::string warn, err;
+  std::istringstream stream(text);
+  NoMaterials no_materials;
   // triangulate = false: tinyobjloader's own triangulation does not promise fan order,
   // and the rig format does (a b c, a c d, ...), so polygons are split here.
-  bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(),
-                             /*mtl_basedir=*/nullptr, /*triangulate=*/false);
+  bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &stream, &no_materials,
+                             /*triangulate=*/false);
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
     return Status::Error(StatusCode::kNotFound, "%s: cannot read OBJ mesh: %s", path.c_str(),

@@ -1,12 +1,16 @@
 // LoadRigFile / LoadRigBlob: rig files for host tools (see rig_file.h).
 #include "myoface/rigc/rig_file.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
 #include <new>
 
 #include "myoface/rigc/rig_json.h"
 #include "myoface/runtime/rig_compiler.h"
 #include "myoface/runtime/rig_loader.h"
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::rigc {
 namespace {
@@ -27,13 +31,23 @@ void LoadedRig::AlignedFree::operator()(unsigned char* p) const {
 }
 
 Status ReadFileBytes(const std::string& path, std::vector<uint8_t>* out) {
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) return Status::Error(StatusCode::kNotFound, "%s: cannot open", path.c_str());
-  out->clear();
-  unsigned char buf[1 << 16];
-  size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof(buf), f.get())) > 0) out->insert(out->end(), buf, buf + n);
-  if (std::ferror(f.get())) return Status::Error(StatusCode::kIoError, "%s: read failed", path.c_str());
+  int fd = -1;
+  std::size_t size = 0;
+  MYOFACE_RETURN_IF_ERROR(OpenInputFile(path, /*allow_fifo=*/false, kMaxRigFileBytes, &fd, &size));
+  out->resize(size);
+  std::size_t got = 0;
+  while (got < size) {
+    const ssize_t n = ::read(fd, out->data() + got, size - got);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fd);
+  if (got != size) {
+    out->clear();
+    return Status::Error(StatusCode::kIoError, "%s: read %zu of %zu bytes", path.c_str(), got,
+                         size);
+  }
   return Status::Ok();
 }
 
@@ -44,13 +58,7 @@ Status WriteFileBytes(const std::string& path, const void* data, size_t size) {
       return Status::Error(StatusCode::kIoError, "standard output: write failed");
     return Status::Ok();
   }
-  std::unique_ptr<FILE, int (*)(FILE*)> f(std::fopen(path.c_str(), "wb"), &std::fclose);
-  if (!f) return Status::Error(StatusCode::kIoError, "%s: cannot open for writing", path.c_str());
-  if (size > 0 && std::fwrite(data, 1, size, f.get()) != size)
-    return Status::Error(StatusCode::kIoError, "%s: write failed", path.c_str());
-  if (std::fflush(f.get()) != 0)
-    return Status::Error(StatusCode::kIoError, "%s: write failed", path.c_str());
-  return Status::Ok();
+  return WriteWholeFile(path, data, size);
 }
 
 Status LoadRigBlob(std::vector<uint8_t> blob, const std::string& origin, LoadedRig* out) {

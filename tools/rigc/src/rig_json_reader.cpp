@@ -13,9 +13,11 @@
 #include <nlohmann/json.hpp>
 
 #include "myoface/rigc/obj_mesh.h"
+#include "myoface/rigc/rig_file.h"
 #include "myoface/rigc/rig_json.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_validate.h"
+#include "myoface/runtime/whole_file.h"
 #include "myoface/solver/limits.h"
 
 namespace myoface::rigc {
@@ -580,13 +582,13 @@ Status ParseRigJson(const std::string& text, const std::string& origin, RigSourc
 
 Status LoadRigJson(const std::string& path, RigSource* out,
                    std::vector<std::string>* files_read) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(StatusCode::kNotFound, "%s: cannot open rig JSON", path.c_str());
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return Status::Error(StatusCode::kIoError, "%s: read failed", path.c_str());
+  // Checked before reading: a regular file, no larger than kMaxRigFileBytes (a 1 GB
+  // JSON or a link to /dev/zero was a std::bad_alloc).
+  std::string text;
+  Status st = ReadWholeFile(path, kMaxRigFileBytes, &text);
+  if (!st.ok()) return Status::Error(st.code(), "rig JSON %s", st.message());
   if (files_read) files_read->push_back(path);
-  return ParseRigJson(text.str(), path, out, files_read);
+  return ParseRigJson(text, path, out, files_read);
 }
 
 }  // namespace myoface::rigc

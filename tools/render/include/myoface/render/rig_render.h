@@ -4,6 +4,7 @@
 // around their pupil feature point; other separate components, like a mouth cavity,
 // dark), and draws optional wireframe, muscle
 // and feature-point overlays. Also tiles several expressions into a labelled contact sheet.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -36,8 +37,12 @@ std::vector<float> RigVertexColors(const Rig& rig);
 /// The view is fitted to the neutral mesh, so poses of one rig line up.
 Status RenderRig(const Rig& rig, const float* c, const RigRenderOptions& opt, RgbImage* out);
 
+/// Largest contact sheet rendered (pixels): 8192 x 8192, 192 MB of RGB.
+constexpr int64_t kMaxContactSheetPixels = int64_t{1} << 26;
+
 /// Renders one tile per named expression (`names`, each a rig expression), `columns` per
-/// row, each `tile` pixels square with its name underneath. Unknown names fail.
+/// row, each `tile` pixels square with its name underneath. Unknown names and sheets
+/// larger than kMaxContactSheetPixels fail before anything is allocated.
 Status RenderContactSheet(const Rig& rig, const std::vector<std::string>& names, int columns,
                           int tile, const RigRenderOptions& opt, RgbImage* out);
 

@@ -56,10 +56,16 @@ Status LoadRigBlob(std::vector<uint8_t> blob, const std::string& origin, LoadedR
 /// recognised by content (a JSON document starts with '{').
 Status LoadRigFile(const std::string& path, LoadedRig* out);
 
-/// Reads a whole file into `out`.
+/// Largest rig file (.myo, rig JSON, OBJ mesh) read, checked with fstat before a byte is
+/// read: the limits of rig.h (2^20 vertices, 2^21 triangles) fit in far less, and a board
+/// has 1-2 GB for everything.
+constexpr std::size_t kMaxRigFileBytes = std::size_t{256} << 20;
+
+/// Reads a whole regular file of at most kMaxRigFileBytes into `out` (non-blocking open,
+/// fstat checks first: see myoface/runtime/whole_file.h).
 Status ReadFileBytes(const std::string& path, std::vector<uint8_t>* out);
 
-/// Writes `size` bytes to `path` (replacing it; "-": standard output).
+/// Writes `size` bytes to `path` whole or not at all (WriteWholeFile; "-": standard output).
 Status WriteFileBytes(const std::string& path, const void* data, size_t size);
 
 }  // namespace myoface::rigc
