@@ -67,6 +67,9 @@ Status FapWriter::Open(const char* path, const FapConfig& config, LogFn log, voi
   header_count_offset_ = static_cast<std::size_t>(len);
   len += std::snprintf(line_ + len, sizeof line_ - static_cast<std::size_t>(len), "%-10u\n", 0u);
   file_.Append(line_, static_cast<std::size_t>(len));
+  // On disk at once: a run killed at any moment leaves a file that starts with a header
+  // (count 0 until Close() writes the real one over it).
+  file_.Flush();
   return Status::Ok();
 }
 
@@ -130,9 +133,10 @@ void FapWriter::Write(const StreamFrame& frame) {
     line_[len++] = mask[i] ? '1' : '0';
     line_[len++] = i + 1 < kNumFaps ? ' ' : '\n';
   }
-  file_.Append(line_, len);
-  // Values line: frame number (counted from 0 in this file), then the masked values.
-  len = static_cast<std::size_t>(std::snprintf(line_, sizeof line_, "%llu", static_cast<unsigned long long>(frames_)));
+  // Values line: frame number (counted from 0 in this file), then the masked values. The
+  // two lines are one Append, so the file holds whole frames only (record_file.h).
+  len += static_cast<std::size_t>(std::snprintf(line_ + len, sizeof line_ - len, "%llu",
+                                                static_cast<unsigned long long>(frames_)));
   for (int i = 0; i < kNumFaps; ++i) {
     if (mask[i]) len += static_cast<std::size_t>(std::snprintf(line_ + len, sizeof line_ - len, " %d", value[i]));
   }
@@ -143,8 +147,11 @@ void FapWriter::Write(const StreamFrame& frame) {
 
 Status FapWriter::Close() {
   if (!file_.is_open()) return Status::Ok();
+  // The frames the file holds: after a write failure, fewer than were written.
+  file_.Flush();
+  const uint64_t held = file_.units_written() > 0 ? file_.units_written() - 1 : 0;
   char count[16];
-  int n = std::snprintf(count, sizeof count, "%-10llu", static_cast<unsigned long long>(frames_));
+  int n = std::snprintf(count, sizeof count, "%-10llu", static_cast<unsigned long long>(held));
   // On a pipe (--fap -) the header keeps the count it was opened with: nothing can go back.
   if (file_.seekable()) file_.WriteAt(header_count_offset_, count, static_cast<std::size_t>(n));
   return file_.Close();

@@ -21,6 +21,9 @@ void RecordFile::Begin(const char* what, LogFn log, void* log_ctx) {
   stats_ = RecordStats{};
   used_ = 0;
   reported_ = false;
+  stopped_ = false;
+  units_written_ = 0;
+  units_buffered_ = 0;
   what_ = what != nullptr ? what : "record";
   log_ = log;
   log_ctx_ = log_ctx;
@@ -62,55 +65,73 @@ void RecordFile::Fail(int err, std::size_t dropped) {
   stats_.last_errno = err;
   if (!reported_ && log_ != nullptr) {
     char line[700];
-    std::snprintf(line, sizeof line, "%s \"%s\": write failed: %s (the run goes on; further failures are "
-                  "counted, not logged)", what_, path_, std::strerror(err));
+    std::snprintf(line, sizeof line,
+                  "%s \"%s\": write failed: %s; the file keeps its %llu whole rows and is closed "
+                  "for writing (the run goes on; the exit status will say data was lost)",
+                  what_, path_, std::strerror(err), static_cast<unsigned long long>(units_written_));
     log_(log_ctx_, line);
   }
   reported_ = true;
 }
 
 bool RecordFile::Flush() {
-  if (fd_ < 0 || used_ == 0) return true;
+  if (fd_ < 0 || used_ == 0) return !stopped_;
+  bool ok = WriteUnits(buffer_, used_, units_buffered_);
+  used_ = 0;
+  units_buffered_ = 0;
+  return ok;
+}
+
+bool RecordFile::WriteUnits(const char* data, std::size_t size, uint64_t units) {
+  if (stopped_) {
+    stats_.bytes_dropped += size;
+    return false;
+  }
   std::size_t off = 0;
-  bool ok = true;
-  while (off < used_) {
-    ssize_t n = ::write(fd_, buffer_ + off, used_ - off);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      Fail(errno, used_ - off);
-      ok = false;
-      break;
-    }
-    if (n == 0) {
-      Fail(EIO, used_ - off);
-      ok = false;
+  int err = 0;
+  while (off < size) {
+    ssize_t n = ::write(fd_, data + off, size - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : EIO;
       break;
     }
     off += static_cast<std::size_t>(n);
-    stats_.bytes_written += static_cast<uint64_t>(n);
   }
-  used_ = 0;  // on failure the rest is dropped (counted): never grow, never block the loop
-  return ok;
+  if (err == 0) {
+    stats_.bytes_written += size;
+    units_written_ += units;
+    return true;
+  }
+  // Back to the last whole unit: the bytes of this write that did land are cut off.
+  if (off > 0 && ::ftruncate(fd_, static_cast<off_t>(stats_.bytes_written)) != 0) {
+    stats_.bytes_written += off;  // a pipe: what went out cannot be taken back
+  }
+  stopped_ = true;
+  Fail(err, size);
+  return false;
 }
 
 void RecordFile::Append(const char* data, std::size_t size) {
   if (fd_ < 0) return;
+  if (stopped_) {
+    stats_.bytes_dropped += size;
+    return;
+  }
   if (used_ + size > kBufferBytes) Flush();
   if (size > kBufferBytes) {  // larger than the buffer: write straight through
-    ssize_t n = ::write(fd_, data, size);
-    if (n < 0 || static_cast<std::size_t>(n) != size) {
-      Fail(n < 0 ? errno : EIO, n < 0 ? size : size - static_cast<std::size_t>(n));
-    }
-    if (n > 0) stats_.bytes_written += static_cast<uint64_t>(n);
+    WriteUnits(data, size, 1);
     return;
   }
   std::memcpy(buffer_ + used_, data, size);
   used_ += size;
+  ++units_buffered_;
 }
 
 bool RecordFile::WriteAt(std::size_t offset, const char* data, std::size_t size) {
   if (fd_ < 0) return false;
   Flush();
+  if (offset + size > stats_.bytes_written) return false;  // never past the whole units
   ssize_t n = ::pwrite(fd_, data, size, static_cast<off_t>(offset));
   if (n < 0 || static_cast<std::size_t>(n) != size) {
     Fail(n < 0 ? errno : EIO, size);
@@ -122,8 +143,14 @@ bool RecordFile::WriteAt(std::size_t offset, const char* data, std::size_t size)
 Status RecordFile::Close() {
   if (fd_ < 0) return Status::Ok();
   Flush();
-  if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) Fail(errno, 0);
-  if (::close(fd_) != 0) Fail(errno, 0);
+  if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) {
+    ++stats_.write_errors;
+    stats_.last_errno = errno;
+  }
+  if (::close(fd_) != 0) {
+    ++stats_.write_errors;
+    stats_.last_errno = errno;
+  }
   fd_ = -1;
   if (stats_.write_errors > 0) {
     return Status::Error(StatusCode::kIoError, "%s \"%s\": %llu write(s) failed, %llu bytes lost (last: %s)",

@@ -1,6 +1,9 @@
 // CSV record, landmark CSV and FAP writers: formats checked by parsing the files here
 // (the landmark CSV also by the platform's own reader), write failures (/dev/full,
 // unwritable paths) reported and counted, no per-frame allocation.
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -153,25 +156,86 @@ TEST_F(RecordsTest, UnwritablePathsGiveAClearError) {
   EXPECT_NE(std::string(st.message()).find("x.fap"), std::string::npos);
 }
 
-TEST_F(RecordsTest, DiskFullIsReportedOnceCountedAndNeverStopsTheRun) {
+TEST_F(RecordsTest, DiskFullIsReportedOnceAndStopsThatFile) {
   if (::access("/dev/full", W_OK) != 0) GTEST_SKIP() << "/dev/full not available";
   TestRig rig;
   Captured log;
   CsvRecordWriter w;
   ASSERT_TRUE(w.Open("/dev/full", rig.names(), Captured::Log, &log).ok());
   FaceState s = MakeState(rig, 0);
-  for (int n = 0; n < 1000; ++n) {  // ~125 KB: several 32 KiB buffer flushes, each failing
+  for (int n = 0; n < 1000; ++n) {  // ~125 KB: the first 32 KiB flush fails
     s.frame = static_cast<uint64_t>(n);
     ASSERT_TRUE(w.Write(s).ok()) << "a write failure must not fail the frame";
   }
   w.Flush();
-  EXPECT_GE(w.stats().write_errors, 3u);
+  // One failed write, then the file is stopped: later rows are only counted as dropped
+  // (appending after a freed disk spliced half rows into the file).
+  EXPECT_EQ(w.stats().write_errors, 1u);
   EXPECT_GT(w.stats().bytes_dropped, 100000u);
   ASSERT_EQ(log.lines.size(), 1u) << "reported once";
   EXPECT_NE(log.lines[0].find("No space left"), std::string::npos) << log.lines[0];
   Status st = w.Close();
   EXPECT_EQ(st.code(), StatusCode::kIoError);
   EXPECT_NE(std::string(st.message()).find("/dev/full"), std::string::npos) << st.message();
+}
+
+FapConfig TestFap();
+
+// A regular file on a disk that fills (RLIMIT_FSIZE in a child process: writes past the
+// limit fail with EFBIG, as ENOSPC would): the CSV keeps only whole rows, 0..N-1 in order,
+// and the FAP file's header count is the number of whole frames it holds.
+TEST_F(RecordsTest, AFillingDiskLeavesOnlyWholeRowsAndAHeaderThatMatches) {
+  const std::string csv_path = File("filling.csv"), fap_path = File("filling.fap");
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::signal(SIGXFSZ, SIG_IGN);
+    rlimit r{20000, 20000};
+    ::setrlimit(RLIMIT_FSIZE, &r);
+    TestRig rig;
+    CsvRecordWriter w;
+    FapWriter fap;
+    if (!w.Open(csv_path.c_str(), rig.names()).ok()) ::_exit(3);
+    if (!fap.Open(fap_path.c_str(), TestFap()).ok()) ::_exit(4);
+    for (int n = 0; n < 3000; ++n) {
+      FaceState s = MakeState(rig, n);
+      s.frame = static_cast<uint64_t>(n);
+      (void)w.Write(s);
+      StreamFrame frame;
+      frame.state = &s;
+      fap.Write(frame);
+    }
+    const bool csv_failed = !w.Close().ok(), fap_failed = !fap.Close().ok();
+    ::_exit(csv_failed && fap_failed ? 0 : 5);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 0) << "both files must report the lost data";
+  const std::string csv = test::ReadFile(csv_path);
+  ASSERT_FALSE(csv.empty());
+  EXPECT_LE(csv.size(), 20000u);
+  EXPECT_EQ(csv.back(), '\n') << "the file ends inside a row";
+  std::vector<std::string> lines = Lines(csv);
+  ASSERT_GE(lines.size(), 2u);
+  const std::size_t fields = Split(lines[0], ',').size();
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    std::vector<std::string> f = Split(lines[i], ',');
+    ASSERT_EQ(f.size(), fields) << "row " << i;
+    EXPECT_EQ(f[0], std::to_string(i - 1)) << "rows in order, none spliced";
+  }
+  const std::string fap = test::ReadFile(fap_path);
+  ASSERT_FALSE(fap.empty());
+  EXPECT_EQ(fap.back(), '\n');
+  std::vector<std::string> fl = Lines(fap);
+  ASSERT_GE(fl.size(), 1u);
+  EXPECT_EQ((fl.size() - 1) % 2, 0u) << "half a frame";
+  std::istringstream header(fl[0]);
+  std::string version, name;
+  double rate = 0;
+  std::size_t count = 0;
+  header >> version >> name >> rate >> count;
+  EXPECT_EQ(count, (fl.size() - 1) / 2);
+  EXPECT_LT(count, 3000u);
 }
 
 TEST_F(RecordsTest, LandmarkCsvFormat) {

@@ -80,7 +80,7 @@ class FapWriter {
   char name_[64] = {};
   uint64_t frames_ = 0;
   std::size_t header_count_offset_ = 0;
-  char line_[kNumFaps * 14 + 64];
+  char line_[kNumFaps * 16 + 64];  // one frame: the mask line and the values line
   RecordFile file_;
 };
 

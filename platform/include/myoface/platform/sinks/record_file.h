@@ -1,9 +1,13 @@
 #pragma once
 // RecordFile: an append-only output file with its own fixed buffer, for the CSV and FAP
 // recorders. Open may allocate nothing but the kernel's file; Append copies into the
-// buffer and writes it out with write(2) when full. A failing write (disk full, file
-// removed, I/O error) is reported once through the LogFn and then only counted: the
-// run keeps going, and later writes are retried (the disk may have space again).
+// buffer and writes it out with write(2) when full. Each Append is one unit (a CSV row,
+// a FAP frame) and the file only ever holds whole units: a failing write (disk full,
+// file too large, I/O error) cuts the file back to the end of the last whole unit
+// (ftruncate; for a pipe nothing can be taken back) and stops the file: it is reported
+// once through the LogFn, later units are only counted as dropped (appending after a
+// freed disk spliced half rows), and Close() returns the error so the run's status says
+// data was lost. The run itself goes on.
 #include <cstddef>
 #include <cstdint>
 
@@ -19,7 +23,7 @@ constexpr int kMaxRecordPathBytes = 512;
 struct RecordStats {
   uint64_t bytes_written = 0;
   uint64_t write_errors = 0;   ///< Failed write(2) calls.
-  uint64_t bytes_dropped = 0;  ///< Bytes lost to those failures.
+  uint64_t bytes_dropped = 0;  ///< Bytes lost to those failures (and appended after).
   int last_errno = 0;
 };
 
@@ -43,7 +47,8 @@ class RecordFile {
   void Append(const char* data, std::size_t size);
   /// Writes the buffer out. Returns false if a write failed (already counted/logged).
   bool Flush();
-  /// Overwrites bytes at `offset` (after flushing), e.g. a header's frame count.
+  /// Overwrites bytes at `offset` (after flushing), e.g. a header's frame count; also
+  /// after the file stopped (it needs no new space).
   bool WriteAt(std::size_t offset, const char* data, std::size_t size);
   /// Flushes and closes; returns an error Status if any write ever failed.
   Status Close();
@@ -51,6 +56,10 @@ class RecordFile {
   bool is_open() const { return fd_ >= 0; }
   /// False for a pipe or terminal (standard output, usually): WriteAt cannot work there.
   bool seekable() const;
+  /// Whole units in the file (Appends written out and kept).
+  uint64_t units_written() const { return units_written_; }
+  /// True once a write failed: nothing more is appended.
+  bool stopped() const { return stopped_; }
   const RecordStats& stats() const { return stats_; }
   const char* path() const { return path_; }
 
@@ -58,6 +67,8 @@ class RecordFile {
   /// Closes any open file and resets stats and the name/log for a new Open*.
   void Begin(const char* what, LogFn log, void* log_ctx);
   void Fail(int err, std::size_t dropped);
+  /// write(2)s `units` whole units; on failure cuts back to the last whole one and stops.
+  bool WriteUnits(const char* data, std::size_t size, uint64_t units);
 
   int fd_ = -1;
   char path_[kMaxRecordPathBytes] = {};
@@ -65,6 +76,9 @@ class RecordFile {
   LogFn log_ = nullptr;
   void* log_ctx_ = nullptr;
   bool reported_ = false;
+  bool stopped_ = false;
+  uint64_t units_written_ = 0;
+  uint64_t units_buffered_ = 0;
   RecordStats stats_;
   std::size_t used_ = 0;
   char buffer_[kBufferBytes];
