@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "command.h"
+#include "output_paths.h"
+#include "myoface/runtime/whole_file.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_csv.h"
@@ -99,8 +101,14 @@ int Execute(const CalibrateArgs& a) {
     std::fprintf(stderr, "myoface calibrate: give exactly one of --input SPEC, --landmarks FILE\n");
     return kExitUsage;
   }
+  Status st = CheckOutputPaths({{"--input", a.input}, {"--landmarks", a.landmarks}, {"--rig", a.rig}},
+                               {{"-o", a.output}});
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
+    return kExitUsage;
+  }
   myoface::rigc::LoadedRig rig;
-  Status st = LoadCommandRig(a.rig, &rig);
+  st = LoadCommandRig(a.rig, &rig);
   if (!st.ok()) {
     std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
     return kExitUsage;
@@ -192,11 +200,11 @@ int Execute(const CalibrateArgs& a) {
     std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
     return kExitError;
   }
-  std::FILE* f = std::fopen(a.output.c_str(), "wb");
-  if (!f || std::fwrite(text.data(), 1, length, f) != length || std::fclose(f) != 0) {
-    std::fprintf(stderr, "myoface calibrate: cannot write %s: %s\n", a.output.c_str(),
-                 std::strerror(errno));
-    if (f) std::fclose(f);
+  // Whole or not at all (the error path closed the FILE a second time when fclose failed
+  // on a full disk: a double free).
+  st = myoface::WriteWholeFile(a.output, text.data(), length);
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
     return kExitError;
   }
   std::printf("calibration of %d neutral frames%s written to %s\n", cal.neutral_frames,

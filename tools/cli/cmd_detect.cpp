@@ -6,6 +6,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_paths.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_pts.h"
@@ -28,6 +29,19 @@ struct Options {
 int Run(const Options& o) {
   using namespace myoface;
   using namespace myoface::platform;
+  if (IsCameraSpec(o.input) && o.input.size() > 7) {
+    const Status camera = CheckCameraName(o.input.substr(7));
+    if (!camera.ok()) {
+      std::fprintf(stderr, "myoface detect: %s\n", camera.message());
+      return cli::kExitUsage;
+    }
+  }
+  const Status paths =
+      cli::CheckOutputPaths({{"input", o.input}}, {{"--csv", o.csv}, {"--pts", o.pts}});
+  if (!paths.ok()) {
+    std::fprintf(stderr, "myoface detect: %s\n", paths.message());
+    return cli::kExitUsage;
+  }
   FrameSourceOptions so;
   so.max_width = o.max_width;
   so.max_height = o.max_height;
@@ -129,6 +143,10 @@ int Run(const Options& o) {
                static_cast<unsigned long long>(s.tracked), static_cast<unsigned long long>(s.lost),
                static_cast<unsigned long long>(s.left_frame), static_cast<unsigned long long>(s.no_face),
                static_cast<unsigned long long>(source->dropped_frames()));
+  if (frames == 0) {  // the job was not done: say so in the status too
+    std::fprintf(stderr, "myoface detect: no frame of %s could be read\n", o.input.c_str());
+    return cli::kExitError;
+  }
   return any || o.pts.empty() ? cli::kExitOk : cli::kExitError;
 }
 
@@ -146,8 +164,14 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--model,--landmark-model", opts->model,
                   "68-point landmark model: compact .myl or dlib .dat")
       ->capture_default_str();
-  cmd->add_option("--max-width", opts->max_width, "Largest frame width accepted")->capture_default_str();
-  cmd->add_option("--max-height", opts->max_height, "Largest frame height accepted")->capture_default_str();
+  // The ranges of the run config's input.max_width/max_height: buffers are sized from these
+  // before the first frame, so a huge value must be refused, not allocated.
+  cmd->add_option("--max-width", opts->max_width, "Largest frame width accepted")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
+  cmd->add_option("--max-height", opts->max_height, "Largest frame height accepted")
+      ->check(CLI::Range(16, 8192))
+      ->capture_default_str();
   cmd->add_option("--redetect-every", opts->redetect_every,
                   "Full detection at least every N frames (0 = only when tracking is lost)")
       ->capture_default_str();

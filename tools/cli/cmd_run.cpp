@@ -1,9 +1,11 @@
 // `myoface run`: the main job. Frame source -> landmarks -> solver -> deformation ->
 // sinks (UDP in three protocols, CSV, FAP, preview PNGs). See docs/architecture.md.
 //
-// Exit codes: 0 the input ended / --max-frames reached; 1 a runtime failure (source lost
-// for good, unreadable input); 2 a usage or configuration error (nothing ran);
-// 130 stopped by SIGINT/SIGTERM after a clean shutdown.
+// Exit codes (docs/robustness.md): 0 the input ended / --max-frames reached; 1 a runtime
+// failure (source lost for good, a fatal error on a file input, no frame of a finite
+// input could be read); 2 a usage or configuration error (nothing ran); 128 + signal
+// when stopped by one after a clean shutdown (130 SIGINT, 143 SIGTERM, 129 SIGHUP,
+// 142 SIGALRM; run_signals.h).
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -11,19 +13,20 @@
 #include <vector>
 
 #include "command.h"
+#include "output_paths.h"
 #include "myoface/platform/input/camera_source.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "rig_loading.h"
 #include "run_loop.h"
 #include "run_options.h"
+#include "run_signals.h"
 
 namespace {
 
 using myoface::Status;
 using myoface::run::RunOptions;
 
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void OnSignal(int) { g_stop = 1; }
+volatile std::sig_atomic_t g_stop = 0;  // the first stop signal's number (run_signals.h)
 
 struct RunArgs {
   RunOptions opts;
@@ -58,8 +61,20 @@ int PrintCheckedConfig(const RunOptions& o) {
   return myoface::cli::kExitOk;
 }
 
+// A signal that arrived during start-up (config, rig, model loading): nothing ran yet.
+bool StoppedDuringStartUp(int* status) {
+  if (g_stop == 0) return false;
+  std::fprintf(stderr, "myoface run: stopped by signal %d before the first frame\n",
+               static_cast<int>(g_stop));
+  *status = myoface::run::ExitStatusForSignal(g_stop);
+  return true;
+}
+
 int Execute(RunArgs& a, CLI::App* cmd) {
   using namespace myoface::cli;
+  // First of all: a signal from here on ends the run cleanly with 128 + signal.
+  myoface::run::InstallRunSignals(&g_stop);
+  int stopped_status = 0;
   RunOptions& o = a.opts;
   // The config file is read first into a fresh options struct; then every option given on
   // the command line is applied over it.
@@ -155,6 +170,15 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     }
   }
 
+  // Before any output is opened (a truncating open destroyed an input named again).
+  st = CheckOutputPaths({{"--input", o.input}, {"--landmarks", o.landmarks}, {"--config", a.config},
+                         {"--rig", o.rig}, {"--calibration", o.calibration}},
+                        {{"--record", o.record_csv}, {"--record-landmarks", o.record_landmarks},
+                         {"--fap", o.fap}});
+  if (!st.ok()) {
+    std::fprintf(stderr, "myoface run: %s\n", st.message());
+    return kExitUsage;
+  }
   myoface::rigc::LoadedRig rig;
   st = myoface::cli::LoadCommandRig(o.rig, &rig);
   if (!st.ok()) {
@@ -162,29 +186,39 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     return kExitUsage;
   }
   if (a.check_config) return PrintCheckedConfig(o);
+  if (StoppedDuringStartUp(&stopped_status)) return stopped_status;
   myoface::run::RunLoop loop;
-  st = loop.Init(o, *rig.rig());
+  st = loop.Init(o, *rig.rig());  // loads the landmark model: seconds
   if (!st.ok()) {
+    if (StoppedDuringStartUp(&stopped_status)) return stopped_status;  // e.g. an interrupted open
     std::fprintf(stderr, "myoface run: %s\n", st.message());
     return st.code() == myoface::StatusCode::kInvalidArgument ? kExitUsage : kExitError;
   }
-  struct sigaction sa;
-  std::memset(&sa, 0, sizeof(sa));
-  sa.sa_handler = OnSignal;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-  // A receiver that vanishes must never kill us through SIGPIPE (UDP does not raise it,
-  // but a --record path on a FIFO could).
-  std::signal(SIGPIPE, SIG_IGN);
 
+  // A signal during Init is seen by Run() before the first frame: the outputs are then
+  // closed whole (a FAP header, an empty record with its header) and the summary printed.
   myoface::run::RunEnd end = loop.Run(&g_stop);
   // --quiet: errors only. An output on standard output ("-") keeps it for the data.
   const bool data_on_stdout = o.record_csv == "-" || o.record_landmarks == "-" || o.fap == "-";
   if (!o.quiet) loop.PrintSummary(data_on_stdout ? stderr : stdout);
   std::fflush(stdout);
+  // A stop signal decides the status whatever the loop saw last: an interrupted read of
+  // stdin ends the input early, and that is the signal's doing, not the input's end.
+  if (g_stop != 0) return myoface::run::ExitStatusForSignal(g_stop);
+  // Every requested output whole: one that never opened or lost rows fails the run.
+  const bool outputs_ok = loop.OutputErrors() == 0;
+  if (!outputs_ok)
+    std::fprintf(stderr, "myoface run: %llu output error(s): a requested output is missing or "
+                 "lost data (see above)\n", static_cast<unsigned long long>(loop.OutputErrors()));
   switch (end) {
     case myoface::run::RunEnd::kInputEnded:
-    case myoface::run::RunEnd::kMaxFrames: return kExitOk;
+      if (loop.counters().frames == 0) {  // the job was not done
+        std::fprintf(stderr, "myoface run: no frame of %s could be read\n",
+                     !o.landmarks.empty() ? o.landmarks.c_str() : o.input.c_str());
+        return kExitError;
+      }
+      return outputs_ok ? kExitOk : kExitError;
+    case myoface::run::RunEnd::kMaxFrames: return outputs_ok ? kExitOk : kExitError;
     case myoface::run::RunEnd::kSignal: return kExitInterrupted;
     case myoface::run::RunEnd::kSourceLost:
     case myoface::run::RunEnd::kError:

@@ -25,7 +25,8 @@ enum ExitCode : int {
   kExitOk = 0,
   kExitError = 1,        ///< Runtime failure (I/O, corrupt file, device error).
   kExitUsage = 2,        ///< Bad command line or configuration; nothing ran.
-  kExitInterrupted = 130 ///< Stopped by SIGINT/SIGTERM after a clean shutdown (128+2).
+  kExitInterrupted = 130 ///< Stopped by SIGINT after a clean shutdown (128 + 2); `run` returns
+                         ///< 128 + the signal for each stop signal (run_signals.h).
 };
 
 }  // namespace myoface::cli

@@ -1,6 +1,8 @@
 // The `myoface` command line: one executable, one subcommand per file (see command.h).
 #include <algorithm>
 #include <cstdio>
+#include <exception>
+#include <new>
 #include <cstring>
 #include <string>
 
@@ -93,6 +95,9 @@ int main(int argc, char** argv) {
       })) {
     return UnknownCommand(argv[1]);
   }
+  // No exception leaves main: CLI11 reports parse errors as exceptions (usage, exit 2);
+  // anything else escaping a subcommand (std::bad_alloc, a library's throw we did not
+  // map to a Status) is a runtime failure with its message, exit 1, never std::terminate.
   try {
     app.parse(argc, argv);
   } catch (const CLI::ExtrasError&) {
@@ -100,6 +105,15 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitUsage;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "myoface: out of memory\n");
+    return kExitError;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "myoface: %s\n", e.what());
+    return kExitError;
+  } catch (...) {
+    std::fprintf(stderr, "myoface: unexpected error\n");
+    return kExitError;
   }
   return exit_code;
 }

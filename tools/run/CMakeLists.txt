@@ -4,6 +4,8 @@ find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)
 add_library(myoface_run STATIC
   run_config.cpp
+  run_signals.cpp
+  toml_key_depth.cpp
   run_loop.cpp
   pipelined_run.cpp
   detect_ahead_stage.cpp

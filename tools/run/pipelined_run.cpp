@@ -24,6 +24,7 @@
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "pipelined_frame.h"
 #include "run_loop.h"
+#include "run_signals.h"
 
 namespace myoface::run {
 
@@ -132,7 +133,7 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   // mask), so the handler runs on this thread, which forwards the flag to them.
   sigset_t block, old;
   sigemptyset(&block);
-  for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) sigaddset(&block, sig);
   pthread_sigmask(SIG_BLOCK, &block, &old);
   if (ahead_) {
     // Frame numbers of a file count from 0 on, one per frame read.
@@ -148,6 +149,9 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
       p.stop_requested.store(true, std::memory_order_release);
       p.bell.Ring();  // a capture thread waiting for a free slot looks again
     }
+    // A capture thread blocked in a read (stdin, a FIFO whose writer stalls) sees the
+    // flag only when the read returns: interrupt it (EINTR), every turn until it ends.
+    if (p.stop_requested.load(std::memory_order_relaxed)) WakeThread(capture.native_handle());
     const uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.Front();
     if (!slot) {

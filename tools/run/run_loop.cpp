@@ -17,6 +17,7 @@
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
 #include "myoface/platform/sinks/udp_stream_sink.h"
+#include "myoface/runtime/whole_file.h"
 #include "pipelined_frame.h"
 #include "preview_writer.h"
 
@@ -105,6 +106,16 @@ RunLoop::~RunLoop() {
   if (source_) source_->Close();
 }
 
+void RunLoop::LogAlways(const char* line) {
+  std::lock_guard<std::mutex> lock(log_mutex_);
+  if (tty_ && !opts_.quiet) std::fputs("\r\033[K", stderr);
+  std::fprintf(stderr, "myoface: %s\n", line);
+}
+
+uint64_t RunLoop::OutputErrors() const {
+  return preview_errors_ + (files_ ? files_->errors() : 0);
+}
+
 void RunLoop::Log(const char* fmt, ...) {
   // Rate limit: a broken input must not flood a board's journal. At most 5 lines per
   // second; the number suppressed is reported with the next line that gets through.
@@ -165,21 +176,9 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   sc.hold_time_s = static_cast<float>(opts_.hold_seconds);
   MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), sc));
   if (!opts_.calibration.empty()) {
-    std::FILE* f = std::fopen(opts_.calibration.c_str(), "rb");
-    if (!f)
-      return Status::Error(StatusCode::kNotFound, "calibration file %s: %s",
-                           opts_.calibration.c_str(), std::strerror(errno));
     std::string text;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
-      text.append(buf, n);
-      if (text.size() > kMaxCalibrationTextBytes) break;
-    }
-    std::fclose(f);
-    if (text.size() > kMaxCalibrationTextBytes)
-      return Status::Error(StatusCode::kParseError, "calibration file %s: larger than %zu bytes",
-                           opts_.calibration.c_str(), kMaxCalibrationTextBytes);
+    Status read = ReadWholeFile(opts_.calibration, kMaxCalibrationTextBytes, &text);
+    if (!read.ok()) return Status::Error(read.code(), "calibration file %s", read.message());
     PersonCalibration cal;
     Status st = ParseCalibration(text.data(), text.size(), &cal);
     if (!st.ok())
@@ -230,6 +229,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
                              "FILE or --landmarks FILE",
                              spec.c_str());
     }
+    source_is_file_ = !opts_.input.empty() && !IsCameraSpec(opts_.input);
     MYOFACE_RETURN_IF_ERROR(source_->Open());
     if (detector) {
       detector_ = std::move(detector);
@@ -268,13 +268,17 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     udp_.push_back(std::move(sink));
   }
   files_ = std::make_unique<FileSinks>();
-  files_->Init(opts_, rig, names, [this](const char* msg) { Log("%s", msg); });
+  // Each output's first failure is always printed (through the rate limiter, the second
+  // output to fail on a full disk was never reported).
+  files_->Init(opts_, rig, names, [this](const char* msg) { LogAlways(msg); });
   if (!opts_.preview_dir.empty()) {
     preview_ = std::make_unique<PreviewWriter>();
     Status st = preview_->Init(opts_.preview_dir, rig, opts_.max_width, opts_.max_height);
     if (!st.ok()) {
       // A preview that cannot be written must not stop the stream (robustness table).
-      Log("--preview disabled: %s", st.message());
+      char line[600];
+      std::snprintf(line, sizeof line, "--preview disabled: %s", st.message());
+      LogAlways(line);
       preview_.reset();
       ++preview_errors_;
     }
@@ -351,7 +355,9 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
     case FrameResult::kRetry: return Step::kNoFrame;
     case FrameResult::kFatal:
       end_status_ = why;
-      return Step::kLost;
+      // A file is not a camera: reopening a Y4M that lost sync replayed it for ever (the
+      // reopen succeeds, so retry_max never counted). Only a camera is reopened.
+      return source_is_file_ ? Step::kError : Step::kLost;
   }
   ++c->frames;
   // When the frame was captured, as far as this process can tell: a live source's Next()

@@ -110,6 +110,9 @@ class RunLoop {
   StageTimes& times() { return *times_; }
   /// The error that ended the run (RunEnd::kError / kSourceLost).
   const Status& end_status() const { return end_status_; }
+  /// Outputs that never opened plus write failures (files, previews): non-zero means a
+  /// requested output lost data, and `myoface run` exits 1. Final after PrintSummary().
+  uint64_t OutputErrors() const;
   /// Deformed vertices of the last frame [V*3].
   const float* deformed_xyz() const { return deformed_.data(); }
 
@@ -137,6 +140,8 @@ class RunLoop {
   void UpdateDetectorCounters();
   void CaptureStage();
   void StatusLine(bool final_line);
+  /// One line, never rate-limited: each output's first failure.
+  void LogAlways(const char* line);
   void Log(const char* fmt, ...)
 #if defined(__GNUC__)
       __attribute__((format(printf, 2, 3)))
@@ -202,6 +207,7 @@ class RunLoop {
   std::unique_ptr<Pipeline> pipe_;
   std::unique_ptr<DetectAheadStage> ahead_;  // file inputs with the dlib detector, else null
   bool drop_when_slow_ = false;
+  bool source_is_file_ = false;  // --input names a file (not a camera): a fatal error ends the run
   ThreadHook thread_hook_ = nullptr;
   std::mutex log_mutex_;
 };

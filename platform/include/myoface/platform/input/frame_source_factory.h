@@ -31,4 +31,12 @@ std::unique_ptr<FrameSource> MakeFrameSource(const std::string& spec,
 /// True when `spec` names a camera ("camera" or "camera:...").
 bool IsCameraSpec(const std::string& spec);
 
+/// Camera numbers `camera:N` / `--camera N` may give (libcamera lists far fewer).
+constexpr int kMaxCameraIndex = 255;
+
+/// Checks the part after "camera:" (or a --camera value): a number must be
+/// 0..kMaxCameraIndex (a longer number is an error, not an overflow); anything else is
+/// a libcamera id, passed on as it is.
+Status CheckCameraName(const std::string& which);
+
 }  // namespace myoface::platform

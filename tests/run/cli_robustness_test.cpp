@@ -1,0 +1,547 @@
+// Hostile inputs and failing disks against the built `myoface` executable (issue 20):
+// each test makes its own bad file, device or limit, runs the command as a child process
+// and checks the exit status, the message and what is left on disk. A write failure is
+// made with RLIMIT_FSIZE in the child (writes past the limit fail with EFBIG, SIGXFSZ
+// ignored) or /dev/full (ENOSPC), so no root, tmpfs or LD_PRELOAD is needed.
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "run_test_fixtures.h"
+
+namespace myoface {
+namespace {
+
+struct Outcome {
+  int status = -1;  ///< exit status, or 128 + signal when killed by one, -1 on timeout
+  bool signalled = false;
+  std::string err;  ///< stderr
+  std::string out;  ///< stdout
+};
+
+struct SpawnOptions {
+  long fsize_limit = -1;  ///< RLIMIT_FSIZE in bytes for the child (-1: none)
+  double timeout_s = 60;
+  int signal = 0;  ///< sent after `signal_after_s` (0: none)
+  double signal_after_s = 0;
+  int signal2 = 0;  ///< a second signal after `signal2_after_s` (0: none)
+  double signal2_after_s = 0;
+  bool stdin_pipe = false;  ///< stdin is a pipe whose writer stalls after `stdin_data`
+  std::string stdin_data;
+};
+
+class Scratch {
+ public:
+  Scratch() {
+    char tmpl[] = "/tmp/myoface_cli_robust_XXXXXX";
+    dir_ = ::mkdtemp(tmpl);
+  }
+  ~Scratch() { std::system(("rm -rf '" + dir_ + "'").c_str()); }
+  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
+  std::vector<std::string> List() const {
+    std::vector<std::string> names;
+    if (DIR* d = ::opendir(dir_.c_str())) {
+      while (const dirent* e = ::readdir(d))
+        if (e->d_name[0] != '.') names.emplace_back(e->d_name);
+      ::closedir(d);
+    }
+    return names;
+  }
+
+ private:
+  std::string dir_;
+};
+
+std::string ReadText(const std::string& path) { return test::ReadAll(path); }
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+// Runs `myoface args...` with stdout/stderr in files of `scratch`.
+Outcome Run(const Scratch& scratch, const std::vector<std::string>& args,
+            const SpawnOptions& opt = {}) {
+  const std::string out_path = scratch.Path("child.out"), err_path = scratch.Path("child.err");
+  std::vector<std::string> argv = {MYOFACE_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  int stall[2] = {-1, -1};
+  if (opt.stdin_pipe && ::pipe(stall) != 0) return Outcome{};
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int out = ::open(out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = ::open(err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int in = opt.stdin_pipe ? stall[0] : ::open("/dev/null", O_RDONLY);
+    if (opt.stdin_pipe) ::close(stall[1]);
+    ::dup2(out, 1);
+    ::dup2(err, 2);
+    ::dup2(in, 0);
+    if (opt.fsize_limit >= 0) {
+      ::signal(SIGXFSZ, SIG_IGN);  // a write past the limit then fails with EFBIG
+      rlimit r{static_cast<rlim_t>(opt.fsize_limit), static_cast<rlim_t>(opt.fsize_limit)};
+      ::setrlimit(RLIMIT_FSIZE, &r);
+    }
+    std::vector<char*> cargv;
+    for (auto& a : argv) cargv.push_back(&a[0]);
+    cargv.push_back(nullptr);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  if (opt.stdin_pipe) {
+    ::close(stall[0]);
+    // Then the write end stays open: the writer stalls. (A pipe holds 64 KiB.)
+    const ssize_t n = ::write(stall[1], opt.stdin_data.data(), opt.stdin_data.size());
+    (void)n;
+  }
+  Outcome o;
+  const auto start = std::chrono::steady_clock::now();
+  bool sent = false, sent2 = false;
+  int wstatus = 0;
+  for (;;) {
+    const pid_t r = ::waitpid(pid, &wstatus, WNOHANG);
+    if (r == pid) break;
+    const double t =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (opt.signal != 0 && !sent && t >= opt.signal_after_s) {
+      ::kill(pid, opt.signal);
+      sent = true;
+    }
+    if (opt.signal2 != 0 && !sent2 && t >= opt.signal2_after_s) {
+      ::kill(pid, opt.signal2);
+      sent2 = true;
+    }
+    if (t > opt.timeout_s) {
+      if (opt.stdin_pipe) ::close(stall[1]);
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &wstatus, 0);
+      o.status = -1;
+      o.err = ReadText(err_path);
+      return o;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (opt.stdin_pipe) ::close(stall[1]);
+  if (WIFEXITED(wstatus)) {
+    o.status = WEXITSTATUS(wstatus);
+  } else if (WIFSIGNALED(wstatus)) {
+    o.status = 128 + WTERMSIG(wstatus);
+    o.signalled = true;
+  }
+  o.err = ReadText(err_path);
+  o.out = ReadText(out_path);
+  return o;
+}
+
+bool Has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+// A landmark CSV of `frames` neutral frames of the default rig.
+std::string NeutralCsv(const Scratch& s, int frames) {
+  rigc::LoadedRig rig;
+  EXPECT_TRUE(test::LoadDefaultRig(&rig).ok());
+  std::vector<float> c(static_cast<std::size_t>(rig.rig()->num_muscles()), 0.0f);
+  std::string text = "frame";
+  for (int k = 0; k < 68; ++k) text += ",x" + std::to_string(k) + ",y" + std::to_string(k);
+  text += "\n";
+  for (int f = 0; f < frames; ++f) {
+    const Landmarks lm = test::ProjectRig(*rig.rig(), c, 1.6f, 320.0f + 0.3f * (f % 3), 240.0f);
+    text += std::to_string(f);
+    char buf[64];
+    for (int k = 0; k < 68; ++k) {
+      std::snprintf(buf, sizeof buf, ",%.3f,%.3f", lm.x_px[k], lm.y_px[k]);
+      text += buf;
+    }
+    text += "\n";
+  }
+  const std::string path = s.Path("neutral.csv");
+  WriteText(path, text);
+  return path;
+}
+
+// std::stoi threw std::out_of_range for a camera number beyond an int: SIGABRT, and
+// --check-config called the config OK. Now every way of giving it is a usage error.
+TEST(CliRobustness, CameraNumberTooLargeIsAUsageErrorNotAnAbort) {
+  Scratch s;
+  const std::string huge = "99999999999999999999";
+  WriteText(s.Path("cam.toml"), "[input]\ncamera = \"" + huge + "\"\n");
+  const std::vector<std::vector<std::string>> runs = {
+      {"run", "--camera", huge},
+      {"run", "--input", "camera:" + huge},
+      {"run", "--config", s.Path("cam.toml"), "--check-config"},
+      {"detect", "camera:" + huge}};
+  for (const auto& args : runs) {
+    const Outcome o = Run(s, args);
+    EXPECT_EQ(o.status, 2) << args[1] << ": " << o.err;
+    EXPECT_FALSE(o.signalled);
+    EXPECT_TRUE(Has(o.err, "camera number")) << o.err;
+  }
+}
+
+// The calibration window is allocated at start-up: 2 000 000 000 frames was a
+// std::bad_alloc escaping main (SIGABRT). The command line has the config key's range.
+TEST(CliRobustness, CommandLineValuesHaveTheConfigRanges) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 3);
+  Outcome o = Run(s, {"run", "--landmarks", csv, "--calibrate-neutral", "2000000000"});
+  EXPECT_EQ(o.status, 2) << o.err;
+  EXPECT_TRUE(Has(o.err, "calibration.neutral_frames")) << o.err;
+  o = Run(s, {"detect", s.Path("none.png"), "--max-width", "2000000000"});
+  EXPECT_EQ(o.status, 2) << o.err;
+  // A contact sheet is checked before it is allocated: unknown names, and its size.
+  o = Run(s, {"render", "--contact-sheet", "--expressions", "no_such_expression", "-o",
+              s.Path("sheet.png")});
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_TRUE(Has(o.err, "no_such_expression")) << o.err;
+  std::string many = "happiness";
+  for (int i = 0; i < 200; ++i) many += ",happiness";
+  o = Run(s, {"render", "--contact-sheet", "--expressions", many, "--size", "4096", "-o",
+              s.Path("sheet.png")});
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_TRUE(Has(o.err, "more than")) << o.err;
+  EXPECT_FALSE(Exists(s.Path("sheet.png")));
+}
+
+// `calibrate -o /dev/full`: the failed fclose was followed by a second fclose of the same
+// FILE (heap double free, SIGABRT). Now exit 1 naming the path and the reason; with a
+// file-size limit the old calibration file is kept whole, no temporary left behind.
+TEST(CliRobustness, CalibrateOnAFullDiskFailsCleanlyAndKeepsTheOldFile) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 10);
+  Outcome o = Run(
+      s, {"calibrate", "--landmarks", csv, "--neutral-only", "--frames", "10", "-o", "/dev/full"});
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_FALSE(o.signalled);
+  EXPECT_TRUE(Has(o.err, "/dev/full")) << o.err;
+  EXPECT_TRUE(Has(o.err, "No space left")) << o.err;
+  const std::string cal = s.Path("cal.txt");
+  WriteText(cal, "OLD");
+  SpawnOptions limited;
+  limited.fsize_limit = 64;  // the calibration text is longer than this
+  o = Run(s, {"calibrate", "--landmarks", csv, "--neutral-only", "--frames", "10", "-o", cal},
+          limited);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_EQ(ReadText(cal), "OLD");
+  for (const std::string& name : s.List())  // no temporary left next to it
+    EXPECT_TRUE(name == "cal.txt" || name == "neutral.csv" || name.rfind("child.", 0) == 0) << name;
+}
+
+// `render -o` and `export-gltf -o` on a full disk printed "wrote ..." with exit 0 and left
+// a truncated file. Now exit 1, and the destination is absent (or its old content kept).
+TEST(CliRobustness, RenderAndGltfOnAFullDiskFailAndLeaveNoTruncatedFile) {
+  Scratch s;
+  SpawnOptions limited;
+  limited.fsize_limit = 1000;
+  Outcome o = Run(s, {"render", "-o", s.Path("face.png")}, limited);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_FALSE(Has(o.out, "wrote")) << o.out;
+  EXPECT_FALSE(Exists(s.Path("face.png")));
+  o = Run(s, {"render", "-o", "/dev/full"});
+  EXPECT_EQ(o.status, 1) << o.err;
+  WriteText(s.Path("face.glb"), "OLD");
+  o = Run(s, {"export-gltf", "-o", s.Path("face.glb")}, limited);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_EQ(ReadText(s.Path("face.glb")), "OLD");
+  // Without the limit both succeed (the checks are not what fails).
+  o = Run(s, {"render", "-o", s.Path("face.png")});
+  EXPECT_EQ(o.status, 0) << o.err;
+  EXPECT_GT(ReadText(s.Path("face.png")).size(), 1000u);
+}
+
+// ~40 000 dotted key components overflowed toml++'s stack (SIGSEGV, --check-config too).
+TEST(CliRobustness, DeepTomlKeysAreAConfigErrorNotAStackOverflow) {
+  Scratch s;
+  std::string key = "a";
+  for (int i = 0; i < 40000; ++i) key += ".a";
+  WriteText(s.Path("keys.toml"), key + " = 1\n");
+  WriteText(s.Path("table.toml"), "[" + key + "]\n");
+  for (const char* name : {"keys.toml", "table.toml"}) {
+    const Outcome o = Run(s, {"run", "--config", s.Path(name), "--check-config"});
+    EXPECT_EQ(o.status, 2) << name << ": " << o.err;
+    EXPECT_FALSE(o.signalled);
+    EXPECT_TRUE(Has(o.err, "dotted components")) << o.err;
+  }
+}
+
+// Rig files were read whole before any check: a 600 MB sparse .myo took 1 GB and 11 s
+// before "magic is 00 00 00 00"; /dev/zero was a bad_alloc. Now refused from fstat.
+TEST(CliRobustness, RigFilesAreCheckedBeforeTheyAreRead) {
+  Scratch s;
+  const std::string big = s.Path("big.myo");
+  {
+    const int fd = ::open(big.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::ftruncate(fd, 600LL << 20), 0);  // sparse: no disk used
+    ::close(fd);
+  }
+  ASSERT_EQ(::symlink("/dev/zero", s.Path("zero.myo").c_str()), 0);
+  ASSERT_EQ(::symlink("/dev/zero", s.Path("zero.json").c_str()), 0);
+  ASSERT_EQ(::mkfifo(s.Path("fifo.myo").c_str(), 0644), 0);  // no writer: open must not block
+  const std::pair<const char*, const char*> cases[] = {{"big.myo", "more than"},
+                                                       {"zero.myo", "not a regular file"},
+                                                       {"zero.json", "not a regular file"},
+                                                       {"fifo.myo", "not a regular file"}};
+  for (const auto& [name, reason] : cases) {
+    SpawnOptions quick;
+    quick.timeout_s = 20;
+    const Outcome o = Run(s, {"inspect", "--rig", s.Path(name)}, quick);
+    EXPECT_NE(o.status, 0) << name;
+    EXPECT_NE(o.status, -1) << name << ": timed out";
+    EXPECT_FALSE(o.signalled) << name;
+    EXPECT_TRUE(Has(o.err, reason)) << name << ": " << o.err;
+  }
+}
+
+// The OBJ of a rig JSON: `mtllib /dev/zero` was opened and read until the OOM killer, a
+// `nan` vertex became 0 0 0, a face index beyond an int wrapped to a valid vertex.
+TEST(CliRobustness, ObjMaterialsNanVerticesAndOverflowingIndicesAreRejected) {
+  Scratch s;
+  const std::string dir = s.Path("rig");
+  ASSERT_EQ(Run(s, {"generate-rig", "-o", dir}).status, 0);
+  const std::string obj = ReadText(dir + "/face.obj");
+  ASSERT_FALSE(obj.empty());
+  SpawnOptions quick;
+  quick.timeout_s = 30;
+  // Materials are never read: the rig loads, quickly.
+  WriteText(dir + "/face.obj", "mtllib /dev/zero\n" + obj);
+  Outcome o = Run(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
+  EXPECT_EQ(o.status, 0) << o.err;
+  const std::size_t first_v = obj.find("\nv ") + 1;
+  const std::size_t first_f = obj.find("\nf ") + 1;
+  ASSERT_GT(first_v, 0u);
+  ASSERT_GT(first_f, 0u);
+  const std::pair<std::string, const char*> bad[] = {
+      {obj.substr(0, first_v) + "v nan 0 0\n" + obj.substr(first_v), "not a finite number"},
+      {obj.substr(0, first_v) + "v 1e999 0 0\n" + obj.substr(first_v), "not a finite number"},
+      {obj.substr(0, first_f) + "f 1 2 4294967297\n" + obj.substr(first_f), "face index"}};
+  for (const auto& [text, reason] : bad) {
+    WriteText(dir + "/face.obj", text);
+    o = Run(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
+    EXPECT_NE(o.status, 0) << reason;
+    EXPECT_FALSE(o.signalled);
+    EXPECT_TRUE(Has(o.err, reason)) << o.err;
+  }
+}
+
+// A Y4M of `frames` 64x48 gray frames, then `tail` (junk, a cut marker, ...).
+std::string Y4m(const Scratch& s, const char* name, int frames, const std::string& tail) {
+  std::string text = "YUV4MPEG2 W64 H48 F30:1 Ip A1:1 Cmono\n";
+  for (int f = 0; f < frames; ++f)
+    text += "FRAME\n" + std::string(64 * 48, static_cast<char>(40 + f));
+  text += tail;
+  WriteText(s.Path(name), text);
+  return s.Path(name);
+}
+
+// Every line of a CSV record has the header's field count and ends with a newline.
+void ExpectWholeCsv(const std::string& path, std::size_t* rows) {
+  const std::string text = ReadText(path);
+  ASSERT_FALSE(text.empty()) << path;
+  EXPECT_EQ(text.back(), '\n') << path << " ends inside a row";
+  std::size_t fields = 0, count = 0, start = 0;
+  while (start < text.size()) {
+    const std::size_t end = text.find('\n', start);
+    if (end == std::string::npos) break;
+    const std::size_t n =
+        static_cast<std::size_t>(std::count(text.begin() + static_cast<long>(start),
+                                            text.begin() + static_cast<long>(end), ',')) +
+        1;
+    if (count == 0) fields = n;
+    EXPECT_EQ(n, fields) << path << " row " << count;
+    ++count;
+    start = end + 1;
+  }
+  *rows = count > 0 ? count - 1 : 0;
+}
+
+// A FAP file: the header's frame count equals the frames it holds (two lines each).
+void ExpectWholeFap(const std::string& path, std::size_t* frames) {
+  const std::string text = ReadText(path);
+  ASSERT_FALSE(text.empty()) << path << " is empty: no header";
+  EXPECT_EQ(text.back(), '\n');
+  const std::size_t lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+  ASSERT_GE(lines, 1u);
+  EXPECT_EQ((lines - 1) % 2, 0u) << path << ": half a frame";
+  std::istringstream header(text.substr(0, text.find('\n')));
+  std::string version, name;
+  double rate = 0;
+  std::size_t count = 0;
+  header >> version >> name >> rate >> count;
+  EXPECT_EQ(version, "2.1");
+  EXPECT_EQ(count, (lines - 1) / 2) << path << ": header count";
+  *frames = (lines - 1) / 2;
+}
+
+// A Y4M that loses sync (junk between frames, a lowercase or overlong FRAME line, a file
+// cut inside the marker) was treated as a lost camera: reopened and replayed for ever.
+// A file is not a camera: the run ends with status 1 naming the frame, outputs whole.
+TEST(CliRobustness, Y4mThatLosesSyncEndsTheRunWithStatusOne) {
+  Scratch s;
+  const std::pair<const char*, std::string> tails[] = {
+      {"junk", "garbage between frames\n"},
+      {"lower", "frame\n" + std::string(64 * 48, 'x')},
+      {"long", "FRAME" + std::string(2000, 'X') + "\n"},
+      {"cut", "FRA"}};
+  for (const auto& [name, tail] : tails) {
+    const std::string clip = Y4m(s, "clip.y4m", 3, tail);
+    const std::string record = s.Path(std::string(name) + ".csv");
+    SpawnOptions opt;
+    opt.timeout_s = 90;
+    const Outcome o = Run(s, {"run", "--input", clip, "--record", record, "--quiet"}, opt);
+    EXPECT_EQ(o.status, 1) << name << ": " << o.err;
+    EXPECT_TRUE(Has(o.err, "frame 3")) << name << ": " << o.err;
+    std::size_t rows = 0;
+    ExpectWholeCsv(record, &rows);
+    EXPECT_EQ(rows, 3u) << name << ": frames replayed?";
+  }
+}
+
+// A run whose only input cannot be decoded (a truncated PGM, a header claiming
+// 99999x99999) printed a clear message and exited 0: the job was not done, status 1.
+TEST(CliRobustness, NoFrameOfAFiniteInputIsExitStatusOne) {
+  Scratch s;
+  ASSERT_EQ(::mkdir(s.Path("frames").c_str(), 0755), 0);
+  WriteText(s.Path("frames/a.pgm"), "P5\n640 480\n255\n" + std::string(100, 'x'));
+  WriteText(s.Path("frames/b.pgm"), "P5\n99999 99999\n255\nx");
+  SpawnOptions opt;
+  opt.timeout_s = 90;
+  Outcome o = Run(s, {"run", "--input", s.Path("frames"), "--quiet"}, opt);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_TRUE(Has(o.err, "no frame of")) << o.err;
+  o = Run(s, {"detect", s.Path("frames"), "--quiet"}, opt);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_TRUE(Has(o.err, "no frame of")) << o.err;
+}
+
+// `run --landmarks a.csv --record a.csv`, `detect img --csv img`, `--record X --fap X`:
+// the truncating open destroyed the input. Now a usage error before anything is opened.
+TEST(CliRobustness, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 3);
+  const std::string before = ReadText(csv);
+  ASSERT_EQ(::symlink(csv.c_str(), s.Path("link.csv").c_str()), 0);
+  const std::vector<std::vector<std::string>> runs = {
+      {"run", "--landmarks", csv, "--record", csv},
+      {"run", "--landmarks", csv, "--record-landmarks", s.Path("link.csv")},
+      {"run", "--landmarks", csv, "--record", s.Path("x.out"), "--fap", s.Path("x.out")},
+      {"detect", csv, "--csv", csv},
+      {"calibrate", "--landmarks", csv, "-o", csv}};
+  for (const auto& args : runs) {
+    const Outcome o = Run(s, args);
+    EXPECT_EQ(o.status, 2) << args[0] << " " << args[3] << ": " << o.err;
+    EXPECT_TRUE(Has(o.err, "input") || Has(o.err, "same file")) << o.err;
+    EXPECT_EQ(ReadText(csv), before) << "the input was touched";
+  }
+  EXPECT_FALSE(Exists(s.Path("x.out")));
+}
+
+// A disk that fills during a run: rows were cut mid-line, the next write appended to the
+// half row, only one output's failure was logged, the FAP header claimed every frame,
+// and the status was 0. Now each file keeps whole rows (its header count fixed to what
+// it holds), each output's failure is logged, and the status is 1.
+TEST(CliRobustness, AFullDiskLeavesWholeFilesAndFailsTheRun) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 400);
+  SpawnOptions limited;
+  limited.fsize_limit = 40000;  // the landmark input is read, not written: only outputs hit it
+  limited.timeout_s = 90;
+  const Outcome o = Run(s,
+                        {"run", "--landmarks", csv, "--record", s.Path("r.csv"), "--fap",
+                         s.Path("f.fap"), "--record-landmarks", s.Path("l.csv"), "--quiet"},
+                        limited);
+  EXPECT_EQ(o.status, 1) << o.err;
+  EXPECT_FALSE(o.signalled);
+  for (const char* name : {"r.csv", "f.fap", "l.csv"})
+    EXPECT_TRUE(Has(o.err, std::string(name) + "\": write failed")) << name << ": " << o.err;
+  std::size_t rows = 0, lm_rows = 0, frames = 0;
+  ExpectWholeCsv(s.Path("r.csv"), &rows);
+  ExpectWholeCsv(s.Path("l.csv"), &lm_rows);
+  ExpectWholeFap(s.Path("f.fap"), &frames);
+  EXPECT_LT(rows, 400u);
+  EXPECT_LT(frames, 400u);
+  // Every requested output failing (a full device, a missing directory): status 1 too.
+  const Outcome all = Run(s, {"run", "--landmarks", csv, "--record", "/dev/full",
+                              "--record-landmarks", s.Path("no/such/dir/l.csv"), "--quiet"});
+  EXPECT_EQ(all.status, 1) << all.err;
+}
+
+// Signals at any moment end the run cleanly with 128 + signal: during model loading, and
+// while the input read blocks (stdin from a writer that stalls) in both thread modes;
+// SIGUSR1 is ignored; a second signal ends a run at once.
+TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
+  Scratch s;
+  struct Case {
+    int signal;
+    double after_s;
+    const char* threads;
+    int status;
+  };
+  // At 1 s the landmark model is loading (or the run just started); at 6 s the run waits
+  // for frame 2 that never comes.
+  const Case cases[] = {{SIGINT, 1.0, "1", 130},  {SIGTERM, 1.0, "2", 143},
+                        {SIGTERM, 6.0, "1", 143}, {SIGINT, 6.0, "2", 130},
+                        {SIGHUP, 6.0, "2", 129},  {SIGALRM, 6.0, "1", 142}};
+  // A Y4M header and two frames, then nothing: the read of frame 2 blocks.
+  const std::string two = ReadText(Y4m(s, "two.y4m", 2, ""));
+  for (const Case& c : cases) {
+    SpawnOptions opt;
+    opt.stdin_pipe = true;
+    opt.stdin_data = two;
+    opt.signal = c.signal;
+    opt.signal_after_s = c.after_s;
+    opt.timeout_s = 40;
+    const std::string record = s.Path("sig.csv"), fap = s.Path("sig.fap");
+    std::remove(record.c_str());
+    std::remove(fap.c_str());
+    const Outcome o = Run(s,
+                          {"run", "--input", "-", "--threads", c.threads, "--record", record,
+                           "--fap", fap, "--quiet"},
+                          opt);
+    EXPECT_EQ(o.status, c.status) << "signal " << c.signal << " at " << c.after_s << " s, threads "
+                                  << c.threads << ": " << o.err;
+    EXPECT_FALSE(o.signalled);
+    std::size_t rows = 0, frames = 0;
+    if (c.after_s > 5) {  // the run was under way: both files exist, whole, with 2 frames
+      ExpectWholeCsv(record, &rows);
+      ExpectWholeFap(fap, &frames);
+      EXPECT_EQ(rows, 2u);
+      EXPECT_EQ(frames, 2u);
+    } else {  // stopped during start-up: whatever exists is whole
+      if (Exists(record)) ExpectWholeCsv(record, &rows);
+      if (Exists(fap)) ExpectWholeFap(fap, &frames);
+    }
+  }
+  SpawnOptions usr1;
+  usr1.stdin_pipe = true;
+  usr1.stdin_data = two;
+  usr1.signal = SIGUSR1;
+  usr1.signal_after_s = 4.0;
+  usr1.signal2 = SIGTERM;
+  usr1.signal2_after_s = 6.0;
+  usr1.timeout_s = 40;
+  const Outcome o = Run(s, {"run", "--input", "-", "--quiet"}, usr1);
+  EXPECT_EQ(o.status, 143) << "SIGUSR1 must not end the run: " << o.err;
+}
+
+}  // namespace
+}  // namespace myoface

@@ -1,0 +1,45 @@
+#include "run_signals.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstring>
+
+namespace myoface::run {
+namespace {
+
+volatile std::sig_atomic_t* g_stop = nullptr;
+
+extern "C" void OnStopSignal(int sig) {
+  if (g_stop == nullptr) return;
+  if (*g_stop != 0) {
+    // The second stop signal: the run is stuck somewhere the first could not reach.
+    static const char kMessage[] = "myoface: second signal, exiting now\n";
+    const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
+    (void)ignored;
+    ::_exit(ExitStatusForSignal(sig));
+  }
+  *g_stop = sig;
+}
+
+extern "C" void OnWakeSignal(int) {}
+
+}  // namespace
+
+void InstallRunSignals(volatile std::sig_atomic_t* stop) {
+  g_stop = stop;
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof sa);
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: blocking calls return EINTR
+  sa.sa_handler = OnStopSignal;
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) sigaction(sig, &sa, nullptr);
+  sa.sa_handler = OnWakeSignal;
+  sigaction(kWakeSignal, &sa, nullptr);
+  sa.sa_handler = SIG_IGN;
+  for (int sig : {SIGUSR1, SIGUSR2, SIGPIPE}) sigaction(sig, &sa, nullptr);
+}
+
+void WakeThread(pthread_t thread) { pthread_kill(thread, kWakeSignal); }
+
+}  // namespace myoface::run

@@ -1,0 +1,36 @@
+#pragma once
+// The signals of `myoface run`, installed before anything slow happens (config, rig, the
+// landmark model's seconds of loading), so a signal at any moment ends the run cleanly:
+//   SIGINT, SIGTERM, SIGHUP, SIGALRM  stop: the frame in hand is finished, outputs are
+//                                     flushed and closed whole, exit 128 + signal
+//                                     (130, 143, 129, 142).
+//   a second one of those             exit 128 + signal at once (_exit from the handler:
+//                                     for a run stuck where the first cannot reach it).
+//   SIGUSR1, SIGUSR2                  ignored (their default action would kill the run
+//                                     and lose the files' buffers).
+//   SIGPIPE                           ignored (a --record FIFO whose reader left fails
+//                                     its writes instead).
+// The handlers are installed without SA_RESTART: a blocking read (stdin, a FIFO) or open
+// (a FIFO output with no reader) returns EINTR, and the run sees the stop flag. A stage
+// thread that blocks those signals is woken by WakeThread().
+#include <pthread.h>
+
+#include <csignal>
+
+namespace myoface::run {
+
+/// Installs the handlers above; `stop` becomes the signal number of the first one.
+void InstallRunSignals(volatile std::sig_atomic_t* stop);
+
+/// The exit status for a run stopped by signal `sig` (128 + sig).
+inline int ExitStatusForSignal(int sig) { return 128 + sig; }
+
+/// Interrupts a blocking system call on `thread` (a no-op handler on kWakeSignal, which
+/// stage threads leave unblocked). Call repeatedly until the thread is done: a wake-up
+/// that arrives just before it blocks is not remembered.
+void WakeThread(pthread_t thread);
+
+/// The signal WakeThread() uses.
+constexpr int kWakeSignal = SIGURG;
+
+}  // namespace myoface::run
