@@ -103,12 +103,20 @@ bool RecordFile::WriteUnits(const char* data, std::size_t size, uint64_t units) 
     units_written_ += units;
     return true;
   }
-  // Back to the last whole unit: the bytes of this write that did land are cut off.
-  if (off > 0 && ::ftruncate(fd_, static_cast<off_t>(stats_.bytes_written)) != 0) {
-    stats_.bytes_written += off;  // a pipe: what went out cannot be taken back
+  // Back to the last whole unit: of the units that landed, the whole ones are kept and
+  // the cut one is taken off again (for a pipe nothing can be taken back).
+  std::size_t keep = 0;
+  uint64_t kept_units = 0;
+  if (data == buffer_) {
+    while (kept_units < units && unit_ends_[kept_units] <= off) keep = unit_ends_[kept_units++];
   }
+  if (off > keep && ::ftruncate(fd_, static_cast<off_t>(stats_.bytes_written + keep)) != 0) {
+    keep = off;  // not truncatable (a pipe): what went out stays counted
+  }
+  stats_.bytes_written += keep;
+  units_written_ += kept_units;
   stopped_ = true;
-  Fail(err, size);
+  Fail(err, size - keep);
   return false;
 }
 
@@ -118,14 +126,14 @@ void RecordFile::Append(const char* data, std::size_t size) {
     stats_.bytes_dropped += size;
     return;
   }
-  if (used_ + size > kBufferBytes) Flush();
+  if (used_ + size > kBufferBytes || units_buffered_ == kMaxBufferedUnits) Flush();
   if (size > kBufferBytes) {  // larger than the buffer: write straight through
     WriteUnits(data, size, 1);
     return;
   }
   std::memcpy(buffer_ + used_, data, size);
   used_ += size;
-  ++units_buffered_;
+  unit_ends_[units_buffered_++] = static_cast<uint32_t>(used_);
 }
 
 bool RecordFile::WriteAt(std::size_t offset, const char* data, std::size_t size) {

@@ -3,10 +3,13 @@
 // and checks the exit status, the message and what is left on disk. A write failure is
 // made with RLIMIT_FSIZE in the child (writes past the limit fail with EFBIG, SIGXFSZ
 // ignored) or /dev/full (ENOSPC), so no root, tmpfs or LD_PRELOAD is needed.
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -42,6 +46,11 @@ struct SpawnOptions {
   double signal_after_s = 0;
   int signal2 = 0;  ///< a second signal after `signal2_after_s` (0: none)
   double signal2_after_s = 0;
+  std::string name = "child";  ///< stdout/stderr go to <name>.out / <name>.err
+  /// The delays count from the moment the child has a handler for `signal` (its
+  /// /proc/PID/status SigCgt mask), or from when its stderr holds `signal_when_err_has`.
+  bool delay_from_handlers = false;
+  std::string signal_when_err_has;
   bool stdin_pipe = false;  ///< stdin is a pipe whose writer stalls after `stdin_data`
   std::string stdin_data;
 };
@@ -79,12 +88,30 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
+// True once process `pid` has a handler for `sig` (SigCgt in /proc/PID/status).
+bool CatchesSignal(pid_t pid, int sig) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("SigCgt:", 0) == 0) {
+      const unsigned long long mask = std::strtoull(line.c_str() + 7, nullptr, 16);
+      return (mask >> (sig - 1)) & 1u;
+    }
+  }
+  return false;
+}
+
 // Runs `myoface args...` with stdout/stderr in files of `scratch`.
-Outcome Run(const Scratch& scratch, const std::vector<std::string>& args,
-            const SpawnOptions& opt = {}) {
-  const std::string out_path = scratch.Path("child.out"), err_path = scratch.Path("child.err");
+Outcome RunCli(const Scratch& scratch, const std::vector<std::string>& args,
+               const SpawnOptions& opt = {}) {
+  const std::string out_path = scratch.Path(opt.name + ".out"),
+                    err_path = scratch.Path(opt.name + ".err");
   std::vector<std::string> argv = {MYOFACE_CLI};
   argv.insert(argv.end(), args.begin(), args.end());
+  // Emptied before the fork: the parent reads err_path while the child runs, and must not
+  // see the previous run's lines.
+  std::remove(out_path.c_str());
+  std::remove(err_path.c_str());
   int stall[2] = {-1, -1};
   if (opt.stdin_pipe && ::pipe(stall) != 0) return Outcome{};
   const pid_t pid = ::fork();
@@ -115,22 +142,30 @@ Outcome Run(const Scratch& scratch, const std::vector<std::string>& args,
   }
   Outcome o;
   const auto start = std::chrono::steady_clock::now();
+  auto clock = start;  // the signal delays count from here
+  bool armed = !opt.delay_from_handlers && opt.signal_when_err_has.empty();
   bool sent = false, sent2 = false;
   int wstatus = 0;
   for (;;) {
     const pid_t r = ::waitpid(pid, &wstatus, WNOHANG);
     if (r == pid) break;
-    const double t =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (opt.signal != 0 && !sent && t >= opt.signal_after_s) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!armed && opt.delay_from_handlers && CatchesSignal(pid, opt.signal)) armed = true;
+    if (!armed && !opt.signal_when_err_has.empty() &&
+        ReadText(err_path).find(opt.signal_when_err_has) != std::string::npos)
+      armed = true;
+    if (!armed) clock = now;
+    const double total = std::chrono::duration<double>(now - start).count();
+    const double t = std::chrono::duration<double>(now - clock).count();
+    if (opt.signal != 0 && !sent && armed && t >= opt.signal_after_s) {
       ::kill(pid, opt.signal);
       sent = true;
     }
-    if (opt.signal2 != 0 && !sent2 && t >= opt.signal2_after_s) {
+    if (opt.signal2 != 0 && !sent2 && armed && t >= opt.signal2_after_s) {
       ::kill(pid, opt.signal2);
       sent2 = true;
     }
-    if (t > opt.timeout_s) {
+    if (total > opt.timeout_s) {
       if (opt.stdin_pipe) ::close(stall[1]);
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &wstatus, 0);
@@ -151,6 +186,8 @@ Outcome Run(const Scratch& scratch, const std::vector<std::string>& args,
   o.out = ReadText(out_path);
   return o;
 }
+
+int ExitFor(int sig) { return 128 + sig; }
 
 bool Has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -191,7 +228,7 @@ TEST(CliRobustness, CameraNumberTooLargeIsAUsageErrorNotAnAbort) {
       {"run", "--config", s.Path("cam.toml"), "--check-config"},
       {"detect", "camera:" + huge}};
   for (const auto& args : runs) {
-    const Outcome o = Run(s, args);
+    const Outcome o = RunCli(s, args);
     EXPECT_EQ(o.status, 2) << args[1] << ": " << o.err;
     EXPECT_FALSE(o.signalled);
     EXPECT_TRUE(Has(o.err, "camera number")) << o.err;
@@ -203,20 +240,20 @@ TEST(CliRobustness, CameraNumberTooLargeIsAUsageErrorNotAnAbort) {
 TEST(CliRobustness, CommandLineValuesHaveTheConfigRanges) {
   Scratch s;
   const std::string csv = NeutralCsv(s, 3);
-  Outcome o = Run(s, {"run", "--landmarks", csv, "--calibrate-neutral", "2000000000"});
+  Outcome o = RunCli(s, {"run", "--landmarks", csv, "--calibrate-neutral", "2000000000"});
   EXPECT_EQ(o.status, 2) << o.err;
   EXPECT_TRUE(Has(o.err, "calibration.neutral_frames")) << o.err;
-  o = Run(s, {"detect", s.Path("none.png"), "--max-width", "2000000000"});
+  o = RunCli(s, {"detect", s.Path("none.png"), "--max-width", "2000000000"});
   EXPECT_EQ(o.status, 2) << o.err;
   // A contact sheet is checked before it is allocated: unknown names, and its size.
-  o = Run(s, {"render", "--contact-sheet", "--expressions", "no_such_expression", "-o",
-              s.Path("sheet.png")});
+  o = RunCli(s, {"render", "--contact-sheet", "--expressions", "no_such_expression", "-o",
+                 s.Path("sheet.png")});
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_TRUE(Has(o.err, "no_such_expression")) << o.err;
   std::string many = "happiness";
   for (int i = 0; i < 200; ++i) many += ",happiness";
-  o = Run(s, {"render", "--contact-sheet", "--expressions", many, "--size", "4096", "-o",
-              s.Path("sheet.png")});
+  o = RunCli(s, {"render", "--contact-sheet", "--expressions", many, "--size", "4096", "-o",
+                 s.Path("sheet.png")});
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_TRUE(Has(o.err, "more than")) << o.err;
   EXPECT_FALSE(Exists(s.Path("sheet.png")));
@@ -228,7 +265,7 @@ TEST(CliRobustness, CommandLineValuesHaveTheConfigRanges) {
 TEST(CliRobustness, CalibrateOnAFullDiskFailsCleanlyAndKeepsTheOldFile) {
   Scratch s;
   const std::string csv = NeutralCsv(s, 10);
-  Outcome o = Run(
+  Outcome o = RunCli(
       s, {"calibrate", "--landmarks", csv, "--neutral-only", "--frames", "10", "-o", "/dev/full"});
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_FALSE(o.signalled);
@@ -238,8 +275,8 @@ TEST(CliRobustness, CalibrateOnAFullDiskFailsCleanlyAndKeepsTheOldFile) {
   WriteText(cal, "OLD");
   SpawnOptions limited;
   limited.fsize_limit = 64;  // the calibration text is longer than this
-  o = Run(s, {"calibrate", "--landmarks", csv, "--neutral-only", "--frames", "10", "-o", cal},
-          limited);
+  o = RunCli(s, {"calibrate", "--landmarks", csv, "--neutral-only", "--frames", "10", "-o", cal},
+             limited);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_EQ(ReadText(cal), "OLD");
   for (const std::string& name : s.List())  // no temporary left next to it
@@ -252,18 +289,18 @@ TEST(CliRobustness, RenderAndGltfOnAFullDiskFailAndLeaveNoTruncatedFile) {
   Scratch s;
   SpawnOptions limited;
   limited.fsize_limit = 1000;
-  Outcome o = Run(s, {"render", "-o", s.Path("face.png")}, limited);
+  Outcome o = RunCli(s, {"render", "-o", s.Path("face.png")}, limited);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_FALSE(Has(o.out, "wrote")) << o.out;
   EXPECT_FALSE(Exists(s.Path("face.png")));
-  o = Run(s, {"render", "-o", "/dev/full"});
+  o = RunCli(s, {"render", "-o", "/dev/full"});
   EXPECT_EQ(o.status, 1) << o.err;
   WriteText(s.Path("face.glb"), "OLD");
-  o = Run(s, {"export-gltf", "-o", s.Path("face.glb")}, limited);
+  o = RunCli(s, {"export-gltf", "-o", s.Path("face.glb")}, limited);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_EQ(ReadText(s.Path("face.glb")), "OLD");
   // Without the limit both succeed (the checks are not what fails).
-  o = Run(s, {"render", "-o", s.Path("face.png")});
+  o = RunCli(s, {"render", "-o", s.Path("face.png")});
   EXPECT_EQ(o.status, 0) << o.err;
   EXPECT_GT(ReadText(s.Path("face.png")).size(), 1000u);
 }
@@ -276,7 +313,7 @@ TEST(CliRobustness, DeepTomlKeysAreAConfigErrorNotAStackOverflow) {
   WriteText(s.Path("keys.toml"), key + " = 1\n");
   WriteText(s.Path("table.toml"), "[" + key + "]\n");
   for (const char* name : {"keys.toml", "table.toml"}) {
-    const Outcome o = Run(s, {"run", "--config", s.Path(name), "--check-config"});
+    const Outcome o = RunCli(s, {"run", "--config", s.Path(name), "--check-config"});
     EXPECT_EQ(o.status, 2) << name << ": " << o.err;
     EXPECT_FALSE(o.signalled);
     EXPECT_TRUE(Has(o.err, "dotted components")) << o.err;
@@ -304,7 +341,7 @@ TEST(CliRobustness, RigFilesAreCheckedBeforeTheyAreRead) {
   for (const auto& [name, reason] : cases) {
     SpawnOptions quick;
     quick.timeout_s = 20;
-    const Outcome o = Run(s, {"inspect", "--rig", s.Path(name)}, quick);
+    const Outcome o = RunCli(s, {"inspect", "--rig", s.Path(name)}, quick);
     EXPECT_NE(o.status, 0) << name;
     EXPECT_NE(o.status, -1) << name << ": timed out";
     EXPECT_FALSE(o.signalled) << name;
@@ -317,14 +354,14 @@ TEST(CliRobustness, RigFilesAreCheckedBeforeTheyAreRead) {
 TEST(CliRobustness, ObjMaterialsNanVerticesAndOverflowingIndicesAreRejected) {
   Scratch s;
   const std::string dir = s.Path("rig");
-  ASSERT_EQ(Run(s, {"generate-rig", "-o", dir}).status, 0);
+  ASSERT_EQ(RunCli(s, {"generate-rig", "-o", dir}).status, 0);
   const std::string obj = ReadText(dir + "/face.obj");
   ASSERT_FALSE(obj.empty());
   SpawnOptions quick;
   quick.timeout_s = 30;
   // Materials are never read: the rig loads, quickly.
   WriteText(dir + "/face.obj", "mtllib /dev/zero\n" + obj);
-  Outcome o = Run(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
+  Outcome o = RunCli(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
   EXPECT_EQ(o.status, 0) << o.err;
   const std::size_t first_v = obj.find("\nv ") + 1;
   const std::size_t first_f = obj.find("\nf ") + 1;
@@ -336,7 +373,7 @@ TEST(CliRobustness, ObjMaterialsNanVerticesAndOverflowingIndicesAreRejected) {
       {obj.substr(0, first_f) + "f 1 2 4294967297\n" + obj.substr(first_f), "face index"}};
   for (const auto& [text, reason] : bad) {
     WriteText(dir + "/face.obj", text);
-    o = Run(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
+    o = RunCli(s, {"inspect", "--rig", dir + "/rig.json"}, quick);
     EXPECT_NE(o.status, 0) << reason;
     EXPECT_FALSE(o.signalled);
     EXPECT_TRUE(Has(o.err, reason)) << o.err;
@@ -354,9 +391,11 @@ std::string Y4m(const Scratch& s, const char* name, int frames, const std::strin
 }
 
 // Every line of a CSV record has the header's field count and ends with a newline.
+// An empty file is whole too (the record writes its header with the first row).
 void ExpectWholeCsv(const std::string& path, std::size_t* rows) {
   const std::string text = ReadText(path);
-  ASSERT_FALSE(text.empty()) << path;
+  *rows = 0;
+  if (text.empty()) return;
   EXPECT_EQ(text.back(), '\n') << path << " ends inside a row";
   std::size_t fields = 0, count = 0, start = 0;
   while (start < text.size()) {
@@ -407,7 +446,7 @@ TEST(CliRobustness, Y4mThatLosesSyncEndsTheRunWithStatusOne) {
     const std::string record = s.Path(std::string(name) + ".csv");
     SpawnOptions opt;
     opt.timeout_s = 90;
-    const Outcome o = Run(s, {"run", "--input", clip, "--record", record, "--quiet"}, opt);
+    const Outcome o = RunCli(s, {"run", "--input", clip, "--record", record, "--quiet"}, opt);
     EXPECT_EQ(o.status, 1) << name << ": " << o.err;
     EXPECT_TRUE(Has(o.err, "frame 3")) << name << ": " << o.err;
     std::size_t rows = 0;
@@ -425,10 +464,10 @@ TEST(CliRobustness, NoFrameOfAFiniteInputIsExitStatusOne) {
   WriteText(s.Path("frames/b.pgm"), "P5\n99999 99999\n255\nx");
   SpawnOptions opt;
   opt.timeout_s = 90;
-  Outcome o = Run(s, {"run", "--input", s.Path("frames"), "--quiet"}, opt);
+  Outcome o = RunCli(s, {"run", "--input", s.Path("frames"), "--quiet"}, opt);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_TRUE(Has(o.err, "no frame of")) << o.err;
-  o = Run(s, {"detect", s.Path("frames"), "--quiet"}, opt);
+  o = RunCli(s, {"detect", s.Path("frames"), "--quiet"}, opt);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_TRUE(Has(o.err, "no frame of")) << o.err;
 }
@@ -447,7 +486,7 @@ TEST(CliRobustness, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {
       {"detect", csv, "--csv", csv},
       {"calibrate", "--landmarks", csv, "-o", csv}};
   for (const auto& args : runs) {
-    const Outcome o = Run(s, args);
+    const Outcome o = RunCli(s, args);
     EXPECT_EQ(o.status, 2) << args[0] << " " << args[3] << ": " << o.err;
     EXPECT_TRUE(Has(o.err, "input") || Has(o.err, "same file")) << o.err;
     EXPECT_EQ(ReadText(csv), before) << "the input was touched";
@@ -465,10 +504,10 @@ TEST(CliRobustness, AFullDiskLeavesWholeFilesAndFailsTheRun) {
   SpawnOptions limited;
   limited.fsize_limit = 40000;  // the landmark input is read, not written: only outputs hit it
   limited.timeout_s = 90;
-  const Outcome o = Run(s,
-                        {"run", "--landmarks", csv, "--record", s.Path("r.csv"), "--fap",
-                         s.Path("f.fap"), "--record-landmarks", s.Path("l.csv"), "--quiet"},
-                        limited);
+  const Outcome o = RunCli(s,
+                           {"run", "--landmarks", csv, "--record", s.Path("r.csv"), "--fap",
+                            s.Path("f.fap"), "--record-landmarks", s.Path("l.csv"), "--quiet"},
+                           limited);
   EXPECT_EQ(o.status, 1) << o.err;
   EXPECT_FALSE(o.signalled);
   for (const char* name : {"r.csv", "f.fap", "l.csv"})
@@ -480,8 +519,8 @@ TEST(CliRobustness, AFullDiskLeavesWholeFilesAndFailsTheRun) {
   EXPECT_LT(rows, 400u);
   EXPECT_LT(frames, 400u);
   // Every requested output failing (a full device, a missing directory): status 1 too.
-  const Outcome all = Run(s, {"run", "--landmarks", csv, "--record", "/dev/full",
-                              "--record-landmarks", s.Path("no/such/dir/l.csv"), "--quiet"});
+  const Outcome all = RunCli(s, {"run", "--landmarks", csv, "--record", "/dev/full",
+                                 "--record-landmarks", s.Path("no/such/dir/l.csv"), "--quiet"});
   EXPECT_EQ(all.status, 1) << all.err;
 }
 
@@ -502,21 +541,34 @@ TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
                         {SIGTERM, 6.0, "1", 143}, {SIGINT, 6.0, "2", 130},
                         {SIGHUP, 6.0, "2", 129},  {SIGALRM, 6.0, "1", 142}};
   // A Y4M header and two frames, then nothing: the read of frame 2 blocks.
-  const std::string two = ReadText(Y4m(s, "two.y4m", 2, ""));
+  // At 2 fps with --realtime, frame 1 comes 0.5 s after frame 0, so the status line
+  // ("frame 2 ") says both were handled.
+  std::string two = ReadText(Y4m(s, "two.y4m", 2, ""));
+  two.replace(two.find("F30:1"), 5, "F2:1");
   for (const Case& c : cases) {
     SpawnOptions opt;
     opt.stdin_pipe = true;
     opt.stdin_data = two;
+    // Early: from the moment the handlers exist (the model is loading then). Under way:
+    // 1 s after the status line says frame 1 was handled (frame 2 follows at once; then
+    // the read of frame 3 blocks).
+    if (c.after_s > 5) {
+      opt.signal_when_err_has = "frame 2 ";
+      opt.signal_after_s = 1.0;
+    } else {
+      opt.delay_from_handlers = true;
+    }
     opt.signal = c.signal;
-    opt.signal_after_s = c.after_s;
-    opt.timeout_s = 40;
+    if (c.after_s < 5) opt.signal_after_s = 0.2;
+    opt.timeout_s = 90;
     const std::string record = s.Path("sig.csv"), fap = s.Path("sig.fap");
     std::remove(record.c_str());
     std::remove(fap.c_str());
-    const Outcome o = Run(s,
-                          {"run", "--input", "-", "--threads", c.threads, "--record", record,
-                           "--fap", fap, "--quiet"},
-                          opt);
+    const Outcome o = RunCli(s,
+                             {"run", "--input", "-", "--threads", c.threads, "--record", record,
+                              "--fap", fap, "--status-every", "0.05", "--realtime"},
+                             opt);
+    SCOPED_TRACE(std::string("signal ") + std::to_string(c.signal) + ", threads " + c.threads);
     EXPECT_EQ(o.status, c.status) << "signal " << c.signal << " at " << c.after_s << " s, threads "
                                   << c.threads << ": " << o.err;
     EXPECT_FALSE(o.signalled);
@@ -534,13 +586,185 @@ TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
   SpawnOptions usr1;
   usr1.stdin_pipe = true;
   usr1.stdin_data = two;
+  usr1.signal_when_err_has = "frame 2 ";
   usr1.signal = SIGUSR1;
-  usr1.signal_after_s = 4.0;
+  usr1.signal_after_s = 0.2;
   usr1.signal2 = SIGTERM;
-  usr1.signal2_after_s = 6.0;
-  usr1.timeout_s = 40;
-  const Outcome o = Run(s, {"run", "--input", "-", "--quiet"}, usr1);
+  usr1.signal2_after_s = 1.0;
+  usr1.timeout_s = 90;
+  const Outcome o =
+      RunCli(s, {"run", "--input", "-", "--status-every", "0.05", "--realtime"}, usr1);
   EXPECT_EQ(o.status, 143) << "SIGUSR1 must not end the run: " << o.err;
+}
+
+// `run --landmarks` renumbered rows 0..N-1 at 1/30 s: a 33 000 s gap became 33 ms. The
+// file's frame numbers are the clock now: the record's frame and time columns follow them.
+TEST(CliRobustness, LandmarkFilesKeepTheirFrameNumbersAndTiming) {
+  Scratch s;
+  const std::string dense = ReadText(NeutralCsv(s, 4));
+  // Rows 0, 1, 2, 3 renumbered 0, 1, 2, 990000 (a gap of 9.2 hours at 30 fps).
+  std::istringstream in(dense);
+  std::string line, text;
+  std::getline(in, line);
+  text = line + "\n";
+  const char* numbers[] = {"0", "1", "2", "990000"};
+  for (const char* n : numbers) {
+    std::getline(in, line);
+    text += n + line.substr(line.find(',')) + "\n";
+  }
+  WriteText(s.Path("gap.csv"), text);
+  const Outcome o = RunCli(s, {"run", "--landmarks", s.Path("gap.csv"), "--fps", "30", "--record",
+                               s.Path("r.csv"), "--quiet"});
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::istringstream rec(ReadText(s.Path("r.csv")));
+  std::getline(rec, line);
+  ASSERT_EQ(line.rfind("frame,time,", 0), 0u) << line;
+  const double times[] = {0.0, 1.0 / 30, 2.0 / 30, 990000.0 / 30};
+  for (int i = 0; i < 4; ++i) {
+    ASSERT_TRUE(std::getline(rec, line)) << "row " << i;
+    EXPECT_EQ(line.substr(0, line.find(',')), numbers[i]);
+    const double t = std::strtod(line.c_str() + line.find(',') + 1, nullptr);
+    EXPECT_NEAR(t, times[i], 1e-3) << "row " << i;
+  }
+}
+
+// Starts `myoface receive` in the background (stdout/stderr in rx.out/rx.err); returns its
+// port once it listens (0 if it never did).
+int StartReceiver(const Scratch& s, const std::vector<std::string>& args, std::thread* thread,
+                  Outcome* outcome) {
+  SpawnOptions opt;
+  opt.name = "rx";
+  opt.timeout_s = 60;
+  std::remove(s.Path("rx.err").c_str());
+  *thread = std::thread([=, &s] { *outcome = RunCli(s, args, opt); });
+  for (int i = 0; i < 1000; ++i) {
+    const std::string err = ReadText(s.Path("rx.err"));
+    const std::size_t at = err.find(" port ");
+    if (at != std::string::npos && err.find(" for ", at) != std::string::npos)
+      return std::atoi(err.c_str() + at + 6);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return 0;
+}
+
+void SendUdp(int port, const std::string& bytes) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<uint16_t>(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  (void)::sendto(fd, bytes.data(), bytes.size(), 0, reinterpret_cast<const sockaddr*>(&to),
+                 sizeof to);
+  ::close(fd);
+}
+
+// An OSC string: bytes, NUL, padded to 4.
+std::string OscString(const std::string& text) {
+  std::string out = text;
+  out.push_back('\0');
+  while (out.size() % 4) out.push_back('\0');
+  return out;
+}
+
+// `receive --csv`: the first names fixed the columns for good (frames of another rig were
+// dropped as "names unknown"); names were printed raw (terminal escapes, newlines) and
+// every rejected datagram printed a line. Now a name change starts the next file
+// (out.csv, out-2.csv, each with its header), names are escaped, rejections rate-limited.
+TEST(CliRobustness, ReceiveFollowsNameChangesEscapesNamesAndLimitsRejectionLines) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 30);
+  // A second rig: the generated default face with one muscle renamed.
+  rigc::LoadedRig rig;
+  ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());
+  ASSERT_EQ(RunCli(s, {"generate-rig", "-o", s.Path("rig2")}).status, 0);
+  std::string json = ReadText(s.Path("rig2/rig.json"));
+  const std::string muscle = std::string("\"") + rig.rig()->muscle(0).name + "\"";
+  ASSERT_NE(json.find(muscle), std::string::npos) << muscle;
+  for (std::size_t at = json.find(muscle); at != std::string::npos; at = json.find(muscle))
+    json.replace(at, muscle.size(), "\"renamed_muscle\"");  // everywhere it is referred to
+  WriteText(s.Path("rig2/rig.json"), json);
+
+  std::thread rx;
+  Outcome received;
+  const int port = StartReceiver(
+      s, {"receive", "--port", "0", "--csv", s.Path("got.csv"), "--timeout", "4"}, &rx, &received);
+  ASSERT_GT(port, 0);
+  const std::string udp = "127.0.0.1:" + std::to_string(port);
+  EXPECT_EQ(RunCli(s, {"run", "--landmarks", csv, "--udp", udp, "--quiet"}).status, 0);
+  EXPECT_EQ(RunCli(s, {"run", "--landmarks", csv, "--rig", s.Path("rig2/rig.json"), "--udp", udp,
+                       "--quiet"})
+                .status,
+            0);
+  rx.join();
+  EXPECT_EQ(received.status, 0) << received.err;
+  std::size_t rows1 = 0, rows2 = 0;
+  ExpectWholeCsv(s.Path("got.csv"), &rows1);
+  ExpectWholeCsv(s.Path("got-2.csv"), &rows2);
+  EXPECT_GT(rows1, 20u);
+  EXPECT_GT(rows2, 20u);
+  EXPECT_FALSE(Has(ReadText(s.Path("got.csv")), "renamed_muscle"));
+  EXPECT_TRUE(Has(ReadText(s.Path("got-2.csv")), "renamed_muscle"));
+
+  // VMC: a blend name with an escape sequence and a newline, then 200 garbage datagrams.
+  const int vmc_port = StartReceiver(
+      s, {"receive", "--port", "0", "--protocol", "vmc", "--timeout", "2"}, &rx, &received);
+  ASSERT_GT(vmc_port, 0);
+  std::string blend = OscString("/VMC/Ext/Blend/Val") + OscString(",sf") +
+                      OscString("A\x1b]0;owned\x07\nmyoface: fake line");
+  blend += std::string("\x3f\x80\x00\x00", 4);  // 1.0f big-endian
+  SendUdp(vmc_port, blend);
+  for (int i = 0; i < 200; ++i) SendUdp(vmc_port, "garbage" + std::to_string(i) + "!");
+  rx.join();
+  const std::string out = ReadText(s.Path("rx.out"));
+  EXPECT_TRUE(Has(out, "A\\x1b]0;owned\\x07\\x0amyoface: fake line")) << out;
+  EXPECT_FALSE(Has(out, "\x1b")) << "a raw escape reached the terminal";
+  const std::string err = ReadText(s.Path("rx.err"));
+  const std::size_t lines = static_cast<std::size_t>(std::count(err.begin(), err.end(), '\n'));
+  EXPECT_LT(lines, 30u) << err;
+  EXPECT_TRUE(Has(err, "similar lines left out")) << err;
+  EXPECT_TRUE(Has(err, "200 rejected") || Has(err, "201 datagrams")) << err;
+}
+
+// Each stop signal at random moments of a run from a landmark file (start-up, the first
+// frames, the middle): every file left is whole (CSV rows all complete, the FAP header
+// count equal to the frames it holds), and the status is 128 + signal or, when the run
+// was already done, 0. The seed is printed so a failure can be replayed
+// (MYOFACE_SIGNAL_SEED).
+TEST(CliRobustness, SignalsAtRandomMomentsLeaveEveryFileWhole) {
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 3000);
+  const char* env = std::getenv("MYOFACE_SIGNAL_SEED");
+  unsigned seed = env ? static_cast<unsigned>(std::strtoul(env, nullptr, 10))
+                      : static_cast<unsigned>(::time(nullptr));
+  std::printf("[ info ] MYOFACE_SIGNAL_SEED=%u\n", seed);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) {
+    for (int round = 0; round < 3; ++round) {
+      seed = seed * 1103515245u + 12345u;
+      const double after = 0.05 + (seed >> 8) % 1500 / 1000.0;  // 0.05 .. 1.55 s
+      SpawnOptions opt;
+      opt.delay_from_handlers = true;  // before that, any program dies of the signal
+      opt.signal = sig;
+      opt.signal_after_s = after;
+      opt.timeout_s = 60;
+      const std::string record = s.Path("r.csv"), fap = s.Path("f.fap"), lm = s.Path("l.csv");
+      for (const std::string& p : {record, fap, lm}) std::remove(p.c_str());
+      const Outcome o =
+          RunCli(s,
+                 {"run", "--landmarks", csv, "--threads", round % 2 ? "2" : "1", "--record", record,
+                  "--fap", fap, "--record-landmarks", lm, "--realtime", "--fps", "240", "--quiet"},
+                 opt);
+      EXPECT_FALSE(o.signalled) << "signal " << sig << " at " << after << " s";
+      EXPECT_TRUE(o.status == ExitFor(sig) || o.status == 0)
+          << "signal " << sig << " at " << after << " s: status " << o.status << " " << o.err;
+      std::size_t rows = 0, frames = 0, lm_rows = 0;
+      if (Exists(record)) ExpectWholeCsv(record, &rows);
+      if (Exists(lm)) ExpectWholeCsv(lm, &lm_rows);
+      if (Exists(fap)) ExpectWholeFap(fap, &frames);
+      if (Exists(record) && Exists(fap)) {
+        EXPECT_EQ(rows, frames) << "signal " << sig << " at " << after;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -2,11 +2,14 @@
 // protocols, prints frames or writes them as CSV, and rejects malformed datagrams with a
 // reason (counted, never fatal). The test tool for `myoface run --udp`.
 #include <cerrno>
+#include <chrono>
+#include <cstdarg>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "command.h"
 #include "myoface/platform/sinks/csv_record_writer.h"
@@ -42,6 +45,72 @@ struct Counters {
 
 void PrintCsvFloat(FILE* f, float v) { std::fprintf(f, ",%.7g", static_cast<double>(v)); }
 
+/// A received name made safe to print or to put in a CSV header: control bytes (escape
+/// sequences, newlines: a VMC blend name could retitle the terminal, clear the screen or
+/// forge log lines) become \xNN, and ',' and '"' become '_' so a header keeps its columns.
+/// Bytes >= 0x80 pass (UTF-8 names). The result is cut at `cap` - 1 bytes.
+const char* Printable(const char* name, char* out, std::size_t cap) {
+  std::size_t n = 0;
+  for (const unsigned char* p = reinterpret_cast<const unsigned char*>(name); *p && n + 5 < cap; ++p) {
+    if (*p < 0x20 || *p == 0x7f) {
+      n += static_cast<std::size_t>(std::snprintf(out + n, cap - n, "\\x%02x", *p));
+    } else {
+      out[n++] = (*p == ',' || *p == '"') ? '_' : static_cast<char>(*p);
+    }
+  }
+  out[n] = '\0';
+  return out;
+}
+
+/// At most 5 rejection lines a second; the number left out is said with the next one.
+class RejectLog {
+ public:
+  void Print(const char* fmt, ...) __attribute__((format(printf, 2, 3))) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - window_ >= std::chrono::seconds(1)) {
+      window_ = now;
+      lines_ = 0;
+    }
+    if (++lines_ > 5) {
+      ++suppressed_;
+      return;
+    }
+    char line[600];
+    va_list ap;
+    va_start(ap, fmt);
+    std::vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    char safe[600];
+    if (suppressed_ > 0) {
+      std::fprintf(stderr, "receive: %s (%llu similar lines left out)\n", Printable(line, safe, sizeof safe),
+                   suppressed_);
+      suppressed_ = 0;
+    } else {
+      std::fprintf(stderr, "receive: %s\n", Printable(line, safe, sizeof safe));
+    }
+  }
+  /// Says how many lines were left out since the last one printed (at the end).
+  void Finish() {
+    if (suppressed_ > 0) std::fprintf(stderr, "receive: (%llu similar lines left out)\n", suppressed_);
+    suppressed_ = 0;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point window_{};
+  int lines_ = 0;
+  unsigned long long suppressed_ = 0;
+};
+
+/// "out.csv" -> "out-2.csv" for the second set of names (`part` 2), and so on.
+std::string PartPath(const std::string& path, int part) {
+  if (part <= 1) return path;
+  const std::size_t dot = path.find_last_of('.');
+  const std::size_t slash = path.find_last_of('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  const std::string suffix = "-" + std::to_string(part);
+  return has_ext ? path.substr(0, dot) + suffix + path.substr(dot) : path + suffix;
+}
+
 /// myoface protocol: rows through the same CsvRecordWriter as `run --record`, so a
 /// received CSV equals the sender's record for the frames it got.
 class MyofaceSink {
@@ -52,20 +121,43 @@ class MyofaceSink {
     if (!d_.has_state) return Status::Ok();
     *frame = true;
     if (!o.csv.empty()) {
+      // The columns follow the names: when a complete set of names differs from the one
+      // the CSV was opened with (another rig, a restarted sender), that file is closed
+      // and the rows go on in the next one (out.csv, out-2.csv, ...), each with its own
+      // header. Frames that do not match the current names are counted, not written.
+      const bool names_match = decoder_.names_complete() &&
+                               decoder_.num_muscle_names() == d_.num_muscles &&
+                               decoder_.num_expression_names() == d_.num_expressions;
+      if (!names_match) {
+        ++c->skipped;  // columns unknown until the names arrive (first frame, then every N)
+        return Status::Ok();
+      }
+      if (csv_open_ && !SameNames()) {
+        MYOFACE_RETURN_IF_ERROR(csv_.Close());
+        csv_open_ = false;
+      }
       if (!csv_open_) {
-        if (!decoder_.names_complete() || decoder_.num_muscle_names() != d_.num_muscles ||
-            decoder_.num_expression_names() != d_.num_expressions) {
-          ++c->skipped;  // columns unknown until the names arrive (first frame, then every N)
-          return Status::Ok();
-        }
-        for (int i = 0; i < decoder_.num_muscle_names(); ++i) muscle_ptrs_[i] = decoder_.muscle_name(i);
-        for (int i = 0; i < decoder_.num_expression_names(); ++i) expr_ptrs_[i] = decoder_.expression_name(i);
+        names_.clear();
+        for (int i = 0; i < decoder_.num_muscle_names(); ++i)
+          names_.push_back(Printable(decoder_.muscle_name(i), safe_, sizeof safe_));
+        for (int i = 0; i < decoder_.num_expression_names(); ++i)
+          names_.push_back(Printable(decoder_.expression_name(i), safe_, sizeof safe_));
+        raw_names_.clear();
+        for (int i = 0; i < decoder_.num_muscle_names(); ++i) raw_names_.push_back(decoder_.muscle_name(i));
+        for (int i = 0; i < decoder_.num_expression_names(); ++i) raw_names_.push_back(decoder_.expression_name(i));
+        const int m = decoder_.num_muscle_names();
+        for (int i = 0; i < m; ++i) muscle_ptrs_[i] = names_[static_cast<std::size_t>(i)].c_str();
+        for (int i = 0; i < decoder_.num_expression_names(); ++i)
+          expr_ptrs_[i] = names_[static_cast<std::size_t>(m + i)].c_str();
         StreamNames names;
-        names.num_muscles = decoder_.num_muscle_names();
+        names.num_muscles = m;
         names.muscle_names = muscle_ptrs_;
         names.num_expressions = decoder_.num_expression_names();
         names.expression_names = expr_ptrs_;
-        MYOFACE_RETURN_IF_ERROR(csv_.Open(o.csv.c_str(), names));
+        ++part_;
+        const std::string path = PartPath(o.csv, part_);
+        MYOFACE_RETURN_IF_ERROR(csv_.Open(path.c_str(), names));
+        if (part_ > 1) std::fprintf(stderr, "receive: the names changed: rows go on in %s\n", path.c_str());
         csv_open_ = true;
       }
       d_.ToFaceState(&state_, decoder_.expression_names(), decoder_.num_expression_names());
@@ -76,7 +168,8 @@ class MyofaceSink {
     if (!o.quiet) {
       std::printf("frame %d seq %d t=%.6f %s yaw=%.2f pitch=%.2f roll=%.2f top=%s (%.2f) muscles=%d", d_.frame,
                   d_.sequence, d_.time_s, d_.success ? "ok" : "lost", static_cast<double>(d_.pose[0]),
-                  static_cast<double>(d_.pose[1]), static_cast<double>(d_.pose[2]), d_.top_label,
+                  static_cast<double>(d_.pose[1]), static_cast<double>(d_.pose[2]),
+                  Printable(d_.top_label, safe_, sizeof safe_),
                   static_cast<double>(d_.top_confidence), d_.num_muscles);
       // The three strongest contractions, named when the names are known.
       bool used[kMaxMuscles] = {};
@@ -88,7 +181,7 @@ class MyofaceSink {
         used[best] = true;
         const char* name = best < decoder_.num_muscle_names() && decoder_.muscle_name(best)[0] != '\0'
                                ? decoder_.muscle_name(best) : "?";
-        std::printf(" %s=%.3f", name, static_cast<double>(d_.muscles[best]));
+        std::printf(" %s=%.3f", Printable(name, safe_, sizeof safe_), static_cast<double>(d_.muscles[best]));
       }
       std::printf("\n");
     }
@@ -97,6 +190,18 @@ class MyofaceSink {
   Status Close() { return csv_open_ ? csv_.Close() : Status::Ok(); }
 
  private:
+  bool SameNames() const {
+    const int m = decoder_.num_muscle_names(), e = decoder_.num_expression_names();
+    if (raw_names_.size() != static_cast<std::size_t>(m + e)) return false;
+    for (int i = 0; i < m; ++i)
+      if (raw_names_[static_cast<std::size_t>(i)] != decoder_.muscle_name(i)) return false;
+    for (int i = 0; i < e; ++i)
+      if (raw_names_[static_cast<std::size_t>(m + i)] != decoder_.expression_name(i)) return false;
+    return true;
+  }
+  std::vector<std::string> names_, raw_names_;  // the CSV's columns (printable) and as received
+  char safe_[4 * kMaxNameBytes + 8] = {};
+  int part_ = 0;
   MyofaceDecoder decoder_;
   MyofaceDatagram d_;
   FaceState state_;
@@ -129,7 +234,9 @@ Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
     std::fprintf(csv, "\n");
   } else if (!o.quiet) {
     std::printf("t=%.3f tracking=%d", static_cast<double>(d.time_s), d.ok[3]);
-    for (int i = 0; i < d.num_blend; ++i) std::printf(" %s=%.3f", d.blend_name[i], static_cast<double>(d.blend_value[i]));
+    char safe[4 * kMaxNameBytes + 8];
+    for (int i = 0; i < d.num_blend; ++i)
+      std::printf(" %s=%.3f", Printable(d.blend_name[i], safe, sizeof safe), static_cast<double>(d.blend_value[i]));
     std::printf(" head=(%.3f %.3f %.3f | %.3f %.3f %.3f %.3f)\n", static_cast<double>(d.head_position[0]),
                 static_cast<double>(d.head_position[1]), static_cast<double>(d.head_position[2]),
                 static_cast<double>(d.head_quat_xyzw[0]), static_cast<double>(d.head_quat_xyzw[1]),
@@ -202,6 +309,7 @@ int Run(const Options& o) {
   std::signal(SIGTERM, OnSignal);
 
   auto myoface_sink = std::make_unique<MyofaceSink>();
+  RejectLog rejects;
   static uint8_t buf[65536];
   Counters c;
   bool header = false;
@@ -225,8 +333,8 @@ int Run(const Options& o) {
     if (r == ReceiveResult::kTruncated) {
       ++c.truncated;
       ++c.rejected;
-      std::fprintf(stderr, "receive: rejected datagram %llu: %zu bytes, larger than the %zu-byte buffer\n",
-                   c.datagrams, n, sizeof buf);
+      rejects.Print("rejected datagram %llu: %zu bytes, larger than the %zu-byte buffer", c.datagrams, n,
+                    sizeof buf);
       continue;
     }
     bool frame = false;
@@ -242,12 +350,13 @@ int Run(const Options& o) {
     }
     if (!st.ok()) {
       ++c.rejected;
-      std::fprintf(stderr, "receive: rejected datagram %llu (%zu bytes): %s\n", c.datagrams, n, st.message());
+      rejects.Print("rejected datagram %llu (%zu bytes): %s", c.datagrams, n, st.message());
       continue;
     }
     if (frame) ++c.frames;
     std::fflush(stdout);
   }
+  rejects.Finish();
   st = myoface_sink->Close();
   if (!st.ok()) {
     std::fprintf(stderr, "receive: %s\n", st.message());

@@ -335,9 +335,11 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
         end_status_ = why;
         return Step::kError;
     }
-    // Landmark files give no time base; count frames at the configured rate.
-    lm->frame = c->frames;
-    lm->time_s = c->frames / std::max(1.0, opts_.camera_fps);
+    // Landmark files keep their timing: the file's own frame numbers at --fps are the
+    // solver's clock (they were renumbered 0..N-1, so a 33 000 s gap became 33 ms and
+    // hold/decay never happened); a gap in the numbering is time that passed without a
+    // face. A .pts file is frame 0.
+    lm->time_s = static_cast<double>(lm->frame) / std::max(1.0, opts_.camera_fps);
     ++c->frames;
     if (Pace(lm->time_s)) *t_capture = NowSeconds();
     return Step::kFrame;

@@ -31,6 +31,9 @@ struct RecordStats {
 class RecordFile {
  public:
   static constexpr std::size_t kBufferBytes = 32 * 1024;
+  /// Units (Appends) held in the buffer at most: their ends are kept so a write that
+  /// fails part-way keeps every unit that made it whole.
+  static constexpr std::size_t kMaxBufferedUnits = 1024;
 
   RecordFile() = default;
   ~RecordFile();
@@ -79,6 +82,7 @@ class RecordFile {
   bool stopped_ = false;
   uint64_t units_written_ = 0;
   uint64_t units_buffered_ = 0;
+  uint32_t unit_ends_[kMaxBufferedUnits] = {};  // end offset of each buffered unit
   RecordStats stats_;
   std::size_t used_ = 0;
   char buffer_[kBufferBytes];
