@@ -201,6 +201,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   // --quiet: errors only. An output on standard output ("-") keeps it for the data.
   const bool data_on_stdout = o.record_csv == "-" || o.record_landmarks == "-" || o.fap == "-";
   if (!o.quiet) loop.PrintSummary(data_on_stdout ? stderr : stdout);
+  loop.CloseOutputs();  // whole files, and their last flush's errors counted below
   std::fflush(stdout);
   // A stop signal decides the status whatever the loop saw last: an interrupted read of
   // stdin ends the input early, and that is the signal's doing, not the input's end.

@@ -112,6 +112,10 @@ void RunLoop::LogAlways(const char* line) {
   std::fprintf(stderr, "myoface: %s\n", line);
 }
 
+void RunLoop::CloseOutputs() {
+  if (files_) files_->Close();
+}
+
 uint64_t RunLoop::OutputErrors() const {
   return preview_errors_ + (files_ ? files_->errors() : 0);
 }

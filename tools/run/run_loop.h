@@ -113,6 +113,9 @@ class RunLoop {
   /// Outputs that never opened plus write failures (files, previews): non-zero means a
   /// requested output lost data, and `myoface run` exits 1. Final after PrintSummary().
   uint64_t OutputErrors() const;
+  /// Flushes and closes the file outputs (PrintSummary does it too): before OutputErrors()
+  /// is read, so a failure of the last flush counts.
+  void CloseOutputs();
   /// Deformed vertices of the last frame [V*3].
   const float* deformed_xyz() const { return deformed_.data(); }
 
