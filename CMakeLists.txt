@@ -21,6 +21,7 @@ option(MYOFACE_BUILD_TOOLS "Build the myoface command line (needs CLI11, nlohman
 option(MYOFACE_BUILD_PLATFORM "Build the platform layer (stb_image, Y4M, UDP/OSC)" ON)
 option(MYOFACE_WITH_LIBCAMERA "Build the libcamera frame source" ON)
 option(MYOFACE_WITH_DLIB "Build the dlib landmark detector" ON)
+option(MYOFACE_WITH_HTTP "Build the live page (libwebsockets, libjpeg, npm at build time)" ON)
 option(MYOFACE_WERROR "Treat warnings as errors (CI)" OFF)
 option(MYOFACE_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(MYOFACE_TSAN "Build with ThreadSanitizer" OFF)

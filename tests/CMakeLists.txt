@@ -19,7 +19,7 @@ if(TARGET myoface AND CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
 elseif(TARGET myoface)
   set(MYOFACE_CLI_UNDER_TEST "$<TARGET_FILE:myoface>")
 endif()
-foreach(area common runtime solver platform sinks tools rig gltf run integration soak bench fuzz packaging)
+foreach(area common runtime solver platform sinks http tools rig gltf run integration soak bench fuzz packaging)
   # A core-only build (the armhf cross build: no platform layer) has no sinks to test.
   if(area STREQUAL "sinks" AND NOT TARGET myoface_platform_sinks)
     continue()

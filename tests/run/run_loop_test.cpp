@@ -250,5 +250,26 @@ TEST_F(RunLoopTest, AFrameAllocatesNothing) {
   EXPECT_EQ(allocations, 0u) << "heap allocations during 500 frames of the run loop";
 }
 
+TEST_F(RunLoopTest, AFrameAllocatesNothingWithTheLivePageServing) {
+  if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
+  if (!http::LivePageSupportBuiltIn()) GTEST_SKIP() << "built without the live page";
+  opts_.http_listen = "127.0.0.1:0";
+  opts_.http_fps = 60;  // the page takes a frame as often as it ever would
+  opts_.max_frames = 50;
+  RunLoop loop;
+  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(1000)),
+                        Detector()).ok());
+  ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
+  loop.set_max_frames(550);
+  uint64_t allocations;
+  {
+    test::AllocCounter counter;  // this thread: the frame path; the page's thread is apart
+    EXPECT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
+    allocations = counter.count();
+  }
+  EXPECT_EQ(loop.counters().frames, 550u);
+  EXPECT_EQ(allocations, 0u) << "heap allocations during 500 frames with the page open";
+}
+
 }  // namespace
 }  // namespace myoface::run

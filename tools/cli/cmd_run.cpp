@@ -100,6 +100,12 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     if (given("--preview")) o.preview_dir = cli.preview_dir;
     if (given("--preview-every")) o.preview_every = cli.preview_every;
     if (given("--send-landmarks")) o.send_landmarks = cli.send_landmarks;
+    if (given("--http")) o.http_listen = cli.http_listen;
+    if (given("--http-allow-remote")) o.http_allow_remote = cli.http_allow_remote;
+    if (given("--http-token")) o.http_token = cli.http_token;
+    if (given("--http-fps")) o.http_fps = cli.http_fps;
+    if (given("--http-clients")) o.http_max_clients = cli.http_max_clients;
+    if (given("--http-calibrate-frames")) o.http_calibrate_frames = cli.http_calibrate_frames;
     if (given("--vmc-names")) o.vmc_names = cli.vmc_names;
     if (given("--vmc-root-position")) o.vmc_root_position = cli.vmc_root_position;
     if (given("--min-cutoff")) o.min_cutoff = cli.min_cutoff;
@@ -262,6 +268,19 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--record", o.record_csv, "Write one CSV row per frame");
   cmd->add_option("--record-landmarks", o.record_landmarks, "Write the landmarks as CSV");
   cmd->add_option("--fap", o.fap, "Write an MPEG-4 FAP file");
+  cmd->add_option("--http", o.http_listen,
+                  "Serve the live page on HOST:PORT (e.g. 127.0.0.1:8080; docs/live-page.md)");
+  cmd->add_flag("--http-allow-remote", o.http_allow_remote,
+                "Let --http listen on an address other than loopback");
+  cmd->add_option("--http-token", o.http_token,
+                  "The page's access token (8..64 of [A-Za-z0-9_-]); empty: random, printed");
+  cmd->add_option("--http-fps", o.http_fps, "Live page frames per second at most")
+      ->check(CLI::Range(0.5, 60.0))->capture_default_str();
+  cmd->add_option("--http-clients", o.http_max_clients, "Live page clients at once")
+      ->check(CLI::Range(1, 16))->capture_default_str();
+  cmd->add_option("--http-calibrate-frames", o.http_calibrate_frames,
+                  "Frames the page's \"Calibrate neutral now\" takes as the neutral")
+      ->check(CLI::Range(1, 10000))->capture_default_str();
   cmd->add_option("--preview", o.preview_dir, "Write preview PNGs into this directory");
   cmd->add_option("--preview-every", o.preview_every, "Preview every N frames")
       ->capture_default_str();

@@ -14,5 +14,6 @@ add_library(myoface_run STATIC
 )
 target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(myoface_run
-  PUBLIC myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks myoface_render
+  PUBLIC myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks
+         myoface_platform_http myoface_render
   PRIVATE tomlplusplus::tomlplusplus myoface_warnings)

@@ -80,7 +80,7 @@ Status SetKey(const std::string& file, const Key& k, const toml::node& n) {
 
 }  // namespace
 
-Status ParseHostPort(const std::string& text, std::string* host, int* port) {
+Status ParseHostPort(const std::string& text, std::string* host, int* port, bool allow_any_port) {
   std::string h, p;
   if (!text.empty() && text[0] == '[') {
     auto close = text.find(']');
@@ -99,9 +99,10 @@ Status ParseHostPort(const std::string& text, std::string* host, int* port) {
   }
   char* end = nullptr;
   long v = std::strtol(p.c_str(), &end, 10);
-  if (p.empty() || *end != '\0' || v < 1 || v > 65535)
-    return Status::Error(StatusCode::kInvalidArgument, "'%s': port must be 1..65535",
-                         text.c_str());
+  const long lowest = allow_any_port ? 0 : 1;
+  if (p.empty() || *end != '\0' || v < lowest || v > 65535)
+    return Status::Error(StatusCode::kInvalidArgument, "'%s': port must be %ld..65535",
+                         text.c_str(), lowest);
   *host = h;
   *port = static_cast<int>(v);
   return Status::Ok();
@@ -147,6 +148,12 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
       {"preview.dir", Kind::kString, &o->preview_dir, 0, 0},
       {"preview.every", Kind::kInt, &o->preview_every, 1, 1000000},
       {"stream.landmarks", Kind::kBool, &o->send_landmarks, 0, 0},
+      {"http.listen", Kind::kString, &o->http_listen, 0, 0},
+      {"http.allow_remote", Kind::kBool, &o->http_allow_remote, 0, 0},
+      {"http.token", Kind::kString, &o->http_token, 0, 0},
+      {"http.fps", Kind::kDouble, &o->http_fps, 0.5, 60},
+      {"http.max_clients", Kind::kInt, &o->http_max_clients, 1, 16},
+      {"http.calibrate_frames", Kind::kInt, &o->http_calibrate_frames, 1, 10000},
       {"stream.vmc_names", Kind::kString, &o->vmc_names, 0, 0},
       {"stream.vmc_root_position", Kind::kBool, &o->vmc_root_position, 0, 0},
       {"solver.smoothing", Kind::kBool, &o->smoothing, 0, 0},
@@ -284,6 +291,23 @@ Status ValidateRunOptions(const RunOptions& o) {
                          o.max_height);
   if (o.threads < 1 || o.threads > 4)
     return Status::Error(StatusCode::kInvalidArgument, "threads = %d: must be 1..4", o.threads);
+  if (!o.http_listen.empty()) {
+    std::string host;
+    int port = 0;
+    Status st = ParseHostPort(o.http_listen, &host, &port, true);
+    if (!st.ok()) return Status::Error(st.code(), "http.listen: %s", st.message());
+  } else if (o.http_allow_remote || !o.http_token.empty()) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "--http-allow-remote / --http-token do nothing without --http HOST:PORT");
+  }
+  if (!(o.http_fps >= 0.5 && o.http_fps <= 60))
+    return Status::Error(StatusCode::kInvalidArgument, "http fps = %g: must be 0.5..60", o.http_fps);
+  if (o.http_max_clients < 1 || o.http_max_clients > 16)
+    return Status::Error(StatusCode::kInvalidArgument, "http clients = %d: must be 1..16",
+                         o.http_max_clients);
+  if (o.http_calibrate_frames < 1 || o.http_calibrate_frames > 10000)
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "http calibrate frames = %d: must be 1..10000", o.http_calibrate_frames);
   if (o.preview_every < 1)
     return Status::Error(StatusCode::kInvalidArgument, "preview every = %d: must be >= 1",
                          o.preview_every);

@@ -19,6 +19,7 @@
 #include "myoface/platform/sinks/udp_stream_sink.h"
 #include "myoface/runtime/whole_file.h"
 #include "pipelined_frame.h"
+#include "myoface/platform/http/live_page_server.h"
 #include "preview_writer.h"
 
 namespace myoface::run {
@@ -194,9 +195,11 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
                            st.message());
     calib_done_ = true;
   }
-  if (opts_.calibrate_neutral > 0) {
-    calib_frames_.resize(static_cast<std::size_t>(opts_.calibrate_neutral));
-  }
+  const int calib_capacity = std::max(opts_.calibrate_neutral,
+                                      opts_.http_listen.empty() ? 0 : opts_.http_calibrate_frames);
+  if (calib_capacity > 0) calib_frames_.resize(static_cast<std::size_t>(calib_capacity));
+  calib_target_ = opts_.calibrate_neutral;
+  if (calib_target_ <= 0) calib_done_ = true;
 
   // --- names for the sinks --------------------------------------------------------
   for (int m = 0; m < rig.num_muscles(); ++m) {
@@ -289,10 +292,44 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   }
   counters_.file_errors = preview_errors_ + files_->errors();
 
+  // --- the live page -------------------------------------------------------------
+  if (!opts_.http_listen.empty()) {
+    http::LivePageOptions po;
+    std::string host;
+    int port = 0;
+    MYOFACE_RETURN_IF_ERROR(ParseHostPort(opts_.http_listen, &host, &port, true));
+    po.host = host;
+    po.port = port;
+    po.allow_remote = opts_.http_allow_remote;
+    po.token = opts_.http_token;
+    po.max_fps = opts_.http_fps;
+    po.max_clients = opts_.http_max_clients;
+    po.max_width = opts_.max_width;
+    po.max_height = opts_.max_height;
+    page_muscle_hi_.resize(static_cast<std::size_t>(rig.num_muscles()));
+    for (int m = 0; m < rig.num_muscles(); ++m) page_muscle_hi_[static_cast<std::size_t>(m)] = rig.muscle(m).range_hi;
+    http::LivePageRig pr;
+    pr.num_vertices = rig.num_vertices();
+    pr.neutral_xyz = rig.neutral_xyz();
+    pr.num_triangles = rig.num_triangles();
+    pr.triangles = rig.triangles();
+    pr.num_muscles = rig.num_muscles();
+    pr.muscle_names = muscle_names_.data();
+    pr.muscle_hi = page_muscle_hi_.data();
+    pr.num_expressions = rig.num_expressions();
+    pr.expression_names = expression_names_.data();
+    page_ = std::make_unique<http::LivePageServer>();
+    // Not optional: a page that was asked for and cannot listen is an error at start.
+    MYOFACE_RETURN_IF_ERROR(page_->Start(po, pr));
+    // The address with its token: what the user opens (also with --quiet, which would
+    // otherwise leave a random token unknowable).
+    std::fprintf(stderr, "myoface: live page: %s\n", page_->url().c_str());
+  }
+
   // --- pipelined mode -------------------------------------------------------------
   if (opts_.threads >= 2) {
     pipe_ = std::make_unique<Pipeline>();
-    if (preview_) {
+    if (preview_ || page_) {
       for (std::size_t i = 0; i < kPipelineDepth; ++i)
         pipe_->ring.slot(i).pixels.assign(
             static_cast<std::size_t>(opts_.max_width) * static_cast<std::size_t>(opts_.max_height), 0);
@@ -374,6 +411,9 @@ RunLoop::Step RunLoop::ReadAndDetect(GrayView* view, Landmarks* lm, RunCounters*
   // the frame, not a queue.)
   if (source_->live()) *t_capture = t1;
   if (Pace(view->time_s)) *t_capture = NowSeconds();
+  // The live page's "reset tracking" (set on the emitting thread, acted on here, where
+  // the detector runs).
+  if (reset_requested_.exchange(false, std::memory_order_acq_rel)) detector_->Reset();
   t1 = NowSeconds();  // the pacing wait is not landmark time
   Status st = detector_->Detect(*view, lm);
   *t_lmk = NowSeconds() - t1;
@@ -400,10 +440,66 @@ bool RunLoop::Pace(double frame_time_s) {
   return true;
 }
 
+void RunLoop::FeedPage() {
+  // The page's buttons first: atomics only.
+  const uint32_t req = page_->TakeRequests();
+  if (req & http::kRequestCalibrate) {
+    calib_target_ = opts_.http_calibrate_frames;  // (re)start: a fresh window of frames
+    calib_collected_ = 0;
+    calib_done_ = false;
+    Log("calibrating the neutral face from the next %d frames with a face", calib_target_);
+  }
+  if (req & http::kRequestReset) reset_requested_.store(true, std::memory_order_release);
+  // A fixed-size snapshot; Publish() is a try-lock and a copy (never waits, never allocates).
+  http::LiveSnapshot& p = page_snap_;
+  const FaceState& s = state_;
+  p.frame = s.frame;
+  const double now = NowSeconds();
+  if (page_last_s_ > 0 && now > page_last_s_) {
+    const double fps = 1.0 / (now - page_last_s_);
+    page_fps_ = page_fps_ > 0 ? 0.9 * page_fps_ + 0.1 * fps : fps;
+  }
+  page_last_s_ = now;
+  p.fps = static_cast<float>(page_fps_);
+  p.latency_ms = -1;
+  p.face = landmarks_.success;
+  p.tracked = landmarks_.tracked;
+  p.valid = s.valid;
+  p.top_expression = s.top_expression;
+  p.top_confidence = s.top_confidence;
+  // A calibrated neutral says so in both fields.
+  p.neutral = s.calibrated ? NeutralSource::kCalibrated : s.neutral_source;
+  p.neutral_confidence = s.neutral_confidence;
+  p.calibrating = calib_done_ ? 0 : calib_target_ - calib_collected_;
+  p.yaw_deg = s.pose.yaw_deg;
+  p.pitch_deg = s.pose.pitch_deg;
+  p.roll_deg = s.pose.roll_deg;
+  p.num_landmarks = 0;
+  if (landmarks_.success) {
+    const int n = std::min(landmarks_.count, kMaxLandmarks);
+    for (int k = 0; k < n; ++k) {
+      // A missing point (NaN) goes to the page off the image, so it is not drawn.
+      const bool ok = std::isfinite(landmarks_.x_px[k]) && std::isfinite(landmarks_.y_px[k]);
+      p.landmarks_px[2 * k] = ok ? landmarks_.x_px[k] : -1000.0f;
+      p.landmarks_px[2 * k + 1] = ok ? landmarks_.y_px[k] : -1000.0f;
+    }
+    p.num_landmarks = n;
+  }
+  const EyeState* eyes[2] = {&s.eye_left, &s.eye_right};
+  for (int e = 0; e < 2; ++e) {
+    p.pupil_found[e] = eyes[e]->pupil_found;
+    p.pupil_px[e][0] = eyes[e]->pupil_x_px;
+    p.pupil_px[e][1] = eyes[e]->pupil_y_px;
+  }
+  for (int i = 0; i < s.num_muscles && i < kMaxMuscles; ++i) p.contraction[i] = s.contraction[i];
+  // Not taken (too soon, or the page's thread is busy): the page skips this frame.
+  (void)page_->Publish(p, feed_ ? nullptr : &view_, deformed_.data());
+}
+
 void RunLoop::MaybeCalibrate() {
   if (calib_done_ || calib_frames_.empty() || !landmarks_.success) return;
   calib_frames_[static_cast<std::size_t>(calib_collected_++)] = landmarks_;
-  if (calib_collected_ < static_cast<int>(calib_frames_.size())) return;
+  if (calib_collected_ < calib_target_) return;
   // One-off set-up work at the end of the calibration window (not a per-frame cost).
   PersonCalibration cal;
   Status st = solver_.CalibrateNeutral(calib_frames_.data(), calib_collected_, &cal);
@@ -471,6 +567,7 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk, double t_queu
     }
   }
   counters_.file_errors = preview_errors_ + files_->errors();
+  if (page_) FeedPage();
   double t5 = NowSeconds();
   times_->Add(kRead, t_read);
   times_->Add(kLandmarks, t_lmk);

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <vector>
 
+#include "myoface/platform/http/live_page_server.h"
 #include "myoface/runtime/deformer.h"
 #include "myoface/runtime/frame_source.h"
 #include "myoface/runtime/landmark_detector.h"
@@ -177,6 +178,13 @@ class RunLoop {
   std::vector<std::unique_ptr<sinks::UdpStreamSink>> udp_;
   std::unique_ptr<FileSinks> files_;
   std::unique_ptr<PreviewWriter> preview_;
+  // --http: the live page (platform/http), fed once per emitted frame
+  std::unique_ptr<http::LivePageServer> page_;
+  std::vector<float> page_muscle_hi_;  // the page's bars: each muscle's far bound
+  std::atomic<bool> reset_requested_{false};  // the page's "reset tracking", for the capture stage
+  void FeedPage();
+  http::LiveSnapshot page_snap_;
+  double page_last_s_ = 0, page_fps_ = 0;
   std::vector<const char*> muscle_names_;
   std::vector<const char*> expression_names_;
   std::vector<float> muscle_lo_, muscle_hi_;  // [num_muscles] contraction ranges
@@ -184,8 +192,10 @@ class RunLoop {
   sinks::Retargeter retarget_;
   sinks::ReceiverValues receiver_;
 
-  // calibration (--calibrate-neutral N): neutral frames collected at start
+  // calibration (--calibrate-neutral N): neutral frames collected at start; or, asked for
+  // by the live page, the next http_calibrate_frames (the buffer holds the larger)
   std::vector<Landmarks> calib_frames_;
+  int calib_target_ = 0;
   int calib_collected_ = 0;
   bool calib_done_ = false;
 

@@ -48,6 +48,13 @@ struct RunOptions {
   std::string preview_dir;
   int preview_every = 30;
   bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
+  // live page (docs/live-page.md); defaults are http::LivePageOptions' (a test checks)
+  std::string http_listen;   ///< "HOST:PORT"; empty = no page.
+  bool http_allow_remote = false;
+  std::string http_token;
+  double http_fps = 10;
+  int http_max_clients = 4;
+  int http_calibrate_frames = 30;
   std::string vmc_names = "vrm0";  ///< VMC blend-shape names: vrm0 | vrm1 | arkit.
   bool vmc_root_position = false;  ///< VMC: also send the head's image offset as /VMC/Ext/Root/Pos.
 
@@ -85,7 +92,9 @@ Status LoadRunConfig(const std::string& path, RunOptions* opts);
 /// Checks cross-field consistency and ranges after command line + config are merged.
 Status ValidateRunOptions(const RunOptions& opts);
 
-/// Parses "HOST:PORT" (IPv6 as "[addr]:port") into host and port.
-Status ParseHostPort(const std::string& text, std::string* host, int* port);
+/// Parses "HOST:PORT" (IPv6 as "[addr]:port") into host and port; port 0 (any free port,
+/// for a server) only with allow_any_port.
+Status ParseHostPort(const std::string& text, std::string* host, int* port,
+                     bool allow_any_port = false);
 
 }  // namespace myoface::run
