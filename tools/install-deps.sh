@@ -18,14 +18,23 @@ PACKAGES=(
   libjpeg62-turbo-dev libblas-dev liblapack-dev
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
   libtinyobjloader-dev libtinygltf-dev
+  # the live page (--http): HTTP/WebSocket server, JPEG frames
+  libwebsockets-dev
   # tests and benchmarks (oscpack: test-only, an independent check of our OSC codec)
   libgtest-dev libgmock-dev libbenchmark-dev liboscpack-dev
   liblo-tools ffmpeg python3-skimage
+  # the live page's browser test (playwright-core from npm drives Debian's Chromium)
+  chromium
   # fuzzing and sanitizers
   clang libclang-rt-14-dev
   # packaging: .deb checks, man pages from the CLI's help, the minimal-root CI stage
   dpkg-dev file lintian help2man debootstrap
 )
+
+# npm bundles the live page's script at build time (three.js, esbuild from the npm
+# registry). A machine that already has Node.js with its own npm (e.g. NodeSource's nodejs,
+# which conflicts with Debian's npm package) keeps it.
+command -v npm >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -48,7 +48,7 @@ struct RunOptions {
   std::string preview_dir;
   int preview_every = 30;
   bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
-  // live page (docs/live-page.md); defaults are http::LivePageOptions' (a test checks)
+  // live page (docs/live-page.md); the same defaults as http::LivePageOptions
   std::string http_listen;   ///< "HOST:PORT"; empty = no page.
   bool http_allow_remote = false;
   std::string http_token;
