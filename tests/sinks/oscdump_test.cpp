@@ -86,8 +86,8 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
     ASSERT_TRUE(sink.Send({&sent.back(), &lm, nullptr, 1.7e9 + 0.25 * n}).ok());
   }
   EXPECT_EQ(sink.stats().total_errors(), 0u);
-  // Frame 0: 2 name bundles (2 messages each); every frame: main (7) + landmarks (2).
-  const size_t expected_lines = 4 + kFrames * 9;
+  // Frame 0: 2 name bundles (2 messages each); every frame: main (8) + landmarks (2).
+  const size_t expected_lines = 4 + kFrames * 10;
   std::vector<std::string> lines = dump_.ReadLines(expected_lines, 10.0);
   ASSERT_EQ(lines.size(), expected_lines) << "oscdump stderr: " << dump_.err();
 
@@ -139,6 +139,15 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
       ExpectFloatArg(d.args[0], 0.25, "eye closure left");
       ExpectFloatArg(d.args[1], 0.5, "eye closure right");
       ExpectFloatArg(d.args[2], 0.375, "jaw");
+    } else if (d.address == "/myoface/eyes") {
+      ASSERT_EQ(d.tags, "fifffiff") << line;
+      const EyeState* eyes[2] = {&s.eye_left, &s.eye_right};
+      for (int e = 0; e < 2; ++e) {
+        ExpectFloatArg(d.args[4 * e], eyes[e]->openness, "eye openness");
+        EXPECT_EQ(std::atoi(d.args[4 * e + 1].c_str()), eyes[e]->gaze_valid ? 1 : 0) << line;
+        ExpectFloatArg(d.args[4 * e + 2], eyes[e]->gaze_valid ? eyes[e]->gaze_yaw_deg : 0.0, "gaze yaw");
+        ExpectFloatArg(d.args[4 * e + 3], eyes[e]->gaze_valid ? eyes[e]->gaze_pitch_deg : 0.0, "gaze pitch");
+      }
     } else if (d.address == "/myoface/arkit") {
       ASSERT_EQ(d.tags, std::string(52, 'f')) << line;
       // ARKit order: eyeBlinkLeft first, jawOpen 18th (index 17); closures 0.25 / 0.5.
