@@ -54,4 +54,6 @@ target_include_directories(myoface_platform_http
 target_link_libraries(myoface_platform_http
   PUBLIC myoface_runtime
   PRIVATE Threads::Threads myoface_warnings)
-install(TARGETS myoface_platform_http EXPORT myofaceTargets)
+# Not exported: the page is part of the `myoface` program for now (its private
+# libwebsockets/libjpeg link would otherwise have to be found by every consumer of the
+# CMake package).
