@@ -45,7 +45,9 @@ page myoface "camera to face parameters: Waters muscle contractions, head pose, 
 for c in $commands; do
   wrapper "myoface-$c" "$c"
   # The summary is the subcommand's own first help line (its description).
-  summary=$("$work/myoface-$c" --help | head -1)
+  # sed, not head: head exits after one line and the still-writing binary then dies of
+  # SIGPIPE, which pipefail turns into a failed build (seen with the long `run` help).
+  summary=$("$work/myoface-$c" --help | sed -n 1p)
   # whatis entries are one line, lower-case first word by convention, no final period.
   summary=${summary%.}
   page "myoface-$c" "${summary,}"
