@@ -36,3 +36,7 @@ target_compile_definitions(test_run_detect_ahead PRIVATE MYOFACE_FFMPEG="${RUN_T
 myoface_add_test(test_run_live_detection live_detection_test.cpp
   LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
 target_include_directories(test_run_live_detection PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Under an emulator (qemu in the cross stages) a background HOG search takes seconds.
+if(CMAKE_CROSSCOMPILING_EMULATOR)
+  target_compile_definitions(test_run_live_detection PRIVATE MYOFACE_TEST_EMULATED=1)
+endif()

@@ -219,8 +219,14 @@ TEST_F(LiveDetection, TestCameraThroughThePipelinedRunAllocatesNothingPerFrame) 
   loop.PrintSummary(devnull);  // closes (flushes) the record
   std::fclose(devnull);
   EXPECT_EQ(GapsAfterFirstFace(test::ReadAll(o.record_csv)), 0);
+#if defined(MYOFACE_TEST_EMULATED)
+  // Emulated, one background search outlasts the 4 s clip: only the first is certain.
+  EXPECT_GE(det->stats().detections, 1u);
+  EXPECT_GE(det->stats().refreshed + det->stats().restarts, 1u);
+#else
   EXPECT_GE(det->stats().detections, 2u) << "the first, then at the ceiling of 10 frames";
   EXPECT_GE(det->stats().refreshed + det->stats().restarts, 2u);
+#endif
   RecordProperty("camera_dropped", static_cast<int>(cam->dropped_frames()));
   RecordProperty("latency_p99_us", static_cast<int>(loop.times().Quantile(kTotal, 0.99) * 1e6));
 }
