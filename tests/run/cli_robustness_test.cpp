@@ -528,6 +528,12 @@ TEST(CliRobustness, AFullDiskLeavesWholeFilesAndFailsTheRun) {
 // while the input read blocks (stdin from a writer that stalls) in both thread modes;
 // SIGUSR1 is ignored; a second signal ends a run at once.
 TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
+#if defined(MYOFACE_TEST_EMULATED)
+  // The "handlers are installed" probe reads SigCgt in /proc/PID/status; under qemu-user
+  // that is qemu's own set (it catches every signal), so the signal can arrive before the
+  // program's handlers exist and the default action ends it. Natively this test runs.
+  GTEST_SKIP() << "under an emulator the signal-handler probe sees the emulator's handlers";
+#endif
   Scratch s;
   struct Case {
     int signal;
@@ -731,6 +737,12 @@ TEST(CliRobustness, ReceiveFollowsNameChangesEscapesNamesAndLimitsRejectionLines
 // was already done, 0. The seed is printed so a failure can be replayed
 // (MYOFACE_SIGNAL_SEED).
 TEST(CliRobustness, SignalsAtRandomMomentsLeaveEveryFileWhole) {
+#if defined(MYOFACE_TEST_EMULATED)
+  // The "handlers are installed" probe reads SigCgt in /proc/PID/status; under qemu-user
+  // that is qemu's own set (it catches every signal), so the signal can arrive before the
+  // program's handlers exist and the default action ends it. Natively this test runs.
+  GTEST_SKIP() << "under an emulator the signal-handler probe sees the emulator's handlers";
+#endif
   Scratch s;
   const std::string csv = NeutralCsv(s, 3000);
   const char* env = std::getenv("MYOFACE_SIGNAL_SEED");

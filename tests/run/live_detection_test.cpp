@@ -235,6 +235,11 @@ TEST_F(LiveDetection, TestCameraThroughThePipelinedRunAllocatesNothingPerFrame) 
 // real source and detector the run loop builds for it. Every frame is read once, and the
 // detections run on the detector's thread (the summary says so).
 TEST_F(LiveDetection, Y4mThroughStandardInputAtItsOwnPace) {
+#if defined(MYOFACE_TEST_EMULATED)
+  // A 30 fps writer against an emulated HOG search (seconds each): the clip ends before
+  // the first background search does, so there is nothing to assert about detections.
+  GTEST_SKIP() << "under an emulator the first background search outlasts the clip";
+#endif
   rigc::LoadedRig rig;
   ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());
   int fds[2];
