@@ -231,6 +231,11 @@ TEST_F(LivePageServerTest, ClientGetsMeshStateJpegAndVertices) {
 }
 
 TEST_F(LivePageServerTest, AClientThatStopsReadingDoesNotGrowMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's quarantine keeps freed blocks (libjpeg's per-encode memory) resident, so RSS
+  // says nothing about what the server holds there.
+  GTEST_SKIP() << "RSS is not a measure of live memory under AddressSanitizer";
+#endif
   LivePageServer server;
   LivePageOptions o = opts_;
   o.max_width = 1280;
