@@ -306,8 +306,6 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     po.max_clients = opts_.http_max_clients;
     po.max_width = opts_.max_width;
     po.max_height = opts_.max_height;
-    page_muscle_hi_.resize(static_cast<std::size_t>(rig.num_muscles()));
-    for (int m = 0; m < rig.num_muscles(); ++m) page_muscle_hi_[static_cast<std::size_t>(m)] = rig.muscle(m).range_hi;
     http::LivePageRig pr;
     pr.num_vertices = rig.num_vertices();
     pr.neutral_xyz = rig.neutral_xyz();
@@ -315,7 +313,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     pr.triangles = rig.triangles();
     pr.num_muscles = rig.num_muscles();
     pr.muscle_names = muscle_names_.data();
-    pr.muscle_hi = page_muscle_hi_.data();
+    pr.muscle_hi = muscle_hi_.data();  // the sinks' ranges, built above
     pr.num_expressions = rig.num_expressions();
     pr.expression_names = expression_names_.data();
     page_ = std::make_unique<http::LivePageServer>();
@@ -440,7 +438,7 @@ bool RunLoop::Pace(double frame_time_s) {
   return true;
 }
 
-void RunLoop::FeedPage() {
+void RunLoop::FeedPage(double t_capture) {
   // The page's buttons first: atomics only.
   const uint32_t req = page_->TakeRequests();
   if (req & http::kRequestCalibrate) {
@@ -461,7 +459,7 @@ void RunLoop::FeedPage() {
   }
   page_last_s_ = now;
   p.fps = static_cast<float>(page_fps_);
-  p.latency_ms = -1;
+  p.latency_ms = static_cast<float>((now - t_capture) * 1000.0);  // capture to this sink
   p.face = landmarks_.success;
   p.tracked = landmarks_.tracked;
   p.valid = s.valid;
@@ -567,7 +565,7 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk, double t_queu
     }
   }
   counters_.file_errors = preview_errors_ + files_->errors();
-  if (page_) FeedPage();
+  if (page_) FeedPage(t0);
   double t5 = NowSeconds();
   times_->Add(kRead, t_read);
   times_->Add(kLandmarks, t_lmk);

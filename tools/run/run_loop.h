@@ -180,9 +180,8 @@ class RunLoop {
   std::unique_ptr<PreviewWriter> preview_;
   // --http: the live page (platform/http), fed once per emitted frame
   std::unique_ptr<http::LivePageServer> page_;
-  std::vector<float> page_muscle_hi_;  // the page's bars: each muscle's far bound
   std::atomic<bool> reset_requested_{false};  // the page's "reset tracking", for the capture stage
-  void FeedPage();
+  void FeedPage(double t_capture);
   http::LiveSnapshot page_snap_;
   double page_last_s_ = 0, page_fps_ = 0;
   std::vector<const char*> muscle_names_;
