@@ -76,4 +76,13 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET myoface AND TARGET myoface_platform)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR}
             ${PROJECT_SOURCE_DIR} ${CMAKE_INSTALL_LIBDIR})
   set_tests_properties(install_tree PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL ON)
+  # A sanitized build installs instrumented static libraries: the consumers must compile
+  # and link with the same sanitizers, or they cannot resolve the runtime's symbols.
+  if(MYOFACE_SANITIZE)
+    set_property(TEST install_tree APPEND PROPERTY ENVIRONMENT
+      "MYOFACE_CONSUMER_FLAGS=-fsanitize=address,undefined")
+  elseif(MYOFACE_TSAN)
+    set_property(TEST install_tree APPEND PROPERTY ENVIRONMENT
+      "MYOFACE_CONSUMER_FLAGS=-fsanitize=thread")
+  endif()
 endif()

@@ -14,8 +14,11 @@
 #
 #   check_install.sh BUILD_DIR SOURCE_DIR LIBDIR
 # LIBDIR is CMAKE_INSTALL_LIBDIR. Needs a complete build (every installed target built).
+# MYOFACE_CONSUMER_FLAGS (environment): compile and link flags the consumers need beyond
+# their own, e.g. the sanitizers a sanitized build's libraries were compiled with.
 set -euo pipefail
 build=$1 src=$2 libdir=$3
+extra=${MYOFACE_CONSUMER_FLAGS:-}
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 ok() { echo "ok: $*"; }
@@ -65,7 +68,8 @@ image=$src/docs/img/expressions.png
 consumer=$src/tests/packaging/consumer
 if [ -d "$root" ]; then
   if cmake -S "$consumer" -B "$scratch/cmake-consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-       -DCMAKE_PREFIX_PATH="$root" >"$scratch/consumer.log" 2>&1 \
+       -DCMAKE_PREFIX_PATH="$root" -DCMAKE_CXX_FLAGS="$extra" \
+       -DCMAKE_EXE_LINKER_FLAGS="$extra" >"$scratch/consumer.log" 2>&1 \
      && cmake --build "$scratch/cmake-consumer" >>"$scratch/consumer.log" 2>&1; then
     ok "CMake consumer (find_package(myoface)) builds against the moved install"
     "$scratch/cmake-consumer/consumer" "$image" && ok "CMake consumer runs" \
@@ -74,7 +78,8 @@ if [ -d "$root" ]; then
     cat "$scratch/consumer.log"; fail "CMake consumer build"
   fi
   mkdir -p "$scratch/make-consumer"
-  if PKG_CONFIG_PATH="$root/$libdir/pkgconfig" make -s -f "$consumer/Makefile" \
+  if PKG_CONFIG_PATH="$root/$libdir/pkgconfig" CXXFLAGS="$extra" LDFLAGS="$extra" \
+       make -s -f "$consumer/Makefile" \
        O="$scratch/make-consumer" >"$scratch/make.log" 2>&1; then
     ok "Makefile consumer (pkg-config) builds against the moved install"
     "$scratch/make-consumer/consumer" "$image" && ok "Makefile consumer runs" \
