@@ -6,6 +6,8 @@ add_library(myoface_solver
   src/weak_perspective_pose.cpp
   src/auto_neutral.cpp
   src/expression_fit.cpp
+  src/expression_reading.cpp
+  src/default_expression_reading.cpp
   src/identity_basis.cpp
   src/one_euro_filter.cpp
   src/person_calibration.cpp

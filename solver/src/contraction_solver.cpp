@@ -13,6 +13,7 @@
 #include "auto_neutral.h"
 #include "expression_fit.h"
 #include "identity_basis.h"
+#include "myoface/solver/expression_reading.h"
 #include "myoface/solver/eye_estimator.h"
 #include "myoface/solver/one_euro_filter.h"
 #include "weak_perspective_pose.h"
@@ -138,6 +139,20 @@ struct ContractionSolver::Impl {
   float identity_prior = 0.0f;  // noise variance the identity prior is weighted with
   float hpi_buf[6 * solver_detail::kMaxIdentityModes] = {};  // pose-identity cross block
 
+  // Expression reading (expression_reading.h): the feature points whose displacement it
+  // reads (iBUG 17..67: brows, eyes, nose and mouth; the jaw line moves with the head more
+  // than with the face), reading_slot[k] = the point's slot or -1; reading_ok when the rig
+  // has all of them; reading_active when the compiled-in tables were fitted for this rig
+  // (class_expression: the rig expression of each class). `displacement` is this frame's
+  // (smoothed like the contractions on video), `held_displacement` the last valid one.
+  bool reading_ok = false, reading_active = false;
+  float hold_scratch[kReadingFeatures] = {};
+  int reading_slot[kMaxLandmarks] = {};
+  int class_expression[kReadingClasses] = {};
+  float displacement[kReadingFeatures] = {};
+  float held_displacement[kReadingFeatures] = {};
+  OneEuroFilter filter_d[kReadingFeatures];
+
   // The automatic neutral (video): in use once settled, unless a calibration is set.
   solver_detail::AutoNeutral auto_neutral;
   bool auto_active = false;
@@ -147,21 +162,58 @@ struct ContractionSolver::Impl {
     return K > 0 && config.identity && !calibration.has_neutral && !auto_active;
   }
 
+  // The used landmark i back in model space at the solved pose, as an offset from the
+  // rig's neutral point: in model axes within the image plane (depth is not observed).
+  Eigen::Vector3f BackProjectedOffset(int i) const {
+    const int k = used_point[i];
+    const float inv_s = 1.0f / pose.s;
+    const float ru = (u[i] - pose.t.x()) * inv_s, rv = (v[i] - pose.t.y()) * inv_s;
+    const Eigen::Vector3f X0(model.neutral_xyz[3 * k], model.neutral_xyz[3 * k + 1],
+                             model.neutral_xyz[3 * k + 2]);
+    const Eigen::Vector3f Y = pose.R * X0;
+    return pose.R.row(0).transpose() * (ru - Y.x()) + pose.R.row(1).transpose() * (rv - Y.y());
+  }
+
+  // Offset of feature point k's neutral in use from the rig's neutral (model units): the
+  // calibrated or automatic neutral, or the identity modes' shape, or none.
+  Eigen::Vector3f NeutralOffset(int k) const {
+    Eigen::Vector3f o = Eigen::Vector3f::Zero();
+    if (calibration.has_neutral) {
+      for (int a = 0; a < 3; ++a) o[a] = calibration.neutral_offset[3 * k + a];
+    } else if (auto_active) {
+      for (int a = 0; a < 3; ++a) o[a] = auto_neutral.estimate()[3 * k + a];
+    } else if (IdentityInUse()) {
+      for (int q = identity_basis.start[k]; q < identity_basis.start[k + 1]; ++q) {
+        const int j = identity_basis.modes[q];
+        const float* d = identity_basis.basis + (j * L + k) * 3;
+        for (int a = 0; a < 3; ++a) o[a] += identity[j] * d[a];
+      }
+    }
+    return o;
+  }
+
+  // The expression reading's landmark features of this frame: each reading point's
+  // displacement from the neutral in use, model x and y (a missing point reads 0).
+  void ComputeDisplacementFeatures() {
+    for (float& d : displacement) d = 0.0f;
+    if (!reading_ok) return;
+    for (int i = 0; i < n_used; ++i) {
+      const int j = reading_slot[used_point[i]];
+      if (j < 0) continue;
+      const Eigen::Vector3f d = BackProjectedOffset(i) - NeutralOffset(used_point[i]);
+      displacement[2 * j] = d.x();
+      displacement[2 * j + 1] = d.y();
+    }
+  }
+
   // Offers this frame's shape (landmarks back into model space at the solved pose, minus
   // the rig's neutral) and expressiveness to the automatic neutral.
   void OfferAutoNeutral(double time_s) {
-    const float inv_s = 1.0f / pose.s;
     const float* est = auto_neutral.estimate();
     for (int i = 0; i < 3 * L; ++i) auto_sample[i] = auto_active ? est[i] : 0.0f;
     for (int i = 0; i < n_used; ++i) {
-      const int k = used_point[i];
-      const float ru = (u[i] - pose.t.x()) * inv_s, rv = (v[i] - pose.t.y()) * inv_s;
-      // The point in model axes within the image plane; depth from the rig (not observed).
-      const Eigen::Vector3f X0(model.neutral_xyz[3 * k], model.neutral_xyz[3 * k + 1],
-                               model.neutral_xyz[3 * k + 2]);
-      const Eigen::Vector3f Y = pose.R * X0;
-      const Eigen::Vector3f o = pose.R.row(0).transpose() * (ru - Y.x()) + pose.R.row(1).transpose() * (rv - Y.y());
-      for (int a = 0; a < 3; ++a) auto_sample[3 * k + a] = o[a];
+      const Eigen::Vector3f o = BackProjectedOffset(i);
+      for (int a = 0; a < 3; ++a) auto_sample[3 * used_point[i] + a] = o[a];
     }
     float expressive = 0.0f;
     for (int m = 0; m < M; ++m) expressive += std::fabs(c_out[m] - rest[m]) / range[m];
@@ -213,6 +265,7 @@ struct ContractionSolver::Impl {
     for (int m = 0; m < M; ++m) filter_c[m].Reset();
     for (auto& f : filter_q) f.Reset();
     for (auto& f : filter_t) f.Reset();
+    for (auto& f : filter_d) f.Reset();
     filter_s.Reset();
   }
 
@@ -221,6 +274,7 @@ struct ContractionSolver::Impl {
     for (int m = 0; m < kMaxMuscles; ++m) filter_c[m].Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     for (auto& f : filter_q) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     for (auto& f : filter_t) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+    for (auto& f : filter_d) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     filter_s.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
   }
 
@@ -739,11 +793,36 @@ struct ContractionSolver::Impl {
     }
   }
 
-  // Expression weights, AUs and the eye/jaw scalars from state->contraction.
-  void FillDerived(FaceState* st) {
-    const float* cc = st->contraction;
+  // Expression weights from the displacement features `d` (the fitted reading) or from the
+  // contractions (the prototype fit, on a rig the reading was not fitted for).
+  void FillExpressions(const float* d, FaceState* st) {
     st->num_expressions = model.num_expressions;
-    expressions.Fit(cc, st->expression_weight, &st->top_expression, &st->top_confidence);
+    if (!reading_active) {
+      expressions.Fit(st->contraction, st->expression_weight, &st->top_expression, &st->top_confidence);
+      return;
+    }
+    const ReadingNeutral which = st->neutral_source == NeutralSource::kCalibrated  ? ReadingNeutral::kCalibrated
+                                 : st->neutral_source == NeutralSource::kAutomatic ? ReadingNeutral::kAutomatic
+                                                                                   : ReadingNeutral::kModel;
+    float w[kReadingClasses];
+    ReadExpression(DefaultExpressionReading().table[static_cast<int>(which)], d, w);
+    for (int e = 0; e < model.num_expressions; ++e) st->expression_weight[e] = 0.0f;
+    st->top_expression = -1;
+    st->top_confidence = w[0];
+    for (int c = 1; c < kReadingClasses; ++c) {
+      st->expression_weight[class_expression[c]] = w[c];
+      if (w[c] > st->top_confidence) {
+        st->top_confidence = w[c];
+        st->top_expression = class_expression[c];
+      }
+    }
+  }
+
+  // Expression weights, AUs and the eye/jaw scalars from state->contraction and the
+  // displacement features d.
+  void FillDerived(const float* d, FaceState* st) {
+    const float* cc = st->contraction;
+    FillExpressions(d, st);
     st->num_action_units = model.num_action_units;
     for (int a = 0; a < model.num_action_units; ++a) {
       const float* share = model.au_from_muscle + a * M;
@@ -773,10 +852,12 @@ struct ContractionSolver::Impl {
         f = std::max(0.0f, std::min(1.0f, f));
       }
       for (int m = 0; m < M; ++m) st->contraction[m] = rest[m] + f * (last_valid.contraction[m] - rest[m]);
+      for (int j = 0; j < kReadingFeatures; ++j) hold_scratch[j] = f * held_displacement[j];
       st->holding = true;
     } else {
       *st = FaceState();
       for (int m = 0; m < M; ++m) st->contraction[m] = rest[m];
+      for (float& d : hold_scratch) d = 0.0f;
       st->num_muscles = M;
       st->holding = false;
     }
@@ -786,7 +867,7 @@ struct ContractionSolver::Impl {
     st->reason = reason;
     st->calibrated = calibration.has_neutral;
     FillNeutralSource(st);
-    FillDerived(st);
+    FillDerived(hold_scratch, st);
   }
 
   void Smooth(float dt, bool fresh) {
@@ -794,10 +875,14 @@ struct ContractionSolver::Impl {
       for (int m = 0; m < M; ++m) filter_c[m].Reset();
       for (auto& f : filter_q) f.Reset();
       for (auto& f : filter_t) f.Reset();
+      for (auto& f : filter_d) f.Reset();
       filter_s.Reset();
       filters_primed = true;
     }
     for (int m = 0; m < M; ++m) c_out[m] = filter_c[m].Filter(c_out[m], dt);
+    if (reading_active) {
+      for (int j = 0; j < kReadingFeatures; ++j) displacement[j] = filter_d[j].Filter(displacement[j], dt);
+    }
     Eigen::Quaternionf q(pose.R);
     // q and -q are the same rotation: keep the sign continuous so the filter does not
     // average across the double cover.
@@ -829,6 +914,15 @@ bool ContractionSolver::initialized() const { return impl_ != nullptr; }
 const SolverConfig& ContractionSolver::config() const {
   static const SolverConfig kDefault;
   return impl_ ? impl_->config : kDefault;
+}
+
+int ContractionSolver::ExpressionFeatures(float* out, int capacity) const {
+  if (!impl_) return 0;
+  const Impl& s = *impl_;
+  if (!s.reading_ok) return 0;
+  if (!out || capacity < kReadingFeatures) return kReadingFeatures;
+  for (int f = 0; f < kReadingFeatures; ++f) out[f] = s.held_displacement[f];
+  return kReadingFeatures;
 }
 
 SolverStats ContractionSolver::last_stats() const { return impl_ ? impl_->stats : SolverStats(); }
@@ -981,6 +1075,10 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   solver_detail::BuildIdentityBasis(model, config.landmark_count, &s.identity_basis);
   s.K = s.identity_basis.num_modes;
   s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
+  s.reading_ok = config.landmark_count == 68 && ReadingSlots(model, s.reading_slot);
+  s.reading_active = s.reading_ok && config.fitted_expression_reading &&
+                     config.method == SolverMethod::kBoundedLeastSquares &&
+                     ExpressionReadingMatches(DefaultExpressionReading().key, model, s.class_expression);
   for (int k = 0; k < s.L; ++k) s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
   s.calibration.num_points = s.L;
   s.calibration.num_muscles = s.M;
@@ -1286,6 +1384,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   s.prev_noise_var = s.noise_var;
   for (int j = 0; j < s.K; ++j) s.prev_identity[j] = s.identity[j];
   s.has_prev = true;
+  if (s.config.method == SolverMethod::kBoundedLeastSquares) s.ComputeDisplacementFeatures();
   if (s.config.auto_neutral && !s.calibration.has_neutral && s.config.method == SolverMethod::kBoundedLeastSquares) {
     s.OfferAutoNeutral(lm.time_s);
   }
@@ -1304,7 +1403,8 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   st.residual_px = s.residual_px;
   st.num_muscles = s.M;
   for (int m = 0; m < s.M; ++m) st.contraction[m] = s.c_out[m];
-  s.FillDerived(&st);
+  for (int j = 0; j < kReadingFeatures; ++j) s.held_displacement[j] = s.displacement[j];
+  s.FillDerived(s.displacement, &st);
   s.eyes.Update(lm, dt, &st);
   s.last_valid = st;
   s.last_valid_time = lm.time_s;

@@ -12,6 +12,7 @@ target_include_directories(test_solver_box_qp PRIVATE ${MYOFACE_SOLVER_SRC_DIR})
 myoface_add_test(test_solver_pose weak_perspective_pose_test.cpp LIBS myoface_solver Eigen3::Eigen LABELS unit)
 target_include_directories(test_solver_pose PRIVATE ${MYOFACE_SOLVER_SRC_DIR})
 myoface_add_test(test_one_euro_filter one_euro_filter_test.cpp LIBS myoface_solver LABELS unit)
+myoface_add_test(test_expression_reading expression_reading_test.cpp LIBS myoface_solver LABELS unit)
 myoface_add_test(test_person_calibration person_calibration_test.cpp LIBS myoface_solver LABELS unit)
 myoface_add_test(test_contraction_solver contraction_solver_test.cpp solver_test_frames.cpp
                  LIBS myoface_test_synthetic_face Eigen3::Eigen LABELS unit)

@@ -14,6 +14,7 @@
 #include "myoface/runtime/rig_loader.h"
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
+#include "myoface/solver/expression_reading.h"
 #include "myoface/solver/solver_accuracy.h"
 
 namespace myoface {
@@ -190,6 +191,89 @@ TEST_F(StrangerVideo, CalibrationTakesPrecedenceOverTheAutomaticNeutral) {
   EXPECT_EQ(st.neutral_source, NeutralSource::kCalibrated);
   EXPECT_FLOAT_EQ(st.neutral_confidence, 1.0f);
   EXPECT_EQ(st.top_expression, -1);
+}
+
+// The fitted expression reading (expression_reading.h) was fitted for this rig, and reads
+// the rig's own faces right: each prototype at full and at 65 % intensity as its own
+// expression, the neutral as neutral, from the rig's neutral and from a calibrated one.
+class DefaultRigReading : public DefaultRigAccuracy {
+ protected:
+  Landmarks Frame(const std::vector<float>& c) {
+    const SolverModel& m = binding_->model();
+    std::vector<float> xyz(3 * m.num_points);
+    m.evaluate(m.evaluate_ctx, c.data(), xyz.data(), nullptr);
+    Landmarks lm;
+    lm.count = 68;
+    lm.success = true;
+    for (int k = 0; k < m.num_points; ++k) {
+      const int li = m.landmark_index[k];
+      if (li < 0) continue;
+      lm.x_px[li] = 320.0f + 1.5f * xyz[3 * k];
+      lm.y_px[li] = 240.0f - 1.5f * xyz[3 * k + 1];
+      lm.confidence[li] = 1.0f;
+    }
+    return lm;
+  }
+  std::vector<float> Expression(const char* name, float intensity) {
+    const int e = rig_->FindExpression(name);
+    std::vector<float> c(rig_->num_muscles(), 0.0f);
+    if (e < 0) return c;
+    for (int m = 0; m < rig_->num_muscles(); ++m) c[m] = intensity * rig_->expression_contractions(e)[m];
+    return c;
+  }
+  void ExpectReadsRight(ContractionSolver* solver, const char* what) {
+    const char* const kNames[] = {"happiness", "sadness", "surprise", "anger", "disgust", "fear"};
+    FaceState st;
+    solver->Reset();
+    ASSERT_TRUE(solver->Solve(Frame(Expression("neutral", 0.0f)), &st).ok());
+    EXPECT_EQ(st.top_expression, -1) << what << ": the rig's neutral";
+    for (const char* name : kNames) {
+      for (float intensity : {1.0f, 0.65f}) {
+        solver->Reset();
+        ASSERT_TRUE(solver->Solve(Frame(Expression(name, intensity)), &st).ok());
+        ASSERT_TRUE(st.valid);
+        EXPECT_EQ(st.top_expression, rig_->FindExpression(name))
+            << what << ": " << name << " at " << intensity << " read as " << st.top_expression;
+      }
+    }
+  }
+};
+
+TEST_F(DefaultRigReading, TheCompiledInReadingMatchesTheDefaultRigOnly) {
+  SolverModel m = binding_->model();
+  int class_expression[kReadingClasses];
+  ASSERT_TRUE(ExpressionReadingMatches(DefaultExpressionReading().key, m, class_expression));
+  EXPECT_EQ(class_expression[0], -1);
+  EXPECT_EQ(class_expression[1], rig_->FindExpression("happiness"));
+  EXPECT_EQ(class_expression[6], rig_->FindExpression("fear"));
+  // Another geometry (one brow point 1 mm higher) is another rig: no match.
+  std::vector<float> moved(m.neutral_xyz, m.neutral_xyz + 3 * m.num_points);
+  for (int k = 0; k < m.num_points; ++k) {
+    if (m.landmark_index[k] == 19) moved[3 * k + 1] += 1.0f;
+  }
+  m.neutral_xyz = moved.data();
+  EXPECT_FALSE(ExpressionReadingMatches(DefaultExpressionReading().key, m, class_expression));
+}
+
+TEST_F(DefaultRigReading, ReadsTheRigsOwnFacesFromTheRigsNeutral) {
+  SolverConfig config;
+  config.smoothing.enabled = false;
+  config.auto_neutral = false;
+  ContractionSolver solver;
+  ASSERT_TRUE(solver.Init(binding_->model(), config).ok());
+  ExpectReadsRight(&solver, "rig's neutral");
+}
+
+TEST_F(DefaultRigReading, ReadsTheRigsOwnFacesFromACalibratedNeutral) {
+  SolverConfig config;
+  config.smoothing.enabled = false;
+  ContractionSolver solver;
+  ASSERT_TRUE(solver.Init(binding_->model(), config).ok());
+  const Landmarks neutral = Frame(Expression("neutral", 0.0f));
+  PersonCalibration cal;
+  ASSERT_TRUE(solver.CalibrateNeutral(&neutral, 1, &cal).ok());
+  ASSERT_TRUE(solver.SetCalibration(cal).ok());
+  ExpectReadsRight(&solver, "calibrated");
 }
 
 TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {

@@ -29,6 +29,7 @@
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
+#include "myoface/solver/expression_reading.h"
 #include "rig_loading.h"
 
 namespace {
@@ -50,11 +51,16 @@ struct Options {
   bool fit_intensity = false;
   bool no_identity = false;
   bool json = false;
+  std::string features;
+  std::string reading = "fitted";
+  int synthetic = 6;
+  std::string write_reading;
 };
 
 struct Photo {
   std::string file, subject, expression;
   Landmarks lm;
+  bool synthetic = false;  // one of the rig's own faces (training only, never reported)
 };
 
 // The classes in the order the tables use; a prediction outside them is "other".
@@ -157,6 +163,7 @@ struct PhotoResult {
   int predicted = kNumClasses;    // class index, kNumClasses = other
   float label_weight = 0.0f;      // weight of the labelled expression (neutral: 1 - sum)
   std::vector<float> normalised;  // per muscle, fraction of the range from rest
+  std::vector<float> features;    // ContractionSolver::ExpressionFeatures
 };
 
 /// What one mode measured.
@@ -189,12 +196,14 @@ class Evaluator {
     if (o.intensity > 0.0f) config_.expression_intensity = o.intensity;
     if (o.noise_cap > 0.0f) config_.prior_noise_cap_px = o.noise_cap;
     config_.identity = !o.no_identity;
+    config_.fitted_expression_reading = o.reading != "prototypes";
     MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), config_));
     const myoface::SolverModel& m = binding_.model();
     for (int c = 0; c < kNumClasses; ++c) class_expression_[c] = rig.FindExpression(kClasses[c]);
     for (int k = 0; k < m.num_muscles; ++k) {
       rest_.push_back(std::max(m.lo[k], std::min(m.hi[k], 0.0f)));
       hi_.push_back(m.hi[k]);
+      lo_.push_back(m.lo[k]);
     }
     fire_ = o.fire;
     return Status::Ok();
@@ -212,6 +221,12 @@ class Evaluator {
 
   float Normalised(int m, float c) const {
     return std::max(0.0f, std::min(1.0f, (c - rest_[m]) / (hi_[m] - rest_[m])));
+  }
+
+  /// (c - rest) over the side of the range c is on: -1 .. 1.
+  float SignedNormalised(int m, float c) const {
+    const float side = c >= rest_[m] ? hi_[m] - rest_[m] : rest_[m] - lo_[m];
+    return side > 0.0f ? (c - rest_[m]) / side : 0.0f;
   }
 
   /// Solves one photo cold with the solver's current calibration.
@@ -271,6 +286,8 @@ class Evaluator {
       r.label_weight = label == 0 || e < 0 ? neutral_weight : st.expression_weight[e];
       r.normalised.resize(M);
       for (int m = 0; m < M; ++m) r.normalised[m] = Normalised(m, st.contraction[m]);
+      r.features.resize(solver_.ExpressionFeatures(nullptr, 0));
+      solver_.ExpressionFeatures(r.features.data(), static_cast<int>(r.features.size()));
     }
     solver_.ClearCalibration();
     return Status::Ok();
@@ -298,7 +315,7 @@ class Evaluator {
   myoface::SolverConfig config_;
   myoface::ContractionSolver solver_;
   int class_expression_[kNumClasses] = {};
-  std::vector<float> rest_, hi_;
+  std::vector<float> rest_, hi_, lo_;
   float fire_ = 0.1f;
 };
 
@@ -307,6 +324,7 @@ ModeResult Aggregate(const std::string& mode, const std::vector<Photo>& photos,
   ModeResult r;
   r.mode = mode;
   for (size_t i = 0; i < photos.size(); ++i) {
+    if (photos[i].synthetic) continue;
     const int label = ClassIndex(photos[i].expression);
     const PhotoResult& p = results[i];
     ++r.photos;
@@ -405,6 +423,282 @@ Json ModeJson(const Evaluator& ev, const ModeResult& r) {
   return j;
 }
 
+// ---- Synthetic people: the rig's own faces, for the reading's training only ---------------
+//
+// A reading fitted on real faces alone learns how these five people differ from the rig
+// (every real face, neutral ones included, misfits it the same way) and reads the rig's
+// own faces wrongly: its exact neutral as an expression. Synthetic people anchor it: the
+// rig's face with a few mm of a person's own shape (brow height, mouth and eye width),
+// neutral and each prototype at 35 / 65 / 100 % intensity, frontal at the development
+// photos' scale with 0.5 px noise, solved through the same modes. They join every fold's
+// training (they hold nothing of a held-out person) and are never counted in a figure.
+
+float Lcg(unsigned* seed) {  // fixed draws for a fixed seed: uniform in [0, 1)
+  *seed = *seed * 1664525u + 1013904223u;
+  return static_cast<float>(*seed >> 8) / 16777216.0f;
+}
+
+void AddSyntheticPeople(const Evaluator& ev, int people, std::vector<Photo>* photos) {
+  const myoface::SolverModel& m = ev.model();
+  std::vector<float> xyz(3 * m.num_points), c(m.num_muscles);
+  unsigned seed = 2026;
+  constexpr float kPxPerUnit = 1.3f, kNoisePx = 0.5f;
+  const float kIntensity[] = {0.35f, 0.65f, 1.0f};
+  for (int p = 0; p < people; ++p) {
+    const float brow_up = -2.0f + 5.0f * Lcg(&seed);      // mm
+    const float mouth_scale = 0.9f + 0.15f * Lcg(&seed);  // width
+    const float eye_scale = 0.95f + 0.1f * Lcg(&seed);
+    const std::string subject = "synthetic" + std::to_string(p + 1);
+    for (int cl = 0; cl < kNumClasses; ++cl) {
+      const int e = cl == 0 ? -1 : ev.rig().FindExpression(kClasses[cl]);
+      if (cl > 0 && e < 0) continue;
+      for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < m.num_muscles; ++k) {
+          c[k] = e < 0 ? 0.0f : kIntensity[i] * ev.rig().expression_contractions(e)[k];
+        }
+        m.evaluate(m.evaluate_ctx, c.data(), xyz.data(), nullptr);
+        Photo ph;
+        ph.file = subject + "_" + kClasses[cl] + "_" + std::to_string(i + 1);
+        ph.subject = subject;
+        ph.expression = kClasses[cl];
+        ph.synthetic = true;
+        Landmarks& lm = ph.lm;
+        lm.count = 68;
+        for (int k = 0; k < 68; ++k) {
+          lm.x_px[k] = lm.y_px[k] = 0.0f;
+          lm.confidence[k] = 0.0f;
+        }
+        for (int k = 0; k < m.num_points; ++k) {
+          const int li = m.landmark_index[k];
+          if (li < 0 || li >= 68) continue;
+          float x = xyz[3 * k], y = xyz[3 * k + 1];
+          if (li >= 17 && li <= 26) y += brow_up;
+          if (li >= 48) x *= mouth_scale;
+          if (li >= 36 && li <= 47) x *= eye_scale;
+          // Uniform noise of standard deviation kNoisePx.
+          lm.x_px[li] = 128.0f + kPxPerUnit * x + kNoisePx * 3.4641f * (Lcg(&seed) - 0.5f);
+          lm.y_px[li] = 128.0f - kPxPerUnit * y + kNoisePx * 3.4641f * (Lcg(&seed) - 0.5f);
+          lm.confidence[li] = 1.0f;
+        }
+        lm.success = true;
+        lm.image_width = lm.image_height = 256;
+        photos->push_back(ph);
+      }
+    }
+  }
+}
+
+// ---- The fitted expression reading, leave-one-person-out --------------------------------
+//
+// Each photo's reading features (ContractionSolver::ExpressionFeatures: the inner
+// landmarks' displacement from the mode's neutral) do not depend on the reading, so the
+// reading is re-fitted here per held-out person on the other people's photos of the same
+// mode and applied to the held-out person's photos. The shrinkage is chosen inside the
+// training people (nested leave-one-person-out), so nothing of the held-out person is
+// used. The compiled-in tables (--write-reading) are the same fit on every person.
+
+const float kShrinkageGrid[] = {0.1f, 0.2f, 0.35f, 0.5f, 0.7f, 0.9f};
+
+myoface::ReadingNeutral ReadingNeutralOf(const std::string& mode) {
+  return mode == "single"      ? myoface::ReadingNeutral::kModel
+         : mode == "automatic" ? myoface::ReadingNeutral::kAutomatic
+                               : myoface::ReadingNeutral::kCalibrated;
+}
+
+/// Fits on the solved photos `train` (indices into photos/results).
+Status FitOn(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+             const std::vector<size_t>& train, float shrinkage,
+             myoface::ExpressionReadingTable* t) {
+  std::vector<float> x;
+  std::vector<int> y;
+  for (size_t i : train) {
+    if (!results[i].solved || results[i].features.size() != myoface::kReadingFeatures) continue;
+    x.insert(x.end(), results[i].features.begin(), results[i].features.end());
+    y.push_back(ClassIndex(photos[i].expression));
+  }
+  return myoface::FitExpressionReading(x.data(), y.data(), static_cast<int>(y.size()), shrinkage,
+                                       t);
+}
+
+/// The class read from `features` and the weight of class `label`.
+int Read(const myoface::ExpressionReadingTable& t, const std::vector<float>& features, int label,
+         float* label_weight) {
+  float w[myoface::kReadingClasses];
+  myoface::ReadExpression(t, features.data(), w);
+  int best = 0;
+  for (int c = 1; c < myoface::kReadingClasses; ++c) {
+    if (w[c] > w[best]) best = c;
+  }
+  *label_weight = w[label];
+  return best;
+}
+
+/// Photos read right when each person of `people` is read by a fit on the others of it.
+Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                   const std::set<std::string>& people, float shrinkage, int* correct) {
+  *correct = 0;
+  for (const std::string& held : people) {
+    std::vector<size_t> train;
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (photos[i].synthetic || (photos[i].subject != held && people.count(photos[i].subject))) {
+        train.push_back(i);
+      }
+    }
+    myoface::ExpressionReadingTable t;
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, shrinkage, &t));
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (photos[i].subject != held || !results[i].solved) continue;
+      float w;
+      *correct += Read(t, results[i].features, ClassIndex(photos[i].expression), &w) ==
+                  ClassIndex(photos[i].expression);
+    }
+  }
+  return Status::Ok();
+}
+
+/// The grid's shrinkage with the most right readings, leave-one-person-out within
+/// `people` (ties: the larger, the more regularised).
+Status ChooseShrinkage(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                       const std::set<std::string>& people, float* shrinkage) {
+  int best = -1;
+  for (float a : kShrinkageGrid) {
+    int correct = 0;
+    MYOFACE_RETURN_IF_ERROR(LopoCorrect(photos, results, people, a, &correct));
+    if (correct >= best) {
+      best = correct;
+      *shrinkage = a;
+    }
+  }
+  return Status::Ok();
+}
+
+/// Replaces each solved photo's reading by the LOPO reading (nested shrinkage choice);
+/// `chosen[person]` gets the shrinkage used for that person.
+Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, std::vector<PhotoResult>* results,
+                             std::map<std::string, float>* chosen) {
+  std::set<std::string> people;
+  for (const Photo& p : photos) {
+    if (!p.synthetic) people.insert(p.subject);
+  }
+  if (people.size() < 3) {
+    return Status::Error(myoface::StatusCode::kInvalidArgument,
+                         "the fitted reading needs photos of at least 3 people for "
+                         "leave-one-person-out (use --reading prototypes)");
+  }
+  for (const std::string& held : people) {
+    std::set<std::string> others = people;
+    others.erase(held);
+    float a = 0.5f;
+    MYOFACE_RETURN_IF_ERROR(ChooseShrinkage(photos, *results, others, &a));
+    (*chosen)[held] = a;
+    std::vector<size_t> train;
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (photos[i].subject != held) train.push_back(i);
+    }
+    myoface::ExpressionReadingTable t;
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, *results, train, a, &t));
+    for (size_t i = 0; i < photos.size(); ++i) {
+      PhotoResult& r = (*results)[i];
+      if (photos[i].subject != held || !r.solved) continue;
+      r.predicted = Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight);
+    }
+  }
+  return Status::Ok();
+}
+
+void PrintFloats(std::FILE* f, const float* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    std::fprintf(f, "%s%.6g", i == 0 ? "" : (i % 8 == 0 ? ",\n     " : ", "),
+                 static_cast<double>(v[i]));
+  }
+}
+
+/// Writes the compiled-in reading (solver/src/default_expression_reading.cpp): per mode
+/// the fit on every person at the shrinkage chosen leave-one-person-out over all of them.
+Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std::string>& modes,
+                    const std::vector<Photo>& photos,
+                    const std::vector<std::vector<PhotoResult>>& results) {
+  auto set = std::make_unique<myoface::ExpressionReadingSet>();
+  int class_expression[myoface::kReadingClasses];
+  for (int c = 0; c < myoface::kReadingClasses; ++c) {
+    class_expression[c] = c == 0 ? -1 : ev.rig().FindExpression(myoface::kReadingClassNames[c]);
+  }
+  MYOFACE_RETURN_IF_ERROR(
+      myoface::MakeExpressionReadingKey(ev.model(), class_expression, &set->key));
+  std::set<std::string> people;
+  for (const Photo& p : photos) {
+    if (!p.synthetic) people.insert(p.subject);
+  }
+  std::vector<size_t> all(photos.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  float shrinkage[myoface::kReadingNeutrals] = {};
+  bool have[myoface::kReadingNeutrals] = {};
+  for (size_t k = 0; k < modes.size(); ++k) {
+    const int n = static_cast<int>(ReadingNeutralOf(modes[k]));
+    MYOFACE_RETURN_IF_ERROR(ChooseShrinkage(photos, results[k], people, &shrinkage[n]));
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results[k], all, shrinkage[n], &set->table[n]));
+    have[n] = true;
+  }
+  for (int n = 0; n < myoface::kReadingNeutrals; ++n) {
+    if (!have[n]) {
+      return Status::Error(myoface::StatusCode::kInvalidArgument,
+                           "--write-reading needs all three modes (single, automatic, calibrated)");
+    }
+  }
+  std::FILE* f = std::fopen(o.write_reading.c_str(), "w");
+  if (!f) {
+    return Status::Error(myoface::StatusCode::kIoError, "cannot write %s", o.write_reading.c_str());
+  }
+  std::fprintf(f,
+               "// The default rig's expression reading (expression_reading.h). Written by\n"
+               "//   myoface eval-real DIR --write-reading FILE\n"
+               "// on %zu photos (%zu real people: the development set of docs/solver.md, \"Real "
+               "faces\";\n// the rest synthetic people, cmd_eval_real.cpp):\n"
+               "// per kind of neutral, shrinkage LDA fitted on every person at the shrinkage "
+               "chosen\n"
+               "// leave-one-person-out (model %.2f, automatic %.2f, calibrated %.2f). Do not "
+               "edit;\n"
+               "// re-run the command after changing the rig or the solver's features.\n"
+               "#include \"myoface/solver/expression_reading.h\"\n\n"
+               "namespace myoface {\nnamespace {\n\n"
+               "// clang-format off\n"
+               "constexpr ExpressionReadingSet kSet = {\n"
+               "  // key: muscles, reading points' neutral x, y, class prototypes\n"
+               "  {%d,\n    {",
+               photos.size(), people.size(), static_cast<double>(shrinkage[0]),
+               static_cast<double>(shrinkage[1]), static_cast<double>(shrinkage[2]),
+               set->key.num_muscles);
+  PrintFloats(f, set->key.neutral_xy, myoface::kReadingFeatures);
+  std::fprintf(f, "},\n    {");
+  for (int c = 0; c < myoface::kReadingClasses; ++c) {
+    std::fprintf(f, "%s{", c == 0 ? "" : ",\n     ");
+    PrintFloats(f, set->key.prototype[c], set->key.num_muscles);
+    std::fprintf(f, "}");
+  }
+  std::fprintf(f, "}},\n  {\n");
+  const char* const kNeutralNames[] = {"the rig's neutral + identity modes", "automatic neutral",
+                                       "calibrated neutral"};
+  for (int n = 0; n < myoface::kReadingNeutrals; ++n) {
+    std::fprintf(f, "    // %s\n    {{", kNeutralNames[n]);
+    for (int c = 0; c < myoface::kReadingClasses; ++c) {
+      std::fprintf(f, "%s{", c == 0 ? "" : ",\n      ");
+      PrintFloats(f, set->table[n].weight[c], myoface::kReadingFeatures);
+      std::fprintf(f, "}");
+    }
+    std::fprintf(f, "},\n     {");
+    PrintFloats(f, set->table[n].bias, myoface::kReadingClasses);
+    std::fprintf(f, "}}%s\n", n + 1 < myoface::kReadingNeutrals ? "," : "");
+  }
+  std::fprintf(f,
+               "  }};\n// clang-format on\n\n}  // namespace\n\n"
+               "const ExpressionReadingSet& DefaultExpressionReading() { return kSet; }\n\n"
+               "}  // namespace myoface\n");
+  const bool ok = std::fclose(f) == 0;
+  return ok ? Status::Ok()
+            : Status::Error(myoface::StatusCode::kIoError, "cannot write %s",
+                            o.write_reading.c_str());
+}
+
 int Execute(const Options& o) {
   using namespace myoface::cli;
   std::vector<std::string> modes;
@@ -434,8 +728,11 @@ int Execute(const Options& o) {
   }
   std::set<std::string> subjects;
   for (const Photo& p : photos) subjects.insert(p.subject);
+  const size_t real_photos = photos.size();
+  if (o.reading == "fitted") AddSyntheticPeople(ev, o.synthetic, &photos);
   Json out;
-  out["photos"] = photos.size();
+  out["photos"] = real_photos;
+  out["synthetic_photos"] = photos.size() - real_photos;
   out["subjects"] = subjects.size();
   out["fire_threshold"] = o.fire;
   out["modes"] = Json::array();
@@ -443,7 +740,7 @@ int Execute(const Options& o) {
     std::printf(
         "%zu photos of %zu people, rig \"%s\"; each photo solved on its own, its neutral "
         "from the same person's other photos (leave-one-photo-out)\n\n",
-        photos.size(), subjects.size(), ev.rig().name());
+        real_photos, subjects.size(), ev.rig().name());
   }
   // Per mode, the photos' readings: at the configured intensity, or with --fit-intensity
   // at the intensity fitted on the other people (leave-one-person-out).
@@ -482,7 +779,7 @@ int Execute(const Options& o) {
         int correct = 0;
         for (size_t k = 0; k < modes.size(); ++k) {
           for (size_t i = 0; i < photos.size(); ++i) {
-            if (photos[i].subject == held_out) continue;
+            if (photos[i].subject == held_out || photos[i].synthetic) continue;
             correct += results[g][k][i].predicted == ClassIndex(photos[i].expression);
           }
         }
@@ -514,6 +811,57 @@ int Execute(const Options& o) {
       }
       std::printf("; on all people %.1f\n\n", static_cast<double>(all));
     }
+  }
+  if (!o.write_reading.empty()) {
+    if (!(st = WriteReading(o, ev, modes, photos, chosen)).ok()) {
+      std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+      return kExitError;
+    }
+  }
+  if (o.reading == "fitted") {
+    Json shrinkage = Json::object();
+    for (size_t k = 0; k < modes.size(); ++k) {
+      std::map<std::string, float> used;
+      if (!(st = ReadLeaveOnePersonOut(photos, &chosen[k], &used)).ok()) {
+        std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
+        return kExitError;
+      }
+      Json m = Json::object();
+      for (const auto& [person, a] : used) m[person] = a;
+      shrinkage[modes[k]] = m;
+      if (!o.json) {
+        std::printf("%s: reading fitted leave-one-person-out, shrinkage chosen on the others:",
+                    modes[k].c_str());
+        for (const auto& [person, a] : used) {
+          std::printf(" without %s %.2f", person.c_str(), static_cast<double>(a));
+        }
+        std::printf("\n");
+      }
+    }
+    out["reading"] = "fitted, leave-one-person-out";
+    out["reading_shrinkage_without"] = shrinkage;
+    if (!o.json) std::printf("\n");
+  } else {
+    out["reading"] = "prototypes";
+  }
+  if (!o.features.empty()) {
+    std::FILE* f = std::fopen(o.features.c_str(), "w");
+    if (!f) {
+      std::fprintf(stderr, "myoface eval-real: cannot write %s\n", o.features.c_str());
+      return kExitError;
+    }
+    std::fprintf(f, "mode,file,subject,expression,features...\n");
+    for (size_t k = 0; k < modes.size(); ++k) {
+      for (size_t i = 0; i < photos.size(); ++i) {
+        const PhotoResult& p = chosen[k][i];
+        if (!p.solved) continue;
+        std::fprintf(f, "%s,%s,%s,%s", modes[k].c_str(), photos[i].file.c_str(),
+                     photos[i].subject.c_str(), photos[i].expression.c_str());
+        for (float v : p.features) std::fprintf(f, ",%.5f", static_cast<double>(v));
+        std::fprintf(f, "\n");
+      }
+    }
+    std::fclose(f);
   }
   for (size_t k = 0; k < modes.size(); ++k) {
     const ModeResult r = Aggregate(modes[k], photos, chosen[k]);
@@ -556,6 +904,21 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_flag("--no-identity", o->no_identity,
                 "Solve without the identity modes (SolverConfig::identity = false)");
   cmd->add_flag("--json", o->json, "Print JSON instead of tables");
+  cmd->add_option("--reading", o->reading,
+                  "Expression weights: fitted (the reading re-fitted leave-one-person-out "
+                  "on these photos) or prototypes (the rig's prototype fit)")
+      ->check(CLI::IsMember({"fitted", "prototypes"}))
+      ->capture_default_str();
+  cmd->add_option("--synthetic", o->synthetic,
+                  "Synthetic people (the rig's own faces) added to the fitted reading's "
+                  "training")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--write-reading", o->write_reading,
+                  "Write the reading fitted on every photo as the compiled-in tables "
+                  "(solver/src/default_expression_reading.cpp)");
+  cmd->add_option("--features", o->features,
+                  "Write each photo's signed normalised contractions per mode to this CSV");
   cmd->callback([o, exit_code] { *exit_code = Execute(*o); });
 }
 

@@ -84,6 +84,11 @@ class ContractionSolver {
   /// Forgets the previous frame (pose, contractions, filters, held state).
   void Reset();
 
+  /// The last solved frame's expression features: each reading point's displacement from
+  /// the neutral in use (model x, y), then each muscle's contraction as a signed fraction
+  /// of its range from rest. Writes them to out[0..n) when capacity >= n; returns n.
+  int ExpressionFeatures(float* out, int capacity) const;
+
   /// Work done on the last frame.
   SolverStats last_stats() const;
 

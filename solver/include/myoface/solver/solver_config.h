@@ -81,6 +81,11 @@ struct SolverConfig {
   /// the prototypes as they are. Fitted leave-one-person-out on real posed expressions
   /// (`myoface eval-real --fit-intensity`; docs/solver.md, "Real faces").
   float expression_intensity = 1.0f;
+  /// Expression weights from the fitted reading (expression_reading.h: shrinkage LDA on the
+  /// inner landmarks' displacement from the neutral in use, fitted on real posed
+  /// expressions) when its tables were fitted for this rig; else, or when false, from the
+  /// prototype fit above. docs/solver.md, "Real faces".
+  bool fitted_expression_reading = true;
   /// Identity (face-shape) modes solved with a Gaussian prior jointly with pose and
   /// contractions on a cold frame with the rig's neutral, so a person's own shape (brows
   /// higher, a narrower mouth) is not read as expression; warm-started frames hold them.

@@ -1,0 +1,85 @@
+#pragma once
+// Expression reading: the seven expression weights of a frame from how the face's inner
+// landmarks (brows, eyes, nose, mouth; iBUG 17..67) moved away from the neutral in use,
+// measured in model space at the solved pose (so scale-, translation- and
+// rotation-normalised). A linear discriminant (shrinkage LDA) fitted offline on real posed
+// expressions, one table per kind of neutral (the rig's with identity modes, an automatic
+// one, a calibrated one), its weights compiled in (default_expression_reading.cpp, written
+// by `myoface eval-real --write-reading`). The weights are the discriminant's posterior
+// probabilities: they sum to 1 with the neutral's, so the neutral weight is 1 - sum as
+// before. Reading a frame is 7 dot products over fixed arrays: no allocation.
+//
+// The tables were fitted on one rig's geometry (model units, feature points); a rig they
+// do not match (ExpressionReadingMatches) keeps the prototype fit (expression_fit.h).
+#include "myoface/solver/limits.h"
+#include "myoface/solver/solver_model.h"
+#include "myoface/solver/status.h"
+
+namespace myoface {
+
+/// The classes, in table order: neutral first.
+constexpr int kReadingClasses = 7;
+extern const char* const kReadingClassNames[kReadingClasses];
+
+/// Feature points whose displacement is read: iBUG 17..67.
+constexpr int kReadingFirstLandmark = 17;
+constexpr int kReadingLastLandmark = 67;
+constexpr int kReadingPoints = kReadingLastLandmark - kReadingFirstLandmark + 1;
+/// Features: model x and y displacement of each reading point.
+constexpr int kReadingFeatures = 2 * kReadingPoints;
+
+/// Which neutral the displacements are measured from; one table each.
+enum class ReadingNeutral : int { kModel = 0, kAutomatic = 1, kCalibrated = 2 };
+constexpr int kReadingNeutrals = 3;
+
+/// One fitted reading: score_c = bias[c] + sum_f weight[c][f] * feature[f].
+struct ExpressionReadingTable {
+  float weight[kReadingClasses][kReadingFeatures] = {};
+  float bias[kReadingClasses] = {};
+};
+
+/// What a set of tables was fitted for: the rig's reading points (neutral x, y, model
+/// units) and the non-neutral classes' prototype contractions (to find them in the rig).
+struct ExpressionReadingKey {
+  int num_muscles = 0;
+  float neutral_xy[kReadingFeatures] = {};
+  float prototype[kReadingClasses][kMaxMuscles] = {};  // row 0 (neutral) unused
+};
+
+/// The compiled-in reading: the key and one table per ReadingNeutral.
+struct ExpressionReadingSet {
+  ExpressionReadingKey key;
+  ExpressionReadingTable table[kReadingNeutrals];
+};
+
+/// The default rig's reading (default_expression_reading.cpp).
+const ExpressionReadingSet& DefaultExpressionReading();
+
+/// For each feature point k of `model`, its reading slot (landmark_index - 17 for
+/// landmarks 17..67) or -1. True when every one of the 51 slots has a point.
+bool ReadingSlots(const SolverModel& model, int* slot_of_point);
+
+/// The key of `model` (fails when ReadingSlots does not cover every slot, or the rig does
+/// not name an expression prototype per class: `class_expression[c]` = rig expression
+/// index of class c, -1 for neutral).
+Status MakeExpressionReadingKey(const SolverModel& model, const int* class_expression,
+                                ExpressionReadingKey* out);
+
+/// True when `key` was made from `model`'s geometry (within 1e-3 model units) and every
+/// non-neutral class's prototype is one of the model's expressions; then
+/// class_expression[c] is that expression's index (-1 for neutral).
+bool ExpressionReadingMatches(const ExpressionReadingKey& key, const SolverModel& model,
+                              int* class_expression);
+
+/// Posterior weights of the classes (softmax of the scores), summing to 1.
+void ReadExpression(const ExpressionReadingTable& table, const float* features,
+                    float* class_weight);
+
+/// Fits a table (offline; allocates): shrinkage LDA on features standardised by their
+/// pooled within-class spread, covariance (1 - shrinkage) S + shrinkage * mean(diag S) I,
+/// equal class priors. features[i * kReadingFeatures + f], labels[i] in 0..6; every class
+/// needs a sample.
+Status FitExpressionReading(const float* features, const int* labels, int num_samples,
+                            float shrinkage, ExpressionReadingTable* out);
+
+}  // namespace myoface
