@@ -174,26 +174,25 @@ struct ContractionSolver::Impl {
     return pose.R.row(0).transpose() * (ru - Y.x()) + pose.R.row(1).transpose() * (rv - Y.y());
   }
 
-  // Offset of feature point k's neutral in use from the rig's neutral (model units): the
-  // calibrated or automatic neutral, or the identity modes' shape, or none.
+  // Offset of feature point k's person neutral from the rig's neutral (model units): the
+  // calibrated or automatic neutral, else none. Not the identity modes' shape: their split
+  // of a stranger's displacement into shape and expression is the priors' guess (a raised
+  // brow is partly "brows sit higher"), while the reading, fitted on many people, has
+  // learnt from its within-class spread which directions are a person's shape; read from
+  // the rig's neutral it does better (docs/solver.md, "Real faces").
   Eigen::Vector3f NeutralOffset(int k) const {
     Eigen::Vector3f o = Eigen::Vector3f::Zero();
     if (calibration.has_neutral) {
       for (int a = 0; a < 3; ++a) o[a] = calibration.neutral_offset[3 * k + a];
     } else if (auto_active) {
       for (int a = 0; a < 3; ++a) o[a] = auto_neutral.estimate()[3 * k + a];
-    } else if (IdentityInUse()) {
-      for (int q = identity_basis.start[k]; q < identity_basis.start[k + 1]; ++q) {
-        const int j = identity_basis.modes[q];
-        const float* d = identity_basis.basis + (j * L + k) * 3;
-        for (int a = 0; a < 3; ++a) o[a] += identity[j] * d[a];
-      }
     }
     return o;
   }
 
   // The expression reading's landmark features of this frame: each reading point's
-  // displacement from the neutral in use, model x and y (a missing point reads 0).
+  // displacement from the person's neutral (or the rig's), model x and y (a missing point
+  // reads 0).
   void ComputeDisplacementFeatures() {
     for (float& d : displacement) d = 0.0f;
     if (!reading_ok) return;

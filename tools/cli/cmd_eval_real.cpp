@@ -676,7 +676,7 @@ Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std
     std::fprintf(f, "}");
   }
   std::fprintf(f, "}},\n  {\n");
-  const char* const kNeutralNames[] = {"the rig's neutral + identity modes", "automatic neutral",
+  const char* const kNeutralNames[] = {"the rig's neutral", "automatic neutral",
                                        "calibrated neutral"};
   for (int n = 0; n < myoface::kReadingNeutrals; ++n) {
     std::fprintf(f, "    // %s\n    {{", kNeutralNames[n]);

@@ -3,8 +3,8 @@
 // landmarks (brows, eyes, nose, mouth; iBUG 17..67) moved away from the neutral in use,
 // measured in model space at the solved pose (so scale-, translation- and
 // rotation-normalised). A linear discriminant (shrinkage LDA) fitted offline on real posed
-// expressions, one table per kind of neutral (the rig's with identity modes, an automatic
-// one, a calibrated one), its weights compiled in (default_expression_reading.cpp, written
+// expressions, one table per kind of neutral (the rig's own, an automatic one, a
+// calibrated one), its weights compiled in (default_expression_reading.cpp, written
 // by `myoface eval-real --write-reading`). The weights are the discriminant's posterior
 // probabilities: they sum to 1 with the neutral's, so the neutral weight is 1 - sum as
 // before. Reading a frame is 7 dot products over fixed arrays: no allocation.
