@@ -2,9 +2,9 @@
 //   myoface eval-real DIR --write-reading FILE
 // on 234 photos (5 real people: the development set of docs/solver.md, "Real faces";
 // the rest synthetic people, cmd_eval_real.cpp):
-// per kind of neutral, shrinkage LDA fitted on every person at the shrinkage chosen
-// leave-one-person-out (model 0.70, automatic 0.90, calibrated 0.70). Do not edit;
-// re-run the command after changing the rig or the solver's features.
+// per kind of neutral, fitted on every person with the model and regularisation
+// chosen leave-one-person-out (rig's neutral: lda 0.7, automatic: lda 0.9, calibrated:
+// lda 0.7). Do not edit; re-run the command after changing the rig or the features.
 #include "myoface/solver/expression_reading.h"
 
 namespace myoface {

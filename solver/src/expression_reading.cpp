@@ -110,18 +110,26 @@ void ReadExpression(const ExpressionReadingTable& table, const float* features,
   for (int c = 0; c < kReadingClasses; ++c) class_weight[c] /= sum;
 }
 
-Status FitExpressionReading(const float* features, const int* labels, int num_samples,
-                            float shrinkage, ExpressionReadingTable* out) {
-  constexpr int D = kReadingFeatures, C = kReadingClasses;
-  if (!(shrinkage > 0.0f && shrinkage <= 1.0f)) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "expression reading fit: shrinkage %g is not in (0, 1]",
-                         static_cast<double>(shrinkage));
+const char* ReadingModelName(ReadingModel model) {
+  switch (model) {
+    case ReadingModel::kLogistic:
+      return "logistic";
+    case ReadingModel::kLda:
+      return "lda";
   }
-  using MatD = Eigen::MatrixXd;
-  using VecD = Eigen::VectorXd;
-  std::vector<int> count(C, 0);
-  MatD mean = MatD::Zero(D, C);
+  return "unknown";
+}
+
+namespace {
+
+using MatD = Eigen::MatrixXd;
+using VecD = Eigen::VectorXd;
+constexpr int D = kReadingFeatures, C = kReadingClasses;
+
+// Checks the samples and counts each class.
+Status CheckSamples(const float* features, const int* labels, int num_samples,
+                    std::vector<int>* count) {
+  count->assign(C, 0);
   for (int i = 0; i < num_samples; ++i) {
     if (labels[i] < 0 || labels[i] >= C) {
       return Status::Error(StatusCode::kInvalidArgument,
@@ -129,37 +137,67 @@ Status FitExpressionReading(const float* features, const int* labels, int num_sa
                            labels[i], C - 1);
     }
     for (int f = 0; f < D; ++f) {
-      const float x = features[static_cast<size_t>(i) * D + f];
-      if (!std::isfinite(x)) {
+      if (!std::isfinite(features[static_cast<size_t>(i) * D + f])) {
         return Status::Error(StatusCode::kInvalidArgument,
                              "expression reading fit: sample %d feature %d is not finite", i, f);
       }
-      mean(f, labels[i]) += x;
     }
-    ++count[labels[i]];
+    ++(*count)[labels[i]];
   }
   for (int c = 0; c < C; ++c) {
-    if (count[c] == 0) {
+    if ((*count)[c] == 0) {
       return Status::Error(StatusCode::kInvalidArgument,
                            "expression reading fit: no sample of \"%s\"", kReadingClassNames[c]);
     }
-    mean.col(c) /= count[c];
   }
+  return Status::Ok();
+}
+
+// score_c = w_c . (x - centre) / sd + b_c, folded into x's own units.
+void Fold(const MatD& w, const VecD& b, const VecD& centre, const VecD& sd,
+          ExpressionReadingTable* out) {
+  *out = ExpressionReadingTable();
+  for (int c = 0; c < C; ++c) {
+    double bias = b[c];
+    for (int f = 0; f < D; ++f) {
+      const double wf = w(f, c) / sd[f];
+      out->weight[c][f] = static_cast<float>(wf);
+      bias -= wf * centre[f];
+    }
+    out->bias[c] = static_cast<float>(bias);
+  }
+}
+
+// A feature that never varies (a constant) gets a floor, not a 1/0.
+void FloorSpread(VecD* sd) {
+  const double floor = 1e-3 * std::max(1e-9, sd->mean());
+  for (int f = 0; f < D; ++f) (*sd)[f] = std::max((*sd)[f], floor);
+}
+
+Status FitLda(const float* features, const int* labels, int n, const std::vector<int>& count,
+              float shrinkage, ExpressionReadingTable* out) {
+  if (!(shrinkage > 0.0f && shrinkage <= 1.0f)) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "expression reading fit: shrinkage %g is not in (0, 1]",
+                         static_cast<double>(shrinkage));
+  }
+  MatD mean = MatD::Zero(D, C);
+  for (int i = 0; i < n; ++i) {
+    for (int f = 0; f < D; ++f) mean(f, labels[i]) += features[static_cast<size_t>(i) * D + f];
+  }
+  for (int c = 0; c < C; ++c) mean.col(c) /= count[c];
   // Standardise by the pooled within-class spread (centred on the mean of the class
   // means), so the shrinkage target treats every feature alike whatever its scale.
   const VecD centre = mean.rowwise().mean();
-  MatD z(D, num_samples);
-  for (int i = 0; i < num_samples; ++i) {
-    for (int f = 0; f < D; ++f) {
+  MatD z(D, n);
+  for (int i = 0; i < n; ++i) {
+    for (int f = 0; f < D; ++f)
       z(f, i) = features[static_cast<size_t>(i) * D + f] - mean(f, labels[i]);
-    }
   }
-  VecD sd = (z.array().square().rowwise().sum() / std::max(1, num_samples - C)).sqrt();
-  // A feature that never varies within a class (a constant) gets a floor, not a 1/0.
-  const double floor = 1e-3 * std::max(1e-9, sd.mean());
-  for (int f = 0; f < D; ++f) sd[f] = std::max(sd[f], floor);
-  for (int i = 0; i < num_samples; ++i) z.col(i) = z.col(i).cwiseQuotient(sd);
-  MatD cov = z * z.transpose() / std::max(1, num_samples - C);
+  VecD sd = (z.array().square().rowwise().sum() / std::max(1, n - C)).sqrt();
+  FloorSpread(&sd);
+  for (int i = 0; i < n; ++i) z.col(i) = z.col(i).cwiseQuotient(sd);
+  MatD cov = z * z.transpose() / std::max(1, n - C);
   const double target = cov.diagonal().mean();
   cov *= 1.0 - shrinkage;
   cov.diagonal().array() += shrinkage * target;
@@ -168,20 +206,88 @@ Status FitExpressionReading(const float* features, const int* labels, int num_sa
     return Status::Error(StatusCode::kInternal,
                          "expression reading fit: covariance not invertible");
   }
-  *out = ExpressionReadingTable();
+  MatD w(D, C);
+  VecD b(C);
   for (int c = 0; c < C; ++c) {
     const VecD mu = (mean.col(c) - centre).cwiseQuotient(sd);
-    const VecD w = ldlt.solve(mu);
-    // score_c(x) = w . (x - centre) / sd - 0.5 w . mu, folded into x's own units.
-    double bias = -0.5 * w.dot(mu);
-    for (int f = 0; f < D; ++f) {
-      const double wf = w[f] / sd[f];
-      out->weight[c][f] = static_cast<float>(wf);
-      bias -= wf * centre[f];
-    }
-    out->bias[c] = static_cast<float>(bias);
+    w.col(c) = ldlt.solve(mu);
+    b[c] = -0.5 * w.col(c).dot(mu);
   }
+  Fold(w, b, centre, sd, out);
   return Status::Ok();
+}
+
+// Minimises (1/n) sum_i -log p(label_i | x_i) + (l2 / 2) |W|^2 over W (D x C) and the
+// biases, with p the softmax of W' z + b on standardised z. Nesterov-accelerated gradient
+// descent with step 1/L, L = Boehning's bound of the Hessian, 0.5 * lambda_max(Z'Z / n) + l2
+// (the loss is convex and L-smooth, so this converges without a line search).
+Status FitLogistic(const float* features, const int* labels, int n, float l2, int iterations,
+                   ExpressionReadingTable* out) {
+  if (!(l2 > 0.0f) || iterations < 1) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "expression reading fit: l2 %g must be > 0 and iterations %d >= 1",
+                         static_cast<double>(l2), iterations);
+  }
+  MatD z(n, D + 1);
+  for (int i = 0; i < n; ++i) {
+    for (int f = 0; f < D; ++f) z(i, f) = features[static_cast<size_t>(i) * D + f];
+  }
+  const VecD centre = z.leftCols(D).colwise().mean().transpose();
+  VecD sd = ((z.leftCols(D).rowwise() - centre.transpose()).array().square().colwise().sum() /
+             std::max(1, n - 1))
+                .sqrt()
+                .transpose();
+  FloorSpread(&sd);
+  for (int f = 0; f < D; ++f) z.col(f) = (z.col(f).array() - centre[f]) / sd[f];
+  z.col(D).setOnes();
+  MatD y = MatD::Zero(n, C);
+  for (int i = 0; i < n; ++i) y(i, labels[i]) = 1.0;
+  // lambda_max of Z'Z / n by power iteration.
+  const MatD gram = z.transpose() * z / n;
+  VecD v = VecD::Ones(D + 1).normalized();
+  double lambda = 0.0;
+  for (int it = 0; it < 100; ++it) {
+    const VecD gv = gram * v;
+    lambda = gv.norm();
+    v = gv / lambda;
+  }
+  const double step = 1.0 / (0.5 * lambda + l2);
+  MatD w = MatD::Zero(D + 1, C), w_prev = w, look = w, grad(D + 1, C), p(n, C);
+  double t = 1.0;
+  for (int it = 0; it < iterations; ++it) {
+    p.noalias() = z * look;
+    for (int i = 0; i < n; ++i) {
+      const double m = p.row(i).maxCoeff();
+      p.row(i) = (p.row(i).array() - m).exp();
+      p.row(i) /= p.row(i).sum();
+    }
+    grad.noalias() = z.transpose() * (p - y) / n;
+    grad.topRows(D) += l2 * look.topRows(D);
+    w_prev = w;
+    w = look - step * grad;
+    const double t_next = 0.5 * (1.0 + std::sqrt(1.0 + 4.0 * t * t));
+    look = w + ((t - 1.0) / t_next) * (w - w_prev);
+    t = t_next;
+    // Converged: the step no longer moves any weight noticeably.
+    if ((w - w_prev).cwiseAbs().maxCoeff() < 1e-7) break;
+  }
+  Fold(w.topRows(D), w.row(D).transpose(), centre, sd, out);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status FitExpressionReading(const float* features, const int* labels, int num_samples,
+                            const ReadingFitOptions& options, ExpressionReadingTable* out) {
+  std::vector<int> count;
+  MYOFACE_RETURN_IF_ERROR(CheckSamples(features, labels, num_samples, &count));
+  switch (options.model) {
+    case ReadingModel::kLda:
+      return FitLda(features, labels, num_samples, count, options.shrinkage, out);
+    case ReadingModel::kLogistic:
+      return FitLogistic(features, labels, num_samples, options.l2, options.iterations, out);
+  }
+  return Status::Error(StatusCode::kInvalidArgument, "expression reading fit: unknown model");
 }
 
 }  // namespace myoface

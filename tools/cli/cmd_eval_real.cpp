@@ -53,6 +53,7 @@ struct Options {
   bool json = false;
   std::string features;
   std::string reading = "fitted";
+  std::string reading_model = "lda";
   int synthetic = 6;
   std::string write_reading;
 };
@@ -493,11 +494,41 @@ void AddSyntheticPeople(const Evaluator& ev, int people, std::vector<Photo>* pho
 // Each photo's reading features (ContractionSolver::ExpressionFeatures: the inner
 // landmarks' displacement from the mode's neutral) do not depend on the reading, so the
 // reading is re-fitted here per held-out person on the other people's photos of the same
-// mode and applied to the held-out person's photos. The shrinkage is chosen inside the
-// training people (nested leave-one-person-out), so nothing of the held-out person is
-// used. The compiled-in tables (--write-reading) are the same fit on every person.
+// mode and applied to the held-out person's photos. The regularisation (logistic: the L2
+// penalty; LDA: the shrinkage) is chosen inside the training people (nested
+// leave-one-person-out), so nothing of the held-out person is used. The compiled-in tables
+// (--write-reading) are the same fit on every person.
 
-const float kShrinkageGrid[] = {0.1f, 0.2f, 0.35f, 0.5f, 0.7f, 0.9f};
+/// Which models the nested choice may pick (--reading-model).
+enum class ReadingChoice { kAny, kLogistic, kLda };
+
+/// The candidate fits of `model` (kAny: both models' grids), weakest regularisation first.
+std::vector<myoface::ReadingFitOptions> FitGrid(ReadingChoice model) {
+  std::vector<myoface::ReadingFitOptions> grid;
+  if (model != ReadingChoice::kLogistic) {
+    for (float a : {0.1f, 0.2f, 0.35f, 0.5f, 0.7f, 0.9f}) {
+      grid.emplace_back();
+      grid.back().model = myoface::ReadingModel::kLda;
+      grid.back().shrinkage = a;
+    }
+  }
+  if (model != ReadingChoice::kLda) {
+    for (float l2 : {0.003f, 0.01f, 0.03f, 0.1f, 0.3f, 1.0f, 3.0f}) {
+      grid.emplace_back();
+      grid.back().model = myoface::ReadingModel::kLogistic;
+      grid.back().l2 = l2;
+    }
+  }
+  return grid;
+}
+
+/// What the tables and the generated file print of a fit: "lda 0.5", "logistic 0.01".
+std::string FitName(const myoface::ReadingFitOptions& o) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%s %g", myoface::ReadingModelName(o.model),
+                static_cast<double>(o.model == myoface::ReadingModel::kLda ? o.shrinkage : o.l2));
+  return buf;
+}
 
 myoface::ReadingNeutral ReadingNeutralOf(const std::string& mode) {
   return mode == "single"      ? myoface::ReadingNeutral::kModel
@@ -507,7 +538,7 @@ myoface::ReadingNeutral ReadingNeutralOf(const std::string& mode) {
 
 /// Fits on the solved photos `train` (indices into photos/results).
 Status FitOn(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-             const std::vector<size_t>& train, float shrinkage,
+             const std::vector<size_t>& train, const myoface::ReadingFitOptions& fit,
              myoface::ExpressionReadingTable* t) {
   std::vector<float> x;
   std::vector<int> y;
@@ -516,8 +547,7 @@ Status FitOn(const std::vector<Photo>& photos, const std::vector<PhotoResult>& r
     x.insert(x.end(), results[i].features.begin(), results[i].features.end());
     y.push_back(ClassIndex(photos[i].expression));
   }
-  return myoface::FitExpressionReading(x.data(), y.data(), static_cast<int>(y.size()), shrinkage,
-                                       t);
+  return myoface::FitExpressionReading(x.data(), y.data(), static_cast<int>(y.size()), fit, t);
 }
 
 /// The class read from `features` and the weight of class `label`.
@@ -533,9 +563,11 @@ int Read(const myoface::ExpressionReadingTable& t, const std::vector<float>& fea
   return best;
 }
 
-/// Photos read right when each person of `people` is read by a fit on the others of it.
+/// Photos read right when each person of `people` is read by a fit on the others of it
+/// (and the synthetic people).
 Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-                   const std::set<std::string>& people, float shrinkage, int* correct) {
+                   const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                   int* correct) {
   *correct = 0;
   for (const std::string& held : people) {
     std::vector<size_t> train;
@@ -545,7 +577,7 @@ Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResu
       }
     }
     myoface::ExpressionReadingTable t;
-    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, shrinkage, &t));
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, fit, &t));
     for (size_t i = 0; i < photos.size(); ++i) {
       if (photos[i].subject != held || !results[i].solved) continue;
       float w;
@@ -556,26 +588,28 @@ Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResu
   return Status::Ok();
 }
 
-/// The grid's shrinkage with the most right readings, leave-one-person-out within
-/// `people` (ties: the larger, the more regularised).
-Status ChooseShrinkage(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-                       const std::set<std::string>& people, float* shrinkage) {
+/// The grid's regularisation with the most right readings, leave-one-person-out within
+/// `people` (ties: the stronger).
+Status ChooseFit(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                 const std::set<std::string>& people, ReadingChoice model,
+                 myoface::ReadingFitOptions* fit) {
   int best = -1;
-  for (float a : kShrinkageGrid) {
+  for (const myoface::ReadingFitOptions& candidate : FitGrid(model)) {
     int correct = 0;
-    MYOFACE_RETURN_IF_ERROR(LopoCorrect(photos, results, people, a, &correct));
+    MYOFACE_RETURN_IF_ERROR(LopoCorrect(photos, results, people, candidate, &correct));
     if (correct >= best) {
       best = correct;
-      *shrinkage = a;
+      *fit = candidate;
     }
   }
   return Status::Ok();
 }
 
-/// Replaces each solved photo's reading by the LOPO reading (nested shrinkage choice);
-/// `chosen[person]` gets the shrinkage used for that person.
-Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, std::vector<PhotoResult>* results,
-                             std::map<std::string, float>* chosen) {
+/// Replaces each solved photo's reading by the LOPO reading (nested choice of the
+/// regularisation); `chosen[person]` gets the value used for that person.
+Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice model,
+                             std::vector<PhotoResult>* results,
+                             std::map<std::string, std::string>* chosen) {
   std::set<std::string> people;
   for (const Photo& p : photos) {
     if (!p.synthetic) people.insert(p.subject);
@@ -588,15 +622,15 @@ Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, std::vector<Photo
   for (const std::string& held : people) {
     std::set<std::string> others = people;
     others.erase(held);
-    float a = 0.5f;
-    MYOFACE_RETURN_IF_ERROR(ChooseShrinkage(photos, *results, others, &a));
-    (*chosen)[held] = a;
+    myoface::ReadingFitOptions fit;
+    MYOFACE_RETURN_IF_ERROR(ChooseFit(photos, *results, others, model, &fit));
+    (*chosen)[held] = FitName(fit);
     std::vector<size_t> train;
     for (size_t i = 0; i < photos.size(); ++i) {
       if (photos[i].subject != held) train.push_back(i);
     }
     myoface::ExpressionReadingTable t;
-    MYOFACE_RETURN_IF_ERROR(FitOn(photos, *results, train, a, &t));
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, *results, train, fit, &t));
     for (size_t i = 0; i < photos.size(); ++i) {
       PhotoResult& r = (*results)[i];
       if (photos[i].subject != held || !r.solved) continue;
@@ -614,9 +648,9 @@ void PrintFloats(std::FILE* f, const float* v, int n) {
 }
 
 /// Writes the compiled-in reading (solver/src/default_expression_reading.cpp): per mode
-/// the fit on every person at the shrinkage chosen leave-one-person-out over all of them.
-Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std::string>& modes,
-                    const std::vector<Photo>& photos,
+/// the fit on every person at the regularisation chosen leave-one-person-out over them.
+Status WriteReading(const Options& o, ReadingChoice model, const Evaluator& ev,
+                    const std::vector<std::string>& modes, const std::vector<Photo>& photos,
                     const std::vector<std::vector<PhotoResult>>& results) {
   auto set = std::make_unique<myoface::ExpressionReadingSet>();
   int class_expression[myoface::kReadingClasses];
@@ -631,12 +665,14 @@ Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std
   }
   std::vector<size_t> all(photos.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-  float shrinkage[myoface::kReadingNeutrals] = {};
+  std::string fit_name[myoface::kReadingNeutrals];
   bool have[myoface::kReadingNeutrals] = {};
   for (size_t k = 0; k < modes.size(); ++k) {
     const int n = static_cast<int>(ReadingNeutralOf(modes[k]));
-    MYOFACE_RETURN_IF_ERROR(ChooseShrinkage(photos, results[k], people, &shrinkage[n]));
-    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results[k], all, shrinkage[n], &set->table[n]));
+    myoface::ReadingFitOptions fit;
+    MYOFACE_RETURN_IF_ERROR(ChooseFit(photos, results[k], people, model, &fit));
+    fit_name[n] = FitName(fit);
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results[k], all, fit, &set->table[n]));
     have[n] = true;
   }
   for (int n = 0; n < myoface::kReadingNeutrals; ++n) {
@@ -654,20 +690,17 @@ Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std
                "//   myoface eval-real DIR --write-reading FILE\n"
                "// on %zu photos (%zu real people: the development set of docs/solver.md, \"Real "
                "faces\";\n// the rest synthetic people, cmd_eval_real.cpp):\n"
-               "// per kind of neutral, shrinkage LDA fitted on every person at the shrinkage "
-               "chosen\n"
-               "// leave-one-person-out (model %.2f, automatic %.2f, calibrated %.2f). Do not "
-               "edit;\n"
-               "// re-run the command after changing the rig or the solver's features.\n"
+               "// per kind of neutral, fitted on every person with the model and regularisation\n"
+               "// chosen leave-one-person-out (rig's neutral: %s, automatic: %s, calibrated:\n"
+               "// %s). Do not edit; re-run the command after changing the rig or the features.\n"
                "#include \"myoface/solver/expression_reading.h\"\n\n"
                "namespace myoface {\nnamespace {\n\n"
                "// clang-format off\n"
                "constexpr ExpressionReadingSet kSet = {\n"
                "  // key: muscles, reading points' neutral x, y, class prototypes\n"
                "  {%d,\n    {",
-               photos.size(), people.size(), static_cast<double>(shrinkage[0]),
-               static_cast<double>(shrinkage[1]), static_cast<double>(shrinkage[2]),
-               set->key.num_muscles);
+               photos.size(), people.size(), fit_name[0].c_str(), fit_name[1].c_str(),
+               fit_name[2].c_str(), set->key.num_muscles);
   PrintFloats(f, set->key.neutral_xy, myoface::kReadingFeatures);
   std::fprintf(f, "},\n    {");
   for (int c = 0; c < myoface::kReadingClasses; ++c) {
@@ -812,34 +845,38 @@ int Execute(const Options& o) {
       std::printf("; on all people %.1f\n\n", static_cast<double>(all));
     }
   }
+  const ReadingChoice reading_model = o.reading_model == "lda"        ? ReadingChoice::kLda
+                                      : o.reading_model == "logistic" ? ReadingChoice::kLogistic
+                                                                      : ReadingChoice::kAny;
   if (!o.write_reading.empty()) {
-    if (!(st = WriteReading(o, ev, modes, photos, chosen)).ok()) {
+    if (!(st = WriteReading(o, reading_model, ev, modes, photos, chosen)).ok()) {
       std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
       return kExitError;
     }
   }
   if (o.reading == "fitted") {
-    Json shrinkage = Json::object();
+    Json fits = Json::object();
     for (size_t k = 0; k < modes.size(); ++k) {
-      std::map<std::string, float> used;
-      if (!(st = ReadLeaveOnePersonOut(photos, &chosen[k], &used)).ok()) {
+      std::map<std::string, std::string> used;
+      if (!(st = ReadLeaveOnePersonOut(photos, reading_model, &chosen[k], &used)).ok()) {
         std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
         return kExitError;
       }
       Json m = Json::object();
       for (const auto& [person, a] : used) m[person] = a;
-      shrinkage[modes[k]] = m;
+      fits[modes[k]] = m;
       if (!o.json) {
-        std::printf("%s: reading fitted leave-one-person-out, shrinkage chosen on the others:",
+        std::printf("%s: reading fitted leave-one-person-out, model chosen on the others:",
                     modes[k].c_str());
-        for (const auto& [person, a] : used) {
-          std::printf(" without %s %.2f", person.c_str(), static_cast<double>(a));
+        for (const auto& [person, fit] : used) {
+          std::printf(" without %s %s", person.c_str(), fit.c_str());
         }
         std::printf("\n");
       }
     }
     out["reading"] = "fitted, leave-one-person-out";
-    out["reading_shrinkage_without"] = shrinkage;
+    out["reading_model"] = o.reading_model;
+    out["reading_fit_without"] = fits;
     if (!o.json) std::printf("\n");
   } else {
     out["reading"] = "prototypes";
@@ -913,6 +950,11 @@ void Setup(CLI::App& app, int* exit_code) {
                   "Synthetic people (the rig's own faces) added to the fitted reading's "
                   "training")
       ->check(CLI::Range(0, 100))
+      ->capture_default_str();
+  cmd->add_option("--reading-model", o->reading_model,
+                  "The fitted reading's model: logistic (regression), lda (shrinkage) or any "
+                  "(the better of them, chosen leave-one-person-out like the regularisation)")
+      ->check(CLI::IsMember({"any", "logistic", "lda"}))
       ->capture_default_str();
   cmd->add_option("--write-reading", o->write_reading,
                   "Write the reading fitted on every photo as the compiled-in tables "

@@ -2,10 +2,10 @@
 // Expression reading: the seven expression weights of a frame from how the face's inner
 // landmarks (brows, eyes, nose, mouth; iBUG 17..67) moved away from the neutral in use,
 // measured in model space at the solved pose (so scale-, translation- and
-// rotation-normalised). A linear discriminant (shrinkage LDA) fitted offline on real posed
-// expressions, one table per kind of neutral (the rig's own, an automatic one, a
-// calibrated one), its weights compiled in (default_expression_reading.cpp, written
-// by `myoface eval-real --write-reading`). The weights are the discriminant's posterior
+// rotation-normalised). A linear classifier (multinomial logistic regression) fitted
+// offline on real posed expressions, one table per kind of neutral (the rig's own, an
+// automatic one, a calibrated one), its weights compiled in (default_expression_reading.cpp,
+// written by `myoface eval-real --write-reading`). The weights are the classifier's
 // probabilities: they sum to 1 with the neutral's, so the neutral weight is 1 - sum as
 // before. Reading a frame is 7 dot products over fixed arrays: no allocation.
 //
@@ -75,11 +75,29 @@ bool ExpressionReadingMatches(const ExpressionReadingKey& key, const SolverModel
 void ReadExpression(const ExpressionReadingTable& table, const float* features,
                     float* class_weight);
 
-/// Fits a table (offline; allocates): shrinkage LDA on features standardised by their
-/// pooled within-class spread, covariance (1 - shrinkage) S + shrinkage * mean(diag S) I,
-/// equal class priors. features[i * kReadingFeatures + f], labels[i] in 0..6; every class
-/// needs a sample.
+/// How a table is fitted.
+enum class ReadingModel : int {
+  /// Multinomial logistic regression on standardised features, L2 penalty `l2` on the
+  /// weights (not the biases), fitted to convergence (accelerated gradient descent).
+  kLogistic = 0,
+  /// Shrinkage LDA: features standardised by their pooled within-class spread, covariance
+  /// (1 - shrinkage) S + shrinkage * mean(diag S) I, equal class priors.
+  kLda = 1,
+};
+
+/// Short fixed name of a model ("logistic", "lda").
+const char* ReadingModelName(ReadingModel model);
+
+struct ReadingFitOptions {
+  ReadingModel model = ReadingModel::kLogistic;
+  float l2 = 0.01f;        ///< kLogistic: penalty (l2 / 2) * |W|^2 on the mean cross-entropy.
+  int iterations = 3000;   ///< kLogistic: most gradient steps (stops earlier once converged).
+  float shrinkage = 0.5f;  ///< kLda: in (0, 1].
+};
+
+/// Fits a table (offline; allocates). features[i * kReadingFeatures + f], labels[i] in
+/// 0..6; every class needs a sample.
 Status FitExpressionReading(const float* features, const int* labels, int num_samples,
-                            float shrinkage, ExpressionReadingTable* out);
+                            const ReadingFitOptions& options, ExpressionReadingTable* out);
 
 }  // namespace myoface
