@@ -41,6 +41,7 @@ set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME dev)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig)
 
+add_subdirectory(core)
 add_subdirectory(solver)
 add_subdirectory(runtime)
 if(MYOFACE_BUILD_PLATFORM)

@@ -1,7 +1,5 @@
 # myoface_solver: pure numerics (Eigen kept private to the .cpp files).
 add_library(myoface_solver
-  src/status.cpp
-  src/face_state.cpp
   src/box_qp.cpp
   src/weak_perspective_pose.cpp
   src/auto_neutral.cpp
@@ -21,6 +19,7 @@ target_include_directories(myoface_solver PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Eigen only inside the build: it is header-only, so the installed static library needs
 # nothing of it and find_package(myoface) does not look for it.
-target_link_libraries(myoface_solver PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> myoface_warnings)
+target_link_libraries(myoface_solver PUBLIC myoface_core
+  PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> myoface_warnings)
 install(TARGETS myoface_solver EXPORT myofaceTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -3,7 +3,7 @@
 // through Finite(), which substitutes 0 and counts the substitution. Internal.
 #include <cmath>
 
-#include "myoface/solver/face_state.h"
+#include "myoface/core/face_state.h"
 
 namespace myoface::sinks {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface {
 namespace {

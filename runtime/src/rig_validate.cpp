@@ -8,7 +8,7 @@
 #include <unordered_set>
 
 #include "myoface/runtime/rig.h"
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 // Host-side check (it runs before compiling, never per frame), so it may use std containers.
 namespace myoface {

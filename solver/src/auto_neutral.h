@@ -8,7 +8,7 @@
 // is the per-coordinate median of the pool. A held expression is more expressive than
 // the neutral samples already kept, so it does not enter the pool until they have aged
 // by `adapt_time_s` per unit of expressiveness. Fixed capacity, no allocation.
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface::solver_detail {
 

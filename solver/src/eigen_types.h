@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 
 #include "identity_basis.h"
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface::solver_detail {
 

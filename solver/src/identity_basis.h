@@ -4,7 +4,7 @@
 // opening, ...), each with its spread among adults. The solver fits them with a Gaussian
 // prior jointly with pose and contractions on a cold frame, so a stranger's own shape is
 // not read as expression (docs/solver.md, "Real faces").
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 #include "myoface/solver/solver_model.h"
 
 namespace myoface::solver_detail {

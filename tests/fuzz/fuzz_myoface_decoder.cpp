@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "myoface/platform/sinks/myoface_decoder.h"
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace {
 

@@ -141,15 +141,17 @@ expect_file myoface-dev /usr/include/myoface/runtime/rig.h
 expect_file myoface-dev /usr/include/myoface/solver/contraction_solver.h
 expect_file myoface-dev "/usr/$libdir/libmyoface_runtime.a"
 expect_file myoface-dev "/usr/$libdir/libmyoface_solver.a"
+expect_file myoface-dev "/usr/$libdir/libmyoface_core.a"
+expect_file myoface-dev /usr/include/myoface/core/status.h
 expect_file myoface-dev "/usr/$libdir/cmake/myoface/myofaceConfig.cmake"
 expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface.pc"
 expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface-solver.pc"
 ! grep -q '^/usr/bin/' "$scratch/myoface-dev.files" || fail "myoface-dev ships programs"
 # The static libraries' objects must be for the package's architecture too.
-obj_machine=$(cd "$scratch" && ar p "myoface-dev/usr/$libdir/libmyoface_solver.a" status.cpp.o \
+obj_machine=$(cd "$scratch" && ar p "myoface-dev/usr/$libdir/libmyoface_core.a" status.cpp.o \
   >status.o 2>/dev/null && readelf -h status.o | sed -n 's/^ *Machine: *//p' || true)
-[ "$obj_machine" = "$machine" ] && ok "libmyoface_solver.a objects are $machine" \
-  || fail "libmyoface_solver.a objects are '$obj_machine', expected $machine"
+[ "$obj_machine" = "$machine" ] && ok "libmyoface_core.a objects are $machine" \
+  || fail "libmyoface_core.a objects are '$obj_machine', expected $machine"
 dev_depends=$(dpkg-deb -f "$dev" Depends)
 echo "myoface-dev Depends: $dev_depends"
 dev_names=$(depends_names "$dev_depends")

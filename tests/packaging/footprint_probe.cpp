@@ -26,8 +26,8 @@
 #include "myoface/runtime/rig_loader.h"
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
 #include "myoface/solver/solver_config.h"
 
 namespace {

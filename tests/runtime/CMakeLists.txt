@@ -10,7 +10,7 @@ myoface_add_test(test_runtime_deformer deformer_test.cpp LIBS myoface_test_rigs 
 myoface_add_test(test_runtime_binding rig_solver_binding_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
 
 # Header-lean: one generated TU per public runtime header (so each must be self-contained),
-# compiled by a target that sees only runtime/include and solver/include: it links no
+# compiled by a target that sees only runtime/, solver/ and core/include: it links no
 # myoface library, so no usage requirement can add Eigen's or anyone else's directory.
 file(GLOB_RECURSE MYOFACE_RUNTIME_HEADERS CONFIGURE_DEPENDS
      RELATIVE ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR}/runtime/include/*.h)
@@ -28,7 +28,7 @@ foreach(h IN LISTS MYOFACE_RUNTIME_HEADERS)
 endforeach()
 add_executable(test_header_lean header_lean_test.cpp ${_lean_sources})
 target_include_directories(test_header_lean PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include
-                           ${PROJECT_SOURCE_DIR}/solver/include)
+                           ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/core/include)
 target_link_libraries(test_header_lean PRIVATE GTest::gtest GTest::gtest_main myoface_warnings)
 gtest_discover_tests(test_header_lean DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit")
 

@@ -21,12 +21,12 @@ git -C "$SRC" show "$OLD:runtime/src/deformer.cpp" >"$WORK/deformer_old.cpp"
 # The old header shadows the new one; the old deformer object comes before the runtime
 # archive, so the archive's deformer.o is never pulled in.
 FLAGS=(-O3 -DNDEBUG -std=c++17 -D_FILE_OFFSET_BITS=64 -DMYOFACE_BENCH_DEFAULT_RIG=1
-       -I"$WORK/inc" -I"$SRC/runtime/include" -I"$SRC/solver/include" -I"$SRC/runtime/default_rig/include")
+       -I"$WORK/inc" -I"$SRC/runtime/include" -I"$SRC/solver/include" -I"$SRC/core/include" -I"$SRC/runtime/default_rig/include")
 c++ "${FLAGS[@]}" -c "$SRC/tests/runtime/bench_deform.cpp" -o "$WORK/bench.o"
 c++ "${FLAGS[@]}" -c "$WORK/deformer_old.cpp" -o "$WORK/deformer_old.o"
 c++ -O3 "$WORK/bench.o" "$WORK/deformer_old.o" -o "$WORK/bench_deform_old" \
   "$BUILD/tests/runtime/libmyoface_test_rigs.a" "$BUILD/runtime/default_rig/libmyoface_default_rig.a" \
-  "$BUILD/runtime/libmyoface_runtime.a" "$BUILD/solver/libmyoface_solver.a" \
+  "$BUILD/runtime/libmyoface_runtime.a" "$BUILD/solver/libmyoface_solver.a" "$BUILD/core/libmyoface_core.a" \
   -lbenchmark -lgtest -ltinyobjloader -lpthread
 uptime
 for _ in $(seq "$N"); do

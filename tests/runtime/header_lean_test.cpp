@@ -1,4 +1,4 @@
-// Header-lean check: this binary is compiled with only runtime/include and solver/include
+// Header-lean check: this binary is compiled with only runtime/, solver/ and core/include
 // on the include path (no Eigen, no other third-party directory) and with a generated
 // translation unit per public runtime header (see
 // CMakeLists.txt). If any public header pulled in a third-party header, the build fails.

@@ -6,7 +6,7 @@
 
 #include <Eigen/Core>
 
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/landmarks.h"
 #include "synthetic_face.h"
 
 namespace myoface::test {

@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::cli {
 

@@ -7,7 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "myoface/rigc/rig_file.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::cli {
 

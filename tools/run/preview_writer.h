@@ -11,9 +11,9 @@
 #include "myoface/render/rasterizer.h"
 #include "myoface/runtime/gray_view.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/landmarks.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 
 namespace myoface::run {
 

@@ -6,7 +6,7 @@
 // sees the text.
 #include <string>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::run {
 

@@ -18,7 +18,7 @@
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_validate.h"
 #include "myoface/runtime/whole_file.h"
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface::rigc {
 namespace {

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "myoface/runtime/rig_validate.h"
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface::rigc {
 namespace {

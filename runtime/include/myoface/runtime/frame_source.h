@@ -2,7 +2,7 @@
 // FrameSource: where frames come from (camera, image files, Y4M video). Implementations
 // live in platform/; the run loop only sees this interface.
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

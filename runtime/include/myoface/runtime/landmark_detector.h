@@ -1,8 +1,8 @@
 #pragma once
 // LandmarkDetector: image -> 68 facial landmarks (dlib in platform/, or a file reader).
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/landmarks.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

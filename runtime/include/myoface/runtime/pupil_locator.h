@@ -8,7 +8,7 @@
 // resampled to a small fixed patch, so the cost does not grow with the image and no
 // frame allocates (the buffers are members). docs/solver.md, "Eyes and gaze".
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/landmarks.h"
 
 namespace myoface {
 

@@ -9,8 +9,8 @@
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/muscle_kernels.h"
 #include "myoface/runtime/rig_source.h"
-#include "myoface/solver/limits.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

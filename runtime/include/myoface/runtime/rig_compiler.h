@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "myoface/runtime/rig_source.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

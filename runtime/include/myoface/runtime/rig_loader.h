@@ -8,7 +8,7 @@
 
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

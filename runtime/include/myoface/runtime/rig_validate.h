@@ -3,7 +3,7 @@
 // loader, the Parke–Waters importer and the compiler, so every path into a .myo rejects
 // the same mistakes with the same message.
 #include "myoface/runtime/rig_source.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

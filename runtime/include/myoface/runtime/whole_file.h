@@ -16,7 +16,7 @@
 #include <cstddef>
 #include <string>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

@@ -5,12 +5,12 @@
 // and never allocates.
 #include <memory>
 
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
 #include "myoface/solver/person_calibration.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

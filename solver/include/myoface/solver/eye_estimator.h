@@ -3,11 +3,11 @@
 // to the head from the pupil centres a PupilLocator found in the image (docs/solver.md,
 // "Eyes and gaze"). Phases: Init() reads the model's eye geometry; Update() runs per frame
 // after the head pose is known and never allocates.
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

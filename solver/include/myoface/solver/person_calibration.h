@@ -6,8 +6,8 @@
 // stays free of file I/O (the tools read and write the file).
 #include <cstddef>
 
-#include "myoface/solver/limits.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

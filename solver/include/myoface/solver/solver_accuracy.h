@@ -6,10 +6,10 @@
 // allocates, and it is not meant for the per-frame path.
 #include <cstdint>
 
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

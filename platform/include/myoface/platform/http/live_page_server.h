@@ -11,9 +11,9 @@
 #include <memory>
 #include <string>
 
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/limits.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 #include "myoface/runtime/gray_view.h"
 
 namespace myoface::http {

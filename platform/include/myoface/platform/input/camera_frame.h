@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

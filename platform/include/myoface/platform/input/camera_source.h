@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "myoface/runtime/frame_source.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

@@ -7,7 +7,7 @@
 #include <memory>
 
 #include "myoface/platform/input/face_detection.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

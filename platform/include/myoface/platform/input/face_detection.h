@@ -10,7 +10,7 @@
 #include <cstdint>
 
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/landmarks.h"
 
 namespace myoface::platform {
 

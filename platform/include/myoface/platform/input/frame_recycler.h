@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <mutex>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

@@ -14,8 +14,8 @@
 
 #include "myoface/runtime/frame_source.h"
 #include "myoface/runtime/landmark_detector.h"
-#include "myoface/solver/landmarks.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

@@ -9,8 +9,8 @@
 // Coordinates are read and written as they are in the file. Note that the 300-W
 // annotations themselves count pixels from 1 (Matlab convention); pass
 // `coordinate_offset = -1` to move them to myoface's 0-based pixel origin.
-#include "myoface/solver/landmarks.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

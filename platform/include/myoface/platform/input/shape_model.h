@@ -14,7 +14,7 @@
 
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/gray_view.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

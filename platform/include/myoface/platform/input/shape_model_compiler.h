@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

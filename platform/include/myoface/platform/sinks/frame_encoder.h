@@ -9,7 +9,7 @@
 #include "myoface/platform/sinks/protocol.h"
 #include "myoface/platform/sinks/retarget.h"
 #include "myoface/platform/sinks/stream_frame.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

@@ -9,7 +9,7 @@
 #include <cstddef>
 
 #include "myoface/platform/sinks/record_file.h"
-#include "myoface/solver/landmarks.h"
+#include "myoface/core/landmarks.h"
 
 namespace myoface::sinks {
 

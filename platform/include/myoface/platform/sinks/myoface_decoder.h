@@ -7,9 +7,9 @@
 #include <cstdint>
 
 #include "myoface/platform/sinks/myoface_schema.h"
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/limits.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

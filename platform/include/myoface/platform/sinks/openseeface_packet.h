@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

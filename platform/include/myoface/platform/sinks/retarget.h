@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "myoface/platform/sinks/stream_frame.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

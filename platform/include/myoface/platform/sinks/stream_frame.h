@@ -4,9 +4,9 @@
 // the sinks only read them during the call, so nothing is copied or allocated.
 #include <cstdint>
 
-#include "myoface/solver/face_state.h"
-#include "myoface/solver/landmarks.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

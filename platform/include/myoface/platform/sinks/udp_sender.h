@@ -12,7 +12,7 @@
 #include <cstdint>
 
 #include "myoface/platform/sinks/send_stats.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

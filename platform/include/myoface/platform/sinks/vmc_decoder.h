@@ -4,8 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "myoface/solver/limits.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "myoface/runtime/rig.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::render {
 

@@ -10,7 +10,7 @@
 
 #include "myoface/render/rasterizer.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::render {
 

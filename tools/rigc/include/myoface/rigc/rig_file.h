@@ -11,7 +11,7 @@
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_source.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::rigc {
 

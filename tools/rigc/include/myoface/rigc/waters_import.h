@@ -5,7 +5,7 @@
 #include <string>
 
 #include "myoface/runtime/rig_source.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface::rigc {
 

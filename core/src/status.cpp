@@ -1,4 +1,4 @@
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 

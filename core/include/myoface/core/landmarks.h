@@ -2,7 +2,7 @@
 // Landmarks: one frame of 2D facial feature points in image pixels, fixed capacity.
 #include <cstdint>
 
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface {
 

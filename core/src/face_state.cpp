@@ -1,4 +1,4 @@
-#include "myoface/solver/face_state.h"
+#include "myoface/core/face_state.h"
 
 namespace myoface {
 

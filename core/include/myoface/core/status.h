@@ -25,12 +25,15 @@ enum class StatusCode : int {
 const char* StatusCodeName(StatusCode code);
 
 /// A status code plus a human-readable message, by value, allocation-free.
-class Status {
+/// [[nodiscard]]: a Status dropped on the floor is a compile error (-Werror), so every
+/// failure is either handled or visibly ignored with a cast to void.
+class [[nodiscard]] Status {
  public:
   static constexpr std::size_t kMaxMessage = 240;
 
-  /// Success.
-  Status() = default;
+  /// Success. Only the message's first byte is written: a success is constructed on
+  /// every call of the frame path, and zeroing the whole buffer there is wasted work.
+  Status() { message_[0] = '\0'; }
   /// Success, spelled out.
   static Status Ok() { return Status(); }
   /// An error with a printf-style message. The message is truncated to kMaxMessage-1 bytes.
@@ -47,7 +50,7 @@ class Status {
 
  private:
   StatusCode code_ = StatusCode::kOk;
-  char message_[kMaxMessage] = {0};
+  char message_[kMaxMessage];  // NUL-terminated; bytes past the NUL are never read
 };
 
 }  // namespace myoface

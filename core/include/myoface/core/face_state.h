@@ -2,7 +2,7 @@
 // FaceState: everything the solver computes for one frame; what the sinks stream.
 #include <cstdint>
 
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 
 namespace myoface {
 
