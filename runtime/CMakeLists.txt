@@ -12,6 +12,7 @@ add_library(myoface_runtime
   src/rig_solver_binding.cpp
   src/rig_source.cpp
   src/rig_validate.cpp
+  src/stream_frame.cpp
   src/whole_file.cpp
 )
 add_library(myoface::runtime ALIAS myoface_runtime)

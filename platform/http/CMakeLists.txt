@@ -40,11 +40,12 @@ if(MYOFACE_WITH_HTTP)
     OBJECT_DEPENDS "${web_out}/app.js;${web_src}/index.html")
   add_library(myoface_platform_http
     src/live_page_server.cpp
+    src/live_page_sink.cpp
     src/jpeg_gray_encoder.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
   target_link_libraries(myoface_platform_http PRIVATE PkgConfig::LWS JPEG::JPEG)
 else()
-  add_library(myoface_platform_http src/live_page_server_absent.cpp)
+  add_library(myoface_platform_http src/live_page_server_absent.cpp src/live_page_sink.cpp)
 endif()
 add_library(myoface::platform_http ALIAS myoface_platform_http)
 target_include_directories(myoface_platform_http

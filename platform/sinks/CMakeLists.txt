@@ -6,7 +6,6 @@ add_library(myoface_platform_sinks
   protocol.cpp
   osc_writer.cpp
   osc_reader.cpp
-  stream_frame.cpp
   frame_encoder.cpp
   myoface_encoder.cpp
   retarget.cpp
@@ -30,6 +29,6 @@ target_include_directories(myoface_platform_sinks PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/../include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(myoface_platform_sinks
-  PUBLIC myoface_solver
+  PUBLIC myoface_runtime
   PRIVATE myoface_warnings)
 install(TARGETS myoface_platform_sinks EXPORT myofaceTargets)

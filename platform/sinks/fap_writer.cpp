@@ -157,4 +157,29 @@ Status FapWriter::Close() {
   return file_.Close();
 }
 
+Status FapWriter::Flush() {
+  // The failure itself was logged by the file when it happened and is in stats().
+  if (!file_.Flush())
+    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", name());
+  return Status::Ok();
+}
+
+Status FapWriter::Consume(const StreamFrame& frame) {
+  if (frame.state == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "fap: a frame without a FaceState");
+  Write(frame);
+  return Status::Ok();
+}
+
+SinkCounters FapWriter::counters() const {
+  SinkCounters c;
+  c.frames = c.units = frames_;
+  c.errors = file_.stats().write_errors;
+  return c;
+}
+
+void FapWriter::PrintSummary(std::FILE* out) const {
+  PrintRecordSummary(out, name(), frames_, file_.stats());
+}
+
 }  // namespace myoface::sinks

@@ -45,4 +45,29 @@ void LandmarkCsvWriter::Write(const Landmarks& lm) {
 
 Status LandmarkCsvWriter::Close() { return file_.Close(); }
 
+Status LandmarkCsvWriter::Flush() {
+  // The failure itself was logged by the file when it happened and is in stats().
+  if (!file_.Flush())
+    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", name());
+  return Status::Ok();
+}
+
+Status LandmarkCsvWriter::Consume(const StreamFrame& frame) {
+  if (frame.landmarks == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "record-landmarks: a frame without landmarks");
+  Write(*frame.landmarks);
+  return Status::Ok();
+}
+
+SinkCounters LandmarkCsvWriter::counters() const {
+  SinkCounters c;
+  c.frames = c.units = rows_;
+  c.errors = file_.stats().write_errors;
+  return c;
+}
+
+void LandmarkCsvWriter::PrintSummary(std::FILE* out) const {
+  PrintRecordSummary(out, name(), rows_, file_.stats());
+}
+
 }  // namespace myoface::sinks

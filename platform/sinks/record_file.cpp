@@ -168,4 +168,11 @@ Status RecordFile::Close() {
   return Status::Ok();
 }
 
+void PrintRecordSummary(std::FILE* out, const char* what, uint64_t rows, const RecordStats& stats) {
+  std::fprintf(out, "%s: %llu rows, %llu bytes, %llu write errors\n", what,
+               static_cast<unsigned long long>(rows),
+               static_cast<unsigned long long>(stats.bytes_written),
+               static_cast<unsigned long long>(stats.write_errors));
+}
+
 }  // namespace myoface::sinks

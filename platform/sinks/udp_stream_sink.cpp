@@ -1,5 +1,7 @@
 #include "myoface/platform/sinks/udp_stream_sink.h"
 
+#include <cstdio>
+
 namespace myoface::sinks {
 
 UdpStreamSink::UdpStreamSink() = default;
@@ -16,6 +18,8 @@ Status UdpStreamSink::Init(const UdpSinkConfig& config, const StreamNames& names
   config_.destination = sender_.destination();
   frames_ = 0;
   nonfinite_replaced_ = 0;
+  std::snprintf(name_, sizeof name_, "udp %s (%s)", sender_.destination(),
+                ProtocolName(config_.protocol));
   return Status::Ok();
 }
 
@@ -26,6 +30,21 @@ Status UdpStreamSink::Send(const StreamFrame& frame) {
   ++frames_;
   nonfinite_replaced_ += static_cast<uint64_t>(batch_->nonfinite_replaced);
   return Status::Ok();
+}
+
+SinkCounters UdpStreamSink::counters() const {
+  SinkCounters c;
+  c.frames = frames_;
+  c.units = sender_.stats().datagrams_sent;
+  c.errors = sender_.stats().total_errors();
+  return c;
+}
+
+void UdpStreamSink::PrintSummary(std::FILE* out) const {
+  std::fprintf(out, "%s: %llu frames, %llu datagrams sent, %llu failed\n", name_,
+               static_cast<unsigned long long>(frames_),
+               static_cast<unsigned long long>(sender_.stats().datagrams_sent),
+               static_cast<unsigned long long>(sender_.stats().total_errors()));
 }
 
 }  // namespace myoface::sinks

@@ -19,6 +19,19 @@
 #include "myoface/platform/input/shape_model.h"
 #include "myoface/platform/input/y4m_source.h"
 
+#include <cstdio>
+#include <cstdlib>
+
+namespace {
+// A benchmark whose detector failed measures nothing: stop with the reason.
+void Must(const myoface::Status& st) {
+  if (!st.ok()) {
+    std::fprintf(stderr, "benchmark failed: %s\n", st.message());
+    std::abort();
+  }
+}
+}  // namespace
+
 namespace {
 
 using namespace myoface;
@@ -74,7 +87,7 @@ void BM_DetectPhoto512(benchmark::State& state) {
   Landmarks lm;
   for (auto _ : state) {
     det->Reset();
-    det->Detect(ThePhoto().view, &lm);
+    Must(det->Detect(ThePhoto().view, &lm));
     benchmark::DoNotOptimize(lm.x_px[0]);
   }
   if (!lm.success) state.SkipWithError("no face");
@@ -92,7 +105,7 @@ void BM_Detect640x480(benchmark::State& state) {
   Landmarks lm;
   for (auto _ : state) {
     det->Reset();
-    det->Detect(v, &lm);
+    Must(det->Detect(v, &lm));
     benchmark::DoNotOptimize(lm.x_px[0]);
   }
   if (!lm.success) state.SkipWithError("no face");
@@ -104,9 +117,9 @@ void TrackOn(benchmark::State& state, bool dlib_own, bool compact = false) {
   if (!det || !ThePhoto().ok) return state.SkipWithError("no dlib model or photo");
   Landmarks lm;
   det->Reset();
-  det->Detect(ThePhoto().view, &lm);
+  Must(det->Detect(ThePhoto().view, &lm));
   for (auto _ : state) {
-    det->Detect(ThePhoto().view, &lm);
+    Must(det->Detect(ThePhoto().view, &lm));
     benchmark::DoNotOptimize(lm.x_px[0]);
   }
   if (!lm.tracked) state.SkipWithError("did not track");
@@ -187,7 +200,7 @@ void BM_Y4mPlusTrack640x480(benchmark::State& state) {
   uint64_t tracked = 0, frames = 0;
   for (auto _ : state) {
     src.Next(&v, &why);
-    det->Detect(v, &lm);
+    Must(det->Detect(v, &lm));
     tracked += lm.tracked ? 1 : 0;
     ++frames;
   }

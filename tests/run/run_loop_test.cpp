@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "alloc_counter.h"
+#include "myoface/platform/http/live_page_server.h"
 #include "run_test_fixtures.h"
 
 namespace myoface::run {

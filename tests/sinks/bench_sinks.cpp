@@ -13,6 +13,19 @@
 #include "myoface/platform/sinks/udp_sender.h"
 #include "sink_test_util.h"
 
+#include <cstdio>
+#include <cstdlib>
+
+namespace {
+// A benchmark whose set-up failed measures nothing: stop with the reason.
+void Must(const myoface::Status& st) {
+  if (!st.ok()) {
+    std::fprintf(stderr, "benchmark set-up failed: %s\n", st.message());
+    std::abort();
+  }
+}
+}  // namespace
+
 namespace myoface::sinks {
 namespace {
 
@@ -21,14 +34,14 @@ void BM_Encode(benchmark::State& st, Protocol p, bool landmarks) {
   auto enc = CreateEncoder(p);
   EncoderOptions opt;
   opt.send_landmarks = landmarks;
-  enc->Init(rig.names(), opt);
+  Must(enc->Init(rig.names(), opt));
   auto batch = std::make_unique<DatagramBatch>();
   FaceState s = test::MakeState(rig, 1);
   Landmarks lm = test::MakeLandmarks(1);
   float pts[68 * 3] = {};
   size_t bytes = 0;
   for (auto _ : st) {
-    enc->Encode({&s, &lm, pts, 1.7e9}, batch.get());
+    Must(enc->Encode({&s, &lm, pts, 1.7e9}, batch.get()));
     for (int i = 0; i < batch->count; ++i) bytes += batch->size[i];
     benchmark::DoNotOptimize(batch->data[0][0]);
   }
@@ -43,9 +56,9 @@ BENCHMARK_CAPTURE(BM_Encode, openseeface, Protocol::kOpenSeeFace, false);
 /// drops when its queue is full; the sender's cost is what is measured).
 void BM_UdpSendLoopback(benchmark::State& st) {
   UdpReceiver rx;
-  rx.Bind("127.0.0.1", 0);
+  Must(rx.Bind("127.0.0.1", 0));
   UdpSender tx;
-  tx.Open(("127.0.0.1:" + std::to_string(rx.port())).c_str(), nullptr);
+  Must(tx.Open(("127.0.0.1:" + std::to_string(rx.port())).c_str(), nullptr));
   static uint8_t msg[1785] = {};
   const size_t size = static_cast<size_t>(st.range(0));
   for (auto _ : st) benchmark::DoNotOptimize(tx.Send(msg, size));
@@ -56,10 +69,10 @@ BENCHMARK(BM_UdpSendLoopback)->Arg(600)->Arg(1128)->Arg(1785);
 void BM_CsvRecordRow(benchmark::State& st) {
   test::TestRig rig;
   CsvRecordWriter w;
-  w.Open("/dev/null", rig.names());
+  Must(w.Open("/dev/null", rig.names()));
   FaceState s = test::MakeState(rig, 1);
-  for (auto _ : st) w.Write(s);
-  w.Close();
+  for (auto _ : st) Must(w.Write(s));
+  Must(w.Close());
 }
 BENCHMARK(BM_CsvRecordRow);
 
@@ -71,11 +84,11 @@ void BM_FapFrame(benchmark::State& st) {
   float neutral[68 * 3] = {};
   cfg.neutral_points3d = neutral;
   FapWriter w;
-  w.Open("/dev/null", cfg);
+  Must(w.Open("/dev/null", cfg));
   FaceState s = test::MakeState(rig, 1);
   s.valid = true;
   for (auto _ : st) w.Write({&s, nullptr, neutral, 0});
-  w.Close();
+  Must(w.Close());
 }
 BENCHMARK(BM_FapFrame);
 

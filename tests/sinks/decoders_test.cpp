@@ -263,14 +263,14 @@ Corpus MakeCorpus() {
   MyofaceEncoder me;
   VmcEncoder ve;
   OpenSeeFaceEncoder oe;
-  me.Init(rig.names(), opt);
-  ve.Init(rig.names(), opt);
-  oe.Init(rig.names(), opt);
-  me.Encode({&s, &lm, nullptr, 1.7e9}, batch.get());
+  EXPECT_TRUE(me.Init(rig.names(), opt).ok());
+  EXPECT_TRUE(ve.Init(rig.names(), opt).ok());
+  EXPECT_TRUE(oe.Init(rig.names(), opt).ok());
+  EXPECT_TRUE(me.Encode({&s, &lm, nullptr, 1.7e9}, batch.get()).ok());
   for (int i = 0; i < batch->count; ++i) c.myoface.emplace_back(batch->data[i], batch->data[i] + batch->size[i]);
-  ve.Encode({&s, &lm, nullptr, 1.7e9}, batch.get());
+  EXPECT_TRUE(ve.Encode({&s, &lm, nullptr, 1.7e9}, batch.get()).ok());
   c.vmc.emplace_back(batch->data[0], batch->data[0] + batch->size[0]);
-  oe.Encode({&s, &lm, nullptr, 0}, batch.get());
+  EXPECT_TRUE(oe.Encode({&s, &lm, nullptr, 0}, batch.get()).ok());
   c.osf.emplace_back(batch->data[0], batch->data[0] + batch->size[0]);
   return c;
 }

@@ -10,7 +10,7 @@
 
 #include <gtest/gtest.h>
 
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/stream_frame.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/deformer.h"

@@ -167,7 +167,7 @@ TEST_F(RecordsTest, DiskFullIsReportedOnceAndStopsThatFile) {
     s.frame = static_cast<uint64_t>(n);
     ASSERT_TRUE(w.Write(s).ok()) << "a write failure must not fail the frame";
   }
-  w.Flush();
+  EXPECT_FALSE(w.Flush().ok()) << "the file stopped: its flush says so";
   // One failed write, then the file is stopped: later rows are only counted as dropped
   // (appending after a freed disk spliced half rows into the file).
   EXPECT_EQ(w.stats().write_errors, 1u);

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/stream_frame.h"
 
 namespace myoface::sinks::test {
 

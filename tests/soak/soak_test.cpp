@@ -102,7 +102,7 @@ struct Pipeline {
   ContractionSolver solver;
   Deformer deformer;
   std::vector<const char*> muscle_names, expression_names;
-  sinks::StreamNames names;
+  StreamNames names;
 };
 
 TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
@@ -284,7 +284,7 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
     if (settled && !state->valid) ++unrecovered;
     if (!p->deformer.Deform(state->contraction, vertices.data()).ok()) ++deform_errors;
     if (!AllFinite(vertices.data(), static_cast<int>(vertices.size()))) ++nonfinite_vertices;
-    sinks::StreamFrame frame;
+    StreamFrame frame;
     frame.state = state.get();
     frame.landmarks = lm.get();
     frame.unix_time_s = 1.7e9 + static_cast<double>(i) / 30.0;

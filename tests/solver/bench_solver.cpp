@@ -22,6 +22,19 @@
 #include "solver_test_frames.h"
 #include "synthetic_face.h"
 
+#include <cstdio>
+#include <cstdlib>
+
+namespace {
+// A benchmark whose set-up failed measures nothing: stop with the reason.
+void Must(const myoface::Status& st) {
+  if (!st.ok()) {
+    std::fprintf(stderr, "benchmark set-up failed: %s\n", st.message());
+    std::abort();
+  }
+}
+}  // namespace
+
 namespace myoface {
 namespace {
 
@@ -62,7 +75,7 @@ void TimeSequence(benchmark::State& state, ContractionSolver* solver, Landmarks*
     Landmarks& lm = frames[f];
     lm.time_s = t;
     t += 1.0 / 30;
-    solver->Solve(lm, out.get());
+    Must(solver->Solve(lm, out.get()));
     iterations += solver->last_stats().iterations;
     qp_iterations += solver->last_stats().qp_iterations;
     benchmark::DoNotOptimize(out->contraction[0]);

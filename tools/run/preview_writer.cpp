@@ -30,7 +30,11 @@ void Dot(uint8_t* rgb, int w, int h, int cx, int cy, int r, uint8_t cr, uint8_t 
 
 }  // namespace
 
-Status PreviewWriter::Init(const std::string& dir, const Rig& rig, int max_width, int max_height) {
+Status PreviewWriter::Init(const std::string& dir, const Rig& rig, int max_width, int max_height,
+                           int every) {
+  if (every < 1)
+    return Status::Error(StatusCode::kInvalidArgument, "preview every %d frames: must be >= 1", every);
+  every_ = every;
   struct stat st;
   if (stat(dir.c_str(), &st) != 0) {
     if (mkdir(dir.c_str(), 0755) != 0)
@@ -138,6 +142,26 @@ Status PreviewWriter::Write(const GrayView* image, const Landmarks& lm, const Fa
                 static_cast<unsigned long long>(lm.frame));
   last_path_ = dir_ + name;
   return render::WritePng(canvas_, last_path_);
+}
+
+Status PreviewWriter::Consume(const StreamFrame& frame) {
+  if (frame.state == nullptr || frame.landmarks == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "a frame without a FaceState or landmarks");
+  if (consumed_++ % static_cast<uint64_t>(every_) != 0) return Status::Ok();
+  ++counters_.frames;
+  Status st = Write(frame.image, *frame.landmarks, *frame.state, frame.deformed_xyz);
+  if (st.ok()) {
+    ++counters_.units;
+  } else {
+    ++counters_.errors;
+  }
+  return st;
+}
+
+void PreviewWriter::PrintSummary(std::FILE* out) const {
+  std::fprintf(out, "preview: %llu images written to %s, %llu failed\n",
+               static_cast<unsigned long long>(counters_.units), dir_.c_str(),
+               static_cast<unsigned long long>(counters_.errors));
 }
 
 }  // namespace myoface::run

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "myoface/render/rasterizer.h"
+#include "myoface/runtime/frame_sink.h"
 #include "myoface/runtime/gray_view.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/core/face_state.h"
@@ -17,18 +18,28 @@
 
 namespace myoface::run {
 
-/// Writes preview PNGs into one directory.
-class PreviewWriter {
+/// Writes preview PNGs into one directory; as a FrameSink, one per `every` frames.
+class PreviewWriter final : public FrameSink {
  public:
   /// Checks that `dir` exists (creating it if needed) and is writable; sizes the canvas
-  /// for frames up to max_width x max_height.
-  Status Init(const std::string& dir, const Rig& rig, int max_width, int max_height);
+  /// for frames up to max_width x max_height. `every`: a preview per that many frames
+  /// consumed (the first frame, then every N-th).
+  Status Init(const std::string& dir, const Rig& rig, int max_width, int max_height,
+              int every = 1);
   /// Composes and writes `<dir>/preview_<frame>.png`. `image` may be null (landmark
   /// input): the left panel then shows the landmarks on black.
   Status Write(const GrayView* image, const Landmarks& landmarks, const FaceState& state,
                const float* deformed_xyz);
   /// Path of the last PNG written.
   const std::string& last_path() const { return last_path_; }
+
+  // FrameSink
+  const char* name() const override { return "preview"; }
+  SinkKind kind() const override { return SinkKind::kFile; }
+  bool wants_image() const override { return true; }
+  Status Consume(const StreamFrame& frame) override;
+  SinkCounters counters() const override { return counters_; }
+  void PrintSummary(std::FILE* out) const override;
 
  private:
   std::string dir_;
@@ -37,6 +48,9 @@ class PreviewWriter {
   render::RgbImage canvas_;      // (2*panel) x panel
   render::RgbImage render_;      // the rig panel
   std::string last_path_;
+  int every_ = 1;
+  uint64_t consumed_ = 0;
+  SinkCounters counters_;
 };
 
 }  // namespace myoface::run

@@ -19,7 +19,7 @@
 #include "myoface/platform/sinks/udp_stream_sink.h"
 #include "myoface/runtime/whole_file.h"
 #include "pipelined_frame.h"
-#include "myoface/platform/http/live_page_server.h"
+#include "myoface/platform/http/live_page_sink.h"
 #include "preview_writer.h"
 
 namespace myoface::run {
@@ -113,12 +113,24 @@ void RunLoop::LogAlways(const char* line) {
   std::fprintf(stderr, "myoface: %s\n", line);
 }
 
+void RunLoop::LogAlwaysThunk(void* self, const char* line) {
+  static_cast<RunLoop*>(self)->LogAlways(line);
+}
+
 void RunLoop::CloseOutputs() {
-  if (files_) files_->Close();
+  if (outputs_closed_) return;
+  outputs_closed_ = true;
+  // A failure here was already logged by the sink when it happened and is in its
+  // counters (OutputErrors), so the statuses add nothing.
+  for (auto& sink : sinks_) (void)sink->Close();
 }
 
 uint64_t RunLoop::OutputErrors() const {
-  return preview_errors_ + (files_ ? files_->errors() : 0);
+  // What a file output lost counts (exit status 1); a network send that failed does not.
+  uint64_t e = open_failures_;
+  for (const auto& sink : sinks_)
+    if (sink->kind() == SinkKind::kFile) e += sink->counters().errors;
+  return e;
 }
 
 void RunLoop::Log(const char* fmt, ...) {
@@ -209,7 +221,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   }
   for (int e = 0; e < rig.num_expressions(); ++e)
     expression_names_.push_back(rig.expression(e).name);
-  sinks::StreamNames names;
+  StreamNames names;
   names.rig_name = rig.name();
   names.num_muscles = rig.num_muscles();
   names.muscle_names = muscle_names_.data();
@@ -272,25 +284,25 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     if (!st.ok())
       return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), t.protocol.c_str(),
                            st.message());
-    udp_.push_back(std::move(sink));
+    sinks_.push_back(std::move(sink));
   }
-  files_ = std::make_unique<FileSinks>();
   // Each output's first failure is always printed (through the rate limiter, the second
   // output to fail on a full disk was never reported).
-  files_->Init(opts_, rig, names, [this](const char* msg) { LogAlways(msg); });
+  open_failures_ += AddFileSinks(opts_, rig, names, &RunLoop::LogAlwaysThunk, this, &sinks_);
   if (!opts_.preview_dir.empty()) {
-    preview_ = std::make_unique<PreviewWriter>();
-    Status st = preview_->Init(opts_.preview_dir, rig, opts_.max_width, opts_.max_height);
-    if (!st.ok()) {
+    auto preview = std::make_unique<PreviewWriter>();
+    Status st = preview->Init(opts_.preview_dir, rig, opts_.max_width, opts_.max_height,
+                              opts_.preview_every);
+    if (st.ok()) {
+      sinks_.push_back(std::move(preview));
+    } else {
       // A preview that cannot be written must not stop the stream (robustness table).
       char line[600];
       std::snprintf(line, sizeof line, "--preview disabled: %s", st.message());
       LogAlways(line);
-      preview_.reset();
-      ++preview_errors_;
+      ++open_failures_;
     }
   }
-  counters_.file_errors = preview_errors_ + files_->errors();
 
   // --- the live page -------------------------------------------------------------
   if (!opts_.http_listen.empty()) {
@@ -316,18 +328,21 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     pr.muscle_hi = muscle_hi_.data();  // the sinks' ranges, built above
     pr.num_expressions = rig.num_expressions();
     pr.expression_names = expression_names_.data();
-    page_ = std::make_unique<http::LivePageServer>();
+    auto page = std::make_unique<http::LivePageSink>();
     // Not optional: a page that was asked for and cannot listen is an error at start.
-    MYOFACE_RETURN_IF_ERROR(page_->Start(po, pr));
+    MYOFACE_RETURN_IF_ERROR(page->Start(po, pr));
     // The address with its token: what the user opens (also with --quiet, which would
     // otherwise leave a random token unknowable).
-    std::fprintf(stderr, "myoface: live page: %s\n", page_->url().c_str());
+    std::fprintf(stderr, "myoface: live page: %s\n", page->url().c_str());
+    sinks_.push_back(std::move(page));
   }
+  for (const auto& sink : sinks_) sinks_want_image_ = sinks_want_image_ || sink->wants_image();
+  counters_.file_errors = OutputErrors();
 
   // --- pipelined mode -------------------------------------------------------------
   if (opts_.threads >= 2) {
     pipe_ = std::make_unique<Pipeline>();
-    if (preview_ || page_) {
+    if (sinks_want_image_) {
       for (std::size_t i = 0; i < kPipelineDepth; ++i)
         pipe_->ring.slot(i).pixels.assign(
             static_cast<std::size_t>(opts_.max_width) * static_cast<std::size_t>(opts_.max_height), 0);
@@ -438,60 +453,14 @@ bool RunLoop::Pace(double frame_time_s) {
   return true;
 }
 
-void RunLoop::FeedPage(double t_capture) {
-  // The page's buttons first: atomics only.
-  const uint32_t req = page_->TakeRequests();
-  if (req & http::kRequestCalibrate) {
+void RunLoop::HandleSinkRequests(uint32_t req) {
+  if (req & kSinkRequestCalibrate) {
     calib_target_ = opts_.http_calibrate_frames;  // (re)start: a fresh window of frames
     calib_collected_ = 0;
     calib_done_ = false;
     Log("calibrating the neutral face from the next %d frames with a face", calib_target_);
   }
-  if (req & http::kRequestReset) reset_requested_.store(true, std::memory_order_release);
-  // A fixed-size snapshot; Publish() is a try-lock and a copy (never waits, never allocates).
-  http::LiveSnapshot& p = page_snap_;
-  const FaceState& s = state_;
-  p.frame = s.frame;
-  const double now = NowSeconds();
-  if (page_last_s_ > 0 && now > page_last_s_) {
-    const double fps = 1.0 / (now - page_last_s_);
-    page_fps_ = page_fps_ > 0 ? 0.9 * page_fps_ + 0.1 * fps : fps;
-  }
-  page_last_s_ = now;
-  p.fps = static_cast<float>(page_fps_);
-  p.latency_ms = static_cast<float>((now - t_capture) * 1000.0);  // capture to this sink
-  p.face = landmarks_.success;
-  p.tracked = landmarks_.tracked;
-  p.valid = s.valid;
-  p.top_expression = s.top_expression;
-  p.top_confidence = s.top_confidence;
-  // A calibrated neutral says so in both fields.
-  p.neutral = s.calibrated ? NeutralSource::kCalibrated : s.neutral_source;
-  p.neutral_confidence = s.neutral_confidence;
-  p.calibrating = calib_done_ ? 0 : calib_target_ - calib_collected_;
-  p.yaw_deg = s.pose.yaw_deg;
-  p.pitch_deg = s.pose.pitch_deg;
-  p.roll_deg = s.pose.roll_deg;
-  p.num_landmarks = 0;
-  if (landmarks_.success) {
-    const int n = std::min(landmarks_.count, kMaxLandmarks);
-    for (int k = 0; k < n; ++k) {
-      // A missing point (NaN) goes to the page off the image, so it is not drawn.
-      const bool ok = std::isfinite(landmarks_.x_px[k]) && std::isfinite(landmarks_.y_px[k]);
-      p.landmarks_px[2 * k] = ok ? landmarks_.x_px[k] : -1000.0f;
-      p.landmarks_px[2 * k + 1] = ok ? landmarks_.y_px[k] : -1000.0f;
-    }
-    p.num_landmarks = n;
-  }
-  const EyeState* eyes[2] = {&s.eye_left, &s.eye_right};
-  for (int e = 0; e < 2; ++e) {
-    p.pupil_found[e] = eyes[e]->pupil_found;
-    p.pupil_px[e][0] = eyes[e]->pupil_x_px;
-    p.pupil_px[e][1] = eyes[e]->pupil_y_px;
-  }
-  for (int i = 0; i < s.num_muscles && i < kMaxMuscles; ++i) p.contraction[i] = s.contraction[i];
-  // Not taken (too soon, or the page's thread is busy): the page skips this frame.
-  (void)page_->Publish(p, feed_ ? nullptr : &view_, deformed_.data());
+  if (req & kSinkRequestResetTracking) reset_requested_.store(true, std::memory_order_release);
 }
 
 void RunLoop::MaybeCalibrate() {
@@ -540,32 +509,36 @@ void RunLoop::SolveAndEmit(double t0, double t_read, double t_lmk, double t_queu
   }
   double t4 = NowSeconds();
 
-  sinks::StreamFrame frame;
+  StreamFrame frame;
   frame.state = &state_;
   frame.landmarks = &landmarks_;
   frame.points3d_model = points3d_.data();
   frame.unix_time_s = UnixNow();
   retarget_.Compute(state_, &receiver_);
   frame.receiver = &receiver_;
-  uint64_t packets = 0, errors = 0;
-  for (auto& sink : udp_) {
-    Status ss = sink->Send(frame);
-    if (!ss.ok()) Log("%s: %s", sink->destination(), ss.message());
-    packets += sink->stats().datagrams_sent;
-    errors += sink->stats().total_errors();
-  }
-  counters_.packets = packets;
-  counters_.send_errors = errors;
-  files_->Write(frame, landmarks_);
-  if (preview_ && (counters_.frames - 1) % static_cast<uint64_t>(opts_.preview_every) == 0) {
-    Status ps = preview_->Write(feed_ ? nullptr : &view_, landmarks_, state_, deformed_.data());
-    if (!ps.ok()) {
-      ++preview_errors_;
-      Log("preview: %s", ps.message());
+  frame.image = feed_ ? nullptr : &view_;
+  frame.deformed_xyz = deformed_.data();
+  frame.num_vertices = rig_->num_vertices();
+  frame.capture_time_s = t0;
+  frame.calibration_frames_left = calib_done_ ? 0 : calib_target_ - calib_collected_;
+  uint64_t packets = 0, send_errors = 0, file_errors = open_failures_;
+  uint32_t requests = 0;
+  for (auto& sink : sinks_) {
+    Status ss = sink->Consume(frame);
+    if (!ss.ok()) Log("%s: %s", sink->name(), ss.message());
+    requests |= sink->TakeRequests();
+    const SinkCounters sc = sink->counters();
+    if (sink->kind() == SinkKind::kNetwork) {
+      packets += sc.units;
+      send_errors += sc.errors;
+    } else if (sink->kind() == SinkKind::kFile) {
+      file_errors += sc.errors;
     }
   }
-  counters_.file_errors = preview_errors_ + files_->errors();
-  if (page_) FeedPage(t0);
+  counters_.packets = packets;
+  counters_.send_errors = send_errors;
+  counters_.file_errors = file_errors;
+  if (requests != 0) HandleSinkRequests(requests);
   double t5 = NowSeconds();
   times_->Add(kRead, t_read);
   times_->Add(kLandmarks, t_lmk);
@@ -678,7 +651,7 @@ void RunLoop::StatusLine(bool final_line) {
 }
 
 void RunLoop::PrintSummary(std::FILE* out) {
-  files_->Close();  // flush, so the byte counts below are final
+  CloseOutputs();  // flush, so the byte counts below are final
   std::fflush(stderr);
   double elapsed = std::max(1e-9, NowSeconds() - start_s_);
   std::fprintf(out, "summary: %llu frames in %.2f s (%.1f fps), face found on %llu (%llu tracked), "
@@ -732,15 +705,7 @@ void RunLoop::PrintSummary(std::FILE* out) {
     }
     std::fprintf(out, "\n");
   }
-  for (auto& sink : udp_) {
-    const auto& st = sink->stats();
-    std::fprintf(out, "udp %s (%s): %llu frames, %llu datagrams sent, %llu failed\n",
-                 sink->destination(), sinks::ProtocolName(sink->protocol()),
-                 static_cast<unsigned long long>(sink->frames()),
-                 static_cast<unsigned long long>(st.datagrams_sent),
-                 static_cast<unsigned long long>(st.total_errors()));
-  }
-  files_->PrintSummary(out);
+  for (const auto& sink : sinks_) sink->PrintSummary(out);
   const FaceState& s = last_valid_;
   if (!s.valid) {
     std::fprintf(out, "no face was solved\n");

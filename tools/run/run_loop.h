@@ -19,8 +19,8 @@
 #include <mutex>
 #include <vector>
 
-#include "myoface/platform/http/live_page_server.h"
 #include "myoface/runtime/deformer.h"
+#include "myoface/runtime/frame_sink.h"
 #include "myoface/runtime/frame_source.h"
 #include "myoface/runtime/landmark_detector.h"
 #include "myoface/runtime/pupil_locator.h"
@@ -36,15 +36,12 @@ class DlibLandmarkDetector;
 }  // namespace myoface::platform
 
 namespace myoface::sinks {
-class UdpStreamSink;
 class SendErrorLog;
 }  // namespace myoface::sinks
 
 namespace myoface::run {
 
 class DetectAheadStage;
-class FileSinks;
-class PreviewWriter;
 
 /// Counters reported in the status line and the summary.
 struct RunCounters {
@@ -174,16 +171,17 @@ class RunLoop {
   std::vector<float> points3d_;  // [68*3] deformed iBUG points, model frame
   std::vector<int> ibug_vertex_; // [68] vertex of each iBUG point or -1
 
-  std::unique_ptr<sinks::SendErrorLog> send_log_;
-  std::vector<std::unique_ptr<sinks::UdpStreamSink>> udp_;
-  std::unique_ptr<FileSinks> files_;
-  std::unique_ptr<PreviewWriter> preview_;
-  // --http: the live page (platform/http), fed once per emitted frame
-  std::unique_ptr<http::LivePageServer> page_;
-  std::atomic<bool> reset_requested_{false};  // the page's "reset tracking", for the capture stage
-  void FeedPage(double t_capture);
-  http::LiveSnapshot page_snap_;
-  double page_last_s_ = 0, page_fps_ = 0;
+  // Every output (UDP per destination, files, preview, live page), each a FrameSink fed
+  // the same StreamFrame once per emitted frame, in this order.
+  std::vector<std::unique_ptr<FrameSink>> sinks_;
+  bool sinks_want_image_ = false;  // a sink reads the pixels: the ring keeps a copy
+  uint64_t open_failures_ = 0;     // requested outputs that never opened (exit status 1)
+  bool outputs_closed_ = false;
+  std::unique_ptr<sinks::SendErrorLog> send_log_;  // shared by the UDP sinks
+  // A sink's "reset tracking" (the live page's button), for the stage running the detector.
+  std::atomic<bool> reset_requested_{false};
+  void HandleSinkRequests(uint32_t requests);
+  static void LogAlwaysThunk(void* self, const char* line);
   std::vector<const char*> muscle_names_;
   std::vector<const char*> expression_names_;
   std::vector<float> muscle_lo_, muscle_hi_;  // [num_muscles] contraction ranges
@@ -210,7 +208,6 @@ class RunLoop {
   double last_status_s_ = 0;
   double last_log_s_ = 0;
   uint64_t suppressed_logs_ = 0;
-  uint64_t preview_errors_ = 0;
   bool running_ = false;
   bool tty_ = false;
 

@@ -561,7 +561,8 @@ struct DlibLandmarkDetector::Impl {
     if (!have) {
       det = FaceDetection{};
       int n = 0;
-      face.DetectFaces(frame, &det.box, &det.score, 1, &n);  // frame checked by Detect()
+      // The frame was checked by Detect(); a failure here finds no face.
+      if (!face.DetectFaces(frame, &det.box, &det.score, 1, &n).ok()) n = 0;
       det.found = n > 0;
     }
     if (!det.found) {

@@ -8,12 +8,13 @@
 #include <cstddef>
 
 #include "myoface/platform/sinks/record_file.h"
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/frame_sink.h"
+#include "myoface/runtime/stream_frame.h"
 
 namespace myoface::sinks {
 
 /// Writer of the per-frame CSV record.
-class CsvRecordWriter {
+class CsvRecordWriter final : public FrameSink {
  public:
   /// Bytes of one formatted row (fits 9 + 64 + 16 + 32 columns of 16 characters).
   static constexpr std::size_t kMaxRowBytes = 8192;
@@ -26,9 +27,16 @@ class CsvRecordWriter {
   /// `arkit`: the frame's 52 ARKit values (ReceiverValues::arkit); null writes empty cells.
   Status Write(const FaceState& state, const float* arkit = nullptr);
   /// Flushes buffered rows to the file.
-  void Flush() { file_.Flush(); }
+  Status Flush() override;
   /// Flushes and closes; error if any write failed.
-  Status Close();
+  Status Close() override;
+
+  // FrameSink: a row per frame (the ARKit cells from the frame's retargeted values).
+  const char* name() const override { return "record"; }
+  SinkKind kind() const override { return SinkKind::kFile; }
+  Status Consume(const StreamFrame& frame) override;
+  SinkCounters counters() const override;
+  void PrintSummary(std::FILE* out) const override;
 
   const RecordStats& stats() const { return file_.stats(); }
   uint64_t rows() const { return rows_; }

@@ -9,7 +9,8 @@
 #include <cstddef>
 
 #include "myoface/platform/sinks/record_file.h"
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/frame_sink.h"
+#include "myoface/runtime/stream_frame.h"
 
 namespace myoface::sinks {
 
@@ -56,14 +57,21 @@ struct FapConfig {
 };
 
 /// Writer of the .fap file.
-class FapWriter {
+class FapWriter final : public FrameSink {
  public:
   Status Open(const char* path, const FapConfig& config, LogFn log = LogToStderr, void* log_ctx = nullptr);
   /// Appends one frame (mask + values). Invalid frames get an all-zero mask.
   void Write(const StreamFrame& frame);
-  void Flush() { file_.Flush(); }
+  Status Flush() override;
   /// Rewrites the header's frame count, flushes, closes.
-  Status Close();
+  Status Close() override;
+
+  // FrameSink: Write() per frame.
+  const char* name() const override { return "fap"; }
+  SinkKind kind() const override { return SinkKind::kFile; }
+  Status Consume(const StreamFrame& frame) override;
+  SinkCounters counters() const override;
+  void PrintSummary(std::FILE* out) const override;
 
   /// Computes one frame's FAPs: mask[i] / value[i] for FAP i+1.
   void ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps], int value[kNumFaps]) const;

@@ -8,7 +8,7 @@
 #include "myoface/platform/sinks/datagram_batch.h"
 #include "myoface/platform/sinks/protocol.h"
 #include "myoface/platform/sinks/retarget.h"
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/stream_frame.h"
 #include "myoface/core/status.h"
 
 namespace myoface::sinks {

@@ -9,12 +9,13 @@
 #include <cstddef>
 
 #include "myoface/platform/sinks/record_file.h"
+#include "myoface/runtime/frame_sink.h"
 #include "myoface/core/landmarks.h"
 
 namespace myoface::sinks {
 
 /// Writer of the landmark CSV.
-class LandmarkCsvWriter {
+class LandmarkCsvWriter final : public FrameSink {
  public:
   static constexpr std::size_t kMaxRowBytes = 24 + kMaxLandmarks * 2 * 16;
 
@@ -24,8 +25,15 @@ class LandmarkCsvWriter {
   /// Appends one row (points beyond landmarks.count are empty). A failed write is logged
   /// once and counted; Close() reports it.
   void Write(const Landmarks& landmarks);
-  void Flush() { file_.Flush(); }
-  Status Close();
+  Status Flush() override;
+  Status Close() override;
+
+  // FrameSink: a row per frame; a frame without landmarks is an error (nothing written).
+  const char* name() const override { return "record-landmarks"; }
+  SinkKind kind() const override { return SinkKind::kFile; }
+  Status Consume(const StreamFrame& frame) override;
+  SinkCounters counters() const override;
+  void PrintSummary(std::FILE* out) const override;
 
   const RecordStats& stats() const { return file_.stats(); }
   uint64_t rows() const { return rows_; }

@@ -10,6 +10,7 @@
 // data was lost. The run itself goes on.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 
 #include "myoface/platform/sinks/send_stats.h"
 #include "myoface/core/status.h"
@@ -87,5 +88,8 @@ class RecordFile {
   std::size_t used_ = 0;
   char buffer_[kBufferBytes];
 };
+
+/// The end-of-run summary line of a record file: "<what>: N rows, B bytes, E write errors".
+void PrintRecordSummary(std::FILE* out, const char* what, uint64_t rows, const RecordStats& stats);
 
 }  // namespace myoface::sinks

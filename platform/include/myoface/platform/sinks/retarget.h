@@ -8,7 +8,7 @@
 // The mapping tables and their reasons are in docs/protocol.md ("Retargeting").
 #include <cstdint>
 
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/stream_frame.h"
 #include "myoface/core/status.h"
 
 namespace myoface::sinks {

@@ -8,6 +8,7 @@
 #include "myoface/platform/sinks/datagram_batch.h"
 #include "myoface/platform/sinks/frame_encoder.h"
 #include "myoface/platform/sinks/udp_sender.h"
+#include "myoface/runtime/frame_sink.h"
 
 namespace myoface::sinks {
 
@@ -19,7 +20,7 @@ struct UdpSinkConfig {
 };
 
 /// One streaming destination.
-class UdpStreamSink {
+class UdpStreamSink final : public FrameSink {
  public:
   UdpStreamSink();
   ~UdpStreamSink();
@@ -32,6 +33,13 @@ class UdpStreamSink {
   /// Encodes and sends one frame. Fails only when the frame does not fit the names given
   /// at Init (a caller bug); send errors are counted in stats().
   Status Send(const StreamFrame& frame);
+
+  // FrameSink: Send() per frame; its name is "udp DEST (PROTOCOL)".
+  const char* name() const override { return name_; }
+  SinkKind kind() const override { return SinkKind::kNetwork; }
+  Status Consume(const StreamFrame& frame) override { return Send(frame); }
+  SinkCounters counters() const override;
+  void PrintSummary(std::FILE* out) const override;
 
   const SendStats& stats() const { return sender_.stats(); }
   /// Frames encoded and handed to the socket.
@@ -50,6 +58,7 @@ class UdpStreamSink {
   UdpSender sender_;
   uint64_t frames_ = 0;
   uint64_t nonfinite_replaced_ = 0;
+  char name_[320] = "udp";  // "udp " + the destination (at most 279 bytes) + " (protocol)"
 };
 
 }  // namespace myoface::sinks

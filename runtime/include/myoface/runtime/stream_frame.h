@@ -1,14 +1,22 @@
 #pragma once
-// StreamFrame and StreamNames: the read-only view every sink consumes for one frame.
-// Non-owning pointers: the run loop owns the FaceState, Landmarks and the deformed rig,
-// the sinks only read them during the call, so nothing is copied or allocated.
+// StreamFrame and StreamNames: the read-only view every FrameSink (frame_sink.h) consumes
+// for one frame. Non-owning pointers: the frame loop owns the FaceState, Landmarks, image
+// and the deformed rig, the sinks only read them during the call, so nothing is copied
+// or allocated.
 #include <cstdint>
 
 #include "myoface/core/face_state.h"
 #include "myoface/core/landmarks.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/gray_view.h"
 
-namespace myoface::sinks {
+namespace myoface {
+
+namespace sinks {
+// What the receivers get (platform/sinks/retarget.h): computed once per frame by the
+// retargeter for every network sink; opaque at this level.
+struct ReceiverValues;
+}  // namespace sinks
 
 /// Number of iBUG-68 points the 3D landmark array carries.
 constexpr int kNum3dLandmarks = 68;
@@ -31,8 +39,6 @@ struct StreamNames {
   const float* muscle_range_hi = nullptr;         ///< [num_muscles]
 };
 
-struct ReceiverValues;
-
 /// One frame as the sinks see it.
 struct StreamFrame {
   const FaceState* state = nullptr;         ///< Required.
@@ -45,12 +51,19 @@ struct StreamFrame {
   double unix_time_s = 0;
   /// Optional: what the receivers get (retarget.h), computed once for all sinks of this
   /// frame; null makes each encoder compute it itself.
-  const ReceiverValues* receiver = nullptr;
+  const sinks::ReceiverValues* receiver = nullptr;
+  /// Optional: the image the landmarks were found on (null for landmark-file input);
+  /// valid during the call only.
+  const GrayView* image = nullptr;
+  /// Optional: the deformed rig, xyz per vertex [num_vertices * 3], model coordinates.
+  const float* deformed_xyz = nullptr;
+  int num_vertices = 0;
+  /// When the frame was captured, on the steady clock of NowSeconds()-style timers
+  /// (seconds; 0 = unknown): a sink that reports latency measures from here.
+  double capture_time_s = 0;
+  /// A neutral calibration in progress: frames it still has to collect (0 = none).
+  int calibration_frames_left = 0;
 };
-
-}  // namespace myoface::sinks
-
-namespace myoface::sinks {
 
 /// Checks StreamNames against the fixed capacities: counts within limits.h, no null or
 /// over-long (>= kMaxNameBytes) name, no name containing ',' or a control character
@@ -61,4 +74,4 @@ Status ValidateStreamNames(const StreamNames& names);
 /// expression counts equal to the names', action-unit count within kMaxActionUnits.
 Status ValidateStreamFrame(const StreamFrame& frame, const StreamNames& names);
 
-}  // namespace myoface::sinks
+}  // namespace myoface

@@ -1,8 +1,8 @@
-#include "myoface/platform/sinks/stream_frame.h"
+#include "myoface/runtime/stream_frame.h"
 
 #include <cstring>
 
-namespace myoface::sinks {
+namespace myoface {
 namespace {
 
 Status CheckNameList(const char* what, int count, int limit, const char* const* list) {
@@ -84,4 +84,4 @@ Status ValidateStreamFrame(const StreamFrame& frame, const StreamNames& names) {
   return Status::Ok();
 }
 
-}  // namespace myoface::sinks
+}  // namespace myoface
