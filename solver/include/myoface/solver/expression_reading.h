@@ -11,9 +11,9 @@
 //
 // The tables were fitted on one rig's geometry (model units, feature points); a rig they
 // do not match (ExpressionReadingMatches) keeps the prototype fit (expression_fit.h).
-#include "myoface/solver/limits.h"
+#include "myoface/core/limits.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/solver/status.h"
+#include "myoface/core/status.h"
 
 namespace myoface {
 
