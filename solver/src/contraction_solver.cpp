@@ -134,8 +134,11 @@ struct ContractionSolver::Impl {
   solver_detail::IdentityBasis identity_basis;
   int K = 0;
   bool solve_identity = false;  // this frame's system includes the identity unknowns
+  bool skip_identity = false;   // SolveLeastSquares leaves the identity modes at 0
   float identity[solver_detail::kMaxIdentityModes] = {};
   float prev_identity[solver_detail::kMaxIdentityModes] = {};
+  float saved_identity[solver_detail::kMaxIdentityModes] = {};  // SolveChoosingIdentity
+  float saved_c[kMaxMuscles] = {};
   float identity_prior = 0.0f;  // noise variance the identity prior is weighted with
   float hpi_buf[6 * solver_detail::kMaxIdentityModes] = {};  // pose-identity cross block
 
@@ -369,7 +372,7 @@ struct ContractionSolver::Impl {
     for (int m = 0; m < M; ++m) c_out[m] = use_prev ? prev_c[m] : rest[m];
     if (use_prev) pose = prev_pose;
     const bool joint = config.joint_pose;
-    solve_identity = IdentityInUse() && joint && !use_prev;
+    solve_identity = IdentityInUse() && joint && !use_prev && !skip_identity;
     for (int j = 0; j < K; ++j) identity[j] = use_prev && IdentityInUse() ? prev_identity[j] : 0.0f;
     Evaluate(c_out, true);
     if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
@@ -742,10 +745,10 @@ struct ContractionSolver::Impl {
   InvalidReason SolveFrame(const Landmarks& lm, bool use_prev) {
     const InvalidReason reason = Gather(lm);
     if (reason != InvalidReason::kNone) return reason;
-    InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveLeastSquares(use_prev);
+    InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveChoosingIdentity(use_prev);
     if (r == InvalidReason::kNone && use_prev && config.method != SolverMethod::kPaperEq4 && Jumped()) {
       const SolverStats warm = stats;
-      r = SolveLeastSquares(false);
+      r = SolveChoosingIdentity(false);
       stats.iterations += warm.iterations;
       stats.qp_iterations += warm.qp_iterations;
       stats.converged = stats.converged && warm.converged;
@@ -756,6 +759,45 @@ struct ContractionSolver::Impl {
     bool finite = Finite(residual_px) && Finite(pose.s) && pose.R.allFinite() && pose.t.allFinite();
     for (int m = 0; m < M; ++m) finite = finite && Finite(c_out[m]);
     return finite ? InvalidReason::kNone : InvalidReason::kSolverFailed;
+  }
+
+  // A cold frame with the identity modes is solved again without them, and the simpler
+  // answer kept unless the modes explain clearly more than noise would (an F test: the
+  // drop in residual per mode against the noise variance of the fit with them, the
+  // variance floored at identity_noise_floor). A stranger's shape (brows millimetres
+  // higher, a narrower mouth) passes by far; on a face the rig's neutral already explains
+  // (the rig's own frames) the modes would only take up noise and part of the expression.
+  InvalidReason SolveChoosingIdentity(bool use_prev) {
+    InvalidReason r = SolveLeastSquares(use_prev);
+    if (r != InvalidReason::kNone || !solve_identity || !(config.identity_test > 0.0f)) return r;
+    const int dof = std::max(1, 2 * n_used - (M + solver_detail::kPoseUnknowns + K));
+    const float rss_with = WeightedRss();
+    const float noise_with = std::max(rss_with / dof, config.identity_noise_floor);
+    // Keep the answer with the modes, to restore it.
+    const SolverStats stats_with = stats;
+    const WeakPose pose_with = pose;
+    const float noise_var_with = noise_var;
+    for (int m = 0; m < M; ++m) saved_c[m] = c_out[m];
+    for (int j = 0; j < K; ++j) saved_identity[j] = identity[j];
+    skip_identity = true;
+    r = SolveLeastSquares(false);
+    skip_identity = false;
+    stats.iterations += stats_with.iterations;
+    stats.qp_iterations += stats_with.qp_iterations;
+    stats.converged = stats.converged && stats_with.converged;
+    const float f = (WeightedRss() - rss_with) / (static_cast<float>(K) * noise_with);
+    if (r == InvalidReason::kNone && f < config.identity_test) {
+      solve_identity = false;
+      return r;
+    }
+    // The modes explain the face: back to their answer.
+    pose = pose_with;
+    noise_var = noise_var_with;
+    for (int m = 0; m < M; ++m) c_out[m] = saved_c[m];
+    for (int j = 0; j < K; ++j) identity[j] = saved_identity[j];
+    solve_identity = true;
+    Evaluate(c_out, false);
+    return InvalidReason::kNone;
   }
 
   // The warm-started answer (c_out, pose) against the previous frame's (SolverConfig::
@@ -951,6 +993,7 @@ Status ValidateConfig(const SolverConfig& c) {
   if (!(c.identity_noise_floor > 0.0f) || !Finite(c.identity_noise_floor)) {
     return bad("identity_noise_floor", c.identity_noise_floor, "finite and > 0");
   }
+  if (!Finite(c.identity_test)) return bad("identity_test", c.identity_test, "finite");
   if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity)) return bad("sparsity", c.sparsity, "finite and >= 0");
   if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps)) return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
   if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");

@@ -95,6 +95,12 @@ struct SolverConfig {
   /// is sigma^2 * 0.5 * sum (a_j / sd_j)^2 like the sparsity prior's sigma^2 * P, and the
   /// floor keeps it on noise-free input (where the contractions then explain everything).
   float identity_noise_floor = 0.25f;
+  /// A cold frame with the identity modes is solved again without them; the modes are
+  /// kept only when they cut the residual by more than this many times the noise variance
+  /// per mode (an F statistic: ~1 for modes that fit only noise; 2.5 is about the 99th
+  /// percentile of F(11, 100), 11 modes and ~100 residual degrees of freedom). <= 0:
+  /// always kept. docs/solver.md, "Real faces".
+  float identity_test = 2.5f;
   /// Automatic neutral on video (no calibration set): a running robust estimate of the
   /// person's neutral from the least expressive frames, used once settled (~2 s of
   /// frames) and adapting slowly; FaceState::neutral_source says which neutral is in use.
