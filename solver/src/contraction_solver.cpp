@@ -146,15 +146,16 @@ struct ContractionSolver::Impl {
   // reads (iBUG 17..67: brows, eyes, nose and mouth; the jaw line moves with the head more
   // than with the face), reading_slot[k] = the point's slot or -1; reading_ok when the rig
   // has all of them; reading_active when the compiled-in tables were fitted for this rig
-  // (class_expression: the rig expression of each class). `displacement` is this frame's
-  // (smoothed like the contractions on video), `held_displacement` the last valid one.
+  // (class_expression: the rig expression of each class). `displacement` is this frame's,
+  // `held_displacement` the last valid one's.
   bool reading_ok = false, reading_active = false;
   float hold_scratch[kReadingFeatures] = {};
+  float score[kReadingClasses] = {};  // this frame's reading scores (smoothed on video)
   int reading_slot[kMaxLandmarks] = {};
   int class_expression[kReadingClasses] = {};
   float displacement[kReadingFeatures] = {};
   float held_displacement[kReadingFeatures] = {};
-  OneEuroFilter filter_d[kReadingFeatures];
+  OneEuroFilter filter_score[kReadingClasses];
 
   // The automatic neutral (video): in use once settled, unless a calibration is set.
   solver_detail::AutoNeutral auto_neutral;
@@ -267,7 +268,7 @@ struct ContractionSolver::Impl {
     for (int m = 0; m < M; ++m) filter_c[m].Reset();
     for (auto& f : filter_q) f.Reset();
     for (auto& f : filter_t) f.Reset();
-    for (auto& f : filter_d) f.Reset();
+    for (auto& f : filter_score) f.Reset();
     filter_s.Reset();
   }
 
@@ -276,7 +277,7 @@ struct ContractionSolver::Impl {
     for (int m = 0; m < kMaxMuscles; ++m) filter_c[m].Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     for (auto& f : filter_q) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     for (auto& f : filter_t) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
-    for (auto& f : filter_d) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+    for (auto& f : filter_score) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
     filter_s.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
   }
 
@@ -834,19 +835,25 @@ struct ContractionSolver::Impl {
     }
   }
 
-  // Expression weights from the displacement features `d` (the fitted reading) or from the
+  // The fitted reading's class scores of displacements `d`, from the table of the neutral
+  // in use.
+  void ScoreReading(const float* d, float* out) const {
+    const ReadingNeutral which = calibration.has_neutral ? ReadingNeutral::kCalibrated
+                                 : auto_active          ? ReadingNeutral::kAutomatic
+                                                        : ReadingNeutral::kModel;
+    ScoreExpression(DefaultExpressionReading().table[static_cast<int>(which)], d, out);
+  }
+
+  // Expression weights from the reading's class scores (the fitted reading) or from the
   // contractions (the prototype fit, on a rig the reading was not fitted for).
-  void FillExpressions(const float* d, FaceState* st) {
+  void FillExpressions(const float* scores, FaceState* st) {
     st->num_expressions = model.num_expressions;
     if (!reading_active) {
       expressions.Fit(st->contraction, st->expression_weight, &st->top_expression, &st->top_confidence);
       return;
     }
-    const ReadingNeutral which = st->neutral_source == NeutralSource::kCalibrated  ? ReadingNeutral::kCalibrated
-                                 : st->neutral_source == NeutralSource::kAutomatic ? ReadingNeutral::kAutomatic
-                                                                                   : ReadingNeutral::kModel;
     float w[kReadingClasses];
-    ReadExpression(DefaultExpressionReading().table[static_cast<int>(which)], d, w);
+    ExpressionWeights(scores, w);
     for (int e = 0; e < model.num_expressions; ++e) st->expression_weight[e] = 0.0f;
     st->top_expression = -1;
     st->top_confidence = w[0];
@@ -860,10 +867,10 @@ struct ContractionSolver::Impl {
   }
 
   // Expression weights, AUs and the eye/jaw scalars from state->contraction and the
-  // displacement features d.
-  void FillDerived(const float* d, FaceState* st) {
+  // reading's scores.
+  void FillDerived(const float* scores, FaceState* st) {
     const float* cc = st->contraction;
-    FillExpressions(d, st);
+    FillExpressions(scores, st);
     st->num_action_units = model.num_action_units;
     for (int a = 0; a < model.num_action_units; ++a) {
       const float* share = model.au_from_muscle + a * M;
@@ -908,7 +915,9 @@ struct ContractionSolver::Impl {
     st->reason = reason;
     st->calibrated = calibration.has_neutral;
     FillNeutralSource(st);
-    FillDerived(hold_scratch, st);
+    float held_score[kReadingClasses] = {};
+    if (reading_active) ScoreReading(hold_scratch, held_score);
+    FillDerived(held_score, st);
   }
 
   void Smooth(float dt, bool fresh) {
@@ -916,13 +925,17 @@ struct ContractionSolver::Impl {
       for (int m = 0; m < M; ++m) filter_c[m].Reset();
       for (auto& f : filter_q) f.Reset();
       for (auto& f : filter_t) f.Reset();
-      for (auto& f : filter_d) f.Reset();
+      for (auto& f : filter_score) f.Reset();
       filter_s.Reset();
       filters_primed = true;
     }
     for (int m = 0; m < M; ++m) c_out[m] = filter_c[m].Filter(c_out[m], dt);
     if (reading_active) {
-      for (int j = 0; j < kReadingFeatures; ++j) displacement[j] = filter_d[j].Filter(displacement[j], dt);
+      // The reading's scores are linear in the displacements: smoothing its 7 scores costs
+      // less than smoothing the 102 displacements and tracks them as closely.
+      for (int c = 0; c < kReadingClasses; ++c) {
+        if (Finite(score[c])) score[c] = filter_score[c].Filter(score[c], dt);
+      }
     }
     Eigen::Quaternionf q(pose.R);
     // q and -q are the same rotation: keep the sign continuous so the filter does not
@@ -1430,6 +1443,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   if (s.config.auto_neutral && !s.calibration.has_neutral && s.config.method == SolverMethod::kBoundedLeastSquares) {
     s.OfferAutoNeutral(lm.time_s);
   }
+  if (s.reading_active) s.ScoreReading(s.displacement, s.score);
   if (s.config.smoothing.enabled) s.Smooth(dt, !recent);
 
   FaceState& st = *state;
@@ -1446,7 +1460,7 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   st.num_muscles = s.M;
   for (int m = 0; m < s.M; ++m) st.contraction[m] = s.c_out[m];
   for (int j = 0; j < kReadingFeatures; ++j) s.held_displacement[j] = s.displacement[j];
-  s.FillDerived(s.displacement, &st);
+  s.FillDerived(s.score, &st);
   s.eyes.Update(lm, dt, &st);
   s.last_valid = st;
   s.last_valid_time = lm.time_s;

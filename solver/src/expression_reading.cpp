@@ -87,15 +87,18 @@ bool ExpressionReadingMatches(const ExpressionReadingKey& key, const SolverModel
   return true;
 }
 
-void ReadExpression(const ExpressionReadingTable& table, const float* features,
-                    float* class_weight) {
-  float score[kReadingClasses];
+void ScoreExpression(const ExpressionReadingTable& table, const float* features, float* score) {
+  for (int c = 0; c < kReadingClasses; ++c) {
+    float v = table.bias[c];
+    for (int f = 0; f < kReadingFeatures; ++f) v += table.weight[c][f] * features[f];
+    score[c] = std::isfinite(v) ? v : -INFINITY;
+  }
+}
+
+void ExpressionWeights(const float* score, float* class_weight) {
   float best = -INFINITY;
   for (int c = 0; c < kReadingClasses; ++c) {
-    float s = table.bias[c];
-    for (int f = 0; f < kReadingFeatures; ++f) s += table.weight[c][f] * features[f];
-    score[c] = std::isfinite(s) ? s : -INFINITY;
-    best = std::max(best, score[c]);
+    if (std::isfinite(score[c])) best = std::max(best, score[c]);
   }
   if (!std::isfinite(best)) {
     // Nothing readable (non-finite features): all neutral.
@@ -104,10 +107,17 @@ void ReadExpression(const ExpressionReadingTable& table, const float* features,
   }
   float sum = 0.0f;
   for (int c = 0; c < kReadingClasses; ++c) {
-    class_weight[c] = std::exp(score[c] - best);
+    class_weight[c] = std::isfinite(score[c]) ? std::exp(score[c] - best) : 0.0f;
     sum += class_weight[c];
   }
   for (int c = 0; c < kReadingClasses; ++c) class_weight[c] /= sum;
+}
+
+void ReadExpression(const ExpressionReadingTable& table, const float* features,
+                    float* class_weight) {
+  float score[kReadingClasses];
+  ScoreExpression(table, features, score);
+  ExpressionWeights(score, class_weight);
 }
 
 const char* ReadingModelName(ReadingModel model) {

@@ -71,7 +71,12 @@ Status MakeExpressionReadingKey(const SolverModel& model, const int* class_expre
 bool ExpressionReadingMatches(const ExpressionReadingKey& key, const SolverModel& model,
                               int* class_expression);
 
-/// Posterior weights of the classes (softmax of the scores), summing to 1.
+/// The classes' scores: bias[c] + weight[c] . features (-inf when not finite).
+void ScoreExpression(const ExpressionReadingTable& table, const float* features, float* score);
+/// The classes' weights from their scores (softmax), summing to 1; all neutral when no
+/// score is finite.
+void ExpressionWeights(const float* score, float* class_weight);
+/// ScoreExpression then ExpressionWeights.
 void ReadExpression(const ExpressionReadingTable& table, const float* features,
                     float* class_weight);
 
