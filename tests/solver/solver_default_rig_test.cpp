@@ -2,6 +2,8 @@
 // model the runtime really uses): issue 4's sigma = 0 recovery targets, and a loose
 // version of the sigma = 1 px bound, with fixed seeds. The full table comes from
 // `myoface eval-solver` (docs/solver.md).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -57,9 +59,11 @@ class DefaultRigAccuracy : public ::testing::Test {
     AccuracyResult r;
     const Status st = EvaluateSolverAccuracy(binding_->model(), config, eval, &r);
     EXPECT_TRUE(st.ok()) << st.message();
-    std::printf("%s sigma=%.1f %s: MAE %.4f (max %.3f) pose %.3f deg (max %.3f) reproj %.3f px invalid %d\n",
-                SolverMethodName(method), noise, frontal ? "frontal" : "posed", r.contraction_mae,
-                r.contraction_max, r.pose_error_deg, r.pose_error_max_deg, r.reprojection_px, r.invalid);
+    std::printf(
+        "%s sigma=%.1f %s: MAE %.4f (max %.3f) pose %.3f deg (max %.3f) reproj %.3f px invalid "
+        "%d\n",
+        SolverMethodName(method), noise, frontal ? "frontal" : "posed", r.contraction_mae,
+        r.contraction_max, r.pose_error_deg, r.pose_error_max_deg, r.reprojection_px, r.invalid);
     return r;
   }
 
@@ -104,7 +108,6 @@ TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {
   }
 }
 
-
 // A synthetic stranger on video: the default rig's face with its brows 3 mm higher and its
 // mouth 4 mm narrower (what real people's neutral photos showed), frontal, 30 fps, 0.3 px
 // noise: 5 s neutral, a smile held for 10 s, 2 s neutral again. The automatic neutral takes
@@ -129,7 +132,7 @@ class StrangerVideo : public DefaultRigAccuracy {
       const int li = m.landmark_index[k];
       if (li < 0) continue;
       float x = xyz[3 * k], y = xyz[3 * k + 1];
-      if (li >= 17 && li <= 26) y += 3.0f;               // brows higher
+      if (li >= 17 && li <= 26) y += 3.0f;                 // brows higher
       if (li >= 48 && li <= 67) x *= 1.0f - 4.0f / 50.0f;  // mouth 4 mm narrower
       lm.x_px[li] = 320.0f + 1.5f * x + noise();
       lm.y_px[li] = 240.0f - 1.5f * y + noise();
@@ -171,6 +174,67 @@ TEST_F(StrangerVideo, AutomaticNeutralSettlesAndAHeldSmileDoesNotBecomeIt) {
   EXPECT_GT(st.neutral_confidence, 0.5f);
   EXPECT_GE(smile_end_happy, 27) << "of 30 frames in the smile's last second";
   EXPECT_GE(after_neutral, after_frames - 3) << "of " << after_frames << " frames after the smile";
+}
+
+// SolverConfig::identity_test: on the rig's own face (1 px noise) the identity modes only
+// take up noise, so the cold solve drops them and answers exactly as a solver without them;
+// on a stranger (brows 3 mm higher, mouth narrower) they are kept, so the answer is the one
+// with the modes always kept.
+TEST_F(StrangerVideo, IdentityModesAreKeptForAStrangerAndDroppedForTheRigsOwnFace) {
+  const SolverModel& m = binding_->model();
+  SolverConfig tested, without, always;
+  for (SolverConfig* c : {&tested, &without, &always}) {
+    c->smoothing.enabled = false;
+    c->auto_neutral = false;
+  }
+  without.identity = false;
+  always.identity_test = 0.0f;
+  ContractionSolver s_tested, s_without, s_always;
+  ASSERT_TRUE(s_tested.Init(m, tested).ok());
+  ASSERT_TRUE(s_without.Init(m, without).ok());
+  ASSERT_TRUE(s_always.Init(m, always).ok());
+  std::vector<float> rest(m.num_muscles, 0.0f);
+  auto max_difference = [&](const FaceState& a, const FaceState& b) {
+    float d = 0.0f;
+    for (int k = 0; k < m.num_muscles; ++k) {
+      d = std::max(d, std::fabs(a.contraction[k] - b.contraction[k]) / (m.hi[k] - m.lo[k]));
+    }
+    return d;
+  };
+  unsigned seed = 5;
+  // The stranger (Frame adds the shape; 0.3 px noise).
+  const Landmarks stranger = Frame(rest.data(), 0.0, &seed);
+  FaceState a, b, c;
+  ASSERT_TRUE(s_tested.Solve(stranger, &a).ok());
+  ASSERT_TRUE(s_without.Solve(stranger, &b).ok());
+  ASSERT_TRUE(s_always.Solve(stranger, &c).ok());
+  EXPECT_LT(max_difference(a, c), 1e-6f) << "the modes were dropped for the stranger";
+  EXPECT_GT(max_difference(a, b), 0.05f) << "the modes made no difference to the stranger";
+  // The rig's own face with an expression (at rest every contraction stays at rest either
+  // way), 1 px noise.
+  std::vector<float> expression(m.num_muscles, 0.0f), xyz(3 * m.num_points);
+  const float* proto = rig_->expression_contractions(rig_->FindExpression("surprise"));
+  for (int k = 0; k < m.num_muscles; ++k) expression[k] = 0.7f * proto[k];
+  m.evaluate(m.evaluate_ctx, expression.data(), xyz.data(), nullptr);
+  Landmarks own;
+  own.count = 68;
+  own.success = true;
+  for (int k = 0; k < m.num_points; ++k) {
+    const int li = m.landmark_index[k];
+    if (li < 0) continue;
+    seed = seed * 1664525u + 1013904223u;
+    const float nx = 3.4641f * (static_cast<float>(seed >> 8) / 16777216.0f - 0.5f);
+    seed = seed * 1664525u + 1013904223u;
+    const float ny = 3.4641f * (static_cast<float>(seed >> 8) / 16777216.0f - 0.5f);
+    own.x_px[li] = 320.0f + 1.5f * xyz[3 * k] + nx;
+    own.y_px[li] = 240.0f - 1.5f * xyz[3 * k + 1] + ny;
+    own.confidence[li] = 1.0f;
+  }
+  s_tested.Reset();
+  s_without.Reset();
+  ASSERT_TRUE(s_tested.Solve(own, &a).ok());
+  ASSERT_TRUE(s_without.Solve(own, &b).ok());
+  EXPECT_LT(max_difference(a, b), 1e-6f) << "the modes were kept for the rig's own face";
 }
 
 TEST_F(StrangerVideo, CalibrationTakesPrecedenceOverTheAutomaticNeutral) {
@@ -218,7 +282,8 @@ class DefaultRigReading : public DefaultRigAccuracy {
     const int e = rig_->FindExpression(name);
     std::vector<float> c(rig_->num_muscles(), 0.0f);
     if (e < 0) return c;
-    for (int m = 0; m < rig_->num_muscles(); ++m) c[m] = intensity * rig_->expression_contractions(e)[m];
+    for (int m = 0; m < rig_->num_muscles(); ++m)
+      c[m] = intensity * rig_->expression_contractions(e)[m];
     return c;
   }
   void ExpectReadsRight(ContractionSolver* solver, const char* what) {
@@ -288,7 +353,8 @@ TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {
   const float tol = SolverConfig().jump_tol;
   for (float noise : {0.0f, 1.0f}) {
     const AccuracyResult cold = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100);
-    const AccuracyResult video = Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, tol, false);
+    const AccuracyResult video =
+        Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, tol, false);
     const AccuracyResult unchecked =
         Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, 0.0f, false);
     EXPECT_EQ(video.invalid, 0);
