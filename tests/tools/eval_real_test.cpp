@@ -1,8 +1,9 @@
 // `myoface eval-real` on the development set of real posed expressions (68-point
 // landmarks of five people, read from ../shared beside the repository; skipped without
-// it). The floors sit a little below what the command measured on 2026-12-17 (docs/solver.md,
-// "Real faces"); every neutral there is leave-one-photo-out, no parameter was fitted on the
-// photos. Also: the identity modes make more of a stranger's neutral photos read neutral.
+// it). The floors sit a little below what the command measured on 2026-12-22 (docs/solver.md,
+// "Real faces"); every neutral there is leave-one-photo-out and the expression reading is
+// re-fitted leave-one-person-out. Also: with the prototype fit, the identity modes make more
+// of a stranger's neutral photos read neutral; the fitted reading beats the prototype fit.
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -60,14 +61,15 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   EXPECT_EQ(j["subjects"], 5);
   const Json single = Mode(j, "single"), automatic = Mode(j, "automatic"),
              calibrated = Mode(j, "calibrated");
-  // Measured: single 32.4 %, automatic 41.7 %, calibrated 38.0 % (chance 14 %).
-  EXPECT_GE(single["top1"].get<double>(), 0.28);
-  EXPECT_GE(automatic["top1"].get<double>(), 0.37);
-  EXPECT_GE(calibrated["top1"].get<double>(), 0.33);
-  // Neutral photos read neutral: single 53 %, automatic 80 %, calibrated 100 %.
-  EXPECT_GE(single["neutral_read_neutral"].get<double>(), 0.45);
-  EXPECT_GE(automatic["neutral_read_neutral"].get<double>(), 0.7);
-  EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.9);
+  EXPECT_EQ(j["reading"], "fitted, leave-one-person-out");
+  // Measured: single 54.6 %, automatic 57.4 %, calibrated 64.8 % (chance 14 %).
+  EXPECT_GE(single["top1"].get<double>(), 0.50);
+  EXPECT_GE(automatic["top1"].get<double>(), 0.52);
+  EXPECT_GE(calibrated["top1"].get<double>(), 0.60);
+  // Neutral photos read neutral: single 80 %, automatic 87 %, calibrated 93 %.
+  EXPECT_GE(single["neutral_read_neutral"].get<double>(), 0.73);
+  EXPECT_GE(automatic["neutral_read_neutral"].get<double>(), 0.8);
+  EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.86);
   // With the person's neutral, anger's corrugator fires on most anger photos and the
   // levator labii superioris alaeque nasi is no longer silent on disgust.
   const Json& anger = calibrated["firing"]["anger"];
@@ -78,11 +80,27 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
             0.0);
 }
 
+TEST(EvalReal, FittedReadingBeatsThePrototypeFit) {
+  if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
+  const CliRun fitted = Myoface("eval-real '" + kData.string() + "' --json --modes calibrated");
+  const CliRun prototypes =
+      Myoface("eval-real '" + kData.string() + "' --json --modes calibrated --reading prototypes");
+  ASSERT_EQ(fitted.exit_code, 0) << fitted.output;
+  ASSERT_EQ(prototypes.exit_code, 0) << prototypes.output;
+  // Measured: 64.8 % against 38.0 %.
+  const double a = Mode(Json::parse(fitted.output), "calibrated")["top1"];
+  const double b = Mode(Json::parse(prototypes.output), "calibrated")["top1"];
+  EXPECT_GT(a, b + 0.15) << "fitted " << a << ", prototypes " << b;
+}
+
+// The fitted reading measures from the rig's own neutral without the identity modes'
+// shape, so the modes show in the prototype fit (53 % against 33 % measured).
 TEST(EvalReal, IdentityModesMakeStrangersNeutralPhotosReadNeutral) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
-  const CliRun with = Myoface("eval-real '" + kData.string() + "' --json --modes single");
-  const CliRun without =
-      Myoface("eval-real '" + kData.string() + "' --json --modes single --no-identity");
+  const CliRun with =
+      Myoface("eval-real '" + kData.string() + "' --json --modes single --reading prototypes");
+  const CliRun without = Myoface("eval-real '" + kData.string() +
+                                 "' --json --modes single --no-identity --reading prototypes");
   ASSERT_EQ(with.exit_code, 0) << with.output;
   ASSERT_EQ(without.exit_code, 0) << without.output;
   const double a = Mode(Json::parse(with.output), "single")["neutral_read_neutral"];
@@ -97,6 +115,12 @@ TEST(EvalReal, MissingLabelsFileIsAnErrorNamingIt) {
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("labels.csv"), std::string::npos) << r.output;
   fs::remove_all(dir);
+}
+
+TEST(EvalReal, FitIntensityWithTheFittedReadingIsAUsageError) {
+  const CliRun r = Myoface("eval-real . --fit-intensity");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--reading prototypes"), std::string::npos) << r.output;
 }
 
 }  // namespace

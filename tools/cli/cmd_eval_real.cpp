@@ -7,6 +7,10 @@
 //               unlabelled (the least expressive of them, as on video);
 //   calibrated  the person's own labelled neutral photos (CalibrateNeutral), the photo
 //               itself left out.
+// The expression weights are the fitted reading (expression_reading.h) re-fitted
+// leave-one-person-out on the photos' reading features (each person read by a fit on the
+// others plus synthetic people; --reading prototypes: the rig's prototype fit instead);
+// --write-reading writes the same fit on every person as the compiled-in tables.
 // Printed per mode: top-1 accuracy, neutral accuracy, the labelled expression's weight,
 // the confusion matrix, and per expression the firing rate (normalised contraction >= a
 // threshold) and mean of each muscle of its prototype. `--json` prints the same as JSON.
@@ -747,6 +751,12 @@ int Execute(const Options& o) {
       }
       modes.push_back(m);
     }
+  }
+  if (o.fit_intensity && o.reading != "prototypes") {
+    std::fprintf(stderr,
+                 "myoface eval-real: --fit-intensity fits the prototype fit's intensity; add "
+                 "--reading prototypes\n");
+    return kExitUsage;
   }
   std::vector<Photo> photos;
   Status st = ReadPhotos(o, &photos);
