@@ -52,9 +52,9 @@ int RunOne(const Config& cfg, const Rig& rig, const std::vector<test::ClipFrame>
   o.threads = 2;
   o.max_width = 640;
   o.max_height = 480;
-  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39540, "myoface"});
-  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39541, "vmc"});
-  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39542, "openseeface"});
+  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39540, sinks::Protocol::kMyoface});
+  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39541, sinks::Protocol::kVmc});
+  o.udp.push_back(run::UdpTarget{"127.0.0.1", 39542, sinks::Protocol::kOpenSeeFace});
   run::RunLoop loop;
   const Status st = loop.Init(o, rig, std::move(camera), std::move(detector));
   if (!st.ok()) {

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
     }
   }
   if (port > 0)
-    for (const char* p : {"myoface", "vmc", "openseeface"}) o.udp.push_back({"127.0.0.1", port, p});
+    for (sinks::Protocol p : {sinks::Protocol::kMyoface, sinks::Protocol::kVmc, sinks::Protocol::kOpenSeeFace})
+      o.udp.push_back({"127.0.0.1", port, p});
   std::size_t size = 0;
   const uint8_t* blob = DefaultRigBlob(&size);
   rigc::LoadedRig rig;

@@ -18,6 +18,10 @@ if(TARGET myoface AND TARGET myoface_sinks_test_util)
     target_compile_definitions(test_run_cli PRIVATE MYOFACE_OSCDUMP="${RUN_TEST_OSCDUMP}")
   endif()
   add_dependencies(test_run_cli myoface)
+  myoface_add_test(test_run_option_schema run_option_schema_test.cpp
+    LIBS myoface_run myoface_sinks_test_util LABELS integration)
+  target_compile_definitions(test_run_option_schema PRIVATE MYOFACE_CLI="${MYOFACE_CLI_UNDER_TEST}")
+  add_dependencies(test_run_option_schema myoface)
   myoface_add_test(test_cli_robustness cli_robustness_test.cpp
     LIBS myoface_rigc myoface_default_rig myoface_runtime LABELS integration)
   target_include_directories(test_cli_robustness PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -102,12 +102,16 @@ TEST_F(PipelineTest, TwoThreadsGiveTheSameRecordsAsOne) {
   EXPECT_EQ(one, two);
 }
 
-TEST_F(PipelineTest, FourThreadsIsAcceptedAndLossless) {
-  RunCounters c1, c4;
-  std::string one = RunWith(1, 60, &c1);
-  std::string four = RunWith(4, 60, &c4);
-  EXPECT_EQ(c4.frames, 60u);
-  EXPECT_EQ(one, four);
+// The run implements one or two threads of its own: more is refused at Init (it used to
+// be accepted and did exactly what 2 does), with the key's name.
+TEST_F(PipelineTest, MoreThreadsThanTheRunImplementsAreRefused) {
+  RunOptions o = opts_;
+  o.threads = 3;
+  RunLoop loop;
+  const Status st = loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(10)),
+                              std::make_unique<ScriptedDetector>(frames_));
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(std::string(st.message()).find("run.threads"), std::string::npos) << st.message();
 }
 
 TEST_F(PipelineTest, LivePolicyCountsEveryDropAndKeepsOrder) {

@@ -86,7 +86,7 @@ protocol = "openseeface"
   EXPECT_FALSE(o.smoothing);
   EXPECT_DOUBLE_EQ(o.min_cutoff, 2.5);
   EXPECT_DOUBLE_EQ(o.beta, 0.5);
-  EXPECT_EQ(o.method, "eq4");
+  EXPECT_EQ(o.method, myoface::SolverMethod::kPaperEq4);
   EXPECT_EQ(o.redetect_every, 7);
   EXPECT_EQ(o.threads, 2);
   EXPECT_FALSE(o.detect_ahead);
@@ -95,18 +95,18 @@ protocol = "openseeface"
   ASSERT_EQ(o.udp.size(), 2u);
   EXPECT_EQ(o.udp[0].host, "127.0.0.1");
   EXPECT_EQ(o.udp[0].port, 9000);
-  EXPECT_EQ(o.udp[0].protocol, "vmc");
+  EXPECT_EQ(o.udp[0].protocol, myoface::sinks::Protocol::kVmc);
   EXPECT_EQ(o.udp[1].host, "::1");
-  EXPECT_EQ(o.udp[1].protocol, "openseeface");
+  EXPECT_EQ(o.udp[1].protocol, myoface::sinks::Protocol::kOpenSeeFace);
   EXPECT_TRUE(ValidateRunOptions(o).ok());
 }
 
 TEST(RunConfig, KeysAbsentFromTheFileKeepTheirValues) {
   RunOptions o;
   o.preview_every = 42;
-  ASSERT_TRUE(LoadRunConfig(WriteTemp("[run]\nthreads = 3\n"), &o).ok());
+  ASSERT_TRUE(LoadRunConfig(WriteTemp("[run]\nthreads = 2\n"), &o).ok());
   EXPECT_EQ(o.preview_every, 42);
-  EXPECT_EQ(o.threads, 3);
+  EXPECT_EQ(o.threads, 2);
 }
 
 TEST(RunConfig, ErrorsNameTheField) {
@@ -142,23 +142,22 @@ TEST(RunOptions, ValidationCatchesConflictsAndBadValues) {
   o.input = "a.png";
   o.landmarks = "a.csv";
   EXPECT_FALSE(ValidateRunOptions(o).ok());
+  // An unknown protocol never reaches the options: the file's reader names it.
   RunOptions p;
-  p.udp.push_back({"127.0.0.1", 9000, "osc"});
-  auto st = ValidateRunOptions(p);
+  auto st = LoadRunConfig(WriteTemp("[[udp]]\nhost = \"127.0.0.1\"\nport = 9000\nprotocol = \"osc\"\n"), &p);
   EXPECT_FALSE(st.ok());
-  EXPECT_NE(std::string(st.message()).find("osc"), std::string::npos);
+  EXPECT_NE(std::string(st.message()).find("osc"), std::string::npos) << st.message();
 }
 
 TEST(RunConfig, VmcNameSetAndRootPosition) {
   RunOptions o;
-  EXPECT_EQ(o.vmc_names, "vrm0");
+  EXPECT_EQ(o.vmc_names, myoface::sinks::VmcNames::kVrm0);
   EXPECT_FALSE(o.vmc_root_position);
   ASSERT_TRUE(LoadRunConfig(WriteTemp("[stream]\nvmc_names = \"arkit\"\nvmc_root_position = true\n"), &o).ok());
-  EXPECT_EQ(o.vmc_names, "arkit");
+  EXPECT_EQ(o.vmc_names, myoface::sinks::VmcNames::kArkit);
   EXPECT_TRUE(o.vmc_root_position);
   EXPECT_TRUE(ValidateRunOptions(o).ok());
-  o.vmc_names = "vrm2";
-  auto st = ValidateRunOptions(o);
+  auto st = LoadRunConfig(WriteTemp("[stream]\nvmc_names = \"vrm2\"\n"), &o);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(std::string(st.message()).find("stream.vmc_names"), std::string::npos) << st.message();
 }

@@ -172,7 +172,7 @@ TEST_F(RunLoopTest, SignalStopsTheLoop) {
 
 TEST_F(RunLoopTest, UnwritableOutputsAreReportedAndTheStreamGoesOn) {
   UdpSink receiver;
-  opts_.udp.push_back({"127.0.0.1", receiver.port(), "myoface"});
+  opts_.udp.push_back({"127.0.0.1", receiver.port(), sinks::Protocol::kMyoface});
   opts_.record_csv = "/nonexistent-dir/record.csv";
   opts_.fap = "/nonexistent-dir/out.fap";
   opts_.preview_dir = "/proc/version";  // not a directory
@@ -192,7 +192,7 @@ TEST_F(RunLoopTest, ClosedUdpPortIsCountedNeverFatal) {
     UdpSink gone;  // bound, then closed: nothing listens there any more
     port = gone.port();
   }
-  opts_.udp.push_back({"127.0.0.1", port, "openseeface"});
+  opts_.udp.push_back({"127.0.0.1", port, sinks::Protocol::kOpenSeeFace});
   RunLoop loop;
   ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(30)),
                         Detector()).ok());
@@ -225,9 +225,9 @@ TEST_F(RunLoopTest, NonFiniteLandmarksNeverReachTheOutputs) {
 TEST_F(RunLoopTest, AFrameAllocatesNothing) {
   if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
   UdpSink receiver;
-  opts_.udp.push_back({"127.0.0.1", receiver.port(), "myoface"});
-  opts_.udp.push_back({"127.0.0.1", receiver.port(), "vmc"});
-  opts_.udp.push_back({"127.0.0.1", receiver.port(), "openseeface"});
+  opts_.udp.push_back({"127.0.0.1", receiver.port(), sinks::Protocol::kMyoface});
+  opts_.udp.push_back({"127.0.0.1", receiver.port(), sinks::Protocol::kVmc});
+  opts_.udp.push_back({"127.0.0.1", receiver.port(), sinks::Protocol::kOpenSeeFace});
   std::string dir = ::testing::TempDir();
   opts_.record_csv = dir + "/alloc_record.csv";
   opts_.record_landmarks = dir + "/alloc_landmarks.csv";

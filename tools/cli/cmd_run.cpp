@@ -8,6 +8,7 @@
 // 142 SIGALRM; run_signals.h).
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -16,8 +17,11 @@
 #include "output_paths.h"
 #include "myoface/platform/input/camera_source.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/retarget.h"
 #include "rig_loading.h"
 #include "run_loop.h"
+#include "run_option_schema.h"
 #include "run_options.h"
 #include "run_signals.h"
 
@@ -29,13 +33,10 @@ using myoface::run::RunOptions;
 volatile std::sig_atomic_t g_stop = 0;  // the first stop signal's number (run_signals.h)
 
 struct RunArgs {
-  RunOptions opts;
+  RunOptions opts;  // the command line's values (over RunOptions' defaults)
   std::string config;
   std::vector<std::string> udp;
   std::vector<std::string> protocols;
-  std::string smoothing = "on";
-  std::string detect_ahead = "on";
-  std::string on_source_loss;
   bool check_config = false;
 };
 
@@ -50,14 +51,24 @@ int PrintCheckedConfig(const RunOptions& o) {
   std::printf("myoface run: configuration OK\n  input: %s\n  rig: %s\n", input.c_str(),
               o.rig.empty() ? "default (compiled in)" : o.rig.c_str());
   for (const auto& t : o.udp)
-    std::printf("  udp: %s:%d (%s%s%s)\n", t.host.c_str(), t.port, t.protocol.c_str(),
-                t.protocol == "vmc" ? ", names " : "", t.protocol == "vmc" ? o.vmc_names.c_str() : "");
+    std::printf("  udp: %s:%d (%s%s%s)\n", t.host.c_str(), t.port, myoface::sinks::ProtocolName(t.protocol),
+                t.protocol == myoface::sinks::Protocol::kVmc ? ", names " : "",
+                t.protocol == myoface::sinks::Protocol::kVmc ? myoface::sinks::VmcNamesName(o.vmc_names) : "");
   if (!o.record_csv.empty()) std::printf("  record: %s\n", o.record_csv.c_str());
   if (!o.fap.empty()) std::printf("  fap: %s\n", o.fap.c_str());
   if (!o.preview_dir.empty()) std::printf("  preview: %s\n", o.preview_dir.c_str());
   std::printf("  threads: %d%s, smoothing: %s\n", o.threads,
               o.threads >= 2 && !o.detect_ahead ? " (no detect-ahead)" : "",
               o.smoothing ? "on" : "off");
+  // Then every setting in effect, as `key = value  (--option)`, straight from the schema.
+  std::size_t n = 0;
+  const myoface::run::OptionSpec* specs = myoface::run::RunOptionSchema(&n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const myoface::run::OptionSpec& s = specs[i];
+    std::printf("  %s = %s%s%s%s\n", s.key ? s.key : "", myoface::run::FormatOption(s, o).c_str(),
+                s.cli ? "  (" : "", s.cli ? myoface::run::PrimaryCliName(s).c_str() : "",
+                s.cli ? ")" : "");
+  }
   return myoface::cli::kExitOk;
 }
 
@@ -85,57 +96,21 @@ int Execute(RunArgs& a, CLI::App* cmd) {
       std::fprintf(stderr, "myoface run: %s\n", st.message());
       return kExitUsage;
     }
-    RunOptions cli = o;
+    // Command line over file over default: every option given on the command line is
+    // copied over the file's values (the schema says where each one lives).
+    const RunOptions cli = o;
     o = from_file;
-    auto given = [&](const char* name) { return cmd->count(name) > 0; };
-    if (given("--camera")) { o.camera = cli.camera; o.camera_given = true; }
-    if (given("--input")) o.input = cli.input;
-    if (given("--landmarks")) o.landmarks = cli.landmarks;
-    if (given("--rig")) o.rig = cli.rig;
-    if (given("--calibrate-neutral")) o.calibrate_neutral = cli.calibrate_neutral;
-    if (given("--calibration")) o.calibration = cli.calibration;
-    if (given("--record")) o.record_csv = cli.record_csv;
-    if (given("--record-landmarks")) o.record_landmarks = cli.record_landmarks;
-    if (given("--fap")) o.fap = cli.fap;
-    if (given("--preview")) o.preview_dir = cli.preview_dir;
-    if (given("--preview-every")) o.preview_every = cli.preview_every;
-    if (given("--send-landmarks")) o.send_landmarks = cli.send_landmarks;
-    if (given("--http")) o.http_listen = cli.http_listen;
-    if (given("--http-allow-remote")) o.http_allow_remote = cli.http_allow_remote;
-    if (given("--http-token")) o.http_token = cli.http_token;
-    if (given("--http-fps")) o.http_fps = cli.http_fps;
-    if (given("--http-clients")) o.http_max_clients = cli.http_max_clients;
-    if (given("--http-calibrate-frames")) o.http_calibrate_frames = cli.http_calibrate_frames;
-    if (given("--vmc-names")) o.vmc_names = cli.vmc_names;
-    if (given("--vmc-root-position")) o.vmc_root_position = cli.vmc_root_position;
-    if (given("--min-cutoff")) o.min_cutoff = cli.min_cutoff;
-    if (given("--beta")) o.beta = cli.beta;
-    if (given("--hold")) o.hold_seconds = cli.hold_seconds;
-    if (given("--method")) o.method = cli.method;
-    if (given("--landmark-model")) o.dlib_model = cli.dlib_model;
-    if (given("--redetect-every")) o.redetect_every = cli.redetect_every;
-    if (given("--threads")) o.threads = cli.threads;
-    if (given("--max-frames")) o.max_frames = cli.max_frames;
-    if (given("--realtime")) o.realtime = cli.realtime;
-    if (given("--quiet")) o.quiet = cli.quiet;
-    if (given("--width")) o.camera_width = cli.camera_width;
-    if (given("--height")) o.camera_height = cli.camera_height;
-    if (given("--fps")) o.camera_fps = cli.camera_fps;
-    if (given("--retry-max")) o.retry_max = cli.retry_max;
-    if (given("--retry-backoff")) o.retry_backoff_s = cli.retry_backoff_s;
-    if (given("--status-every")) o.status_every_s = cli.status_every_s;
-    if (given("--smoothing")) o.smoothing = a.smoothing == "on";
-    if (given("--detect-ahead")) o.detect_ahead = a.detect_ahead == "on";
+    std::size_t n = 0;
+    const myoface::run::OptionSpec* specs = myoface::run::RunOptionSchema(&n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const myoface::run::OptionSpec& s = specs[i];
+      if (s.cli != nullptr && cmd->count(myoface::run::PrimaryCliName(s)) > 0)
+        myoface::run::CopyOption(s, cli, &o);
+    }
     if (!a.udp.empty()) o.udp.clear();
-  } else {
-    o.smoothing = a.smoothing == "on";
-    o.detect_ahead = a.detect_ahead == "on";
   }
   if (cmd->count("--camera")) o.camera_given = true;
   if (o.camera_given && o.camera.empty()) o.camera = "0";
-  if (!a.on_source_loss.empty())
-    o.on_source_loss = a.on_source_loss == "stop" ? myoface::run::SourceLossPolicy::kStop
-                                                  : myoface::run::SourceLossPolicy::kRetry;
   // --udp HOST:PORT, each with the --protocol at the same position (or the last one given,
   // or myoface when none).
   for (std::size_t i = 0; i < a.udp.size(); ++i) {
@@ -145,8 +120,9 @@ int Execute(RunArgs& a, CLI::App* cmd) {
       std::fprintf(stderr, "myoface run: --udp %s\n", st.message());
       return kExitUsage;
     }
-    if (i < a.protocols.size()) t.protocol = a.protocols[i];
-    else if (!a.protocols.empty()) t.protocol = a.protocols.back();
+    const std::string* name = i < a.protocols.size() ? &a.protocols[i]
+                              : !a.protocols.empty() ? &a.protocols.back() : nullptr;
+    if (name != nullptr) (void)myoface::sinks::ParseProtocol(name->c_str(), &t.protocol);  // CLI11 checked it
     o.udp.push_back(t);
   }
   // --protocol only says what an --udp sends: without one it would do nothing.
@@ -235,6 +211,98 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   return kExitError;
 }
 
+// A number within a spec's range; the message names the config key too, so the command
+// line and the file say the same thing about the same setting.
+CLI::Validator RangeOf(const myoface::run::OptionSpec& s) {
+  char range[96];
+  std::snprintf(range, sizeof range, "%g..%g", s.lo, s.hi);
+  const double lo = s.lo, hi = s.hi;
+  const std::string key = s.key ? s.key : "", shown = range;
+  return CLI::Validator(
+      [lo, hi, key, shown](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0') return "'" + text + "' is not a number";
+        if (!(v >= lo && v <= hi)) return key + " = " + text + ": must be " + shown;
+        return std::string();
+      },
+      "in " + shown);
+}
+
+// Every option of the schema on the command line: its type, range or choices, help text
+// and default (shown by --help) from its one declaration.
+void AddSchemaOptions(CLI::App* cmd, RunOptions* o) {
+  using myoface::run::OptionKind;
+  using myoface::run::OptionSpec;
+  CLI::Option_group* input = cmd->add_option_group("input", "Where frames come from (one of)");
+  std::size_t n = 0;
+  const OptionSpec* specs = myoface::run::RunOptionSchema(&n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const OptionSpec& s = specs[i];
+    if (s.cli == nullptr) continue;
+    CLI::App* where = s.group != nullptr ? static_cast<CLI::App*>(input) : cmd;
+    const std::string name = s.cli;
+    std::string help = s.key ? std::string(s.help) + " [" + s.key + "]" : std::string(s.help);
+    if (s.key != nullptr && std::string(s.key) == "detector.model")
+      help += " [default: " + myoface::platform::DefaultLandmarkModel() + "]";
+    CLI::Option* opt = nullptr;
+    switch (s.kind) {
+      case OptionKind::kString:
+        opt = where->add_option(name, *static_cast<std::string*>(s.field(*o)), help);
+        break;
+      case OptionKind::kInt:
+        opt = where->add_option(name, *static_cast<int*>(s.field(*o)), help)
+                  ->check(RangeOf(s));
+        break;
+      case OptionKind::kLong:
+        opt = where->add_option(name, *static_cast<long*>(s.field(*o)), help)
+                  ->check(RangeOf(s));
+        break;
+      case OptionKind::kFloat:
+        opt = where->add_option(name, *static_cast<float*>(s.field(*o)), help)
+                  ->check(RangeOf(s));
+        break;
+      case OptionKind::kDouble:
+        opt = where->add_option(name, *static_cast<double*>(s.field(*o)), help)
+                  ->check(RangeOf(s));
+        break;
+      case OptionKind::kFlag:
+        where->add_flag(name, *static_cast<bool*>(s.field(*o)), help);
+        continue;  // a flag has no default to show
+      case OptionKind::kOnOff: {
+        bool* field = static_cast<bool*>(s.field(*o));
+        opt = where
+                  ->add_option_function<std::string>(
+                      name, [field](const std::string& v) { *field = v == "on"; }, help)
+                  ->check(CLI::IsMember({"on", "off"}))
+                  ->default_str(*field ? "on" : "off");
+        break;
+      }
+      case OptionKind::kChoice: {
+        std::vector<std::string> names;
+        for (int c = 0; s.choices[c] != nullptr; ++c) names.push_back(s.choices[c]);
+        opt = where
+                  ->add_option_function<std::string>(
+                      name,
+                      [&s, o](const std::string& v) {
+                        for (int c = 0; s.choices[c] != nullptr; ++c)
+                          if (v == s.choices[c]) s.set_choice(*o, c);
+                      },
+                      help)
+                  ->check(CLI::IsMember(names))
+                  ->default_str(myoface::run::FormatOption(s, *o));
+        break;
+      }
+    }
+    if (opt == nullptr) continue;
+    if (s.kind == OptionKind::kInt || s.kind == OptionKind::kLong || s.kind == OptionKind::kFloat ||
+        s.kind == OptionKind::kDouble)
+      opt->capture_default_str();
+    // `--camera` alone means camera 0.
+    if (name == "--camera") opt->expected(0, 1);
+  }
+}
+
 void Setup(CLI::App& app, int* exit_code) {
   auto args = std::make_shared<RunArgs>();
   RunOptions& o = args->opts;
@@ -242,82 +310,11 @@ void Setup(CLI::App& app, int* exit_code) {
       "run", "Track a face and stream muscle contractions, head pose and expressions");
   cmd->add_option("--config", args->config, "TOML config file (command line overrides it)")
       ->check(CLI::ExistingFile);
-  auto* in = cmd->add_option_group("input", "Where frames come from (one of)");
-  in->add_option("--camera", o.camera, "Camera index or libcamera id (default: camera 0)")
-      ->expected(0, 1);
-  in->add_option("--input", o.input, "Image file, directory, glob, or .y4m video");
-  in->add_option("--landmarks", o.landmarks, "Landmark file (.csv sequence or .pts), no detection");
-  cmd->add_option("--width", o.camera_width, "Camera width")->capture_default_str();
-  cmd->add_option("--height", o.camera_height, "Camera height")->capture_default_str();
-  cmd->add_option("--fps", o.camera_fps, "Camera frame rate (also the rate of landmark files)")
-      ->capture_default_str();
-  myoface::cli::AddRigOption(cmd, &o.rig);
-  cmd->add_option("--calibrate-neutral", o.calibrate_neutral,
-                  "Take the first N frames with a face as the person's neutral");
-  cmd->add_option("--calibration", o.calibration, "Load a saved calibration (myoface calibrate)");
   cmd->add_option("--udp", args->udp, "Stream to HOST:PORT (repeatable)");
   cmd->add_option("--protocol", args->protocols,
                   "Protocol of the --udp at the same position: myoface | vmc | openseeface | ifacialmocap")
       ->check(CLI::IsMember({"myoface", "vmc", "openseeface", "ifacialmocap"}));
-  cmd->add_flag("--send-landmarks", o.send_landmarks, "Add /myoface/landmarks to the myoface stream");
-  cmd->add_option("--vmc-names", o.vmc_names,
-                  "VMC blend-shape names: vrm0 (VRM 0.x presets) | vrm1 (VRM 1.0) | arkit (ARKit-52, Perfect Sync)")
-      ->check(CLI::IsMember({"vrm0", "vrm1", "arkit"}));
-  cmd->add_flag("--vmc-root-position", o.vmc_root_position,
-                "VMC: also send the face's image offset as /VMC/Ext/Root/Pos (moves the avatar)");
-  cmd->add_option("--record", o.record_csv, "Write one CSV row per frame");
-  cmd->add_option("--record-landmarks", o.record_landmarks, "Write the landmarks as CSV");
-  cmd->add_option("--fap", o.fap, "Write an MPEG-4 FAP file");
-  cmd->add_option("--http", o.http_listen,
-                  "Serve the live page on HOST:PORT (e.g. 127.0.0.1:8080; docs/live-page.md)");
-  cmd->add_flag("--http-allow-remote", o.http_allow_remote,
-                "Let --http listen on an address other than loopback");
-  cmd->add_option("--http-token", o.http_token,
-                  "The page's access token (8..64 of [A-Za-z0-9_-]); empty: random, printed");
-  cmd->add_option("--http-fps", o.http_fps, "Live page frames per second at most")
-      ->check(CLI::Range(0.5, 60.0))->capture_default_str();
-  cmd->add_option("--http-clients", o.http_max_clients, "Live page clients at once")
-      ->check(CLI::Range(1, 16))->capture_default_str();
-  cmd->add_option("--http-calibrate-frames", o.http_calibrate_frames,
-                  "Frames the page's \"Calibrate neutral now\" takes as the neutral")
-      ->check(CLI::Range(1, 10000))->capture_default_str();
-  cmd->add_option("--preview", o.preview_dir, "Write preview PNGs into this directory");
-  cmd->add_option("--preview-every", o.preview_every, "Preview every N frames")
-      ->capture_default_str();
-  cmd->add_option("--smoothing", args->smoothing, "One Euro smoothing on|off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  cmd->add_option("--min-cutoff", o.min_cutoff, "One Euro minimum cut-off, Hz")->capture_default_str();
-  cmd->add_option("--beta", o.beta, "One Euro speed coefficient")->capture_default_str();
-  cmd->add_option("--hold", o.hold_seconds, "Hold the last face this long, then relax, s")
-      ->capture_default_str();
-  cmd->add_option("--method", o.method, "Solver: lsq (bounded least squares) | eq4 (the paper's)")
-      ->check(CLI::IsMember({"lsq", "eq4"}))
-      ->capture_default_str();
-  cmd->add_option("--landmark-model,--dlib-model", o.dlib_model,
-                  "68-point landmark model: compact .myl (myoface compile-landmarks) or dlib .dat "
-                  "[default: " + myoface::platform::DefaultLandmarkModel() + "]");
-  cmd->add_option("--redetect-every", o.redetect_every, "Full face detection every N frames")
-      ->capture_default_str();
-  cmd->add_option("--threads", o.threads, "1 = single-threaded, 2..4 = pipelined stages")
-      ->check(CLI::Range(1, 4))
-      ->capture_default_str();
-  cmd->add_option("--detect-ahead", args->detect_ahead,
-                  "With --threads >= 2 on a file: detect scheduled re-detection frames ahead "
-                  "on another thread, on|off")
-      ->check(CLI::IsMember({"on", "off"}))
-      ->capture_default_str();
-  cmd->add_flag("--realtime", o.realtime,
-                "Pace a file input at its frame times (Y4M rate; --fps for images), as a camera would");
-  cmd->add_option("--max-frames", o.max_frames, "Stop after N frames (0 = no limit)");
-  cmd->add_option("--on-source-loss", args->on_source_loss, "retry | stop when the camera is lost")
-      ->check(CLI::IsMember({"retry", "stop"}));
-  cmd->add_option("--retry-max", o.retry_max, "Reopen attempts after a loss")->capture_default_str();
-  cmd->add_option("--retry-backoff", o.retry_backoff_s, "First back-off, s (doubles, max 8 s)")
-      ->capture_default_str();
-  cmd->add_option("--status-every", o.status_every_s, "Log line interval when not on a TTY, s")
-      ->capture_default_str();
-  cmd->add_flag("--quiet,-q", o.quiet, "No status line");
+  AddSchemaOptions(cmd, &o);
   cmd->add_flag("--check-config", args->check_config,
                 "Check the configuration and the rig, print what would run, and exit (0 = OK, "
                 "2 = error)");

@@ -62,12 +62,6 @@ DlibDetectorOptions DetectorOptions(const RunOptions& o) {
   return d;
 }
 
-sinks::Protocol ProtocolFromName(const std::string& name) {
-  sinks::Protocol p = sinks::Protocol::kMyoface;
-  sinks::ParseProtocol(name.c_str(), &p);  // validated by ValidateRunOptions
-  return p;
-}
-
 }  // namespace
 
 /// Landmarks from a file instead of a detector: a CSV sequence or one .pts frame.
@@ -186,11 +180,11 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
 
   // --- solver --------------------------------------------------------------------
   SolverConfig sc;
-  sc.method = opts_.method == "eq4" ? SolverMethod::kPaperEq4 : SolverMethod::kBoundedLeastSquares;
+  sc.method = opts_.method;
   sc.smoothing.enabled = opts_.smoothing;
-  sc.smoothing.min_cutoff_hz = static_cast<float>(opts_.min_cutoff);
-  sc.smoothing.beta = static_cast<float>(opts_.beta);
-  sc.hold_time_s = static_cast<float>(opts_.hold_seconds);
+  sc.smoothing.min_cutoff_hz = opts_.min_cutoff;
+  sc.smoothing.beta = opts_.beta;
+  sc.hold_time_s = opts_.hold_seconds;
   MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), sc));
   if (!opts_.calibration.empty()) {
     std::string text;
@@ -272,17 +266,17 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
   for (const UdpTarget& t : opts_.udp) {
     auto sink = std::make_unique<sinks::UdpStreamSink>();
     sinks::UdpSinkConfig cfg;
-    cfg.protocol = ProtocolFromName(t.protocol);
+    cfg.protocol = t.protocol;
     std::string dest = t.host.find(':') != std::string::npos
                            ? "[" + t.host + "]:" + std::to_string(t.port)
                            : t.host + ":" + std::to_string(t.port);
     cfg.destination = dest.c_str();
     cfg.encoder.send_landmarks = opts_.send_landmarks;
-    sinks::ParseVmcNames(opts_.vmc_names.c_str(), &cfg.encoder.vmc_names);  // validated with the options
+    cfg.encoder.vmc_names = opts_.vmc_names;
     cfg.encoder.vmc_root_position = opts_.vmc_root_position;
     Status st = sink->Init(cfg, names, send_log_.get());
     if (!st.ok())
-      return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), t.protocol.c_str(),
+      return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), sinks::ProtocolName(t.protocol),
                            st.message());
     sinks_.push_back(std::move(sink));
   }

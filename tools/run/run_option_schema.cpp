@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <type_traits>
 
 namespace myoface::run {
@@ -102,10 +104,10 @@ const OptionSpec kSchema[] = {
     // solver
     MYOFACE_OPT("--smoothing", "solver.smoothing", kOnOff, kNoRange, kNoRange,
                 "One Euro smoothing on|off", smoothing),
-    MYOFACE_OPT("--min-cutoff", "solver.min_cutoff", kDouble, 1e-3, 1000,
+    MYOFACE_OPT("--min-cutoff", "solver.min_cutoff", kFloat, 1e-3, 1000,
                 "One Euro minimum cut-off, Hz", min_cutoff),
-    MYOFACE_OPT("--beta", "solver.beta", kDouble, 0, 1000, "One Euro speed coefficient", beta),
-    MYOFACE_OPT("--hold", "solver.hold_seconds", kDouble, 0, 3600,
+    MYOFACE_OPT("--beta", "solver.beta", kFloat, 0, 1000, "One Euro speed coefficient", beta),
+    MYOFACE_OPT("--hold", "solver.hold_seconds", kFloat, 0, 3600,
                 "Hold the last face this long, then relax, s", hold_seconds),
     MYOFACE_CHOICE("--method", "solver.method", kMethods,
                    "Solver: lsq (bounded least squares) | eq4 (the paper's)", method),
@@ -141,16 +143,19 @@ const OptionSpec kSchema[] = {
 #undef MYOFACE_INPUT
 #undef MYOFACE_CHOICE
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  // The shortest spelling that reads back the same (CLI11 shows defaults this way).
+// The shortest spelling that reads back as the same value (of the type it is kept in),
+// without an exponent where one is not needed ("30", not "3e+01").
+std::string FormatNumber(double v, bool as_float = false) {
+  char buf[64], first[64] = "";
   for (int p = 1; p <= 17; ++p) {
-    char shorter[64];
-    std::snprintf(shorter, sizeof shorter, "%.*g", p, v);
-    if (std::strtod(shorter, nullptr) == v) return shorter;
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    const double back = std::strtod(buf, nullptr);
+    if (as_float ? static_cast<float>(back) == static_cast<float>(v) : back == v) {
+      if (std::strchr(buf, 'e') == nullptr) return buf;
+      if (first[0] == '\0') std::snprintf(first, sizeof first, "%s", buf);
+    }
   }
-  return buf;
+  return first[0] != '\0' ? first : buf;
 }
 
 }  // namespace
@@ -178,6 +183,9 @@ void CopyOption(const OptionSpec& s, const RunOptions& from, RunOptions* to) {
     case OptionKind::kLong:
       *static_cast<long*>(s.field(*to)) = *static_cast<long*>(s.field(src));
       return;
+    case OptionKind::kFloat:
+      *static_cast<float*>(s.field(*to)) = *static_cast<float*>(s.field(src));
+      return;
     case OptionKind::kDouble:
       *static_cast<double*>(s.field(*to)) = *static_cast<double*>(s.field(src));
       return;
@@ -195,6 +203,7 @@ std::string FormatOption(const OptionSpec& s, const RunOptions& o) {
     case OptionKind::kString: return *static_cast<std::string*>(s.field(src));
     case OptionKind::kInt: return std::to_string(*static_cast<int*>(s.field(src)));
     case OptionKind::kLong: return std::to_string(*static_cast<long*>(s.field(src)));
+    case OptionKind::kFloat: return FormatNumber(*static_cast<float*>(s.field(src)), true);
     case OptionKind::kDouble: return FormatNumber(*static_cast<double*>(s.field(src)));
     case OptionKind::kFlag: return *static_cast<bool*>(s.field(src)) ? "true" : "false";
     case OptionKind::kOnOff: return *static_cast<bool*>(s.field(src)) ? "on" : "off";
@@ -214,6 +223,7 @@ Status CheckOptionRange(const OptionSpec& s, const RunOptions& o) {
   switch (s.kind) {
     case OptionKind::kInt: v = *static_cast<int*>(s.field(src)); break;
     case OptionKind::kLong: v = static_cast<double>(*static_cast<long*>(s.field(src))); break;
+    case OptionKind::kFloat: v = *static_cast<float*>(s.field(src)); break;
     case OptionKind::kDouble: v = *static_cast<double*>(s.field(src)); break;
     case OptionKind::kChoice: {
       const int c = s.get_choice(o);

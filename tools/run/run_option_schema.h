@@ -20,6 +20,7 @@ enum class OptionKind {
   kString,  ///< std::string.
   kInt,     ///< int within [lo, hi].
   kLong,    ///< long within [lo, hi].
+  kFloat,   ///< float within [lo, hi] (settings the library keeps as float).
   kDouble,  ///< double within [lo, hi].
   kFlag,    ///< bool: a flag on the command line, a boolean in the file.
   kOnOff,   ///< bool: "on" | "off" on the command line, a boolean in the file.
@@ -30,7 +31,7 @@ struct OptionSpec {
   const char* cli;   ///< "--width" (with aliases: "--landmark-model,--dlib-model"); null = file only.
   const char* key;   ///< "input.width"; null = command line only.
   OptionKind kind;
-  double lo, hi;     ///< Numeric range, inclusive (kInt, kLong, kDouble).
+  double lo, hi;     ///< Numeric range, inclusive (kInt, kLong, kFloat, kDouble).
   /// kChoice: the names, null-terminated; the enum's value is the name's index.
   const char* const* choices;
   const char* help;

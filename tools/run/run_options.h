@@ -6,6 +6,12 @@
 #include <vector>
 
 #include "myoface/core/status.h"
+#include "myoface/platform/http/live_page_server.h"
+#include "myoface/platform/input/dlib_landmark_detector.h"
+#include "myoface/platform/input/frame_source_factory.h"
+#include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/retarget.h"
+#include "myoface/solver/solver_config.h"
 
 namespace myoface::run {
 
@@ -13,7 +19,7 @@ namespace myoface::run {
 struct UdpTarget {
   std::string host;          ///< Name or address.
   int port = 0;              ///< 1..65535.
-  std::string protocol = "myoface";  ///< myoface | vmc | openseeface | ifacialmocap.
+  sinks::Protocol protocol = sinks::Protocol::kMyoface;
 };
 
 /// Most frames `--calibrate-neutral` / calibration.neutral_frames may ask for (the window
@@ -23,16 +29,24 @@ constexpr int kMaxCalibrateNeutralFrames = 10000;
 /// What to do when a camera disappears or fails.
 enum class SourceLossPolicy { kRetry, kStop };
 
-/// All options of `myoface run`.
+/// Threads a run can use: 1 = everything on the calling thread; 2 = capture + landmarks
+/// on a second one (the detect-ahead and background detection threads come on top).
+constexpr int kMaxRunThreads = 2;
+
+/// All options of `myoface run`. Each is declared once in run_option_schema.cpp (name,
+/// key, range, help); the defaults here are the library structs' own wherever a library
+/// struct has the setting, so a library default and `myoface run` cannot disagree.
 struct RunOptions {
   // input (exactly one of camera / input / landmarks; none = camera 0 if present)
   std::string camera;        ///< Index ("0") or libcamera id; "" = not chosen.
   bool camera_given = false;
   std::string input;         ///< Image file, directory, glob or .y4m clip.
   std::string landmarks;     ///< .csv or .pts landmark file (skips detection).
-  int camera_width = 640, camera_height = 480;
-  double camera_fps = 30;
-  int max_width = 1920, max_height = 1080;  ///< Largest accepted frame.
+  int camera_width = platform::FrameSourceOptions{}.width;
+  int camera_height = platform::FrameSourceOptions{}.height;
+  double camera_fps = platform::FrameSourceOptions{}.fps;
+  int max_width = platform::FrameSourceOptions{}.max_width;  ///< Largest accepted frame.
+  int max_height = platform::FrameSourceOptions{}.max_height;
 
   std::string rig;           ///< .myo or rig JSON; "" = the compiled-in default rig.
 
@@ -48,31 +62,32 @@ struct RunOptions {
   std::string preview_dir;
   int preview_every = 30;
   bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
-  // live page (docs/live-page.md); the same defaults as http::LivePageOptions
+  // live page (docs/live-page.md)
   std::string http_listen;   ///< "HOST:PORT"; empty = no page.
-  bool http_allow_remote = false;
+  bool http_allow_remote = http::LivePageOptions{}.allow_remote;
   std::string http_token;
-  double http_fps = 10;
-  int http_max_clients = 4;
+  double http_fps = http::LivePageOptions{}.max_fps;
+  int http_max_clients = http::LivePageOptions{}.max_clients;
   int http_calibrate_frames = 30;
-  std::string vmc_names = "vrm0";  ///< VMC blend-shape names: vrm0 | vrm1 | arkit.
+  sinks::VmcNames vmc_names = sinks::VmcNames::kVrm0;  ///< VMC blend-shape names.
   bool vmc_root_position = false;  ///< VMC: also send the head's image offset as /VMC/Ext/Root/Pos.
 
   // solver
-  bool smoothing = true;
-  double min_cutoff = 1.0;   ///< One Euro filter: Hz.
-  double beta = 0.05;        ///< One Euro filter: speed coefficient.
-  double hold_seconds = 1.0; ///< Keep the last valid state this long, then decay to neutral.
-  std::string method = "lsq";  ///< lsq | eq4 (the seed paper's eq. (4) baseline).
+  bool smoothing = SolverConfig{}.smoothing.enabled;
+  float min_cutoff = SolverConfig{}.smoothing.min_cutoff_hz;  ///< One Euro filter: Hz.
+  float beta = SolverConfig{}.smoothing.beta;  ///< One Euro filter: speed coefficient.
+  /// Keep the last valid state this long, then decay to neutral.
+  float hold_seconds = SolverConfig{}.hold_time_s;
+  SolverMethod method = SolverConfig{}.method;
 
   // detector
   /// Landmark model, dlib .dat or compact .myl; empty = platform::DefaultLandmarkModel()
   /// (the installed compact model, else Debian's dlib model).
   std::string dlib_model;
-  int redetect_every = 30;
+  int redetect_every = platform::kDefaultRedetectEvery;
 
   // run loop
-  int threads = 1;           ///< 1 = single-threaded; 2..4 = pipelined stages.
+  int threads = 1;           ///< 1 = single-threaded; 2 = pipelined (kMaxRunThreads).
   /// Pipelined runs on a file input: detect scheduled re-detection frames ahead on
   /// another thread from a second reader of the file (detect_ahead_stage.h).
   bool detect_ahead = true;

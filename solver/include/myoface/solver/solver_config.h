@@ -23,7 +23,7 @@ const char* SolverMethodName(SolverMethod method);
 /// outputs: contractions, pose quaternion, translation and scale.
 struct SmoothingConfig {
   bool enabled = true;          ///< false: outputs are the raw per-frame solution.
-  float min_cutoff_hz = 1.5f;   ///< Cutoff at rest; lower = less jitter, more lag.
+  float min_cutoff_hz = 1.0f;   ///< Cutoff at rest; lower = less jitter, more lag.
   float beta = 0.05f;           ///< Speed coefficient; higher = less lag on fast motion.
   float d_cutoff_hz = 1.0f;     ///< Cutoff of the derivative estimate.
 };
@@ -141,7 +141,7 @@ struct SolverConfig {
   float min_face_size_px = 8.0f;
   /// After the last valid frame the held state stays for hold_time_s, then decays
   /// linearly to neutral over decay_time_s.
-  float hold_time_s = 0.5f;
+  float hold_time_s = 1.0f;
   float decay_time_s = 1.0f;
   /// Frame interval assumed when timestamps do not increase.
   float default_frame_dt_s = 1.0f / 30.0f;

@@ -44,13 +44,17 @@ constexpr const char* kDebianDlibLandmarkModel = "/usr/share/dlib/shape_predicto
 /// else Debian's dlib model.
 std::string DefaultLandmarkModel();
 
+/// Full detection at least every this many frames, by default (the one declaration that
+/// `myoface run --redetect-every` also takes its default from).
+constexpr int kDefaultRedetectEvery = 30;
+
 /// Configuration of the dlib detector.
 struct DlibDetectorOptions {
   /// The 68-point shape predictor: a dlib .dat (any dlib-format 68-point model) or a
   /// compact .myl from `myoface compile-landmarks`, told apart by the file's first bytes.
   std::string model_path = DefaultLandmarkModel();
   /// Full detection at least every this many frames (0 = only when tracking is lost).
-  int redetect_every = 30;
+  int redetect_every = kDefaultRedetectEvery;
   /// Detection runs on the frame downscaled by an integer factor so that its width is at
   /// most this (0 = always full resolution). dlib's HOG window is 80x80 px, so faces must
   /// be about 80 px wide in the downscaled image. Tracking always uses full resolution.
