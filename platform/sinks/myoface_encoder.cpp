@@ -8,6 +8,7 @@
 
 #include "finite_value.h"
 #include "myoface/platform/sinks/myoface_schema.h"
+#include "myoface/runtime/rig.h"
 #include "osc_sizes.h"
 #include "osc_writer.h"
 
@@ -106,6 +107,17 @@ Status MyofaceEncoder::Init(const StreamNames& names, const EncoderOptions& opti
                          options.names_every_n_frames);
   }
   MYOFACE_RETURN_IF_ERROR(retarget_.Init(names));
+  if (options.normalised_contractions) {
+    if (names.muscle_range_lo == nullptr || names.muscle_range_hi == nullptr)
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "normalised contractions need the muscles' ranges in StreamNames");
+    for (int i = 0; i < names.num_muscles; ++i) {
+      if (!std::isfinite(names.muscle_range_lo[i]) || !std::isfinite(names.muscle_range_hi[i]))
+        return Status::Error(StatusCode::kInvalidArgument, "muscle %s: a non-finite range",
+                             names.muscle_names[i]);
+      far_[i] = ContractionFarBound(names.muscle_range_lo[i], names.muscle_range_hi[i]);
+    }
+  }
   names_ = names;
   options_ = options;
   sequence_ = 0;
@@ -122,8 +134,10 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       s.top_expression >= 0 ? names_.expression_names[s.top_expression] : "neutral";
   int bad = 0;
   const int main_bad = CountNonFiniteMain(s);
-  const int32_t main_flags = FlagsOf(frame, main_bad > 0);
-  const int32_t plain_flags = FlagsOf(frame, false);
+  // The normalised bit is a property of the stream: every /myoface/frame carries it.
+  const int32_t normalised = options_.normalised_contractions ? schema::kFlagNormalised : 0;
+  const int32_t main_flags = FlagsOf(frame, main_bad > 0) | normalised;
+  const int32_t plain_flags = FlagsOf(frame, false) | normalised;
   {
     // 1. Names first (so a receiver knows the columns before the values), on the first
     // frame and every N frames: as many chunks as needed.
@@ -164,7 +178,10 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       }
       w.EndMessage();
       w.BeginMessage(schema::kMuscles);
-      for (int i = 0; i < s.num_muscles; ++i) w.Float(Finite(s.contraction[i], &bad));
+      for (int i = 0; i < s.num_muscles; ++i) {
+        const float c = options_.normalised_contractions ? s.contraction[i] / far_[i] : s.contraction[i];
+        w.Float(Finite(c, &bad));
+      }
       w.EndMessage();
       w.BeginMessage(schema::kExpression);
       for (int i = 0; i < s.num_expressions; ++i) w.Float(Finite(s.expression_weight[i], &bad));

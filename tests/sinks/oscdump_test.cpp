@@ -68,6 +68,50 @@ class OscdumpTest : public ::testing::Test {
   test::Child dump_;
 };
 
+// --normalised-contractions: liblo reads /myoface/muscles as c / far bound, the bound of
+// larger magnitude of each range (a negative one included), and the frame's flags carry 32.
+TEST_F(OscdumpTest, NormalisedContractionsAreEachOverTheFarBoundOfItsRange) {
+  TestRig rig;
+  StreamNames names = rig.names();
+  std::vector<float> lo(static_cast<size_t>(names.num_muscles)), hi(lo.size()), far(lo.size());
+  for (size_t i = 0; i < lo.size(); ++i) {
+    // Alternate: [0, 2 + i] (far = hi), [-(3 + i), 1] (far = lo, negative).
+    lo[i] = i % 2 == 0 ? 0.0f : -(3.0f + static_cast<float>(i));
+    hi[i] = i % 2 == 0 ? 2.0f + static_cast<float>(i) : 1.0f;
+    far[i] = i % 2 == 0 ? hi[i] : lo[i];
+  }
+  names.muscle_range_lo = lo.data();
+  names.muscle_range_hi = hi.data();
+  UdpSinkConfig cfg;
+  cfg.protocol = Protocol::kMyoface;
+  const std::string dest = "127.0.0.1:" + std::to_string(port_);
+  cfg.destination = dest.c_str();
+  cfg.encoder.names_every_n_frames = 0;
+  cfg.encoder.normalised_contractions = true;
+  UdpStreamSink sink;
+  ASSERT_TRUE(sink.Init(cfg, names, nullptr).ok());
+  const FaceState s = MakeState(rig, 1);
+  ASSERT_TRUE(sink.Send({&s, nullptr, nullptr, 1.7e9}).ok());
+  std::vector<std::string> lines = dump_.ReadLines(4 + 8, 10.0);  // names, then the main bundle
+  bool muscles = false, frame = false;
+  for (const std::string& line : lines) {
+    const DumpLine d = ParseLine(line);
+    if (d.address == "/myoface/frame") {
+      frame = true;
+      EXPECT_NE(std::atoi(d.args[4].c_str()) & 32, 0) << line;
+    }
+    if (d.address != "/myoface/muscles") continue;
+    muscles = true;
+    ASSERT_EQ(d.args.size(), lo.size()) << line;
+    for (size_t i = 0; i < lo.size(); ++i)
+      ExpectFloatArg(d.args[i], s.contraction[i] / far[i], "muscle " + std::to_string(i));
+  }
+  EXPECT_TRUE(frame && muscles) << "oscdump stderr: " << dump_.err();
+  // Without the ranges the option is refused at Init, not streamed wrong.
+  UdpStreamSink bare;
+  EXPECT_FALSE(bare.Init(cfg, rig.names(), nullptr).ok());
+}
+
 TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
   TestRig rig;
   UdpSinkConfig cfg;

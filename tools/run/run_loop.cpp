@@ -272,6 +272,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
                            : t.host + ":" + std::to_string(t.port);
     cfg.destination = dest.c_str();
     cfg.encoder.send_landmarks = opts_.send_landmarks;
+    cfg.encoder.normalised_contractions = opts_.normalised_contractions;
     cfg.encoder.vmc_names = opts_.vmc_names;
     cfg.encoder.vmc_root_position = opts_.vmc_root_position;
     Status st = sink->Init(cfg, names, send_log_.get());

@@ -70,6 +70,11 @@ const OptionSpec kSchema[] = {
     // outputs
     MYOFACE_OPT("--send-landmarks", "stream.landmarks", kFlag, kNoRange, kNoRange,
                 "Add /myoface/landmarks to the myoface stream", send_landmarks),
+    MYOFACE_OPT("--normalised-contractions", "stream.normalised_contractions", kFlag, kNoRange,
+                kNoRange,
+                "myoface stream: each muscle as c / far bound of its range (1 = the far bound, "
+                "the glTF morph weight) instead of the rig's units",
+                normalised_contractions),
     MYOFACE_CHOICE("--vmc-names", "stream.vmc_names", kVmcNames,
                    "VMC blend-shape names: vrm0 (VRM 0.x presets) | vrm1 (VRM 1.0) | arkit "
                    "(ARKit-52, Perfect Sync)",

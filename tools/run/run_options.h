@@ -62,6 +62,8 @@ struct RunOptions {
   std::string preview_dir;
   int preview_every = 30;
   bool send_landmarks = false;  ///< Include /myoface/landmarks in the myoface stream.
+  /// The myoface stream's /myoface/muscles as c / far bound (1 = far bound).
+  bool normalised_contractions = false;
   // live page (docs/live-page.md)
   std::string http_listen;   ///< "HOST:PORT"; empty = no page.
   bool http_allow_remote = http::LivePageOptions{}.allow_remote;

@@ -233,11 +233,6 @@ tinygltf::Value Number(float v) {
 
 }  // namespace
 
-float MuscleFarBound(const RigMuscle& m) {
-  const float far = std::fabs(m.range_lo) > std::fabs(m.range_hi) ? m.range_lo : m.range_hi;
-  return far != 0.0f ? far : 1.0f;
-}
-
 Status MuscleMorphTargets(const Rig& rig, int i, std::vector<std::vector<float>>* targets) {
   SingleMusclePoser poser;
   MYOFACE_RETURN_IF_ERROR(poser.Init(rig));

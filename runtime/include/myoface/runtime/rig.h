@@ -58,6 +58,16 @@ struct RigMuscle {
   uint32_t table_count;            ///< Entries of its table.
 };
 
+/// The bound of a contraction range [lo, hi] with the larger magnitude (hi on ties), 1 if
+/// both are 0: the contraction that a normalised value of 1 means, in the glTF export's
+/// morph weights and the streams' normalised contractions alike (one rule for both).
+inline float ContractionFarBound(float lo, float hi) {
+  const float far = (lo < 0 ? -lo : lo) > (hi < 0 ? -hi : hi) ? lo : hi;
+  return far != 0.0f ? far : 1.0f;
+}
+/// ContractionFarBound of muscle `m`'s range.
+inline float MuscleFarBound(const RigMuscle& m) { return ContractionFarBound(m.range_lo, m.range_hi); }
+
 /// A feature point of a compiled rig.
 struct RigFeaturePoint {
   char name[kMaxNameBytes];  ///< NUL-terminated.

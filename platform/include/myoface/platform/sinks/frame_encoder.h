@@ -20,6 +20,9 @@ struct EncoderOptions {
   int names_every_n_frames = 100;
   /// myoface: also send /myoface/landmarks datagrams.
   bool send_landmarks = false;
+  /// myoface: /myoface/muscles as c / far bound of each muscle's range (1 = the far
+  /// bound, the glTF morph weight; flag kFlagNormalised); needs the ranges in StreamNames.
+  bool normalised_contractions = false;
   /// vmc: metres per rig model unit for the head position (rigs are in mm: 0.001).
   float vmc_metres_per_model_unit = 0.001f;
   /// vmc: which blend-shape names the avatar has (VRM 0.x presets, VRM 1.0, ARKit-52).

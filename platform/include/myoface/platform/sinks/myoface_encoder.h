@@ -21,6 +21,7 @@ class MyofaceEncoder final : public FrameEncoder {
   uint32_t sequence_ = 0;  ///< Frames encoded so far; first frame is 0.
   Retargeter retarget_;    ///< For /myoface/arkit when the frame carries no ReceiverValues.
   ReceiverValues values_;
+  float far_[kMaxMuscles] = {};  ///< Far bound of each range (normalised_contractions).
 };
 
 }  // namespace myoface::sinks

@@ -26,6 +26,9 @@ enum FrameFlag : int32_t {
   kFlagTracked = 1 << 2,     ///< Landmarks came from tracking (not a fresh detection).
   kFlagSanitised = 1 << 3,   ///< Some non-finite input was replaced by 0 in this datagram.
   kFlagAutoNeutral = 1 << 4, ///< Contractions are relative to the automatic (running) neutral.
+  /// /myoface/muscles carries c / far bound (1 = the muscle's far bound, as the glTF
+  /// export's morph weights), not contractions in the rig's units.
+  kFlagNormalised = 1 << 5,
 };
 
 /// Number of floats in /myoface/pose: yaw, pitch, roll (deg), tx, ty (px), scale

@@ -29,8 +29,7 @@ constexpr int kGltfMaxPower = 3;
 /// export uses the fewest powers (from 2) that meet it, and fails if kGltfMaxPower do not.
 constexpr double kGltfFitToleranceMm = 0.05;
 
-/// The bound of muscle `m`'s range with the larger magnitude (hi on ties); 1 if both are 0.
-float MuscleFarBound(const RigMuscle& m);
+// Weight 1 of a muscle's target is MuscleFarBound(m) (runtime/rig.h).
 
 /// The morph targets of muscle `i`, each [num_vertices*3]: the displacement of the muscle
 /// at c = t * far is sum_k t^(k+1) * (*targets)[k]. Linear kinds: one target, exact.
