@@ -494,6 +494,35 @@ TEST(CliRobustness, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {
   EXPECT_FALSE(Exists(s.Path("x.out")));
 }
 
+// Every command that writes a file refuses to write it over one of its inputs (before it
+// opens or reads anything), and leaves the input as it was.
+TEST(CliRobustness, EveryCommandRefusesToWriteOverItsInput) {
+  Scratch s;
+  const std::string rig = s.Path("rig.json");
+  {
+    std::ofstream(rig) << ReadText(std::string(MYOFACE_SOURCE_DIR) + "/models/default/rig.json");
+  }
+  const std::string before = ReadText(rig);
+  ASSERT_FALSE(before.empty());
+  ASSERT_EQ(::mkdir(s.Path("waters").c_str(), 0755), 0);
+  const std::string dat = s.Path("waters") + "/muscle.dat";
+  { std::ofstream(dat) << "unchanged\n"; }
+  const std::vector<std::vector<std::string>> runs = {
+      {"compile", rig, "-o", rig},
+      {"compile-landmarks", rig, "-o", rig},
+      {"render", "--rig", rig, "-o", rig},
+      {"export-gltf", "--rig", rig, "-o", rig},
+      {"deform", "--rig", rig, "--expression", "happiness", "-o", rig},
+      {"import-waters", s.Path("waters"), "-o", dat}};
+  for (const auto& args : runs) {
+    const Outcome o = RunCli(s, args);
+    EXPECT_EQ(o.status, 2) << args[0] << ": " << o.err;
+    EXPECT_TRUE(Has(o.err, "input") || Has(o.err, "same file")) << args[0] << ": " << o.err;
+    EXPECT_EQ(ReadText(rig), before) << args[0] << " touched its input";
+  }
+  EXPECT_EQ(ReadText(dat), "unchanged\n");
+}
+
 // A disk that fills during a run: rows were cut mid-line, the next write appended to the
 // half row, only one output's failure was logged, the FAP header claimed every frame,
 // and the status was 0. Now each file keeps whole rows (its header count fixed to what

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "output_paths.h"
 #include "command.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/rigc/rig_json.h"
@@ -19,6 +20,8 @@ struct Options {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("myoface compile", {{"rig", o.input}}, {{"--output", o.output}}))
+    return cli::kExitUsage;
   RigSource source;
   Status st = rigc::LoadRigJson(o.input, &source);
   std::vector<uint8_t> blob;

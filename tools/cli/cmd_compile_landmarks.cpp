@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "output_paths.h"
 #include "command.h"
 #include "myoface/platform/input/shape_model_compiler.h"
 
@@ -19,6 +20,8 @@ struct Options {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("myoface compile-landmarks", {{"model", o.input}}, {{"--output", o.output}}))
+    return cli::kExitUsage;
   platform::ShapeModelCompileOptions copt;
   copt.leaf_bits = o.leaf_bits;
   std::vector<uint8_t> bytes;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "output_paths.h"
 #include "command.h"
 #include "contraction_args.h"
 #include "myoface/rigc/obj_mesh.h"
@@ -37,6 +38,8 @@ void List(const myoface::Rig& rig, const std::string& origin) {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("myoface deform", {{"--rig", o.rig}}, {{"--output", o.output}}))
+    return cli::kExitUsage;
   rigc::LoadedRig loaded;
   Status st = cli::LoadCommandRig(o.rig, &loaded);
   if (!st.ok()) {

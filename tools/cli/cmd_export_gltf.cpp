@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "output_paths.h"
 #include "command.h"
 #include "myoface/render/gltf_export.h"
 #include "rig_loading.h"
@@ -18,6 +19,8 @@ struct Options {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("export-gltf", {{"--rig", o.rig}}, {{"--output", o.output}}))
+    return cli::kExitUsage;
   rigc::LoadedRig loaded;
   Status st = cli::LoadCommandRig(o.rig, &loaded);
   if (!st.ok()) {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "output_paths.h"
 #include "command.h"
 #include "myoface/rigc/rig_json.h"
 #include "myoface/rigc/waters_import.h"
@@ -17,6 +18,12 @@ struct Options {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("myoface import-waters",
+                          {{"faceline.dat", o.dir + "/faceline.dat"}, {"index.dat", o.dir + "/index.dat"},
+                           {"muscle.dat", o.dir + "/muscle.dat"},
+                           {"expression-macros.dat", o.dir + "/expression-macros.dat"}},
+                          {{"--output", o.output}, {"--obj", o.obj}}))
+    return cli::kExitUsage;
   RigSource rig;
   Status st = rigc::ImportWaters(o.dir, &rig);
   if (!st.ok()) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "output_paths.h"
 #include "command.h"
 #include "contraction_args.h"
 #include "myoface/render/rig_render.h"
@@ -37,6 +38,8 @@ std::vector<std::string> SplitCommas(const std::string& s) {
 
 int Run(const Options& o) {
   using namespace myoface;
+  if (!cli::OutputPathsOk("render", {{"--rig", o.rig}}, {{"--output", o.output}}))
+    return cli::kExitUsage;
   rigc::LoadedRig loaded;
   Status st = cli::LoadCommandRig(o.rig, &loaded);
   if (!st.ok()) {

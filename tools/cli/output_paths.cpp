@@ -1,5 +1,7 @@
 #include "output_paths.h"
 
+#include <cstdio>
+
 #include <climits>
 #include <cstdlib>
 
@@ -46,6 +48,13 @@ Status CheckOutputPaths(const std::vector<NamedPath>& inputs,
     }
   }
   return Status::Ok();
+}
+
+bool OutputPathsOk(const char* command, const std::vector<NamedPath>& inputs,
+                   const std::vector<NamedPath>& outputs) {
+  const Status st = CheckOutputPaths(inputs, outputs);
+  if (!st.ok()) std::fprintf(stderr, "%s: %s\n", command, st.message());
+  return st.ok();
 }
 
 }  // namespace myoface::cli

@@ -20,4 +20,9 @@ using NamedPath = std::pair<const char*, std::string>;
 Status CheckOutputPaths(const std::vector<NamedPath>& inputs,
                         const std::vector<NamedPath>& outputs);
 
+/// CheckOutputPaths, with a failure printed as "<command>: <message>" on stderr; false =
+/// the command must stop before it opens anything (exit status 2).
+bool OutputPathsOk(const char* command, const std::vector<NamedPath>& inputs,
+                   const std::vector<NamedPath>& outputs);
+
 }  // namespace myoface::cli
