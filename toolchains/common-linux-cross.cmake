@@ -36,6 +36,12 @@ else()
   set(CMAKE_IGNORE_PATH /usr/lib/x86_64-linux-gnu /usr/lib/x86_64-linux-gnu/cmake
       /lib/x86_64-linux-gnu)
   set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/${MYOFACE_TRIPLE}/pkgconfig:/usr/share/pkgconfig")
+  # The target's libwebsockets-dev, unpacked aside by tools/install-cross-deps.sh
+  # (Debian 12's package cannot be installed for two architectures at once).
+  set(_myoface_cross_stage "/usr/local/lib/myoface-cross/${MYOFACE_TRIPLE}/pkgconfig")
+  if(EXISTS "${_myoface_cross_stage}")
+    set(ENV{PKG_CONFIG_LIBDIR} "${_myoface_cross_stage}:$ENV{PKG_CONFIG_LIBDIR}")
+  endif()
   # QEMU's -L prefix decides which dynamic loader runs the target program, and that
   # loader must come from the same glibc build as the libc.so.6 it then loads: ld.so and
   # libc share the private struct _rtld_global. The multiarch directories hold the

@@ -64,7 +64,6 @@ stage_configure() {
   if [ -x "$host_rigc" ]; then rigc_args=(-DMYOFACE_HOST_RIGC="$host_rigc"); fi
   cmake -S "$src" -B "$BUILD_DIR" -G Ninja --toolchain "$src/$toolchain" \
     -DCMAKE_BUILD_TYPE=Release -DMYOFACE_WERROR=ON -DMYOFACE_BUILD_BENCHMARKS=OFF \
-    -DMYOFACE_WITH_HTTP=OFF \
     -DCMAKE_INSTALL_PREFIX=/usr \
     ${MYOFACE_SYSROOT:+-DMYOFACE_SYSROOT="$MYOFACE_SYSROOT"} \
     "${rigc_args[@]}" "${arch_args[@]}" "${extra[@]}"

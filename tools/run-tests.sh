@@ -132,7 +132,7 @@ stage_fuzz() {
 stage_aarch64() {
   tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
   # Only what runs or ships is built (install does not depend on "all" for the .deb test).
-  local dirs=(common runtime solver platform tools rig run sinks soak fuzz packaging)
+  local dirs=(common runtime solver platform tools rig run sinks http soak fuzz packaging)
   local targets=(tools/all)
   for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
   cmake --build build-aarch64 -j"$JOBS" --target "${targets[@]}"

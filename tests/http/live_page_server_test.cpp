@@ -124,7 +124,7 @@ TEST_F(LivePageServerTest, ServesThePageWithItsTokenAndNothingElse) {
 
   const std::string page = Get(port, "/" + Token());
   EXPECT_EQ(page.rfind("HTTP/1.1 200", 0), 0u) << page.substr(0, 200);
-  EXPECT_NE(page.find("<title>myoface live</title>"), std::string::npos);
+  EXPECT_NE(page.find("<title>myoface live</title>"), std::string::npos) << page.size() << " bytes: " << page.substr(0, 600);
   EXPECT_NE(page.find("content-security-policy"), std::string::npos);
 
   EXPECT_EQ(Get(port, "/").rfind("HTTP/1.1 403", 0), 0u);
