@@ -70,6 +70,8 @@ Status FapWriter::Open(const char* path, const FapConfig& config, LogFn log, voi
   // On disk at once: a run killed at any moment leaves a file that starts with a header
   // (count 0 until Close() writes the real one over it).
   file_.Flush();
+  // A second stop signal's emergency flush writes the count too (the header is 1 unit).
+  if (file_.seekable()) file_.SetCountField(header_count_offset_, 10, 1);
   return Status::Ok();
 }
 

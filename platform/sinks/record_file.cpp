@@ -3,16 +3,92 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 
 namespace myoface::sinks {
+namespace {
+
+// The open record files, for EmergencyFlushAll() (a signal handler): fixed, lock-free.
+constexpr int kMaxOpenRecordFiles = 32;
+std::atomic<RecordFile*> g_open[kMaxOpenRecordFiles];
+
+// Marks a file busy for the scope (EmergencyFlushAll() leaves it alone meanwhile);
+// nests (Append flushes), so the outermost scope clears it.
+struct BusyScope {
+  explicit BusyScope(volatile std::sig_atomic_t* b) : busy(b), was(*b) { *busy = 1; }
+  ~BusyScope() { *busy = was; }
+  volatile std::sig_atomic_t* busy;
+  std::sig_atomic_t was;
+};
+
+// Async-signal-safe "%-<width>llu" into out[width].
+void FormatCount(uint64_t v, int width, char* out) {
+  char digits[24];
+  int n = 0;
+  do {
+    digits[n++] = static_cast<char>('0' + v % 10);
+    v /= 10;
+  } while (v != 0 && n < 24);
+  int k = 0;
+  while (n > 0 && k < width) out[k++] = digits[--n];
+  while (k < width) out[k++] = ' ';
+}
+
+}  // namespace
 
 RecordFile::~RecordFile() {
   if (fd_ >= 0) {
     Flush();
+    Unregister();
     ::close(fd_);
+  }
+}
+
+void RecordFile::Register() {
+  for (auto& slot : g_open) {
+    RecordFile* expected = nullptr;
+    if (slot.compare_exchange_strong(expected, this)) return;
+  }
+  // More open record files than the table holds: this one is not emergency-flushed.
+}
+
+void RecordFile::Unregister() {
+  for (auto& slot : g_open) {
+    RecordFile* expected = this;
+    if (slot.compare_exchange_strong(expected, nullptr)) return;
+  }
+}
+
+void RecordFile::SetCountField(std::size_t offset, int width, uint64_t uncounted) {
+  count_offset_ = offset;
+  count_width_ = width < 0 ? 0 : (width > 20 ? 20 : width);
+  count_uncounted_ = uncounted;
+}
+
+void RecordFile::EmergencyFlush() {
+  if (busy_ || fd_ < 0 || stopped_) return;
+  std::size_t off = 0;
+  while (off < used_) {
+    const ssize_t n = ::write(fd_, buffer_ + off, used_ - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;  // a full disk now: what is on disk stays as it is
+    off += static_cast<std::size_t>(n);
+  }
+  const uint64_t units = units_written_ + units_buffered_;
+  if (count_width_ > 0 && units >= count_uncounted_) {
+    char field[20];
+    FormatCount(units - count_uncounted_, count_width_, field);
+    (void)::pwrite(fd_, field, static_cast<std::size_t>(count_width_), static_cast<off_t>(count_offset_));
+  }
+}
+
+void RecordFile::EmergencyFlushAll() {
+  for (auto& slot : g_open) {
+    RecordFile* f = slot.load();
+    if (f != nullptr) f->EmergencyFlush();
   }
 }
 
@@ -45,6 +121,7 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
   }
   std::snprintf(path_, sizeof path_, "%s", path);
   fd_ = fd;
+  Register();
   return Status::Ok();
 }
 
@@ -54,6 +131,7 @@ Status RecordFile::OpenStandardOutput(const char* what, LogFn log, void* log_ctx
   if (fd < 0) return Status::Error(StatusCode::kIoError, "%s: standard output: %s", what_, std::strerror(errno));
   std::snprintf(path_, sizeof path_, "stdout");
   fd_ = fd;
+  Register();
   return Status::Ok();
 }
 
@@ -76,6 +154,7 @@ void RecordFile::Fail(int err, std::size_t dropped) {
 
 bool RecordFile::Flush() {
   if (fd_ < 0 || used_ == 0) return !stopped_;
+  BusyScope busy(&busy_);
   bool ok = WriteUnits(buffer_, used_, units_buffered_);
   used_ = 0;
   units_buffered_ = 0;
@@ -122,6 +201,7 @@ bool RecordFile::WriteUnits(const char* data, std::size_t size, uint64_t units) 
 
 void RecordFile::Append(const char* data, std::size_t size) {
   if (fd_ < 0) return;
+  BusyScope busy(&busy_);
   if (stopped_) {
     stats_.bytes_dropped += size;
     return;
@@ -139,6 +219,7 @@ void RecordFile::Append(const char* data, std::size_t size) {
 bool RecordFile::WriteAt(std::size_t offset, const char* data, std::size_t size) {
   if (fd_ < 0) return false;
   Flush();
+  BusyScope busy(&busy_);
   if (offset + size > stats_.bytes_written) return false;  // never past the whole units
   ssize_t n = ::pwrite(fd_, data, size, static_cast<off_t>(offset));
   if (n < 0 || static_cast<std::size_t>(n) != size) {
@@ -151,6 +232,7 @@ bool RecordFile::WriteAt(std::size_t offset, const char* data, std::size_t size)
 Status RecordFile::Close() {
   if (fd_ < 0) return Status::Ok();
   Flush();
+  Unregister();  // before the descriptor goes: a handler must never write to a reused one
   if (::fsync(fd_) != 0 && errno != EINVAL && errno != EROFS) {
     ++stats_.write_errors;
     stats_.last_errno = errno;

@@ -632,6 +632,40 @@ TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
   EXPECT_EQ(o.status, 143) << "SIGUSR1 must not end the run: " << o.err;
 }
 
+// A second stop signal ends the run at once, but first writes what the files had buffered
+// (a best-effort flush from the handler, async-signal-safe): the frames handled so far are
+// on disk, whole, and the FAP header counts them. Without it, the files held their
+// headers only (the few frames of a short run never leave the 32 KiB buffers).
+TEST(CliRobustness, ASecondSignalWritesTheBuffersBeforeItExits) {
+#if defined(MYOFACE_TEST_EMULATED)
+  GTEST_SKIP() << "under an emulator the signal-handler probe sees the emulator's handlers";
+#endif
+  Scratch s;
+  const std::string csv = NeutralCsv(s, 3000);
+  const std::string record = s.Path("r.csv"), fap = s.Path("r.fap");
+  SpawnOptions opt;
+  opt.signal_when_err_has = "frame 3";  // the status line: frames are under way
+  opt.signal = SIGTERM;
+  opt.signal_after_s = 0.5;
+  // 50 ms after the first (two at once would merge into one pending signal), while the
+  // loop still waits out the 200 ms pace of a 5 fps input and has not acted on the first.
+  opt.signal2 = SIGTERM;
+  opt.signal2_after_s = 0.55;
+  opt.timeout_s = 60;
+  const Outcome o = RunCli(s, {"run", "--landmarks", csv, "--fps", "5", "--realtime",
+                               "--status-every", "0.05", "--record", record, "--fap", fap},
+                           opt);
+  EXPECT_EQ(o.status, 143) << o.err;
+  EXPECT_FALSE(o.signalled);
+  EXPECT_TRUE(Has(o.err, "second signal")) << o.err;
+  std::size_t rows = 0, frames = 0;
+  ExpectWholeCsv(record, &rows);
+  ExpectWholeFap(fap, &frames);
+  EXPECT_GT(rows, 0u) << "the buffered rows were written";
+  EXPECT_GT(frames, 0u) << "the buffered FAP frames were written";
+  EXPECT_LT(frames, 3000u);
+}
+
 // `run --landmarks` renumbered rows 0..N-1 at 1/30 s: a 33 000 s gap became 33 ms. The
 // file's frame numbers are the clock now: the record's frame and time columns follow them.
 TEST(CliRobustness, LandmarkFilesKeepTheirFrameNumbersAndTiming) {

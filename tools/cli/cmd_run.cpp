@@ -18,6 +18,7 @@
 #include "myoface/platform/input/camera_source.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/sinks/protocol.h"
+#include "myoface/platform/sinks/record_file.h"
 #include "myoface/platform/sinks/retarget.h"
 #include "rig_loading.h"
 #include "run_loop.h"
@@ -85,6 +86,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   using namespace myoface::cli;
   // First of all: a signal from here on ends the run cleanly with 128 + signal.
   myoface::run::InstallRunSignals(&g_stop);
+  myoface::run::SetEmergencyFlush(&myoface::sinks::RecordFile::EmergencyFlushAll);
   int stopped_status = 0;
   RunOptions& o = a.opts;
   // The config file is read first into a fresh options struct; then every option given on

@@ -10,14 +10,17 @@ namespace myoface::run {
 namespace {
 
 volatile std::sig_atomic_t* g_stop = nullptr;
+void (*g_emergency_flush)() = nullptr;
 
 extern "C" void OnStopSignal(int sig) {
   if (g_stop == nullptr) return;
   if (*g_stop != 0) {
     // The second stop signal: the run is stuck somewhere the first could not reach.
-    static const char kMessage[] = "myoface: second signal, exiting now\n";
+    static const char kMessage[] =
+        "myoface: second signal: writing what the files have buffered, exiting now\n";
     const ssize_t ignored = ::write(STDERR_FILENO, kMessage, sizeof kMessage - 1);
     (void)ignored;
+    if (g_emergency_flush != nullptr) g_emergency_flush();
     ::_exit(ExitStatusForSignal(sig));
   }
   *g_stop = sig;
@@ -40,6 +43,8 @@ void InstallRunSignals(volatile std::sig_atomic_t* stop) {
   sa.sa_handler = SIG_IGN;
   for (int sig : {SIGUSR1, SIGUSR2, SIGPIPE}) sigaction(sig, &sa, nullptr);
 }
+
+void SetEmergencyFlush(void (*flush)()) { g_emergency_flush = flush; }
 
 void WakeThread(pthread_t thread) { pthread_kill(thread, kWakeSignal); }
 

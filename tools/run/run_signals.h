@@ -4,8 +4,10 @@
 //   SIGINT, SIGTERM, SIGHUP, SIGALRM  stop: the frame in hand is finished, outputs are
 //                                     flushed and closed whole, exit 128 + signal
 //                                     (130, 143, 129, 142).
-//   a second one of those             exit 128 + signal at once (_exit from the handler:
-//                                     for a run stuck where the first cannot reach it).
+//   a second one of those             a best-effort flush of the record files' buffers
+//                                     (SetEmergencyFlush), then exit 128 + signal at
+//                                     once (_exit from the handler: for a run stuck
+//                                     where the first cannot reach it).
 //   SIGUSR1, SIGUSR2                  ignored (their default action would kill the run
 //                                     and lose the files' buffers).
 //   SIGPIPE                           ignored (a --record FIFO whose reader left fails
@@ -21,6 +23,11 @@ namespace myoface::run {
 
 /// Installs the handlers above; `stop` becomes the signal number of the first one.
 void InstallRunSignals(volatile std::sig_atomic_t* stop);
+
+/// What the second stop signal runs before it exits: a best-effort flush of the outputs'
+/// buffers. Must be async-signal-safe (sinks::RecordFile::EmergencyFlushAll is). Null =
+/// nothing.
+void SetEmergencyFlush(void (*flush)());
 
 /// The exit status for a run stopped by signal `sig` (128 + sig).
 inline int ExitStatusForSignal(int sig) { return 128 + sig; }

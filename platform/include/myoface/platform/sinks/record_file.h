@@ -9,6 +9,7 @@
 // freed disk spliced half rows), and Close() returns the error so the run's status says
 // data was lost. The run itself goes on.
 #include <cstddef>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 
@@ -57,6 +58,18 @@ class RecordFile {
   /// Flushes and closes; returns an error Status if any write ever failed.
   Status Close();
 
+  /// A header field that counts the file's units, kept right by EmergencyFlushAll(): at
+  /// `offset`, `width` characters, the units written minus `uncounted` (e.g. the header
+  /// itself), left-aligned and space-padded (printf "%-<width>llu"). width 0 = none.
+  void SetCountField(std::size_t offset, int width, uint64_t uncounted);
+
+  /// For a process about to _exit on a second stop signal: writes every open record
+  /// file's buffered whole units with write(2), then its count field with pwrite(2).
+  /// Async-signal-safe: no locks, no allocation, no stdio. A file that the interrupted
+  /// code was writing at that moment is left as it is (its bytes on disk are whole units;
+  /// writing its buffer too could repeat or split them).
+  static void EmergencyFlushAll();
+
   bool is_open() const { return fd_ >= 0; }
   /// False for a pipe or terminal (standard output, usually): WriteAt cannot work there.
   bool seekable() const;
@@ -84,6 +97,14 @@ class RecordFile {
   uint64_t units_written_ = 0;
   uint64_t units_buffered_ = 0;
   uint32_t unit_ends_[kMaxBufferedUnits] = {};  // end offset of each buffered unit
+  // Set while a member writes or changes the buffer: EmergencyFlushAll() skips the file.
+  volatile std::sig_atomic_t busy_ = 0;
+  std::size_t count_offset_ = 0;
+  int count_width_ = 0;
+  uint64_t count_uncounted_ = 0;
+  void Register();    // into the table EmergencyFlushAll() walks
+  void Unregister();
+  void EmergencyFlush();
   RecordStats stats_;
   std::size_t used_ = 0;
   char buffer_[kBufferBytes];
