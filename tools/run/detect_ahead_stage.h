@@ -1,5 +1,5 @@
 #pragma once
-// DetectAheadStage: the third stage of the pipelined run loop (`--threads 2..4` on a file
+// DetectAheadStage: the third stage of the pipelined run loop (`--threads 2` on a file
 // input). A full HOG detection costs 10-15 tracked frames (docs/performance.md), and the
 // tracker schedules one every `redetect_every` frames, so the frame it will fall on is
 // known in advance. This stage has its own reader of the same file and its own HOG

@@ -1,5 +1,5 @@
 #pragma once
-// The state shared by the two stages of the pipelined run loop (`--threads 2..4`):
+// The state shared by the two stages of the pipelined run loop (`--threads 2`):
 //   capture thread:  source Next + landmark detection/tracking  -> ring slot
 //   calling thread:  solver + deformation + sinks               <- ring slot
 // A slot holds everything the second stage needs of one frame: the landmarks, the

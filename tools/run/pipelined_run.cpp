@@ -1,4 +1,4 @@
-// The pipelined run loop (`--threads 2..4`): capture + landmarks on a second thread, solve
+// The pipelined run loop (`--threads 2`): capture + landmarks on a second thread, solve
 // + deform + sinks on the calling thread, connected by an SpscRing of preallocated slots
 // (pipelined_frame.h). Policies when the emit stage is slower than the capture stage:
 //   - file sources (images, Y4M, landmark files, injected test sources): back-pressure.
