@@ -1,4 +1,5 @@
 #include "myoface/runtime/muscle_kernels.h"
+#include "myoface/runtime/rig_source.h"
 
 #include <cmath>
 

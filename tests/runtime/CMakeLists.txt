@@ -14,14 +14,43 @@ myoface_add_test(test_runtime_binding rig_solver_binding_test.cpp LIBS myoface_t
 # myoface library, so no usage requirement can add Eigen's or anyone else's directory.
 file(GLOB_RECURSE MYOFACE_RUNTIME_HEADERS CONFIGURE_DEPENDS
      RELATIVE ${PROJECT_SOURCE_DIR}/runtime/include ${PROJECT_SOURCE_DIR}/runtime/include/*.h)
+# The board part: every runtime header but the host-only ones (the rig's source form, its
+# validation and compiler, whole-file reads) must also do without <string> and <vector>
+# (libstdc++'s guard macros), so nothing the board compiles pulls them in.
+set(MYOFACE_HOST_ONLY_HEADERS myoface/runtime/rig_source.h myoface/runtime/rig_validate.h
+    myoface/runtime/rig_compiler.h myoface/runtime/whole_file.h)
 set(_lean_sources)
 foreach(h IN LISTS MYOFACE_RUNTIME_HEADERS)
+  string(MAKE_C_IDENTIFIER "${h}" _id)
+  set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_lean/${_id}.cpp)
+  set(_board_check "")
+  if(NOT h IN_LIST MYOFACE_HOST_ONLY_HEADERS)
+    set(_board_check "#if defined(_GLIBCXX_STRING) || defined(_GLIBCXX_VECTOR)
+#error \"${h} is a board header but included <string> or <vector>\"
+#endif
+")
+  endif()
+  file(CONFIGURE OUTPUT ${_tu} CONTENT "// Generated: ${h} alone, standard library only.
+#include \"${h}\"
+#if defined(EIGEN_WORLD_VERSION)
+#error \"${h} included Eigen\"
+#endif
+${_board_check}")
+  list(APPEND _lean_sources ${_tu})
+endforeach()
+# The solver's public headers are board headers too.
+file(GLOB_RECURSE MYOFACE_SOLVER_HEADERS CONFIGURE_DEPENDS
+     RELATIVE ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/solver/include/*.h)
+foreach(h IN LISTS MYOFACE_SOLVER_HEADERS)
   string(MAKE_C_IDENTIFIER "${h}" _id)
   set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_lean/${_id}.cpp)
   file(CONFIGURE OUTPUT ${_tu} CONTENT "// Generated: ${h} alone, standard library only.
 #include \"${h}\"
 #if defined(EIGEN_WORLD_VERSION)
 #error \"${h} included Eigen\"
+#endif
+#if defined(_GLIBCXX_STRING) || defined(_GLIBCXX_VECTOR)
+#error \"${h} is a board header but included <string> or <vector>\"
 #endif
 ")
   list(APPEND _lean_sources ${_tu})

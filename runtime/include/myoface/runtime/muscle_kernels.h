@@ -6,7 +6,7 @@
 // every frame, as the original Parke–Waters program did.
 #include <cstdint>
 
-#include "myoface/runtime/rig_source.h"
+#include "myoface/runtime/muscle_kind.h"
 
 namespace myoface {
 
@@ -29,9 +29,6 @@ struct MuscleParams {
   float axis[3] = {0, 0, 0};        ///< Rotation axis (any length > 0; normalised on use).
   float degrees_per_unit = 0;       ///< Rotation angle per unit contraction.
 };
-
-/// Copies the geometric fields of a source muscle into MuscleParams.
-MuscleParams MuscleParamsFrom(const MuscleSource& m);
 
 /// Waters linear muscle, seed eq. (1)-(2), with the pi/2 and 1/Rs of the published model.
 void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]);

@@ -8,7 +8,7 @@
 
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/muscle_kernels.h"
-#include "myoface/runtime/rig_source.h"
+#include "myoface/runtime/muscle_kind.h"
 #include "myoface/core/limits.h"
 #include "myoface/core/status.h"
 
