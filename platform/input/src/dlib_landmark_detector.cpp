@@ -273,6 +273,7 @@ struct DlibLandmarkDetector::Impl {
   bool search_for_track = false; // the search in flight was asked by track `search_track`
   uint32_t search_track = 0;
   float search_x[kPoints] = {}, search_y[kPoints] = {};  // landmarks of the searched frame
+  FaceBox search_box;  // the track's box on the searched frame (what its detection must match)
   std::vector<float> search_features;  // their normalised appearance (sized at Init())
   bool search_have_features = false;
   int frames_since_search = 0;
@@ -346,8 +347,11 @@ struct DlibLandmarkDetector::Impl {
     return compact_predictor.Init(model, compact_arena.get());
   }
 
-  FaceBox TrackedBox() const {
-    const ShapeFrame f = FrameOf(prev_x, prev_y, kPoints);
+  FaceBox TrackedBox() const { return BoxOf(prev_x, prev_y); }
+
+  // The box the track implies for landmarks x, y (the box's relation to them, box_*).
+  FaceBox BoxOf(const float* x, const float* y) const {
+    const ShapeFrame f = FrameOf(x, y, kPoints);
     FaceBox b;
     b.width = box_w * f.scale;
     b.height = box_h * f.scale;
@@ -458,6 +462,7 @@ struct DlibLandmarkDetector::Impl {
       // The last prediction was of this frame (tracked or restarted): its appearance.
       std::copy(out.x_px, out.x_px + kPoints, search_x);
       std::copy(out.y_px, out.y_px + kPoints, search_y);
+      search_box = BoxOf(search_x, search_y);
       search_have_features = !options.use_dlib_shape_predictor && !search_features.empty() &&
                              Normalise(LastFeatures(), search_features.size(),
                                        search_features.data());
@@ -494,7 +499,10 @@ struct DlibLandmarkDetector::Impl {
       if (!s.found) {
         ++stats.search_misses;
       } else if (tracking && search_for_track && search_track == track_id &&
-                 Iou(TrackedBox(), s.box) >= options.agree_iou) {
+                 Iou(search_box, s.box) >= options.agree_iou) {
+        // Compared with the track's box on the frame that was searched, not on this one:
+        // a search takes frames (many on a slow board), and a face that moved meanwhile
+        // made every detection "disagree" and restart the track from an old box.
         ++stats.refreshed;
         Refresh(s);
       } else {
