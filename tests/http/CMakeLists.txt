@@ -1,6 +1,6 @@
 # The live page (platform/http): the server over real loopback sockets, and the whole page
 # in Debian's headless Chromium against a real `myoface run --http`.
-if(NOT MYOFACE_WITH_HTTP)
+if(NOT MYOFACE_WITH_HTTP OR NOT TARGET myoface_platform_http)
   return()
 endif()
 myoface_add_test(test_live_page_server live_page_server_test.cpp
