@@ -32,7 +32,7 @@ cpack -G DEB --config "$build/CPackConfig.cmake" -B "$scratch" >"$scratch/cpack.
   cat "$scratch/cpack.log"; echo "FAIL: cpack"; exit 1; }
 find_deb() {  # find_deb PACKAGE -> its .deb path, or nothing
   local f
-  for f in "$scratch/$1"_*.deb; do [ -f "$f" ] && echo "$f"; done
+  for f in "$scratch/$1"_*.deb; do if [ -f "$f" ]; then echo "$f"; fi; done
 }
 dev=$(find_deb myoface-dev)
 prog=$(find_deb myoface)
