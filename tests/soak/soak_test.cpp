@@ -316,8 +316,17 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   EXPECT_EQ(udp[3].frames(), total_frames);
   ASSERT_GT(rss_after_warmup, 0);
   // Page-granular RSS may move by a few pages (stack, kernel socket buffers are not RSS).
-  EXPECT_LE(rss_end - rss_after_warmup, 16) << "RSS grew from " << rss_after_warmup << " to "
-                                            << rss_end << " pages";
+  // Under AddressSanitizer the process's RSS also holds the sanitizer's own metadata and
+  // shadow, which move by a few tens of pages over a run (seen: +19 pages over 5 000
+  // frames, +34 over 60 000, with no allocation of ours: the native run asserts that
+  // and a flat RSS), so the bound there is wider.
+#if defined(__SANITIZE_ADDRESS__)
+  constexpr long kRssSlackPages = 64;
+#else
+  constexpr long kRssSlackPages = 16;
+#endif
+  EXPECT_LE(rss_end - rss_after_warmup, kRssSlackPages)
+      << "RSS grew from " << rss_after_warmup << " to " << rss_end << " pages";
   std::printf("soak: %llu frames, received myoface %llu / vmc %llu / osf %llu datagrams, "
               "closed port refused %llu, RSS %ld -> %ld pages\n",
               static_cast<unsigned long long>(total_frames), static_cast<unsigned long long>(received[0]),
