@@ -1,5 +1,7 @@
 #include "myoface/runtime/rig_loader.h"
 
+#include "myoface/runtime/muscle_kernels.h"
+
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -109,15 +111,10 @@ Status CheckMuscleRecord(const RigMuscle& m, uint32_t i, const Layout& l) {
   float pf[kParamFloats];
   std::memcpy(pf, reinterpret_cast<const unsigned char*>(&p) + sizeof(MuscleKind), sizeof pf);
   if (!FiniteN(pf, kParamFloats)) return Corrupt("section muscles: muscle %u \"%s\": non-finite parameter", i, m.name);
-  if (!Finite(m.range_lo) || !Finite(m.range_hi) || !(m.range_lo < m.range_hi))
-    return Corrupt("section muscles: muscle %u \"%s\": range [%g, %g]", i, m.name, m.range_lo, m.range_hi);
   if (m.mirror < -1 || m.mirror >= static_cast<int32_t>(nm))
     return Corrupt("section muscles: muscle %u \"%s\": mirror index %d out of range", i, m.name, m.mirror);
   if (m.num_aus > static_cast<uint32_t>(kMaxAusPerMuscle))
     return Corrupt("section muscles: muscle %u \"%s\": %u action units (limit %d)", i, m.name, m.num_aus, kMaxAusPerMuscle);
-  if (static_cast<uint32_t>(m.group_mode) > static_cast<uint32_t>(GroupMode::kExclude))
-    return Corrupt("section muscles: muscle %u \"%s\": group mode %u unknown", i, m.name,
-                   static_cast<uint32_t>(m.group_mode));
   if (!InRange(m.group_begin, m.group_count, l.sections[myo::kGroupWeights - 1].count))
     return Corrupt("section muscles: muscle %u \"%s\": group list [%u, +%u) outside group_weights (%u)", i, m.name,
                    m.group_begin, m.group_count, l.sections[myo::kGroupWeights - 1].count);
@@ -126,24 +123,12 @@ Status CheckMuscleRecord(const RigMuscle& m, uint32_t i, const Layout& l) {
   if (!InRange(m.table_begin, m.table_count, l.sections[tid - 1].count))
     return Corrupt("section muscles: muscle %u \"%s\": table [%u, +%u) outside %s (%u)", i, m.name, m.table_begin,
                    m.table_count, myo::kSectionNames[tid], l.sections[tid - 1].count);
-  // The kernels divide by these; the compiler never writes values that make them zero.
-  if (rot && !(p.axis[0] * p.axis[0] + p.axis[1] * p.axis[1] + p.axis[2] * p.axis[2] > 0.0f))
-    return Corrupt("section muscles: muscle %u \"%s\": zero rotation axis", i, m.name);
-  if ((p.kind == MuscleKind::kLinear || p.kind == MuscleKind::kGeoface) && !(p.fall_end > p.fall_start))
-    return Corrupt("section muscles: muscle %u \"%s\": fall_end %g <= fall_start %g", i, m.name, p.fall_end,
-                   p.fall_start);
-  if (p.kind == MuscleKind::kLinear || p.kind == MuscleKind::kGeoface || p.kind == MuscleKind::kRadial) {
-    const float d[3] = {p.insertion[0] - p.attachment[0], p.insertion[1] - p.attachment[1],
-                        p.insertion[2] - p.attachment[2]};
-    if (!(d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 0.0f))
-      return Corrupt("section muscles: muscle %u \"%s\": zero length (attachment == insertion)", i, m.name);
-  }
-  if (p.kind == MuscleKind::kRadial && !(p.radius > 0.0f))
-    return Corrupt("section muscles: muscle %u \"%s\": radius %g <= 0", i, m.name, p.radius);
-  if (p.kind == MuscleKind::kSphincter && !(p.semi_a > 0.0f && p.semi_b > 0.0f))
-    return Corrupt("section muscles: muscle %u \"%s\": semi-axes %g, %g", i, m.name, p.semi_a, p.semi_b);
-  if (p.kind == MuscleKind::kGeoface && !(p.zone_deg > 0.0f && p.zone_deg < 90.0f))
-    return Corrupt("section muscles: muscle %u \"%s\": geoface zone %g outside (0, 90)", i, m.name, p.zone_deg);
+  // Kind, range and geometry: the validator's own check (muscle_kernels.h), so the
+  // kernels never divide by zero and a rig is refused here exactly when compiling it
+  // would have been.
+  const Status geometry = CheckMuscleParams(p, m.range_lo, m.range_hi, m.group_mode, m.group_count > 0);
+  if (!geometry.ok())
+    return Corrupt("section muscles: muscle %u \"%s\": %s", i, m.name, geometry.message());
   return Status::Ok();
 }
 

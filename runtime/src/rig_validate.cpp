@@ -7,6 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "myoface/runtime/muscle_kernels.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/core/limits.h"
 
@@ -15,7 +16,6 @@ namespace myoface {
 namespace {
 
 bool Finite3(const Vec3f& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-float Norm(const Vec3f& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
 Status Bad(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 Status Bad(const char* fmt, ...) {
@@ -36,19 +36,14 @@ Status CheckName(const std::string& name, const char* what, size_t index) {
   return Status::Ok();
 }
 
-Status CheckVec(const Vec3f& v, const char* muscle, const char* field) {
-  if (!Finite3(v))
-    return Bad("muscle \"%s\": %s = (%g, %g, %g) is not finite", muscle, field, v[0], v[1], v[2]);
-  return Status::Ok();
-}
-
 Status CheckMuscle(const MuscleSource& m, const std::unordered_map<std::string, size_t>& groups,
                    const std::unordered_map<std::string, size_t>& muscles) {
   const char* n = m.name.c_str();
-  if (static_cast<uint32_t>(m.kind) > static_cast<uint32_t>(MuscleKind::kRotation))
-    return Bad("muscle \"%s\": kind = %u is not a known kind", n, static_cast<unsigned>(m.kind));
-  if (!std::isfinite(m.range_lo) || !std::isfinite(m.range_hi) || !(m.range_lo < m.range_hi))
-    return Bad("muscle \"%s\": range = [%g, %g] must be finite with lo < hi", n, m.range_lo, m.range_hi);
+  // Kind, range and geometry: the one check the .myo loader makes too (muscle_kernels.h).
+  const Status geometry = CheckMuscleParams(MuscleParamsFrom(m), m.range_lo, m.range_hi,
+                                            m.group_mode, !m.group.empty());
+  if (!geometry.ok()) return Bad("muscle \"%s\": %s", n, geometry.message());
+  // What only the source form has: action units, names of the twin and of the group.
   if (m.action_units.size() > static_cast<size_t>(kMaxAusPerMuscle))
     return Bad("muscle \"%s\": %zu action units, the limit is %d", n, m.action_units.size(),
                kMaxAusPerMuscle);
@@ -64,71 +59,10 @@ Status CheckMuscle(const MuscleSource& m, const std::unordered_map<std::string, 
       return Bad("muscle \"%s\": mirror_of = \"%s\" names no muscle", n, m.mirror_of.c_str());
     if (m.mirror_of == m.name) return Bad("muscle \"%s\": mirror_of names the muscle itself", n);
   }
-  if (static_cast<uint32_t>(m.group_mode) > static_cast<uint32_t>(GroupMode::kExclude))
-    return Bad("muscle \"%s\": group_mode = %u is not a known mode", n, static_cast<unsigned>(m.group_mode));
   if (!m.group.empty() && groups.find(m.group) == groups.end())
     return Bad("muscle \"%s\": group = \"%s\" names no vertex group", n, m.group.c_str());
   if (m.group.empty() && m.group_mode != GroupMode::kNone)
     return Bad("muscle \"%s\": group_mode is set but group is empty", n);
-
-  switch (m.kind) {
-    case MuscleKind::kLinear:
-    case MuscleKind::kGeoface:
-    case MuscleKind::kRadial: {
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.attachment, n, "attachment"));
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.insertion, n, "insertion"));
-      const Vec3f d{m.insertion[0] - m.attachment[0], m.insertion[1] - m.attachment[1],
-                    m.insertion[2] - m.attachment[2]};
-      if (!(Norm(d) > 0.0f))
-        return Bad("muscle \"%s\": zero length (attachment == insertion = (%g, %g, %g))", n,
-                   m.attachment[0], m.attachment[1], m.attachment[2]);
-      if (m.kind == MuscleKind::kRadial) {
-        if (!std::isfinite(m.radius) || !(m.radius > 0.0f))
-          return Bad("muscle \"%s\": radius = %g must be finite and > 0", n, m.radius);
-        break;
-      }
-      // geoface divides by cos(Omega), so its zone must stay below 90 degrees.
-      const float zone_max = m.kind == MuscleKind::kGeoface ? 90.0f : 180.0f;
-      if (!std::isfinite(m.zone_deg) || !(m.zone_deg > 0.0f) ||
-          (m.kind == MuscleKind::kGeoface ? !(m.zone_deg < zone_max) : !(m.zone_deg <= zone_max)))
-        return Bad("muscle \"%s\": zone_deg = %g must lie in (0, %g%c", n, m.zone_deg, zone_max,
-                   m.kind == MuscleKind::kGeoface ? ')' : ']');
-      if (!std::isfinite(m.fall_start) || m.fall_start < 0.0f)
-        return Bad("muscle \"%s\": fall_start = %g must be finite and >= 0", n, m.fall_start);
-      if (!std::isfinite(m.fall_end) || !(m.fall_end > m.fall_start))
-        return Bad("muscle \"%s\": fall_end = %g must be finite and > fall_start = %g", n, m.fall_end,
-                   m.fall_start);
-      break;
-    }
-    case MuscleKind::kSphincter: {
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.center, n, "center"));
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis_x, n, "axis_x"));
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.normal, n, "normal"));
-      const float nn = Norm(m.normal);
-      if (!(nn > 0.0f)) return Bad("muscle \"%s\": normal = (0, 0, 0)", n);
-      const float an = (m.axis_x[0] * m.normal[0] + m.axis_x[1] * m.normal[1] + m.axis_x[2] * m.normal[2]) / nn;
-      const Vec3f u{m.axis_x[0] - an * m.normal[0] / nn, m.axis_x[1] - an * m.normal[1] / nn,
-                    m.axis_x[2] - an * m.normal[2] / nn};
-      if (!(Norm(u) > 1e-6f * (Norm(m.axis_x) + 1e-30f)) || !(Norm(m.axis_x) > 0.0f))
-        return Bad("muscle \"%s\": axis_x = (%g, %g, %g) is zero or parallel to the normal", n,
-                   m.axis_x[0], m.axis_x[1], m.axis_x[2]);
-      if (!std::isfinite(m.semi_a) || !std::isfinite(m.semi_b) || !(m.semi_a > 0.0f) || !(m.semi_b > 0.0f))
-        return Bad("muscle \"%s\": semi_axes = [%g, %g] must be finite and > 0", n, m.semi_a, m.semi_b);
-      break;
-    }
-    case MuscleKind::kRotation: {
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.pivot, n, "pivot"));
-      MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis, n, "axis"));
-      if (!(Norm(m.axis) > 0.0f)) return Bad("muscle \"%s\": axis = (0, 0, 0)", n);
-      if (!std::isfinite(m.degrees_per_unit) || m.degrees_per_unit == 0.0f)
-        return Bad("muscle \"%s\": degrees_per_unit = %g must be finite and non-zero", n,
-                   m.degrees_per_unit);
-      if (m.group.empty()) return Bad("muscle \"%s\": a rotation needs a group (its vertex weights)", n);
-      if (m.group_mode == GroupMode::kExclude)
-        return Bad("muscle \"%s\": a rotation's group must have group_mode weight, not exclude", n);
-      break;
-    }
-  }
   return Status::Ok();
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -327,6 +328,41 @@ TEST(RigFormat, ErrorsNameTheSectionAndValue) {
     EXPECT_EQ(st.code(), StatusCode::kCorrupt);
     EXPECT_NE(std::string(st.message()).find("zero length"), std::string::npos) << st.message();
     EXPECT_NE(std::string(st.message()).find("lin"), std::string::npos) << st.message();
+  }
+  // The loader makes the source validator's own check (CheckMuscleParams): faults that
+  // compiling refuses are refused in a blob too, named the same way. (The loader used to
+  // accept a linear zone over 180 degrees and a rotation of 0 degrees per unit.)
+  {
+    RigSource src = SmallRig();
+    src.muscles[0].zone_deg = 200;  // linear: must lie in (0, 180]
+    std::vector<uint8_t> unused;
+    const Status compiled = CompileRig(src, &unused);
+    EXPECT_NE(std::string(compiled.message()).find("zone_deg"), std::string::npos) << compiled.message();
+    std::vector<uint8_t> b = blob;
+    const uint32_t m0 = SectionAt(b, 3).offset;
+    const float zone = 200.0f;
+    std::memcpy(&b[m0 + 48 + 4 + 24], &zone, 4);  // name, kind, attachment, insertion, zone_deg
+    FixCrc(&b);
+    const Status st = load(b);
+    EXPECT_EQ(st.code(), StatusCode::kCorrupt);
+    EXPECT_NE(std::string(st.message()).find("zone_deg = 200"), std::string::npos) << st.message();
+  }
+  {
+    RigSource src = SmallRig();
+    src.muscles[1].degrees_per_unit = 0;  // a rotation that turns nothing
+    std::vector<uint8_t> unused;
+    const Status compiled = CompileRig(src, &unused);
+    EXPECT_NE(std::string(compiled.message()).find("degrees_per_unit"), std::string::npos)
+        << compiled.message();
+    std::vector<uint8_t> b = blob;
+    const uint32_t m1 = SectionAt(b, 3).offset + static_cast<uint32_t>(sizeof(RigMuscle));
+    const float zero = 0.0f;
+    std::memcpy(&b[m1 + 48 + offsetof(MuscleParams, degrees_per_unit)], &zero, 4);
+    FixCrc(&b);
+    const Status st = load(b);
+    EXPECT_EQ(st.code(), StatusCode::kCorrupt);
+    EXPECT_NE(std::string(st.message()).find("degrees_per_unit"), std::string::npos) << st.message();
+    EXPECT_NE(std::string(st.message()).find("rot"), std::string::npos) << st.message();
   }
   {  // wrong version is reported as such
     std::vector<uint8_t> b = blob;

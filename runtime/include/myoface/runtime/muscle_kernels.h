@@ -6,6 +6,7 @@
 // every frame, as the original Parke–Waters program did.
 #include <cstdint>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/muscle_kind.h"
 
 namespace myoface {
@@ -29,6 +30,15 @@ struct MuscleParams {
   float axis[3] = {0, 0, 0};        ///< Rotation axis (any length > 0; normalised on use).
   float degrees_per_unit = 0;       ///< Rotation angle per unit contraction.
 };
+
+/// The one check of a muscle's kind, range and geometry: the source validator
+/// (ValidateRigSource, before compiling) and the .myo loader (LoadRig, before a board uses
+/// the tables) both call it, so a rig the compiler accepts is one the loader accepts and
+/// the kernels below never divide by zero. `has_group`: the muscle has a vertex group.
+/// kInvalidArgument with a message that names the field ("zone_deg = 90 must lie in (0,
+/// 90)"); the caller prefixes which muscle it is.
+Status CheckMuscleParams(const MuscleParams& p, float range_lo, float range_hi, GroupMode group_mode,
+                         bool has_group);
 
 /// Waters linear muscle, seed eq. (1)-(2), with the pi/2 and 1/Rs of the published model.
 void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]);
