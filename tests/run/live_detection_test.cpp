@@ -240,6 +240,13 @@ TEST_F(LiveDetection, Y4mThroughStandardInputAtItsOwnPace) {
   // the first background search does, so there is nothing to assert about detections.
   GTEST_SKIP() << "under an emulator the first background search outlasts the clip";
 #endif
+#if defined(__SANITIZE_ADDRESS__)
+  // The same under ASan to a lesser degree: the tracker and the searches run several
+  // times slower against a writer that keeps 30 fps, and whether a frame or two go by
+  // without a face depends on that timing (seen: 0, 1 or 2 gaps run to run). Natively
+  // the test asserts no gap at all.
+  GTEST_SKIP() << "under AddressSanitizer the run's timing against a 30 fps writer is not the product's";
+#endif
   rigc::LoadedRig rig;
   ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());
   int fds[2];
