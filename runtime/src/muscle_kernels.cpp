@@ -2,8 +2,6 @@
 #include "myoface/runtime/rig_source.h"
 
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 
 namespace myoface {
 namespace {
@@ -39,18 +37,8 @@ namespace {
 bool Finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 float Norm3(const float v[3]) { return std::sqrt(Dot(v, v)); }
 
-Status Bad(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-Status Bad(const char* fmt, ...) {
-  char buf[Status::kMaxMessage];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return Status::Error(StatusCode::kInvalidArgument, "%s", buf);
-}
-
 Status CheckVec(const float v[3], const char* field) {
-  if (!Finite3(v)) return Bad("%s = (%g, %g, %g) is not finite", field, v[0], v[1], v[2]);
+  if (!Finite3(v)) return Status::Error(StatusCode::kInvalidArgument, "%s = (%g, %g, %g) is not finite", field, v[0], v[1], v[2]);
   return Status::Ok();
 }
 
@@ -59,11 +47,11 @@ Status CheckVec(const float v[3], const char* field) {
 Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, GroupMode group_mode,
                          bool has_group) {
   if (static_cast<uint32_t>(m.kind) > static_cast<uint32_t>(MuscleKind::kRotation))
-    return Bad("kind = %u is not a known kind", static_cast<unsigned>(m.kind));
+    return Status::Error(StatusCode::kInvalidArgument, "kind = %u is not a known kind", static_cast<unsigned>(m.kind));
   if (!std::isfinite(range_lo) || !std::isfinite(range_hi) || !(range_lo < range_hi))
-    return Bad("range = [%g, %g] must be finite with lo < hi", range_lo, range_hi);
+    return Status::Error(StatusCode::kInvalidArgument, "range = [%g, %g] must be finite with lo < hi", range_lo, range_hi);
   if (static_cast<uint32_t>(group_mode) > static_cast<uint32_t>(GroupMode::kExclude))
-    return Bad("group_mode = %u is not a known mode", static_cast<unsigned>(group_mode));
+    return Status::Error(StatusCode::kInvalidArgument, "group_mode = %u is not a known mode", static_cast<unsigned>(group_mode));
   switch (m.kind) {
     case MuscleKind::kLinear:
     case MuscleKind::kGeoface:
@@ -73,11 +61,11 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       float d[3];
       Sub(m.insertion, m.attachment, d);
       if (!(Norm3(d) > 0.0f))
-        return Bad("zero length (attachment == insertion = (%g, %g, %g))", m.attachment[0],
+        return Status::Error(StatusCode::kInvalidArgument, "zero length (attachment == insertion = (%g, %g, %g))", m.attachment[0],
                    m.attachment[1], m.attachment[2]);
       if (m.kind == MuscleKind::kRadial) {
         if (!std::isfinite(m.radius) || !(m.radius > 0.0f))
-          return Bad("radius = %g must be finite and > 0", m.radius);
+          return Status::Error(StatusCode::kInvalidArgument, "radius = %g must be finite and > 0", m.radius);
         break;
       }
       // geoface divides by cos(Omega), so its zone must stay below 90 degrees.
@@ -85,11 +73,11 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       const float zone_max = geoface ? 90.0f : 180.0f;
       if (!std::isfinite(m.zone_deg) || !(m.zone_deg > 0.0f) ||
           (geoface ? !(m.zone_deg < zone_max) : !(m.zone_deg <= zone_max)))
-        return Bad("zone_deg = %g must lie in (0, %g%c", m.zone_deg, zone_max, geoface ? ')' : ']');
+        return Status::Error(StatusCode::kInvalidArgument, "zone_deg = %g must lie in (0, %g%c", m.zone_deg, zone_max, geoface ? ')' : ']');
       if (!std::isfinite(m.fall_start) || m.fall_start < 0.0f)
-        return Bad("fall_start = %g must be finite and >= 0", m.fall_start);
+        return Status::Error(StatusCode::kInvalidArgument, "fall_start = %g must be finite and >= 0", m.fall_start);
       if (!std::isfinite(m.fall_end) || !(m.fall_end > m.fall_start))
-        return Bad("fall_end = %g must be finite and > fall_start = %g", m.fall_end, m.fall_start);
+        return Status::Error(StatusCode::kInvalidArgument, "fall_end = %g must be finite and > fall_start = %g", m.fall_end, m.fall_start);
       break;
     }
     case MuscleKind::kSphincter: {
@@ -97,26 +85,26 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis_x, "axis_x"));
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.normal, "normal"));
       const float nn = Norm3(m.normal);
-      if (!(nn > 0.0f)) return Bad("normal = (0, 0, 0)");
+      if (!(nn > 0.0f)) return Status::Error(StatusCode::kInvalidArgument, "normal = (0, 0, 0)");
       const float an = Dot(m.axis_x, m.normal) / nn;
       const float u[3] = {m.axis_x[0] - an * m.normal[0] / nn, m.axis_x[1] - an * m.normal[1] / nn,
                           m.axis_x[2] - an * m.normal[2] / nn};
       if (!(Norm3(u) > 1e-6f * (Norm3(m.axis_x) + 1e-30f)) || !(Norm3(m.axis_x) > 0.0f))
-        return Bad("axis_x = (%g, %g, %g) is zero or parallel to the normal", m.axis_x[0], m.axis_x[1],
+        return Status::Error(StatusCode::kInvalidArgument, "axis_x = (%g, %g, %g) is zero or parallel to the normal", m.axis_x[0], m.axis_x[1],
                    m.axis_x[2]);
       if (!std::isfinite(m.semi_a) || !std::isfinite(m.semi_b) || !(m.semi_a > 0.0f) || !(m.semi_b > 0.0f))
-        return Bad("semi_axes = [%g, %g] must be finite and > 0", m.semi_a, m.semi_b);
+        return Status::Error(StatusCode::kInvalidArgument, "semi_axes = [%g, %g] must be finite and > 0", m.semi_a, m.semi_b);
       break;
     }
     case MuscleKind::kRotation: {
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.pivot, "pivot"));
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis, "axis"));
-      if (!(Norm3(m.axis) > 0.0f)) return Bad("axis = (0, 0, 0)");
+      if (!(Norm3(m.axis) > 0.0f)) return Status::Error(StatusCode::kInvalidArgument, "axis = (0, 0, 0)");
       if (!std::isfinite(m.degrees_per_unit) || m.degrees_per_unit == 0.0f)
-        return Bad("degrees_per_unit = %g must be finite and non-zero", m.degrees_per_unit);
-      if (!has_group) return Bad("a rotation needs a group (its vertex weights)");
+        return Status::Error(StatusCode::kInvalidArgument, "degrees_per_unit = %g must be finite and non-zero", m.degrees_per_unit);
+      if (!has_group) return Status::Error(StatusCode::kInvalidArgument, "a rotation needs a group (its vertex weights)");
       if (group_mode == GroupMode::kExclude)
-        return Bad("a rotation's group must have group_mode weight, not exclude");
+        return Status::Error(StatusCode::kInvalidArgument, "a rotation's group must have group_mode weight, not exclude");
       break;
     }
   }
