@@ -116,12 +116,7 @@ Status CsvRecordWriter::Write(const FaceState& s, const float* arkit) {
 
 Status CsvRecordWriter::Close() { return file_.Close(); }
 
-Status CsvRecordWriter::Flush() {
-  // The failure itself was logged by the file when it happened and is in stats().
-  if (!file_.Flush())
-    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", name());
-  return Status::Ok();
-}
+Status CsvRecordWriter::Flush() { return FlushRecord(&file_, name()); }
 
 Status CsvRecordWriter::Consume(const StreamFrame& frame) {
   if (frame.state == nullptr)
@@ -129,12 +124,7 @@ Status CsvRecordWriter::Consume(const StreamFrame& frame) {
   return Write(*frame.state, frame.receiver != nullptr ? frame.receiver->arkit : nullptr);
 }
 
-SinkCounters CsvRecordWriter::counters() const {
-  SinkCounters c;
-  c.frames = c.units = rows_;
-  c.errors = file_.stats().write_errors;
-  return c;
-}
+SinkCounters CsvRecordWriter::counters() const { return RecordCounters(rows_, file_.stats()); }
 
 void CsvRecordWriter::PrintSummary(std::FILE* out) const {
   PrintRecordSummary(out, name(), rows_, file_.stats());

@@ -159,12 +159,7 @@ Status FapWriter::Close() {
   return file_.Close();
 }
 
-Status FapWriter::Flush() {
-  // The failure itself was logged by the file when it happened and is in stats().
-  if (!file_.Flush())
-    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", name());
-  return Status::Ok();
-}
+Status FapWriter::Flush() { return FlushRecord(&file_, name()); }
 
 Status FapWriter::Consume(const StreamFrame& frame) {
   if (frame.state == nullptr)
@@ -173,12 +168,7 @@ Status FapWriter::Consume(const StreamFrame& frame) {
   return Status::Ok();
 }
 
-SinkCounters FapWriter::counters() const {
-  SinkCounters c;
-  c.frames = c.units = frames_;
-  c.errors = file_.stats().write_errors;
-  return c;
-}
+SinkCounters FapWriter::counters() const { return RecordCounters(frames_, file_.stats()); }
 
 void FapWriter::PrintSummary(std::FILE* out) const {
   PrintRecordSummary(out, name(), frames_, file_.stats());

@@ -45,12 +45,7 @@ void LandmarkCsvWriter::Write(const Landmarks& lm) {
 
 Status LandmarkCsvWriter::Close() { return file_.Close(); }
 
-Status LandmarkCsvWriter::Flush() {
-  // The failure itself was logged by the file when it happened and is in stats().
-  if (!file_.Flush())
-    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", name());
-  return Status::Ok();
-}
+Status LandmarkCsvWriter::Flush() { return FlushRecord(&file_, name()); }
 
 Status LandmarkCsvWriter::Consume(const StreamFrame& frame) {
   if (frame.landmarks == nullptr)
@@ -59,12 +54,7 @@ Status LandmarkCsvWriter::Consume(const StreamFrame& frame) {
   return Status::Ok();
 }
 
-SinkCounters LandmarkCsvWriter::counters() const {
-  SinkCounters c;
-  c.frames = c.units = rows_;
-  c.errors = file_.stats().write_errors;
-  return c;
-}
+SinkCounters LandmarkCsvWriter::counters() const { return RecordCounters(rows_, file_.stats()); }
 
 void LandmarkCsvWriter::PrintSummary(std::FILE* out) const {
   PrintRecordSummary(out, name(), rows_, file_.stats());

@@ -250,6 +250,19 @@ Status RecordFile::Close() {
   return Status::Ok();
 }
 
+Status FlushRecord(RecordFile* file, const char* what) {
+  if (!file->Flush())
+    return Status::Error(StatusCode::kIoError, "%s: the file stopped after a failed write", what);
+  return Status::Ok();
+}
+
+SinkCounters RecordCounters(uint64_t units, const RecordStats& stats) {
+  SinkCounters c;
+  c.frames = c.units = units;
+  c.errors = stats.write_errors;
+  return c;
+}
+
 void PrintRecordSummary(std::FILE* out, const char* what, uint64_t rows, const RecordStats& stats) {
   std::fprintf(out, "%s: %llu rows, %llu bytes, %llu write errors\n", what,
                static_cast<unsigned long long>(rows),

@@ -15,6 +15,7 @@
 
 #include "myoface/platform/sinks/send_stats.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/frame_sink.h"
 
 namespace myoface::sinks {
 
@@ -109,6 +110,13 @@ class RecordFile {
   std::size_t used_ = 0;
   char buffer_[kBufferBytes];
 };
+
+/// The FrameSink side every record writer shares (Flush, counters), one copy for all.
+/// Flush: kIoError naming `what` once the file stopped after a failed write (that failure
+/// was logged when it happened).
+Status FlushRecord(RecordFile* file, const char* what);
+/// `units` frames delivered (a row or FAP frame each), the file's write errors lost.
+SinkCounters RecordCounters(uint64_t units, const RecordStats& stats);
 
 /// The end-of-run summary line of a record file: "<what>: N rows, B bytes, E write errors".
 void PrintRecordSummary(std::FILE* out, const char* what, uint64_t rows, const RecordStats& stats);
