@@ -56,18 +56,8 @@ V4 Load(const float* f) {  // four floats, 16-byte aligned
 }  // namespace
 
 std::size_t Deformer::ArenaBytes(const Rig& rig) {
-  // Each array: its bytes rounded up, plus its alignment as worst-case padding.
-  const auto array = [](std::size_t count, std::size_t size, std::size_t align) {
-    return Arena::AlignUp(count * size, 16) + align;
-  };
-  const RotationSizes r = CountRotations(rig);
-  const std::size_t kept =
-      array(rig.num_vertices(), sizeof(float), alignof(float)) +
-      array(r.entries, sizeof(RotationEntry), alignof(RotationEntry)) + array(r.runs, sizeof(float), alignof(float)) +
-      array(static_cast<std::size_t>(rig.num_muscles()), sizeof(RotationPlan), alignof(RotationPlan)) +
-      array(std::size_t{3} * r.most_runs, sizeof(Float4), alignof(Float4));
-  // Init's sort buffer for the rotation weights, given back at the end of Init.
-  return kept + array(r.most_entries, sizeof(float), alignof(float));
+  // Init itself, against measuring arenas: the figure is what Init allocates, by construction.
+  return Arena::MeasureWorstCase([&rig](Arena* arena) { return Deformer().Init(rig, arena); });
 }
 
 Status Deformer::Init(const Rig& rig, Arena* arena) {
@@ -81,6 +71,10 @@ Status Deformer::Init(const Rig& rig, Arena* arena) {
   if (!st.ok()) {
     rig_ = nullptr;
     arena->RewindTo(mark);  // leave the arena as it was
+  } else if (arena->measuring()) {
+    // Sized; the allocations stay counted (as a real Init's stay placed), so whatever is
+    // measured next in the same arena starts where this deformer ends. Nothing is bound.
+    rig_ = nullptr;
   }
   return st;
 }
@@ -92,10 +86,15 @@ Status Deformer::BuildRotationPlan(Arena* arena) {
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(z.runs, &rotation_distinct_));
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<RotationPlan>(static_cast<std::size_t>(nm), &rotation_plan_));
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<Float4>(std::size_t{3} * z.most_runs, &rotation_columns_));
-  // Sort scratch, given back to the arena at the end (ArenaBytes counts it: the peak).
+  // Sort scratch, given back to the arena at the end (ArenaBytes measures the peak, so it
+  // counts it).
   const std::size_t mark = arena->used();
   float* sorted = nullptr;
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(z.most_entries, &sorted));
+  if (arena->measuring()) {  // every allocation is made; the pointers are null
+    arena->RewindTo(mark);
+    return Status::Ok();
+  }
   uint32_t entry = 0, distinct = 0;
   for (int i = 0; i < nm; ++i) {
     uint32_t n = 0;

@@ -114,18 +114,8 @@ void CountEntries(const Rig& rig, std::size_t* linear, std::size_t* rotations) {
 }  // namespace
 
 std::size_t RigSolverBinding::ArenaBytes(const Rig& rig) {
-  const std::size_t L = static_cast<std::size_t>(rig.num_feature_points());
-  const std::size_t M = static_cast<std::size_t>(rig.num_muscles());
-  const std::size_t R = static_cast<std::size_t>(CountRotations(rig));
-  int aus[kMaxActionUnits];
-  const std::size_t A = static_cast<std::size_t>(CollectAus(rig, aus, kMaxActionUnits));
-  std::size_t NL = 0, NR = 0;
-  CountEntries(rig, &NL, &NR);
-  const std::size_t ints = L + A + R + 2 * (L + 1) + NL + NR;
-  const std::size_t floats = L + 3 * L + 2 * M + A * M + 3 * NL + R * L + R * 3;
-  // All 15 arrays hold 4-byte elements: only the first can need padding (up to 3 bytes);
-  // the slack below is generous on purpose.
-  return ints * sizeof(int) + floats * sizeof(float) + 14 * 4;
+  // Init itself, against measuring arenas: the figure is what Init allocates, by construction.
+  return Arena::MeasureWorstCase([&rig](Arena* arena) { return RigSolverBinding().Init(rig, arena); });
 }
 
 Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindingOptions& options) {
@@ -171,6 +161,7 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
     arena->RewindTo(mark);
     return st;
   }
+  if (arena->measuring()) return Status::Ok();  // sized; the arrays are null, nothing to fill
 
   const float* x0 = rig.neutral_xyz();
   for (int k = 0; k < L; ++k) {

@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (st.ok()) {
     if (rig == nullptr) std::abort();
     TouchRig(*rig);
-    std::vector<unsigned char> scratch_buffer(myoface::Deformer::ArenaBytes(*rig) + 64);
+    std::vector<unsigned char> scratch_buffer(myoface::Deformer::ArenaBytes(*rig));
     myoface::Arena scratch(scratch_buffer.data(), scratch_buffer.size());
     myoface::Deformer deformer;
     if (deformer.Init(*rig, &scratch).ok()) {

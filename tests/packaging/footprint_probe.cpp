@@ -94,9 +94,10 @@ int main() {
     st = myoface::LoadRig(blob, blob_size, rt.rig_arena.get(), &rt.rig);
     if (!st.ok()) return Fail("load default rig", st);
 
-    // The same sizing as tools/run/run_loop.cpp.
+    // Both components in one arena: the sum of their measured sizes is exact and enough
+    // wherever the buffer starts (Arena::MeasureWorstCase), so no slack is added.
     work_arena_bytes = myoface::RigSolverBinding::ArenaBytes(*rt.rig) +
-                       myoface::Deformer::ArenaBytes(*rt.rig) + 256;
+                       myoface::Deformer::ArenaBytes(*rt.rig);
     rt.work_bytes.assign(work_arena_bytes, 0);
     rt.work_arena = std::make_unique<myoface::Arena>(rt.work_bytes.data(), rt.work_bytes.size());
     st = rt.binding.Init(*rt.rig, rt.work_arena.get());

@@ -83,7 +83,7 @@ class DefaultRig : public ::testing::Test {
     return PoseC(c);
   }
   static std::vector<float> PoseC(const std::vector<float>& c) {
-    std::vector<unsigned char> buf(Deformer::ArenaBytes(rig()) + 64);
+    std::vector<unsigned char> buf(Deformer::ArenaBytes(rig()));
     Arena arena(buf.data(), buf.size());
     Deformer d;
     EXPECT_TRUE(d.Init(rig(), &arena).ok());

@@ -43,7 +43,7 @@ class EyeGaze : public ::testing::Test {
     rig_buffer_.assign(rig_bytes + 64, 0);
     rig_arena_ = std::make_unique<Arena>(rig_buffer_.data(), rig_buffer_.size());
     ASSERT_TRUE(LoadRig(blob, size, rig_arena_.get(), &rig_).ok());
-    binding_buffer_.assign(RigSolverBinding::ArenaBytes(*rig_) + 256, 0);
+    binding_buffer_.assign(RigSolverBinding::ArenaBytes(*rig_), 0);
     binding_arena_ = std::make_unique<Arena>(binding_buffer_.data(), binding_buffer_.size());
     binding_ = std::make_unique<RigSolverBinding>();
     ASSERT_TRUE(binding_->Init(*rig_, binding_arena_.get()).ok());
@@ -93,7 +93,7 @@ class EyeGaze : public ::testing::Test {
     // The same view the renderer fitted, applied to the posed feature points.
     std::vector<float> xyz(static_cast<size_t>(rig_->num_vertices()) * 3);
     if (c != nullptr) {
-      std::vector<unsigned char> buffer(Deformer::ArenaBytes(*rig_) + 64);
+      std::vector<unsigned char> buffer(Deformer::ArenaBytes(*rig_));
       Arena arena(buffer.data(), buffer.size());
       Deformer deformer;
       ASSERT_TRUE(deformer.Init(*rig_, &arena).ok());

@@ -163,7 +163,7 @@ TEST_F(GltfExport, NamesRangesAndLinearTargetsAtTheFarBound) {
 }
 
 TEST_F(GltfExport, RotationTargetsStayWithinATenthOfAMillimetre) {
-  std::vector<unsigned char> buffer(Deformer::ArenaBytes(rig()) + 64);
+  std::vector<unsigned char> buffer(Deformer::ArenaBytes(rig()));
   Arena arena(buffer.data(), buffer.size());
   Deformer deformer;
   ASSERT_TRUE(deformer.Init(rig(), &arena).ok());

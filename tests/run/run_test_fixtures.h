@@ -38,7 +38,7 @@ inline Status LoadDefaultRig(rigc::LoadedRig* out) {
 /// y = cy - s*Y (image rows grow downwards, model y grows upwards).
 inline Landmarks ProjectRig(const Rig& rig, const std::vector<float>& c, float scale_px,
                             float cx, float cy) {
-  std::vector<uint8_t> buf(RigSolverBinding::ArenaBytes(rig) + 64);
+  std::vector<uint8_t> buf(RigSolverBinding::ArenaBytes(rig));
   Arena arena(buf.data(), buf.size());
   RigSolverBinding binding;
   Landmarks lm;

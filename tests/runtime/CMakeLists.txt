@@ -1,5 +1,6 @@
 # Runtime core tests: kernels vs formulas, validation, .myo round trip and corruption,
-# deformation (rotation exactness, zero allocation), solver binding Jacobian, header-lean.
+# deformation (rotation exactness, zero allocation), solver binding Jacobian, the arena and
+# measured arena sizes, header-lean.
 add_library(myoface_test_rigs STATIC test_rigs.cpp)
 target_link_libraries(myoface_test_rigs PUBLIC myoface_runtime GTest::gtest PRIVATE myoface_warnings)
 
@@ -8,6 +9,13 @@ myoface_add_test(test_runtime_validate rig_validate_test.cpp LIBS myoface_test_r
 myoface_add_test(test_runtime_format rig_format_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
 myoface_add_test(test_runtime_deformer deformer_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
 myoface_add_test(test_runtime_binding rig_solver_binding_test.cpp LIBS myoface_test_rigs myoface_test_alloc LABELS unit)
+myoface_add_test(test_runtime_arena arena_test.cpp LIBS myoface_runtime LABELS unit)
+# Measured arena sizes are exact, for the test rigs and (when built) the default rig.
+myoface_add_test(test_runtime_arena_bytes arena_bytes_test.cpp LIBS myoface_test_rigs LABELS unit)
+if(TARGET myoface_default_rig)
+  target_link_libraries(test_runtime_arena_bytes PRIVATE myoface_default_rig)
+  target_compile_definitions(test_runtime_arena_bytes PRIVATE MYOFACE_TEST_DEFAULT_RIG=1)
+endif()
 
 # Header-lean: one generated TU per public runtime header (so each must be self-contained),
 # compiled by a target that sees only runtime/, solver/ and core/include: it links no

@@ -45,7 +45,7 @@ class ReceiverScene {
       const int i = rig.feature_point(k).ibug;
       if (i >= 0 && i < 68) ibug_[i] = static_cast<int>(rig.feature_point(k).vertex);
     }
-    arena_bytes_.resize(Deformer::ArenaBytes(rig) + 64);
+    arena_bytes_.resize(Deformer::ArenaBytes(rig));
     arena_ = std::make_unique<Arena>(arena_bytes_.data(), arena_bytes_.size());
     return deformer_.Init(rig, arena_.get()).ok();
   }

@@ -121,7 +121,7 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   Status st = LoadRig(blob, blob_size, p->rig_arena.get(), &p->rig);
   ASSERT_TRUE(st.ok()) << st.message();
   const Rig& rig = *p->rig;
-  p->scratch_buffer.resize(RigSolverBinding::ArenaBytes(rig) + Deformer::ArenaBytes(rig) + 256);
+  p->scratch_buffer.resize(RigSolverBinding::ArenaBytes(rig) + Deformer::ArenaBytes(rig));
   p->scratch = std::make_unique<Arena>(p->scratch_buffer.data(), p->scratch_buffer.size());
   st = p->binding.Init(rig, p->scratch.get());
   ASSERT_TRUE(st.ok()) << st.message();

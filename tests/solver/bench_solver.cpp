@@ -117,7 +117,7 @@ struct DefaultRigModel {
     rig_buffer.assign(rig_bytes + 64, 0);
     rig_arena = std::make_unique<Arena>(rig_buffer.data(), rig_buffer.size());
     if (!LoadRig(blob, size, rig_arena.get(), &rig).ok()) return false;
-    binding_buffer.assign(RigSolverBinding::ArenaBytes(*rig) + 256, 0);
+    binding_buffer.assign(RigSolverBinding::ArenaBytes(*rig), 0);
     binding_arena = std::make_unique<Arena>(binding_buffer.data(), binding_buffer.size());
     return binding.Init(*rig, binding_arena.get()).ok();
   }

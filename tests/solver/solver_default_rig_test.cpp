@@ -37,7 +37,7 @@ class DefaultRigAccuracy : public ::testing::Test {
     rig_arena_ = std::make_unique<Arena>(rig_buffer_.data(), rig_buffer_.size());
     const Status st = LoadRig(blob, size, rig_arena_.get(), &rig_);
     ASSERT_TRUE(st.ok()) << st.message();
-    binding_buffer_.assign(RigSolverBinding::ArenaBytes(*rig_) + 256, 0);
+    binding_buffer_.assign(RigSolverBinding::ArenaBytes(*rig_), 0);
     binding_arena_ = std::make_unique<Arena>(binding_buffer_.data(), binding_buffer_.size());
     binding_ = std::make_unique<RigSolverBinding>();
     const Status sb = binding_->Init(*rig_, binding_arena_.get());

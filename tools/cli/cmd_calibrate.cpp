@@ -113,7 +113,7 @@ int Execute(const CalibrateArgs& a) {
     std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
     return kExitUsage;
   }
-  std::vector<uint8_t> arena_bytes(myoface::RigSolverBinding::ArenaBytes(*rig.rig()) + 64);
+  std::vector<uint8_t> arena_bytes(myoface::RigSolverBinding::ArenaBytes(*rig.rig()));
   myoface::Arena arena(arena_bytes.data(), arena_bytes.size());
   myoface::RigSolverBinding binding;
   myoface::ContractionSolver solver;

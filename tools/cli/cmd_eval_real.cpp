@@ -192,7 +192,7 @@ class Evaluator {
   Status Init(const Options& o) {
     MYOFACE_RETURN_IF_ERROR(myoface::cli::LoadCommandRig(o.rig, &loaded_));
     const myoface::Rig& rig = *loaded_.rig();
-    arena_bytes_.resize(myoface::RigSolverBinding::ArenaBytes(rig) + 256);
+    arena_bytes_.resize(myoface::RigSolverBinding::ArenaBytes(rig));
     arena_ = std::make_unique<myoface::Arena>(arena_bytes_.data(), arena_bytes_.size());
     MYOFACE_RETURN_IF_ERROR(binding_.Init(rig, arena_.get()));
     config_.smoothing.enabled = false;  // every photo on its own

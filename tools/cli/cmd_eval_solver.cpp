@@ -66,7 +66,7 @@ int Run(const Options& o) {
     return cli::kExitError;
   }
   const Rig& rig = *loaded.rig();
-  const size_t bytes = RigSolverBinding::ArenaBytes(rig) + 256;
+  const size_t bytes = RigSolverBinding::ArenaBytes(rig);
   std::unique_ptr<unsigned char[]> buffer(new unsigned char[bytes]);
   Arena arena(buffer.get(), bytes);
   auto binding = std::make_unique<RigSolverBinding>();

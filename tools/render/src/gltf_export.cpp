@@ -70,7 +70,7 @@ class SingleMusclePoser {
  public:
   Status Init(const Rig& rig) {
     rig_ = &rig;
-    buffer_.resize(Deformer::ArenaBytes(rig) + 64);
+    buffer_.resize(Deformer::ArenaBytes(rig));
     arena_ = std::make_unique<Arena>(buffer_.data(), buffer_.size());
     c_.assign(static_cast<size_t>(rig.num_muscles()), 0.0f);
     return deformer_.Init(rig, arena_.get());

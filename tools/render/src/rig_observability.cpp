@@ -12,7 +12,7 @@ namespace myoface::render {
 
 Status ComputeObservability(const Rig& rig, ObservabilityReport* out) {
   *out = ObservabilityReport();
-  std::vector<unsigned char> buffer(RigSolverBinding::ArenaBytes(rig) + 64);
+  std::vector<unsigned char> buffer(RigSolverBinding::ArenaBytes(rig));
   Arena arena(buffer.data(), buffer.size());
   RigSolverBinding binding;
   MYOFACE_RETURN_IF_ERROR(binding.Init(rig, &arena));

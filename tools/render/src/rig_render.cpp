@@ -48,7 +48,7 @@ Status Pose(const Rig& rig, const float* c, std::vector<float>* xyz) {
     std::copy(rig.neutral_xyz(), rig.neutral_xyz() + xyz->size(), xyz->begin());
     return Status::Ok();
   }
-  std::vector<unsigned char> buffer(Deformer::ArenaBytes(rig) + 64);
+  std::vector<unsigned char> buffer(Deformer::ArenaBytes(rig));
   Arena arena(buffer.data(), buffer.size());
   Deformer deformer;
   MYOFACE_RETURN_IF_ERROR(deformer.Init(rig, &arena));

@@ -26,12 +26,15 @@ enum class DeformMode {
 /// Deforms one rig into caller-provided vertex (and normal) buffers.
 class Deformer {
  public:
-  /// Arena bytes Init needs for `rig` (worst-case padding included): one float per vertex
-  /// and the rotation plan (each rotation's distinct weights and their matrices).
+  /// Arena bytes Init takes for `rig` at worst over the address the arena's free space
+  /// starts at (Arena::MeasureWorstCase over Init itself): one float per vertex, the
+  /// rotation plan (each rotation's distinct weights and their matrices) and Init's sort
+  /// scratch. Exact: enough wherever the arena starts, one byte fewer fails somewhere.
   static std::size_t ArenaBytes(const Rig& rig);
 
   /// Binds to `rig` (which must outlive the deformer) and places the scratch it needs in
-  /// `arena`. Fails with kOutOfMemory when the arena is too small.
+  /// `arena`. Fails with kOutOfMemory when the arena is too small. Given a measuring arena
+  /// (Arena::Measuring) it only makes its allocations and leaves the deformer unbound.
   Status Init(const Rig& rig, Arena* arena);
 
   /// Selects the mode (kTables after Init).

@@ -27,7 +27,9 @@ class RigSolverBinding {
   RigSolverBinding(const RigSolverBinding&) = delete;
   RigSolverBinding& operator=(const RigSolverBinding&) = delete;
 
-  /// Arena bytes Init needs for `rig`.
+  /// Arena bytes Init takes for `rig` at worst over the address the arena's free space
+  /// starts at (Arena::MeasureWorstCase over Init itself). Exact: enough wherever the
+  /// arena starts, one byte fewer fails somewhere.
   static std::size_t ArenaBytes(const Rig& rig);
 
   /// Builds the model: every feature point (landmark_index = its iBUG number or -1), rigid
@@ -35,7 +37,8 @@ class RigSolverBinding {
   /// the AU table (each AU driven equally by the muscles listing it), the eye-closing
   /// muscles (AU 45 or a name containing "blink"/"palpebral"; side from a _L/_R suffix,
   /// both sides without one) and the jaw (a rotation muscle with AU 26 or 27).
-  /// `rig` must outlive the binding.
+  /// `rig` must outlive the binding. Given a measuring arena (Arena::Measuring) it only
+  /// makes its allocations and leaves the binding unbound.
   Status Init(const Rig& rig, Arena* arena, const RigSolverBindingOptions& options = {});
 
   /// The model; valid after a successful Init, pointing into the arena.
