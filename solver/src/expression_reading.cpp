@@ -287,6 +287,120 @@ Status FitLogistic(const float* features, const int* labels, int n, float l2, in
 
 }  // namespace
 
+namespace {
+
+// Mean -log softmax(beta * score)[label] over the usable samples.
+double TemperatureLoss(const float* scores, const int* labels, int n, double beta) {
+  double sum = 0.0;
+  int used = 0;
+  for (int i = 0; i < n; ++i) {
+    const float* s = scores + static_cast<size_t>(i) * C;
+    if (labels[i] < 0 || labels[i] >= C || !std::isfinite(s[labels[i]])) continue;
+    double best = -INFINITY;
+    for (int c = 0; c < C; ++c) {
+      if (std::isfinite(s[c])) best = std::max(best, beta * s[c]);
+    }
+    double z = 0.0;
+    for (int c = 0; c < C; ++c) {
+      if (std::isfinite(s[c])) z += std::exp(beta * s[c] - best);
+    }
+    sum += best + std::log(z) - beta * s[labels[i]];
+    ++used;
+  }
+  return used ? sum / used : 0.0;
+}
+
+// Whether the weights softmax(beta * score) meet the floors (FitReadingTemperature): per
+// class, the median weight of its samples read right.
+bool MeetsFloors(const float* scores, const int* labels, int n, double beta, float neutral_floor,
+                 float expression_floor) {
+  std::vector<double> right[C];
+  for (int i = 0; i < n; ++i) {
+    const float* s = scores + static_cast<size_t>(i) * C;
+    int best = -1;
+    for (int c = 0; c < C; ++c) {
+      if (std::isfinite(s[c]) && (best < 0 || s[c] > s[best])) best = c;
+    }
+    if (best < 0 || best != labels[i]) continue;
+    double z = 0.0;
+    for (int c = 0; c < C; ++c) {
+      if (std::isfinite(s[c])) z += std::exp(beta * (s[c] - s[best]));
+    }
+    right[best].push_back(1.0 / z);
+  }
+  for (int c = 0; c < C; ++c) {
+    std::vector<double>& v = right[c];
+    if (v.empty()) continue;
+    std::sort(v.begin(), v.end());
+    const size_t m = v.size() / 2;
+    const double median = v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    if (median < (c == 0 ? neutral_floor : expression_floor)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status FitReadingTemperature(const float* scores, const int* labels, int num_samples,
+                             float* temperature, float neutral_floor, float expression_floor) {
+  int used = 0;
+  for (int i = 0; i < num_samples; ++i) {
+    used += labels[i] >= 0 && labels[i] < C &&
+            std::isfinite(scores[static_cast<size_t>(i) * C + labels[i]]);
+  }
+  if (used == 0) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "reading temperature: no sample with a finite labelled score");
+  }
+  // Golden-section search on beta = 1 / T (the loss is convex in beta).
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = 0.01, b = 20.0;
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = TemperatureLoss(scores, labels, num_samples, x1);
+  double f2 = TemperatureLoss(scores, labels, num_samples, x2);
+  for (int it = 0; it < 80 && b - a > 1e-6; ++it) {
+    if (f1 <= f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - g * (b - a);
+      f1 = TemperatureLoss(scores, labels, num_samples, x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + g * (b - a);
+      f2 = TemperatureLoss(scores, labels, num_samples, x2);
+    }
+  }
+  double beta = 0.5 * (a + b);
+  if (!MeetsFloors(scores, labels, num_samples, beta, neutral_floor, expression_floor)) {
+    // The smallest beta above the unconstrained one that meets the floors.
+    double lo = beta, hi = 20.0;
+    if (!MeetsFloors(scores, labels, num_samples, hi, neutral_floor, expression_floor)) {
+      lo = hi;
+    }
+    for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (MeetsFloors(scores, labels, num_samples, mid, neutral_floor, expression_floor)) {
+        hi = mid;
+      } else {
+        lo = mid;
+      }
+    }
+    beta = hi;
+  }
+  *temperature = static_cast<float>(1.0 / beta);
+  return Status::Ok();
+}
+
+void ScaleExpressionReading(float temperature, ExpressionReadingTable* table) {
+  for (int c = 0; c < C; ++c) {
+    for (int f = 0; f < D; ++f) table->weight[c][f] /= temperature;
+    table->bias[c] /= temperature;
+  }
+}
+
 Status FitExpressionReading(const float* features, const int* labels, int num_samples,
                             const ReadingFitOptions& options, ExpressionReadingTable* out) {
   std::vector<int> count;

@@ -2,6 +2,7 @@
 // known by construction: seven well-separated Gaussian clusters, and the key check.
 #include "myoface/solver/expression_reading.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -125,6 +126,100 @@ TEST(ExpressionReading, FitRejectsAMissingClassABadLabelAndBadRegularisation) {
   st = FitExpressionReading(x.data(), y.data(), static_cast<int>(y.size()), bad, table.get());
   EXPECT_FALSE(st.ok());
   EXPECT_NE(std::strstr(st.message(), "l2"), nullptr) << st.message();
+}
+
+// Labels drawn from softmax(score / T0) for random scores: the fitted temperature is T0
+// (the cross-entropy's minimiser in expectation), within the sampling error of 4000 draws.
+TEST(ExpressionReading, TemperatureRecoversTheOneTheLabelsWereDrawnWith) {
+  unsigned seed = Seed();
+  for (float t0 : {0.5f, 2.0f, 6.0f}) {
+    std::vector<float> s;
+    std::vector<int> y;
+    for (int i = 0; i < 4000; ++i) {
+      float p[kReadingClasses], sum = 0.0f;
+      for (int c = 0; c < kReadingClasses; ++c) {
+        s.push_back(12.0f * (Uniform(&seed) - 0.5f));
+        p[c] = std::exp(s.back() / t0);
+        sum += p[c];
+      }
+      float u = Uniform(&seed) * sum;
+      int label = kReadingClasses - 1;
+      for (int c = 0; c < kReadingClasses; ++c) {
+        if (u < p[c]) {
+          label = c;
+          break;
+        }
+        u -= p[c];
+      }
+      y.push_back(label);
+    }
+    float t = 0.0f;
+    ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()), &t).ok());
+    EXPECT_NEAR(t, t0, 0.1f * t0) << "drawn at " << t0;
+    // ScaleExpressionReading(t) turns a table's weights into softmax(score / t).
+    ExpressionReadingTable table;
+    for (int c = 0; c < kReadingClasses; ++c) {
+      table.bias[c] = s[c];
+      table.weight[c][0] = 0.5f * c;
+    }
+    ScaleExpressionReading(t, &table);
+    float features[kReadingFeatures] = {1.0f};
+    float score[kReadingClasses];
+    ScoreExpression(table, features, score);
+    for (int c = 0; c < kReadingClasses; ++c) EXPECT_NEAR(score[c], (s[c] + 0.5f * c) / t, 1e-4f);
+  }
+}
+
+// Median weight of the top class over the samples of class `want` read right at `t`.
+float MedianRightWeight(const std::vector<float>& s, const std::vector<int>& y, int want, float t) {
+  std::vector<float> w;
+  for (size_t i = 0; i < y.size(); ++i) {
+    const float* v = &s[i * kReadingClasses];
+    int best = 0;
+    for (int c = 1; c < kReadingClasses; ++c) {
+      if (v[c] > v[best]) best = c;
+    }
+    if (best != y[i] || y[i] != want) continue;
+    float z = 0.0f;
+    for (int c = 0; c < kReadingClasses; ++c) z += std::exp((v[c] - v[best]) / t);
+    w.push_back(1.0f / z);
+  }
+  std::sort(w.begin(), w.end());
+  return w.empty() ? 1.0f : w[w.size() / 2];
+}
+
+// Labels mostly unrelated to the scores make the unconstrained temperature large (weights
+// near 1/7); with floors the temperature is the largest meeting them: met at t, missed
+// 5 % above it.
+TEST(ExpressionReading, TemperatureWithFloorsIsTheLargestMeetingThem) {
+  unsigned seed = Seed();
+  std::vector<float> s;
+  std::vector<int> y;
+  for (int i = 0; i < 701; ++i) {
+    for (int c = 0; c < kReadingClasses; ++c) s.push_back(4.0f * Uniform(&seed));
+    y.push_back(i % kReadingClasses);
+  }
+  float free_t = 0.0f, t = 0.0f;
+  const int n = static_cast<int>(y.size());
+  ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &free_t).ok());
+  ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &t, 0.8f, 0.5f).ok());
+  EXPECT_GT(free_t, 5.0f);
+  EXPECT_LT(t, free_t);
+  bool all = true, missed = false;
+  for (int c = 0; c < kReadingClasses; ++c) {
+    const float floor = c == 0 ? 0.8f : 0.5f;
+    all = all && MedianRightWeight(s, y, c, t * 0.999f) >= floor;
+    missed = missed || MedianRightWeight(s, y, c, t * 1.05f) < floor;
+  }
+  EXPECT_TRUE(all);
+  EXPECT_TRUE(missed);
+}
+
+TEST(ExpressionReading, TemperatureNeedsASampleWithAFiniteLabelledScore) {
+  const float s[kReadingClasses] = {-INFINITY, 0, 0, 0, 0, 0, 0};
+  const int y[1] = {0};
+  float t = 0.0f;
+  EXPECT_FALSE(FitReadingTemperature(s, y, 1, &t).ok());
 }
 
 }  // namespace

@@ -70,6 +70,16 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   EXPECT_GE(single["neutral_read_neutral"].get<double>(), 0.73);
   EXPECT_GE(automatic["neutral_read_neutral"].get<double>(), 0.8);
   EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.86);
+  // The weights are the posteriors at the temperature fitted on the training people
+  // (softest meeting 0.8 / 0.5 there): neither 0/1 nor flat. Measured, calibrated, median
+  // weight over the photos read right: neutral 0.79, the expressions 0.44-1.00 (fear
+  // lowest); at temperature 1 (--no-temperature) they were 0.91-1.00.
+  const Json& right = calibrated["median_weight_read_right"];
+  EXPECT_GE(right["neutral"].get<double>(), 0.7);
+  EXPECT_LE(right["neutral"].get<double>(), 0.95);
+  for (const char* e : {"happiness", "sadness", "surprise", "anger", "disgust", "fear"}) {
+    EXPECT_GE(right[e].get<double>(), 0.4) << e;
+  }
   // With the person's neutral, anger's corrugator fires on most anger photos and the
   // levator labii superioris alaeque nasi is no longer silent on disgust.
   const Json& anger = calibrated["firing"]["anger"];

@@ -54,6 +54,9 @@ struct Options {
   float noise_cap = -1.0f;
   bool fit_intensity = false;
   bool no_identity = false;
+  bool no_temperature = false;
+  // The temperature's floors (FitReadingTemperature): the issue's intensity targets.
+  float neutral_floor = 0.8f, expression_floor = 0.5f;
   bool json = false;
   std::string features;
   std::string reading = "fitted";
@@ -167,6 +170,7 @@ struct PhotoResult {
   bool solved = false;
   int predicted = kNumClasses;    // class index, kNumClasses = other
   float label_weight = 0.0f;      // weight of the labelled expression (neutral: 1 - sum)
+  float top_weight = 0.0f;        // weight of the class read
   std::vector<float> normalised;  // per muscle, fraction of the range from rest
   std::vector<float> features;    // ContractionSolver::ExpressionFeatures
 };
@@ -177,6 +181,7 @@ struct ModeResult {
   int photos = 0, correct = 0, neutral_photos = 0, neutral_correct = 0, unsolved = 0;
   int confusion[kNumClasses][kNumClasses + 1] = {};         // [label][prediction], last = other
   std::vector<float> true_weight[kNumClasses];              // the labelled expression's weight
+  std::vector<float> right_weight[kNumClasses];             // its weight where read right
   std::vector<std::vector<float>> normalised[kNumClasses];  // per photo, per muscle
 };
 
@@ -289,6 +294,7 @@ class Evaluator {
       for (int e = 0; e < st.num_expressions; ++e) neutral_weight -= st.expression_weight[e];
       const int e = class_expression_[label];
       r.label_weight = label == 0 || e < 0 ? neutral_weight : st.expression_weight[e];
+      r.top_weight = st.top_expression < 0 ? neutral_weight : st.top_confidence;
       r.normalised.resize(M);
       for (int m = 0; m < M; ++m) r.normalised[m] = Normalised(m, st.contraction[m]);
       r.features.resize(solver_.ExpressionFeatures(nullptr, 0));
@@ -342,6 +348,7 @@ ModeResult Aggregate(const std::string& mode, const std::vector<Photo>& photos,
     r.correct += p.predicted == label;
     if (label == 0) r.neutral_correct += p.predicted == 0;
     r.true_weight[label].push_back(p.label_weight);
+    if (p.predicted == label) r.right_weight[label].push_back(p.top_weight);
     r.normalised[label].push_back(p.normalised);
   }
   return r;
@@ -376,12 +383,16 @@ void PrintMode(const Evaluator& ev, const ModeResult& r) {
               r.unsolved ? " (some photos unsolved)" : "");
   std::printf("%-10s", "label\\read");
   for (int c = 0; c < kNumClasses; ++c) std::printf(" %5.5s", kClasses[c]);
-  std::printf(" %5s %8s\n", "other", "w(label)");
+  std::printf(" %5s %8s %8s\n", "other", "w(label)", "w(right)");
   for (int c = 0; c < kNumClasses; ++c) {
     std::printf("%-10s", kClasses[c]);
     for (int p = 0; p <= kNumClasses; ++p) std::printf(" %5d", r.confusion[c][p]);
-    std::printf(" %8.2f\n", static_cast<double>(Median(r.true_weight[c])));
+    std::printf(" %8.2f %8.2f\n", static_cast<double>(Median(r.true_weight[c])),
+                static_cast<double>(Median(r.right_weight[c])));
   }
+  std::printf(
+      "w(label): median weight of the labelled expression; w(right): median weight of the "
+      "class read, over the photos read right\n");
   std::printf(
       "prototype muscles: share of the expression's photos with contraction >= %.0f %% "
       "of range, and mean %% of range\n",
@@ -408,6 +419,7 @@ Json ModeJson(const Evaluator& ev, const ModeResult& r) {
   j["unsolved"] = r.unsolved;
   Json confusion = Json::object();
   Json weight = Json::object();
+  Json right_weight = Json::object();
   Json firing = Json::object();
   for (int c = 0; c < kNumClasses; ++c) {
     Json row = Json::object();
@@ -415,6 +427,7 @@ Json ModeJson(const Evaluator& ev, const ModeResult& r) {
     row["other"] = r.confusion[c][kNumClasses];
     confusion[kClasses[c]] = row;
     weight[kClasses[c]] = Median(r.true_weight[c]);
+    right_weight[kClasses[c]] = Median(r.right_weight[c]);
     if (c == 0) continue;
     Json muscles = Json::object();
     for (const Firing& f : FiringOf(ev, r, c)) {
@@ -424,6 +437,7 @@ Json ModeJson(const Evaluator& ev, const ModeResult& r) {
   }
   j["confusion"] = confusion;
   j["median_label_weight"] = weight;
+  j["median_weight_read_right"] = right_weight;
   j["firing"] = firing;
   return j;
 }
@@ -526,12 +540,18 @@ std::vector<myoface::ReadingFitOptions> FitGrid(ReadingChoice model) {
   return grid;
 }
 
-/// What the tables and the generated file print of a fit: "lda 0.5", "logistic 0.01".
-std::string FitName(const myoface::ReadingFitOptions& o) {
-  char buf[48];
+/// What the tables and the generated file print of a fit: "lda 0.5", "logistic 0.01",
+/// with a temperature other than 1 "lda 0.5 T 2.31".
+std::string FitName(const myoface::ReadingFitOptions& o, float temperature = 1.0f) {
+  char buf[64];
   std::snprintf(buf, sizeof buf, "%s %g", myoface::ReadingModelName(o.model),
                 static_cast<double>(o.model == myoface::ReadingModel::kLda ? o.shrinkage : o.l2));
-  return buf;
+  std::string out = buf;
+  if (temperature != 1.0f) {
+    std::snprintf(buf, sizeof buf, " T %.3g", static_cast<double>(temperature));
+    out += buf;
+  }
+  return out;
 }
 
 myoface::ReadingNeutral ReadingNeutralOf(const std::string& mode) {
@@ -554,9 +574,9 @@ Status FitOn(const std::vector<Photo>& photos, const std::vector<PhotoResult>& r
   return myoface::FitExpressionReading(x.data(), y.data(), static_cast<int>(y.size()), fit, t);
 }
 
-/// The class read from `features` and the weight of class `label`.
+/// The class read from `features`, the weight of class `label` and of the class read.
 int Read(const myoface::ExpressionReadingTable& t, const std::vector<float>& features, int label,
-         float* label_weight) {
+         float* label_weight, float* top_weight = nullptr) {
   float w[myoface::kReadingClasses];
   myoface::ReadExpression(t, features.data(), w);
   int best = 0;
@@ -564,7 +584,59 @@ int Read(const myoface::ExpressionReadingTable& t, const std::vector<float>& fea
     if (w[c] > w[best]) best = c;
   }
   *label_weight = w[label];
+  if (top_weight) *top_weight = w[best];
   return best;
+}
+
+/// Each solved photo of `people` scored by a fit on the others of `people` (and the
+/// synthetic people): scores[i * 7 + c] for photo i (other photos' rows left 0), and
+/// whether each photo was scored.
+Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                  const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                  std::vector<float>* scores, std::vector<bool>* scored) {
+  scores->assign(photos.size() * myoface::kReadingClasses, 0.0f);
+  scored->assign(photos.size(), false);
+  for (const std::string& held : people) {
+    std::vector<size_t> train;
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (photos[i].synthetic || (photos[i].subject != held && people.count(photos[i].subject))) {
+        train.push_back(i);
+      }
+    }
+    myoface::ExpressionReadingTable t;
+    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, fit, &t));
+    for (size_t i = 0; i < photos.size(); ++i) {
+      if (photos[i].subject != held || !results[i].solved) continue;
+      myoface::ScoreExpression(t, results[i].features.data(),
+                               scores->data() + i * myoface::kReadingClasses);
+      (*scored)[i] = true;
+    }
+  }
+  return Status::Ok();
+}
+
+/// The temperature of `fit` (FitReadingTemperature, with the floors) on the photos of
+/// `people`, each scored leave-one-person-out within `people`.
+struct TemperatureFloors {
+  float neutral = 0.0f, expression = 0.0f;
+};
+Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                       const std::set<std::string>& people,
+                       const myoface::ReadingFitOptions& fit, const TemperatureFloors& floors,
+                       float* temperature) {
+  std::vector<float> all;
+  std::vector<bool> scored;
+  MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
+  std::vector<float> s;
+  std::vector<int> y;
+  for (size_t i = 0; i < photos.size(); ++i) {
+    if (!scored[i]) continue;
+    s.insert(s.end(), all.begin() + i * myoface::kReadingClasses,
+             all.begin() + (i + 1) * myoface::kReadingClasses);
+    y.push_back(ClassIndex(photos[i].expression));
+  }
+  return myoface::FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()),
+                                        temperature, floors.neutral, floors.expression);
 }
 
 /// Photos read right when each person of `people` is read by a fit on the others of it
@@ -612,6 +684,7 @@ Status ChooseFit(const std::vector<Photo>& photos, const std::vector<PhotoResult
 /// Replaces each solved photo's reading by the LOPO reading (nested choice of the
 /// regularisation); `chosen[person]` gets the value used for that person.
 Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice model,
+                             const TemperatureFloors* temperature,
                              std::vector<PhotoResult>* results,
                              std::map<std::string, std::string>* chosen) {
   std::set<std::string> people;
@@ -628,17 +701,24 @@ Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice mod
     others.erase(held);
     myoface::ReadingFitOptions fit;
     MYOFACE_RETURN_IF_ERROR(ChooseFit(photos, *results, others, model, &fit));
-    (*chosen)[held] = FitName(fit);
+    // The temperature, like the regularisation, from the other people only.
+    float T = 1.0f;
+    if (temperature) {
+      MYOFACE_RETURN_IF_ERROR(LopoTemperature(photos, *results, others, fit, *temperature, &T));
+    }
+    (*chosen)[held] = FitName(fit, T);
     std::vector<size_t> train;
     for (size_t i = 0; i < photos.size(); ++i) {
       if (photos[i].subject != held) train.push_back(i);
     }
     myoface::ExpressionReadingTable t;
     MYOFACE_RETURN_IF_ERROR(FitOn(photos, *results, train, fit, &t));
+    myoface::ScaleExpressionReading(T, &t);
     for (size_t i = 0; i < photos.size(); ++i) {
       PhotoResult& r = (*results)[i];
       if (photos[i].subject != held || !r.solved) continue;
-      r.predicted = Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight);
+      r.predicted = Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight,
+                         &r.top_weight);
     }
   }
   return Status::Ok();
@@ -675,8 +755,14 @@ Status WriteReading(const Options& o, ReadingChoice model, const Evaluator& ev,
     const int n = static_cast<int>(ReadingNeutralOf(modes[k]));
     myoface::ReadingFitOptions fit;
     MYOFACE_RETURN_IF_ERROR(ChooseFit(photos, results[k], people, model, &fit));
-    fit_name[n] = FitName(fit);
+    float T = 1.0f;
+    if (!o.no_temperature) {
+      MYOFACE_RETURN_IF_ERROR(LopoTemperature(photos, results[k], people, fit,
+                                              {o.neutral_floor, o.expression_floor}, &T));
+    }
+    fit_name[n] = FitName(fit, T);
     MYOFACE_RETURN_IF_ERROR(FitOn(photos, results[k], all, fit, &set->table[n]));
+    myoface::ScaleExpressionReading(T, &set->table[n]);
     have[n] = true;
   }
   for (int n = 0; n < myoface::kReadingNeutrals; ++n) {
@@ -694,9 +780,10 @@ Status WriteReading(const Options& o, ReadingChoice model, const Evaluator& ev,
                "//   myoface eval-real DIR --write-reading FILE\n"
                "// on %zu photos (%zu real people: the development set of docs/solver.md, \"Real "
                "faces\";\n// the rest synthetic people, cmd_eval_real.cpp):\n"
-               "// per kind of neutral, fitted on every person with the model and regularisation\n"
-               "// chosen leave-one-person-out (rig's neutral: %s, automatic: %s, calibrated:\n"
-               "// %s). Do not edit; re-run the command after changing the rig or the features.\n"
+               "// per kind of neutral, fitted on every person with the model, regularisation and\n"
+               "// temperature chosen leave-one-person-out\n"
+               "//   rig's neutral: %s\n//   automatic:     %s\n//   calibrated:    %s\n"
+               "// Do not edit; re-run the command after changing the rig or the features.\n"
                "#include \"myoface/solver/expression_reading.h\"\n\n"
                "namespace myoface {\nnamespace {\n\n"
                "// clang-format off\n"
@@ -868,7 +955,10 @@ int Execute(const Options& o) {
     Json fits = Json::object();
     for (size_t k = 0; k < modes.size(); ++k) {
       std::map<std::string, std::string> used;
-      if (!(st = ReadLeaveOnePersonOut(photos, reading_model, &chosen[k], &used)).ok()) {
+      const TemperatureFloors floors{o.neutral_floor, o.expression_floor};
+      if (!(st = ReadLeaveOnePersonOut(photos, reading_model,
+                                       o.no_temperature ? nullptr : &floors, &chosen[k], &used))
+               .ok()) {
         std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
         return kExitError;
       }
@@ -876,7 +966,7 @@ int Execute(const Options& o) {
       for (const auto& [person, a] : used) m[person] = a;
       fits[modes[k]] = m;
       if (!o.json) {
-        std::printf("%s: reading fitted leave-one-person-out, model chosen on the others:",
+        std::printf("%s: reading fitted leave-one-person-out, model and temperature chosen on the others:",
                     modes[k].c_str());
         for (const auto& [person, fit] : used) {
           std::printf(" without %s %s", person.c_str(), fit.c_str());
@@ -950,6 +1040,19 @@ void Setup(CLI::App& app, int* exit_code) {
                   "Override the priors' noise cap, px (SolverConfig::prior_noise_cap_px)");
   cmd->add_flag("--no-identity", o->no_identity,
                 "Solve without the identity modes (SolverConfig::identity = false)");
+  cmd->add_flag("--no-temperature", o->no_temperature,
+                "Fitted reading: keep the fit's own weights (temperature 1) instead of the "
+                "temperature fitted leave-one-person-out on the training people");
+  cmd->add_option("--neutral-floor", o->neutral_floor,
+                  "Temperature: the median neutral weight of the training people's neutral "
+                  "photos read neutral stays at least this")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--expression-floor", o->expression_floor,
+                  "Temperature: the median weight of the training people's expressive photos "
+                  "read right stays at least this")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_flag("--json", o->json, "Print JSON instead of tables");
   cmd->add_option("--reading", o->reading,
                   "Expression weights: fitted (the reading re-fitted leave-one-person-out "

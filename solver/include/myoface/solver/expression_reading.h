@@ -100,6 +100,26 @@ struct ReadingFitOptions {
   float shrinkage = 0.5f;  ///< kLda: in (0, 1].
 };
 
+/// The temperature T that calibrates a fitted reading's weights: the T > 0 minimising the
+/// mean cross-entropy -log softmax(score_i / T)[label_i] over held-out samples (offline).
+/// scores[i * kReadingClasses + c]; the loss is convex in 1/T, minimised over 1/T in
+/// [0.01, 20] (T in [0.05, 100]) by golden-section search. Non-finite scores count as
+/// -inf (weight 0); a sample whose labelled score is not finite is skipped.
+///
+/// With floors (> 0) on the weights of the samples read right — per class, the median
+/// weight of its samples read right >= `neutral_floor` for neutral, `expression_floor`
+/// for the six expressions — the
+/// cross-entropy is minimised subject to them: the top class's weight only grows as T
+/// falls and the loss is convex in 1/T, so that is the largest T <= the unconstrained
+/// one meeting both floors (bisection on 1/T; 0.05 if none does).
+Status FitReadingTemperature(const float* scores, const int* labels, int num_samples,
+                             float* temperature, float neutral_floor = 0.0f,
+                             float expression_floor = 0.0f);
+
+/// Divides a table's weights and biases by `temperature` (> 0): its weights become
+/// softmax(score / temperature).
+void ScaleExpressionReading(float temperature, ExpressionReadingTable* table);
+
 /// Fits a table (offline; allocates). features[i * kReadingFeatures + f], labels[i] in
 /// 0..6; every class needs a sample.
 Status FitExpressionReading(const float* features, const int* labels, int num_samples,
