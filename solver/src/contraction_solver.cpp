@@ -448,6 +448,7 @@ struct ContractionSolver::Impl {
         const BoxQp::Result qr = qp.Solve(H, g, q_lo, q_hi, &c, config.qp_max_iterations);
         stats.qp_iterations += qr.iterations;
         stats.converged = stats.converged && qr.converged;
+        stats.qp_unconverged += qr.converged ? 0 : 1;
         crossed = false;
         if (!penalised) break;
         for (int m = 0; m < M; ++m) {
@@ -753,6 +754,7 @@ struct ContractionSolver::Impl {
       stats.iterations += warm.iterations;
       stats.qp_iterations += warm.qp_iterations;
       stats.converged = stats.converged && warm.converged;
+      stats.qp_unconverged += warm.qp_unconverged;
       stats.cold_resolve = true;
     }
     if (r != InvalidReason::kNone) return r;
@@ -786,6 +788,7 @@ struct ContractionSolver::Impl {
     stats.iterations += stats_with.iterations;
     stats.qp_iterations += stats_with.qp_iterations;
     stats.converged = stats.converged && stats_with.converged;
+    stats.qp_unconverged += stats_with.qp_unconverged;
     const float f = (WeightedRss() - rss_with) / (static_cast<float>(K) * noise_with);
     if (r == InvalidReason::kNone && f < config.identity_test) {
       solve_identity = false;

@@ -55,6 +55,36 @@ class SolverTest : public ::testing::Test {
   float c_[kM] = {};
 };
 
+// A QP stopped by its iteration cap is reported, not used silently: the same frame that
+// converges with the default cap reports every capped solve with a cap of one.
+TEST_F(SolverTest, QpStoppedByItsIterationCapIsReportedNotConverged) {
+  c_[0] = 0.7f;
+  c_[5] = 0.3f;
+  c_[4] = -0.6f;  // two-sided muscle on its negative side: bounds switch on and off
+  c_[SyntheticFace::kJaw] = 0.5f;
+  TruePose pose;
+  pose.yaw_deg = 25.0f;
+  RenderFace(face_, c_, pose, nullptr, 0.0f, nullptr, lm_.get());
+
+  InitSolver(NoSmoothing());
+  ASSERT_TRUE(solver_.Solve(*lm_, st_.get()).ok());
+  ASSERT_TRUE(st_->valid);
+  EXPECT_TRUE(solver_.last_stats().converged);
+  EXPECT_EQ(solver_.last_stats().qp_unconverged, 0);
+
+  SolverConfig capped = NoSmoothing();
+  capped.qp_max_iterations = 1;
+  ContractionSolver tiny;
+  ASSERT_TRUE(tiny.Init(face_.model(), capped).ok());
+  ASSERT_TRUE(tiny.Solve(*lm_, st_.get()).ok());
+  const SolverStats stats = tiny.last_stats();
+  EXPECT_FALSE(stats.converged);
+  EXPECT_GT(stats.qp_unconverged, 0);
+  // Each capped solve did its one factorisation, so there cannot be more of them than
+  // QP iterations.
+  EXPECT_LE(stats.qp_unconverged, stats.qp_iterations);
+}
+
 TEST_F(SolverTest, RecoversSparseContractionsAndTurnedPoseExactly) {
   InitSolver(NoSmoothing());
   c_[0] = 0.7f;

@@ -21,6 +21,10 @@ struct SolverStats {
   /// Every bounded solve of the frame reached its KKT point (BoxQp converged); false: at
   /// least one stopped at qp_max_iterations with a clamped, feasible but not optimal answer.
   bool converged = true;
+  /// How many of the frame's bounded solves stopped at qp_max_iterations (0 when
+  /// `converged`): a count, so a caller can total them over a run and see how often an
+  /// answer that is feasible but not optimal was used.
+  int qp_unconverged = 0;
   /// The frame was warm-started, its answer had jumped from the previous frame's by more
   /// than SolverConfig::jump_tol, and it was solved again cold (iterations include both).
   bool cold_resolve = false;
