@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "finite_value.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
 namespace {
@@ -88,10 +89,9 @@ void FapWriter::ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps], int v
     value[fap - 1] = static_cast<int>(std::lround(v));
   };
   // Head rotation, in angle units of 1e-5 rad, with the solver's signs.
-  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
-  set(48, s.pose.pitch_deg * kRadPerDeg / FapUnits::kAngleUnitRad);
-  set(49, s.pose.yaw_deg * kRadPerDeg / FapUnits::kAngleUnitRad);
-  set(50, s.pose.roll_deg * kRadPerDeg / FapUnits::kAngleUnitRad);
+  set(48, s.pose.pitch_deg * kDegToRad / FapUnits::kAngleUnitRad);
+  set(49, s.pose.yaw_deg * kDegToRad / FapUnits::kAngleUnitRad);
+  set(50, s.pose.roll_deg * kDegToRad / FapUnits::kAngleUnitRad);
 
   const float* p = frame.points3d_model;
   if (p != nullptr && have_neutral_) {

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "finite_value.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
 namespace {
@@ -26,7 +27,6 @@ const char* const kNames[kNumArkitShapes] = {
     "browOuterUp_R",  "cheekPuff",      "cheekSquint_L",    "cheekSquint_R",    "noseSneer_L",
     "noseSneer_R",    "tongueOut"};
 
-constexpr double kRadToDeg = 57.29577951308232;
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include <initializer_list>
 
 #include "finite_value.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
 
@@ -25,8 +26,6 @@ const int kOsfToIbug[66] = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 
                             52, 53, 55, 56, 57, 58, 59, 48, 61, 62, 63, 54, 65, 66, 67};
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // normalize_pts3d's reference sizes, from face_3d: the nose bridge segments 27-28, 28-29,
 // 29-30 (y) and the widths 0-16, 36-39, 42-45 (x).

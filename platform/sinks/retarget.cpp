@@ -7,6 +7,7 @@
 #include <initializer_list>
 
 #include "finite_value.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
 
@@ -79,7 +80,6 @@ namespace {
 // vertically. ARKit and VRM define 1 as "fully", not as an angle; this is our choice.
 constexpr float kLookFullYawDeg = 30.0f;
 constexpr float kLookFullPitchDeg = 25.0f;
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 // One facial signal: a muscle of the rig (per side), else the bilateral FACS AU.
 struct SignalSource {

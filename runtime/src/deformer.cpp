@@ -4,12 +4,12 @@
 #include <cmath>
 #include <cstring>
 
+#include "myoface/core/math_constants.h"
+#include "myoface/core/rotation.h"
 #include "myoface/runtime/muscle_kernels.h"
 
 namespace myoface {
 namespace {
-
-constexpr float kDegToRad = 0.01745329251994329577f;
 
 // Four floats in one SIMD register (SSE on x86-64, NEON on ARM; plain code elsewhere).
 // Lane-wise arithmetic in the same order as the scalar code, so results do not change.
@@ -214,21 +214,20 @@ void Deformer::ApplyRotations(const float* c, float* out) const {
     if (m.params.kind != MuscleKind::kRotation || c[i] == 0.0f) continue;
     float k[3];
     UnitAxis(m.params, k);
-    const float angle = c[i] * m.params.degrees_per_unit * kDegToRad;
+    const float angle = c[i] * m.params.degrees_per_unit * kDegToRadF;
     const RotationPlan& plan = rotation_plan_[i];
-    // Rodrigues, R = c I + (1 - c) k k^T + s [k]x, by columns: column b of k k^T is k_b k,
-    // of [k]x it is k x e_b. (The same products and sums as the element-wise formula.)
-    const V4 e[3] = {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}};
-    const V4 kk[3] = {{k[0] * k[0], k[1] * k[0], k[2] * k[0], 0},
-                      {k[0] * k[1], k[1] * k[1], k[2] * k[1], 0},
-                      {k[0] * k[2], k[1] * k[2], k[2] * k[2], 0}};
-    const V4 kx[3] = {{0, k[2], -k[1], 0}, {-k[2], 0, k[0], 0}, {k[1], -k[0], 0, 0}};
+    // Rodrigues (core/rotation.h, the solver binding's matrix too), stored by columns
+    // for the four-float product below.
     const float* weights = rotation_distinct_ + plan.distinct_begin;
     for (uint32_t u = 0; u < plan.distinct_count; ++u) {
-      const float t = angle * weights[u], cs = std::cos(t), sn = std::sin(t), v = 1.0f - cs;
+      float r[9];
+      RotationMatrix(k, angle * weights[u], r);
       for (int b = 0; b < 3; ++b) {
-        const V4 col = cs * e[b] + v * kk[b] + sn * kx[b];
-        std::memcpy(rotation_columns_[3 * u + b].v, &col, sizeof col);
+        float* col = rotation_columns_[3 * u + b].v;
+        col[0] = r[b];
+        col[1] = r[3 + b];
+        col[2] = r[6 + b];
+        col[3] = 0.0f;
       }
     }
     const float* pv = m.params.pivot;

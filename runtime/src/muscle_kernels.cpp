@@ -3,11 +3,11 @@
 
 #include <cmath>
 
+#include "myoface/core/math_constants.h"
+#include "myoface/core/rotation.h"
+
 namespace myoface {
 namespace {
-
-constexpr float kHalfPi = 1.57079632679489661923f;
-constexpr float kDegToRad = 0.01745329251994329577f;
 
 inline float Dot(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline void Sub(const float a[3], const float b[3], float o[3]) {
@@ -33,7 +33,6 @@ inline void Copy3(const Vec3f& s, float d[3]) {
 }  // namespace
 
 namespace {
-
 bool Finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 float Norm3(const float v[3]) { return std::sqrt(Dot(v, v)); }
 
@@ -141,12 +140,12 @@ void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3
   // At the attachment the direction towards it is undefined; the formula's r is 0 there.
   if (!(dist > 0.0f) || !(mlen > 0.0f) || dist > m.fall_end) return;
   const float cos_mu = Dot(v, mv) / (dist * mlen);
-  if (cos_mu < std::cos(m.zone_deg * kDegToRad)) return;  // mu > Omega: outside the zone
+  if (cos_mu < std::cos(m.zone_deg * kDegToRadF)) return;  // mu > Omega: outside the zone
   float r;
   if (dist < m.fall_start) {
-    r = std::cos((1.0f - dist / m.fall_start) * kHalfPi);
+    r = std::cos((1.0f - dist / m.fall_start) * kHalfPiF);
   } else {
-    r = std::cos((dist - m.fall_start) / (m.fall_end - m.fall_start) * kHalfPi);
+    r = std::cos((dist - m.fall_start) / (m.fall_end - m.fall_start) * kHalfPiF);
   }
   const float s = -cos_mu * r / dist;  // (V1 - P)/|V1 - P| = -v/dist
   d[0] = s * v[0];
@@ -160,7 +159,7 @@ void RadialMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3
   Sub(p, m.attachment, r);
   const float len = std::sqrt(Dot(r, r));
   if (!(len <= m.radius) || !(m.radius > 0.0f)) return;
-  const float b = std::cos(kHalfPi * len / m.radius);
+  const float b = std::cos(kHalfPiF * len / m.radius);
   d[0] = b * (m.insertion[0] - m.attachment[0]);
   d[1] = b * (m.insertion[1] - m.attachment[1]);
   d[2] = b * (m.insertion[2] - m.attachment[2]);
@@ -175,11 +174,11 @@ void GeofaceMuscleDisplacement(const MuscleParams& m, const float p[3], float d[
   const float mlen = std::sqrt(Dot(mv, mv));
   if (!(dist > 0.0f) || !(mlen > 0.0f) || dist > m.fall_end) return;
   const float cos_mu = Dot(v, mv) / (dist * mlen);
-  const float cos_zone = std::cos(m.zone_deg * kDegToRad);
+  const float cos_zone = std::cos(m.zone_deg * kDegToRadF);
   if (cos_mu < cos_zone) return;
   float r = 1.0f;
   if (dist >= m.fall_start) {
-    r = std::cos(kHalfPi * (dist - m.fall_start) / (m.fall_end - m.fall_start));
+    r = std::cos(kHalfPiF * (dist - m.fall_start) / (m.fall_end - m.fall_start));
   }
   const float s = -(cos_mu / cos_zone - 1.0f) * r;  // times (A - P) = -v
   d[0] = s * v[0];
@@ -208,7 +207,7 @@ void SphincterMuscleDisplacement(const MuscleParams& m, const float p[3], float 
   const float ex = dx / m.semi_a, ey = dy / m.semi_b;
   const float e = std::sqrt(ex * ex + ey * ey);
   if (!(e < 1.0f)) return;
-  const float s = -std::cos(e * kHalfPi);
+  const float s = -std::cos(e * kHalfPiF);
   for (int a = 0; a < 3; ++a) d[a] = s * (dx * u[a] + dy * v[a]);
 }
 
@@ -225,13 +224,11 @@ void MuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
 
 void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad,
                  const float p[3], float out[3]) {
-  // Rodrigues: v' = v cos t + (k x v) sin t + k (k.v)(1 - cos t), v = p - pivot.
-  float v[3], kv[3];
-  Sub(p, pivot, v);
-  Cross(axis_unit, v, kv);
-  const float c = std::cos(angle_rad), s = std::sin(angle_rad);
-  const float kd = Dot(axis_unit, v) * (1.0f - c);
-  for (int a = 0; a < 3; ++a) out[a] = pivot[a] + v[a] * c + kv[a] * s + axis_unit[a] * kd;
+  // The matrix the deformer and the solver binding rotate by (core/rotation.h), applied
+  // as the binding applies it, so this reference form cannot drift from them.
+  float r[9];
+  RotationMatrix(axis_unit, angle_rad, r);
+  RotateAboutPivot(r, pivot, p, out);
 }
 
 }  // namespace myoface

@@ -5,11 +5,11 @@
 #include <cstring>
 
 #include "myoface/core/limits.h"
+#include "myoface/core/math_constants.h"
+#include "myoface/core/rotation.h"
 
 namespace myoface {
 namespace {
-
-constexpr float kDegToRad = 0.01745329251994329577f;
 
 bool HasAu(const RigMuscle& m, int au) {
   for (uint32_t a = 0; a < m.num_aus; ++a)
@@ -55,20 +55,6 @@ const T* FindVertex(const T* entries, uint32_t n, uint32_t vertex) {
     else hi = mid;
   }
   return lo < n && entries[lo].vertex == vertex ? entries + lo : nullptr;
-}
-
-// Rotation matrix about unit axis k by angle t (Rodrigues), row-major.
-void RotationMatrix(const float k[3], float t, float r[9]) {
-  const float c = std::cos(t), s = std::sin(t), v = 1.0f - c;
-  r[0] = c + k[0] * k[0] * v;
-  r[1] = k[0] * k[1] * v - k[2] * s;
-  r[2] = k[0] * k[2] * v + k[1] * s;
-  r[3] = k[1] * k[0] * v + k[2] * s;
-  r[4] = c + k[1] * k[1] * v;
-  r[5] = k[1] * k[2] * v - k[0] * s;
-  r[6] = k[2] * k[0] * v - k[1] * s;
-  r[7] = k[2] * k[1] * v + k[0] * s;
-  r[8] = c + k[2] * k[2] * v;
 }
 
 int CountRotations(const Rig& rig) {
@@ -303,10 +289,10 @@ void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_
       const float w = rotation_w_[r * L + k];
       const int mi = rotation_muscle_[r];
       const MuscleParams& p = rig_->muscle(mi).params;
-      const float s = p.degrees_per_unit * kDegToRad * w;  // d angle / d c
+      const float s = p.degrees_per_unit * kDegToRadF * w;  // d angle / d c
       const float* ax = rotation_axis_ + 3 * r;
       float R[9];
-      RotationMatrix(ax, c[mi] * s, R);
+      RotationMatrix(ax, c[mi] * s, R);  // the Deformer's matrix (core/rotation.h)
       const float v[3] = {q[0] - p.pivot[0], q[1] - p.pivot[1], q[2] - p.pivot[2]};
       float rv[3];
       for (int a = 0; a < 3; ++a) rv[a] = R[3 * a] * v[0] + R[3 * a + 1] * v[1] + R[3 * a + 2] * v[2];

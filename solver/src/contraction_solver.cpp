@@ -17,6 +17,7 @@
 #include "myoface/solver/eye_estimator.h"
 #include "myoface/solver/one_euro_filter.h"
 #include "weak_perspective_pose.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface {
 
@@ -42,7 +43,6 @@ namespace {
 // has R(model->camera) = diag(1, -1, -1); head yaw/pitch/roll are measured from it.
 const Eigen::Matrix3f kFrontal = Eigen::Vector3f(1.0f, -1.0f, -1.0f).asDiagonal();
 
-constexpr float kRadToDeg = 57.2957795130823f;
 
 void PoseToHeadPose(const WeakPose& pose, HeadPose* out) {
   Eigen::Quaternionf q(pose.R);
@@ -54,9 +54,9 @@ void PoseToHeadPose(const WeakPose& pose, HeadPose* out) {
   // R = F * Ry(yaw) * Rx(pitch) * Rz(roll)  (F = kFrontal, model axes).
   const Eigen::Matrix3f h = kFrontal * pose.R;
   const float sp = std::max(-1.0f, std::min(1.0f, -h(1, 2)));
-  out->pitch_deg = std::asin(sp) * kRadToDeg;
-  out->yaw_deg = std::atan2(h(0, 2), h(2, 2)) * kRadToDeg;
-  out->roll_deg = std::atan2(h(1, 0), h(1, 1)) * kRadToDeg;
+  out->pitch_deg = std::asin(sp) * kRadToDegF;
+  out->yaw_deg = std::atan2(h(0, 2), h(2, 2)) * kRadToDegF;
+  out->roll_deg = std::atan2(h(1, 0), h(1, 1)) * kRadToDegF;
   out->tx_px = pose.t.x();
   out->ty_px = pose.t.y();
   out->scale = pose.s;

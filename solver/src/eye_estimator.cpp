@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include "myoface/core/math_constants.h"
 
 namespace myoface {
 namespace {
-
-constexpr float kRadToDeg = 57.2957795130823f;
 
 // iBUG-68 eye contours, [0] the subject's left eye (42-47), [1] the right (36-41):
 // the two corners, then the upper lid points paired with the lower ones below them.
@@ -194,8 +193,8 @@ void EyeEstimator::UpdateEye(Eye& eye, int side, const Landmarks& lm, const floa
   const float myg = R[1] * gx + R[4] * gy + R[7] * gz;
   const float mzg = R[2] * gx + R[5] * gy + R[8] * gz;
   out->gaze_valid = true;
-  out->gaze_yaw_deg = std::atan2(mxg, mzg) * kRadToDeg;
-  out->gaze_pitch_deg = std::asin(std::max(-1.0f, std::min(1.0f, myg))) * kRadToDeg;
+  out->gaze_yaw_deg = std::atan2(mxg, mzg) * kRadToDegF;
+  out->gaze_pitch_deg = std::asin(std::max(-1.0f, std::min(1.0f, myg))) * kRadToDegF;
 }
 
 }  // namespace myoface

@@ -1,6 +1,7 @@
 #include "myoface/solver/one_euro_filter.h"
 
 #include <cmath>
+#include "myoface/core/math_constants.h"
 
 namespace myoface {
 namespace {
@@ -8,7 +9,7 @@ namespace {
 // Smoothing factor of an exponential filter with the given cutoff at sampling interval dt:
 // alpha = 1 / (1 + tau / dt), tau = 1 / (2 pi f_c)  (Casiez et al. 2012, eq. for alpha).
 float Alpha(float cutoff_hz, float dt_s) {
-  const float tau = 1.0f / (2.0f * 3.14159265358979f * cutoff_hz);
+  const float tau = 1.0f / (2.0f * kPiF * cutoff_hz);
   return 1.0f / (1.0f + tau / dt_s);
 }
 

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "myoface/solver/contraction_solver.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface {
 
@@ -45,7 +46,6 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
   auto landmarks = std::make_unique<Landmarks>();
   auto state = std::make_unique<FaceState>();
   const Eigen::Matrix3f frontal = Eigen::Vector3f(1.0f, -1.0f, -1.0f).asDiagonal();
-  constexpr float kDeg = 3.14159265358979f / 180.0f;
   AccuracyResult r;
   int ok_draws = 0;
   for (int d = 0; d < eval.draws; ++d) {
@@ -60,9 +60,9 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
     float yaw = 0, pitch = 0, roll = 0;
     const float ry = unit(rng), rp = unit(rng), rr = unit(rng);
     if (!eval.frontal) {
-      yaw = (2 * ry - 1) * eval.yaw_max_deg * kDeg;
-      pitch = (2 * rp - 1) * eval.pitch_max_deg * kDeg;
-      roll = (2 * rr - 1) * eval.roll_max_deg * kDeg;
+      yaw = (2 * ry - 1) * eval.yaw_max_deg * kDegToRadF;
+      pitch = (2 * rp - 1) * eval.pitch_max_deg * kDegToRadF;
+      roll = (2 * rr - 1) * eval.roll_max_deg * kDegToRadF;
     }
     const Eigen::Matrix3f R_true =
         frontal * (Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()) *
@@ -116,7 +116,7 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
     const float* q = state->pose.quat_wxyz;
     const Eigen::Quaternionf q_est(q[0], q[1], q[2], q[3]);
     const Eigen::Quaternionf q_true(R_true);
-    const double angle = q_est.angularDistance(q_true) / kDeg;
+    const double angle = q_est.angularDistance(q_true) / kDegToRadF;
     r.pose_error_deg += angle;
     r.pose_error_max_deg = std::max(r.pose_error_max_deg, angle);
     r.residual_px += state->residual_px;

@@ -7,6 +7,8 @@
 #include "myoface/core/face_state.h"
 #include "myoface/core/landmarks.h"
 #include "myoface/core/limits.h"
+#include "myoface/core/math_constants.h"
+#include "myoface/core/rotation.h"
 #include "myoface/core/status.h"
 
 namespace myoface {
@@ -20,6 +22,13 @@ TEST(CoreHeaderLean, InlinePartsWorkWithoutAnyLibrary) {
   Landmarks lm;
   EXPECT_EQ(lm.count, 0);
   EXPECT_GE(kMaxLandmarks, 68);
+  static_assert(kRadToDeg * kDegToRad > 0.999999 && kRadToDeg * kDegToRad < 1.000001, "degrees");
+  const float z[3] = {0, 0, 1}, pivot[3] = {0, 0, 0}, p[3] = {1, 0, 0};
+  float r[9], q[3];
+  RotationMatrix(z, kHalfPiF, r);
+  RotateAboutPivot(r, pivot, p, q);
+  EXPECT_NEAR(q[0], 0.0f, 1e-6f);
+  EXPECT_NEAR(q[1], 1.0f, 1e-6f);  // right-handed: x turns towards y about z
 }
 
 }  // namespace

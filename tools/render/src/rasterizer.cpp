@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include "myoface/core/math_constants.h"
 
 namespace myoface::render {
 namespace {
-
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Top-left rule for the edge from a to b (screen y down, counter-clockwise on screen
 // after orienting every triangle the same way): top edges and left edges own the pixels
@@ -37,8 +36,8 @@ void RgbImage::Reset(int w, int h, std::array<uint8_t, 3> fill) {
 }
 
 std::array<double, 3> View::ToCamera(const float p[3]) const {
-  const double cy_ = std::cos(yaw_deg * kDeg), sy = std::sin(yaw_deg * kDeg);
-  const double cp = std::cos(pitch_deg * kDeg), sp = std::sin(pitch_deg * kDeg);
+  const double cy_ = std::cos(yaw_deg * kDegToRad), sy = std::sin(yaw_deg * kDegToRad);
+  const double cp = std::cos(pitch_deg * kDegToRad), sp = std::sin(pitch_deg * kDegToRad);
   // Yaw about y: positive turns +z (the face front) towards +x (the viewer's right).
   const double x1 = cy_ * p[0] + sy * p[2];
   const double z1 = -sy * p[0] + cy_ * p[2];

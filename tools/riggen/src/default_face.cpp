@@ -13,12 +13,10 @@
 
 #include "face_shape.h"
 #include "myoface/rigc/rig_json.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::riggen {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Coordinates are stored rounded to 1 micrometre so the files stay readable; adding 0.0
 // turns -0 into +0.
@@ -100,7 +98,7 @@ void Builder::MakeColumnsAndRows() {
   for (int j = 0; j < nc_; ++j) {
     // Denser in the middle of the face, where the features are.
     const double s = static_cast<double>(j - mid_) / mid_;
-    theta_[j] = p_.side_angle_deg * kDeg * (0.6 * s + 0.4 * s * s * s);
+    theta_[j] = p_.side_angle_deg * kDegToRad * (0.6 * s + 0.4 * s * s * s);
   }
   row_mouth_ = p_.rows_chin_to_mouth;
   row_eye_ = row_mouth_ + p_.rows_mouth_to_eye;
@@ -367,7 +365,7 @@ void Builder::MakeGroups() {
     }
     const double w_cheek = 1.0 - SmoothStep(-48.0, -8.0, y0);
     const double m = 1.0 - SmoothStep(14.0, 38.0, ax);
-    double w = (m * w_mid + (1 - m) * w_cheek) * (1.0 - SmoothStep(55.0, 85.0, at / kDeg));
+    double w = (m * w_mid + (1 - m) * w_cheek) * (1.0 - SmoothStep(55.0, 85.0, at / kDegToRad));
     if (y0 > p_.mouth_y + 25.0) w = 0;
     if (w > 0) jaw[v] = w;
   }
@@ -385,7 +383,7 @@ void Builder::MakeGroups() {
   const double cy = shape_.eye_cy(), cz = shape_.eye_cz();
   auto angle = [&](int v) {
     const P3 q = Pos(v);
-    return std::atan2(q.y - cy, q.z - cz) / kDeg;
+    return std::atan2(q.y - cy, q.z - cz) / kDegToRad;
   };
   std::vector<double> needed;
   for (int j : eye_cols_) {
@@ -529,7 +527,7 @@ void Builder::MakeMuscles() {
       const double px = q[0] - m.attachment[0], py = q[1] - m.attachment[1], pz = q[2] - m.attachment[2];
       const double d = std::sqrt(px * px + py * py + pz * pz);
       if (!(d > 0) || d > m.fall_end) continue;
-      const double mu = std::acos(std::clamp((px * ox + py * oy + pz * oz) / (d * ol), -1.0, 1.0)) / kDeg;
+      const double mu = std::acos(std::clamp((px * ox + py * oy + pz * oz) / (d * ol), -1.0, 1.0)) / kDegToRad;
       const double w = 1.0 - SmoothStep(0.45 * s.zone_deg, 0.95 * s.zone_deg, mu);
       if (w > 0) mask[v] = w;
     }
@@ -573,8 +571,8 @@ void Builder::MakeMuscles() {
     m.axis_x = {1.0f, 0.0f, 0.0f};
     // The plane faces forward and down, so skin drawn up over the lower lid also comes
     // forward, following the lid's curve instead of sinking behind the eyeball.
-    m.normal = {0.0f, F3(-std::sin(kEyeSphincterTiltDeg * kDeg)),
-                F3(std::cos(kEyeSphincterTiltDeg * kDeg))};
+    m.normal = {0.0f, F3(-std::sin(kEyeSphincterTiltDeg * kDegToRad)),
+                F3(std::cos(kEyeSphincterTiltDeg * kDegToRad))};
     m.semi_a = F3(kEyeSphincterA);
     m.semi_b = F3(kEyeSphincterB);
     m.range_lo = 0;
@@ -693,7 +691,7 @@ int Builder::NearestGrid(double x, double y, int row_lo, int row_hi) const {
   double best_d = 1e30;
   for (int r = row_lo; r <= row_hi; ++r) {
     for (int j = 0; j < nc_; ++j) {
-      if (std::fabs(theta_[j]) > 80 * kDeg) continue;
+      if (std::fabs(theta_[j]) > 80 * kDegToRad) continue;
       const int v = GridVertex(r, j);
       const P3 q = Pos(v);
       const double d = (q.x - x) * (q.x - x) + (q.y - y) * (q.y - y);
@@ -741,7 +739,7 @@ void Builder::MakeFeaturePoints() {
   // Jaw line 0..16: 0-3 down the side silhouette, 4-8 along the lower edge to the chin.
   int sil = 0;
   for (int j = 0; j < nc_; ++j) {
-    if (std::fabs(theta_[j] + 90 * kDeg) < std::fabs(theta_[sil] + 90 * kDeg)) sil = j;
+    if (std::fabs(theta_[j] + 90 * kDegToRad) < std::fabs(theta_[sil] + 90 * kDegToRad)) sil = j;
   }
   const double sil_y[4] = {28, 12, -4, -20};
   for (int k = 0; k < 4; ++k) {
@@ -759,7 +757,7 @@ void Builder::MakeFeaturePoints() {
   for (int k = 0; k < 5; ++k) {
     int col = 0;
     for (int j = 0; j < nc_; ++j) {
-      if (std::fabs(theta_[j] - chin_theta[k] * kDeg) < std::fabs(theta_[col] - chin_theta[k] * kDeg))
+      if (std::fabs(theta_[j] - chin_theta[k] * kDegToRad) < std::fabs(theta_[col] - chin_theta[k] * kDegToRad))
         col = j;
     }
     const int v = GridVertex(0, col);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "myoface/core/math_constants.h"
+
 namespace myoface::riggen {
 
 double SmoothTable::operator()(double t) const {
@@ -76,7 +78,7 @@ double FaceShape::Relief(double ax, double y) const {
 }
 
 double FaceShape::SkinZ(double ax, double y, double theta) const {
-  const double fade = 1.0 - SmoothStep(50.0, 80.0, std::fabs(theta) * 57.29577951308232);
+  const double fade = 1.0 - SmoothStep(50.0, 80.0, std::fabs(theta) * kRadToDeg);
   return midline_z_(y) - p_.side_depth * (1.0 - std::cos(theta)) + fade * Relief(ax, y);
 }
 
