@@ -10,7 +10,8 @@
 #      its prefix (so this also proves the CMake and pkg-config files relocatable):
 #      tests/packaging/consumer with find_package(myoface) and with its Makefile
 #      (pkg-config), each run on a PNG of the repository: load and pose the default rig,
-#      read the image through myoface::platform.
+#      read the image through myoface::platform; and consumer_pipeline, which embeds
+#      the installed frame pipeline (myoface::pipeline) and runs it on a clip.
 #
 #   check_install.sh BUILD_DIR SOURCE_DIR LIBDIR
 # LIBDIR is CMAKE_INSTALL_LIBDIR. Needs a complete build (every installed target built).
@@ -74,6 +75,21 @@ if [ -d "$root" ]; then
     ok "CMake consumer (find_package(myoface)) builds against the moved install"
     "$scratch/cmake-consumer/consumer" "$image" && ok "CMake consumer runs" \
       || fail "CMake consumer run"
+    # The installed frame pipeline in a program of its own, on a three-frame clip of a
+    # real face (an image directory), single-threaded and pipelined. Needs a face photo
+    # and dlib's model; without them the check is skipped and says why.
+    face=/usr/lib/python3/dist-packages/skimage/data/astronaut.png
+    if [ ! -f "$face" ]; then
+      echo "skip: pipeline consumer: $face (python3-skimage) absent"
+    elif [ ! -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
+      echo "skip: pipeline consumer: dlib's 68-point model absent"
+    else
+      mkdir -p "$scratch/clip"
+      for i in 0 1 2; do cp "$face" "$scratch/clip/frame$i.png"; done
+      "$scratch/cmake-consumer/consumer_pipeline" "$scratch/clip" \
+        && ok "CMake consumer runs the installed pipeline on a clip" \
+        || fail "pipeline consumer run"
+    fi
   else
     cat "$scratch/consumer.log"; fail "CMake consumer build"
   fi

@@ -7,6 +7,10 @@ myoface_add_test(test_run_config run_config_test.cpp LIBS myoface_run LABELS uni
 myoface_add_test(test_run_loop run_loop_test.cpp
   LIBS myoface_run myoface_rigc myoface_default_rig myoface_test_alloc LABELS integration)
 target_include_directories(test_run_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The installed pipeline alone (no tools/run code): what an embedding program builds.
+myoface_add_test(test_frame_pipeline frame_pipeline_test.cpp
+  LIBS myoface_pipeline myoface_rigc myoface_default_rig myoface_test_alloc LABELS unit)
+target_include_directories(test_frame_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 if(TARGET myoface AND TARGET myoface_sinks_test_util)
   find_program(RUN_TEST_OSCDUMP oscdump)
   myoface_add_test(test_run_cli run_cli_test.cpp

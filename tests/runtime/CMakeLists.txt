@@ -46,10 +46,12 @@ foreach(h IN LISTS MYOFACE_RUNTIME_HEADERS)
 ${_board_check}")
   list(APPEND _lean_sources ${_tu})
 endforeach()
-# The solver's public headers are board headers too.
+# The solver's and the frame pipeline's public headers are board headers too.
 file(GLOB_RECURSE MYOFACE_SOLVER_HEADERS CONFIGURE_DEPENDS
      RELATIVE ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/solver/include/*.h)
-foreach(h IN LISTS MYOFACE_SOLVER_HEADERS)
+file(GLOB_RECURSE MYOFACE_PIPELINE_HEADERS CONFIGURE_DEPENDS
+     RELATIVE ${PROJECT_SOURCE_DIR}/pipeline/include ${PROJECT_SOURCE_DIR}/pipeline/include/*.h)
+foreach(h IN LISTS MYOFACE_SOLVER_HEADERS MYOFACE_PIPELINE_HEADERS)
   string(MAKE_C_IDENTIFIER "${h}" _id)
   set(_tu ${CMAKE_CURRENT_BINARY_DIR}/header_lean/${_id}.cpp)
   file(CONFIGURE OUTPUT ${_tu} CONTENT "// Generated: ${h} alone, standard library only.
@@ -65,7 +67,8 @@ foreach(h IN LISTS MYOFACE_SOLVER_HEADERS)
 endforeach()
 add_executable(test_header_lean header_lean_test.cpp ${_lean_sources})
 target_include_directories(test_header_lean PRIVATE ${PROJECT_SOURCE_DIR}/runtime/include
-                           ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/core/include)
+                           ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/core/include
+                           ${PROJECT_SOURCE_DIR}/pipeline/include)
 target_link_libraries(test_header_lean PRIVATE GTest::gtest GTest::gtest_main myoface_warnings)
 gtest_discover_tests(test_header_lean DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "unit")
 

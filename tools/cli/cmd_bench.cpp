@@ -21,7 +21,7 @@
 #include "rig_loading.h"
 #include "run_loop.h"
 #include "run_options.h"
-#include "stage_timer.h"
+#include "myoface/pipeline/stage_times.h"
 
 namespace {
 

@@ -7,7 +7,6 @@ add_library(myoface_run STATIC
   run_signals.cpp
   toml_key_depth.cpp
   run_loop.cpp
-  pipelined_run.cpp
   detect_ahead_stage.cpp
   file_sinks.cpp
   run_option_schema.cpp
@@ -15,6 +14,6 @@ add_library(myoface_run STATIC
 )
 target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(myoface_run
-  PUBLIC myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks
+  PUBLIC myoface_pipeline myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks
          myoface_platform_http myoface_render
   PRIVATE tomlplusplus::tomlplusplus myoface_warnings)

@@ -158,4 +158,16 @@ Status DetectAheadStage::end_status() {
   return end_status_;
 }
 
+void DetectAheadStage::PrintSummary(std::FILE* out) {
+  const DetectAheadStats a = stats();
+  std::fprintf(out, "(the stage detected %llu, passed %llu frames, decoded %llu; the tracker "
+               "waited for it %llu times)",
+               static_cast<unsigned long long>(a.detections),
+               static_cast<unsigned long long>(a.frames_read),
+               static_cast<unsigned long long>(a.frames_decoded),
+               static_cast<unsigned long long>(a.waits));
+  const Status why = end_status();
+  if (!why.ok()) std::fprintf(out, "; detect-ahead stopped: %s", why.message());
+}
+
 }  // namespace myoface::run

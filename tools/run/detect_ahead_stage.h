@@ -54,9 +54,12 @@ class DetectAheadStage final : public platform::DetectionAhead {
   Status Init(std::unique_ptr<FrameSource> source, int max_width, int max_height,
               int detect_max_width, double threshold);
   /// Starts the thread; the first detection is of frame `first_frame`.
-  void Start(uint64_t first_frame);
+  void Start(uint64_t first_frame) override;
   /// Stops and joins the thread (returns within one detection). Safe to call twice.
-  void Stop();
+  void Stop() override;
+  /// "(the stage detected ..., the tracker waited for it ... times)" and why it stopped
+  /// early, if it did: the summary's words after the detector's count of detections ahead.
+  void PrintSummary(std::FILE* out) override;
 
   bool Take(const GrayView& frame, platform::FaceDetection* out) override;
   void Schedule(uint64_t frame) override;

@@ -240,6 +240,7 @@ struct DlibLandmarkDetector::Impl {
   DlibDetectorOptions options;
   DlibFaceDetector face;                 // HOG detection
   DetectionAhead* ahead = nullptr;       // detections computed ahead, or none
+  DetectionAhead* attached = nullptr;    // the pipelined run's stage (ahead while it runs)
   CascadePredictor predictor;          // allocation-free, from a dlib .dat
   // The compact model (.myl) instead, when options.model_path is one: file and scratch in
   // one arena sized at Init().
@@ -695,6 +696,47 @@ void DlibLandmarkDetector::set_detect_threshold(double threshold) {
 }
 
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead* ahead) { impl_->ahead = ahead; }
+
+void DlibLandmarkDetector::attach_detection_ahead(DetectionAhead* stage) { impl_->attached = stage; }
+
+void DlibLandmarkDetector::BeginPipelinedRun(uint64_t next_frame) {
+  if (!impl_->attached) return;
+  impl_->attached->Start(next_frame);
+  impl_->ahead = impl_->attached;
+}
+
+void DlibLandmarkDetector::EndPipelinedRun() {
+  if (!impl_->attached || impl_->ahead != impl_->attached) return;
+  impl_->ahead = nullptr;
+  impl_->attached->Stop();
+}
+
+uint64_t DlibLandmarkDetector::detections() const { return impl_->stats.detections; }
+uint64_t DlibLandmarkDetector::detections_ahead() const { return impl_->stats.detections_ahead; }
+
+void DlibLandmarkDetector::PrintSummary(std::FILE* out) const {
+  const DlibDetectorStats& d = impl_->stats;
+  if (impl_->options.background_detection) {
+    // Live source: every detection ran on the detector's own thread.
+    std::fprintf(out, "face detections: %llu, all on the detector's thread (asked %llu: "
+                 "%llu found near the last face, %llu found nothing; %llu agreed with the track "
+                 "and refreshed it, %llu restarted it; %llu doubtful tracked frames)\n",
+                 static_cast<unsigned long long>(d.detections),
+                 static_cast<unsigned long long>(d.searches),
+                 static_cast<unsigned long long>(d.found_near),
+                 static_cast<unsigned long long>(d.search_misses),
+                 static_cast<unsigned long long>(d.refreshed),
+                 static_cast<unsigned long long>(d.restarts),
+                 static_cast<unsigned long long>(d.doubtful));
+    return;
+  }
+  std::fprintf(out, "face detections: %llu", static_cast<unsigned long long>(d.detections));
+  if (impl_->attached) {
+    std::fprintf(out, ", %llu computed ahead ", static_cast<unsigned long long>(d.detections_ahead));
+    impl_->attached->PrintSummary(out);
+  }
+  std::fprintf(out, "\n");
+}
 
 bool DlibSupportBuiltIn() { return true; }
 

@@ -33,6 +33,12 @@ void DlibLandmarkDetector::set_detect_threshold(double) {}
 void DlibLandmarkDetector::set_redetect_every(int) {}
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead*) {}
 void DlibLandmarkDetector::WaitForSearch() {}
+void DlibLandmarkDetector::attach_detection_ahead(DetectionAhead*) {}
+void DlibLandmarkDetector::BeginPipelinedRun(uint64_t) {}
+void DlibLandmarkDetector::EndPipelinedRun() {}
+uint64_t DlibLandmarkDetector::detections() const { return 0; }
+uint64_t DlibLandmarkDetector::detections_ahead() const { return 0; }
+void DlibLandmarkDetector::PrintSummary(std::FILE*) const {}
 float DlibLandmarkDetector::last_appearance_correlation() const { return 0.0f; }
 bool DlibSupportBuiltIn() { return false; }
 

@@ -8,3 +8,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 find_package(myoface 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE myoface::runtime myoface::default_rig myoface::platform)
+
+# The installed frame pipeline embedded in a program of its own (needs the platform's
+# frame sources and dlib detector, as `myoface run` does).
+add_executable(consumer_pipeline pipeline_main.cpp)
+target_link_libraries(consumer_pipeline PRIVATE myoface::pipeline myoface::default_rig
+                      myoface::platform)

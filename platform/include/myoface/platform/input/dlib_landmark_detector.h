@@ -145,6 +145,19 @@ class DlibLandmarkDetector final : public LandmarkDetector {
   /// Takes full detections from `ahead` when it has them (null = always detect here).
   /// `ahead` must outlive its use; it is called from the thread that calls Detect().
   void set_detection_ahead(DetectionAhead* ahead);
+  /// Attaches a stage that computes scheduled detections ahead (the pipelined run's second
+  /// reader of the same file): started by BeginPipelinedRun, used by Detect() until
+  /// EndPipelinedRun stops it. Not owned; null detaches.
+  void attach_detection_ahead(DetectionAhead* stage);
+
+  // The frame loop's hooks (LandmarkDetector): the attached stage, the detections, the
+  // summary lines.
+  void BeginPipelinedRun(uint64_t next_frame) override;
+  void EndPipelinedRun() override;
+  uint64_t detections() const override;
+  uint64_t detections_ahead() const override;
+  void PrintSummary(std::FILE* out) const override;
+
   /// background_detection: blocks until the search in flight (if any) has finished, so
   /// that the next Detect() reconciles it. For tests that need a run to be deterministic.
   void WaitForSearch();

@@ -8,6 +8,7 @@
 // that computing it in place would: a result is only used for the frame it was computed
 // on, checked by frame number, size and a digest of every pixel.
 #include <cstdint>
+#include <cstdio>
 
 #include "myoface/runtime/gray_view.h"
 #include "myoface/core/landmarks.h"
@@ -43,6 +44,14 @@ class DetectionAhead {
   /// After each Detect(): the frame number the next scheduled detection falls on, if the
   /// track is not lost before (frame numbers of consecutive frames differ by 1).
   virtual void Schedule(uint64_t frame) = 0;
+  /// A stage attached with DlibLandmarkDetector::attach_detection_ahead() is started when
+  /// the pipelined loop begins (its first detection is of frame `first_frame`) and stopped
+  /// (joined) when it ends. Defaults: nothing to start.
+  virtual void Start(uint64_t first_frame) { (void)first_frame; }
+  virtual void Stop() {}
+  /// The summary's words on the stage, after "N computed ahead" (e.g. "(the stage
+  /// detected ...)"); nothing by default.
+  virtual void PrintSummary(std::FILE* out) { (void)out; }
 };
 
 }  // namespace myoface::platform

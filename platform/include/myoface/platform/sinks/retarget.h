@@ -8,6 +8,7 @@
 // The mapping tables and their reasons are in docs/protocol.md ("Retargeting").
 #include <cstdint>
 
+#include "myoface/runtime/frame_stage.h"
 #include "myoface/runtime/stream_frame.h"
 #include "myoface/core/status.h"
 
@@ -140,5 +141,22 @@ class Retargeter {
 /// sinks, else computed into *scratch with `fallback`.
 const ReceiverValues& ReceiverValuesOf(const StreamFrame& frame, const Retargeter& fallback,
                                        ReceiverValues* scratch);
+
+/// The retargeting as a stage of the frame pipeline: computes ReceiverValues once per
+/// frame and points StreamFrame::receiver at them, so every network sink serialises the
+/// same values without computing them again.
+class RetargetStage final : public FrameStage {
+ public:
+  /// See Retargeter::Init.
+  Status Init(const StreamNames& names) { return retargeter_.Init(names); }
+  void Process(StreamFrame* frame) override {
+    retargeter_.Compute(*frame->state, &values_);
+    frame->receiver = &values_;
+  }
+
+ private:
+  Retargeter retargeter_;
+  ReceiverValues values_;
+};
 
 }  // namespace myoface::sinks

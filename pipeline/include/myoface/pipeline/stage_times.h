@@ -1,12 +1,12 @@
 #pragma once
-// StageTimes: per-stage latency statistics of the run loop, in fixed memory. The last
+// StageTimes: per-stage latency statistics of the frame pipeline, in fixed memory. The last
 // kWindow samples of each stage are kept in a ring so the summary can report median and
 // p99 without allocating; the status line uses an exponential moving average.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 
-namespace myoface::run {
+namespace myoface::pipeline {
 
 /// Stages of one frame, in order.
 /// kQueue: the wait between the capture and the emit thread (pipelined mode; 0 otherwise).
@@ -76,4 +76,4 @@ class StageTimes {
   float scratch_[kWindow] = {};
 };
 
-}  // namespace myoface::run
+}  // namespace myoface::pipeline

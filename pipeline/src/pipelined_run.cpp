@@ -1,18 +1,17 @@
-// The pipelined run loop (`--threads 2`): capture + landmarks on a second thread, solve
+// The pipelined frame loop (threads == 2): capture + landmarks on a second thread, solve
 // + deform + sinks on the calling thread, connected by an SpscRing of preallocated slots
 // (pipelined_frame.h). Policies when the emit stage is slower than the capture stage:
-//   - file sources (images, Y4M, landmark files, injected test sources): back-pressure.
-//     The capture thread waits for a free slot, every frame is emitted in order, and the
+//   - drop_when_slow off (files, landmark files, test sources): back-pressure. The
+//     capture thread waits for a free slot, every frame is emitted in order, and the
 //     outputs equal the single-threaded mode's (tests/run/pipeline_test.cpp).
-//   - live sources (camera): drop. The emit stage takes the newest queued frame and drops
-//     the older ones; when the ring is full the capture thread drops the frame it just
-//     read (it never waits, so the camera's own queue never overruns). Drops are counted
-//     (RunCounters::dropped, the summary). The tracker still sees every frame.
-// On a file input with the dlib detector, a third thread detects the next scheduled
-// re-detection frame ahead from a second reader of the file (detect_ahead_stage.h): that is
-// where the second core pays off, since landmarks are ~97 % of a frame and a detection
-// costs 10-15 tracked frames. It changes no output.
-// No allocation per frame: slots, pixel copies and counters are sized in Init().
+//   - drop_when_slow on (a live camera): the emit stage takes the newest queued frame and
+//     drops the older ones; when the ring is full the capture thread drops the frame it
+//     just read (it never waits, so the camera's own queue never overruns). Drops are
+//     counted (RunCounters::dropped). The tracker still sees every frame.
+// A detector with work of its own on another core (the dlib detector's detections ahead
+// from a second reader of a file) starts it in BeginPipelinedRun and stops it in
+// EndPipelinedRun: the loop knows no detector by name.
+// No allocation per frame: slots, pixel copies and counters are sized in Prepare().
 #include <pthread.h>
 #include <signal.h>
 
@@ -20,37 +19,67 @@
 #include <cstring>
 #include <thread>
 
-#include "detect_ahead_stage.h"
-#include "myoface/platform/input/dlib_landmark_detector.h"
 #include "pipelined_frame.h"
-#include "run_loop.h"
-#include "run_signals.h"
 
-namespace myoface::run {
+namespace myoface::pipeline {
 
 namespace {
 
 /// Copies `in` row by row into `pixels` (tightly packed) and points `out` at it; a frame
 /// larger than the buffer (sources enforce max_width/max_height, so never) gives no view.
-void CopyFrame(const GrayView& in, std::vector<uint8_t>* pixels, GrayView* out) {
+void CopyFrame(const GrayView& in, uint8_t* pixels, std::size_t capacity, GrayView* out) {
   *out = in;
   std::size_t w = static_cast<std::size_t>(std::max(0, in.width));
   std::size_t h = static_cast<std::size_t>(std::max(0, in.height));
-  if (in.empty() || w * h > pixels->size()) {
+  if (in.empty() || w * h > capacity) {
     out->data = nullptr;
     return;
   }
   for (std::size_t r = 0; r < h; ++r)
-    std::memcpy(pixels->data() + r * w, in.data + r * static_cast<std::size_t>(in.stride_bytes), w);
-  out->data = pixels->data();
+    std::memcpy(pixels + r * w, in.data + r * static_cast<std::size_t>(in.stride_bytes), w);
+  out->data = pixels;
   out->stride_bytes = static_cast<int>(w);
+}
+
+// Stage threads run with the stop signals blocked and are woken out of a blocking read by
+// kWakeSignal (a no-op handler, installed without SA_RESTART so the read returns EINTR).
+constexpr int kWakeSignal = SIGURG;
+extern "C" void OnPipelineWakeSignal(int) {}
+
+void InstallWakeHandlerIfNone() {
+  // A program that installed its own handler (myoface run does the same) keeps it; the
+  // default disposition of SIGURG is to ignore it, which would not interrupt the read.
+  struct sigaction old;
+  if (sigaction(kWakeSignal, nullptr, &old) != 0) return;
+  if (old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) return;
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof sa);
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  sa.sa_handler = OnPipelineWakeSignal;
+  sigaction(kWakeSignal, &sa, nullptr);
 }
 
 }  // namespace
 
-void RunLoop::CaptureStage() {
+Status FramePipeline::PreparePipelined() {
+  pipe_ = std::make_unique<Pipelined>();
+  if (sinks_want_image_) {
+    const std::size_t bytes =
+        static_cast<std::size_t>(config_.max_width) * static_cast<std::size_t>(config_.max_height);
+    for (std::size_t i = 0; i < kPipelineDepth; ++i) {
+      PipelineSlot& slot = pipe_->ring.slot(i);
+      slot.pixels = std::make_unique<uint8_t[]>(bytes);
+      slot.pixel_capacity = bytes;
+    }
+  }
+  InstallWakeHandlerIfNone();
+  return Status::Ok();
+}
+
+void FramePipeline::CaptureStage() {
   if (thread_hook_) thread_hook_(true);
-  Pipeline& p = *pipe_;
+  Pipelined& p = *pipe_;
   const StopFlag stopped{nullptr, &p.stop_requested};
   RunCounters* c = &p.counters;
   RunEnd end = RunEnd::kInputEnded;
@@ -59,28 +88,28 @@ void RunLoop::CaptureStage() {
       end = RunEnd::kSignal;
       break;
     }
-    if (opts_.max_frames > 0 && c->frames >= static_cast<uint64_t>(opts_.max_frames)) {
+    if (config_.max_frames > 0 && c->frames >= static_cast<uint64_t>(config_.max_frames)) {
       end = RunEnd::kMaxFrames;
       break;
     }
     double t0 = 0, t_read = 0, t_lmk = 0;
-    Step s = ReadAndDetect(&p.view, &p.landmarks, c, &t0, &t_read, &t_lmk);
-    if (s == Step::kEnd) break;
-    if (s == Step::kError) {
+    const StepResult s = ReadAndDetect(&p.view, &p.landmarks, c, &t0, &t_read, &t_lmk);
+    if (s == StepResult::kEnd) break;
+    if (s == StepResult::kError) {
       end = RunEnd::kError;
       break;
     }
-    if (s == Step::kLost) {
+    if (s == StepResult::kLost) {
       if (!ReopenSource(stopped, c)) {
         end = stopped() ? RunEnd::kSignal : RunEnd::kSourceLost;
         break;
       }
       continue;
     }
-    if (s == Step::kNoFrame) continue;
+    if (s == StepResult::kNoFrame) continue;
     uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.BeginPush();
-    if (!slot && drop_when_slow_) {
+    if (!slot && config_.drop_when_slow) {
       p.dropped.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
@@ -91,8 +120,8 @@ void RunLoop::CaptureStage() {
     }
     slot->end = false;
     slot->landmarks = p.landmarks;
-    if (!slot->pixels.empty()) {
-      CopyFrame(p.view, &slot->pixels, &slot->view);
+    if (slot->pixels) {
+      CopyFrame(p.view, slot->pixels.get(), slot->pixel_capacity, &slot->view);
     } else {
       slot->view = p.view;
       slot->view.data = nullptr;  // not valid past the next Next(); nobody reads it
@@ -125,8 +154,8 @@ void RunLoop::CaptureStage() {
   if (thread_hook_) thread_hook_(false);
 }
 
-RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
-  Pipeline& p = *pipe_;
+RunEnd FramePipeline::RunPipelined(volatile std::sig_atomic_t* stop) {
+  Pipelined& p = *pipe_;
   p.counters = counters_;  // continue the counts of an earlier Run()
   p.stop_requested.store(false, std::memory_order_release);
   // The stage threads start with SIGINT/SIGTERM/SIGHUP blocked (a new thread inherits the
@@ -135,11 +164,8 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
   sigemptyset(&block);
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) sigaddset(&block, sig);
   pthread_sigmask(SIG_BLOCK, &block, &old);
-  if (ahead_) {
-    // Frame numbers of a file count from 0 on, one per frame read.
-    ahead_->Start(p.counters.frames);
-    dlib_->set_detection_ahead(ahead_.get());
-  }
+  // Frame numbers of a file count from 0 on, one per frame read.
+  if (detector_) detector_->BeginPipelinedRun(p.counters.frames);
   std::thread capture([this] { CaptureStage(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
   if (thread_hook_) thread_hook_(true);
@@ -151,14 +177,15 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
     }
     // A capture thread blocked in a read (stdin, a FIFO whose writer stalls) sees the
     // flag only when the read returns: interrupt it (EINTR), every turn until it ends.
-    if (p.stop_requested.load(std::memory_order_relaxed)) WakeThread(capture.native_handle());
+    if (p.stop_requested.load(std::memory_order_relaxed))
+      pthread_kill(capture.native_handle(), kWakeSignal);
     const uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.Front();
     if (!slot) {
       p.bell.Wait(seen);
       continue;
     }
-    if (drop_when_slow_) {
+    if (config_.drop_when_slow) {
       // Live: skip to the newest queued frame (never past the last frame before the end
       // marker, so the final state is always emitted).
       for (PipelineSlot* next = p.ring.Peek(1); !slot->end && next && !next->end;
@@ -185,17 +212,14 @@ RunEnd RunLoop::RunPipelined(volatile std::sig_atomic_t* stop) {
     p.ring.Pop();
     p.bell.Ring();
     counters_.dropped = p.dropped.load(std::memory_order_relaxed);
-    StatusLine(false);
+    FrameDone(false);
   }
   if (thread_hook_) thread_hook_(false);
   capture.join();
-  if (ahead_) {
-    dlib_->set_detection_ahead(nullptr);
-    ahead_->Stop();
-  }
+  if (detector_) detector_->EndPipelinedRun();
   counters_.dropped = p.dropped.load(std::memory_order_relaxed);
-  StatusLine(true);
+  FrameDone(true);
   return end;
 }
 
-}  // namespace myoface::run
+}  // namespace myoface::pipeline

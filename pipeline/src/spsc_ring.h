@@ -1,6 +1,6 @@
 #pragma once
 // SpscRing: a fixed-capacity single-producer / single-consumer queue of preallocated
-// slots, connecting two stages of the pipelined run loop. Slots are filled in place
+// slots, connecting two stages of the pipelined frame loop. Slots are filled in place
 // (BeginPush -> fill -> CommitPush) and read in place (Front -> use -> Pop), so nothing is
 // copied twice and nothing is allocated after construction. One atomic index per side:
 // the producer only writes tail_, the consumer only writes head_ (acquire/release pairs
@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <mutex>
 
-namespace myoface::run {
+namespace myoface::pipeline {
 
 /// Fixed-size SPSC ring of N slots of type T (T default-constructible).
 template <typename T, std::size_t N>
@@ -93,4 +93,4 @@ class Doorbell {
   std::atomic<uint64_t> count_{0};
 };
 
-}  // namespace myoface::run
+}  // namespace myoface::pipeline
