@@ -85,8 +85,9 @@ Status FramePipeline::Init(const Rig& rig, const PipelineConfig& config, FrameSo
   feed_ = feed;
 
   // --- runtime: arena for the solver binding and the deformer -----------------------
-  const std::size_t arena_size =
-      RigSolverBinding::ArenaBytes(rig) + Deformer::ArenaBytes(rig) + 256;
+  // Each ArenaBytes is measured from its own Init at the worst start address, so the sum
+  // is exact for the two sharing one arena: no slack to keep equal by hand.
+  const std::size_t arena_size = RigSolverBinding::ArenaBytes(rig) + Deformer::ArenaBytes(rig);
   arena_bytes_ = std::make_unique<uint8_t[]>(arena_size);
   arena_ = std::make_unique<Arena>(arena_bytes_.get(), arena_size);
   MYOFACE_RETURN_IF_ERROR(binding_.Init(rig, arena_.get()));
