@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "finite_value.h"
+#include "myoface/core/ibug68.h"
 #include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
@@ -21,7 +22,12 @@ constexpr int kCornerOuterL = 54, kCornerOuterR = 48;
 constexpr int kCornerInnerL = 64, kCornerInnerR = 60;
 constexpr int kLidUpperL[2] = {43, 44}, kLidLowerL[2] = {46, 47};
 constexpr int kLidUpperR[2] = {37, 38}, kLidLowerR[2] = {40, 41};
-
+static_assert(kIbugBrowLeft.contains(kBrowInnerL) && kIbugBrowLeft.contains(kBrowOuterL) &&
+                  kIbugBrowRight.contains(kBrowInnerR) && kIbugBrowRight.contains(kBrowOuterR) &&
+                  kIbugMouthOuter.contains(kCornerOuterL) && kIbugMouthInner.contains(kCornerInnerR) &&
+                  kIbugEyeLeft.contains(kLidLowerL[1]) && kIbugEyeRight.contains(kLidUpperR[0]) &&
+                  kIbugJaw.contains(kChin),
+              "the FAP points sit in the iBUG ranges their names say");
 float Dist(const float a[3], const float b[3], int axis) { return std::fabs(a[axis] - b[axis]); }
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include "finite_value.h"
 #include "myoface/core/math_constants.h"
+#include "myoface/core/ibug68.h"
 
 namespace myoface::sinks {
 
@@ -179,8 +180,11 @@ void OpenSeeFaceFaceFrom(const StreamFrame& frame, const ReceiverValues& values,
   if (P != nullptr) {
     auto at = [P](int k, int a) { return static_cast<double>(P[k * 3 + a]); };
     double ry = 0, rx = 0;
-    for (int i = 0; i < 3; ++i) ry += (at(27 + i, 1) - at(28 + i, 1)) / kBaseNoseSegments[i];
-    const int wa[3] = {0, 36, 42}, wb[3] = {16, 39, 45};
+    const int bridge = kIbugNoseBridge.first;  // 27-28, 28-29, 29-30
+    for (int i = 0; i < 3; ++i) ry += (at(bridge + i, 1) - at(bridge + i + 1, 1)) / kBaseNoseSegments[i];
+    // Jaw ends 0-16, right eye corners 36-39, left eye corners 42-45.
+    const int wa[3] = {kIbugJaw.first, kIbugEyeRight.first, kIbugEyeLeft.first};
+    const int wb[3] = {kIbugJaw.last(), kIbugEyeRight.first + 3, kIbugEyeLeft.first + 3};
     for (int i = 0; i < 3; ++i) rx += std::fabs(at(wa[i], 0) - at(wb[i], 0)) / kBaseWidths[i];
     sy = ry > 1e-9 && std::isfinite(ry) ? 3.0 / ry : 0.0;
     sx = rx > 1e-9 && std::isfinite(rx) ? 3.0 / rx : 0.0;
@@ -199,7 +203,7 @@ void OpenSeeFaceFaceFrom(const StreamFrame& frame, const ReceiverValues& values,
     // four lid points, where its gaze model finds the iris of an eye looking ahead),
     // moved by the gaze on a sphere of that radius.
     const EyeState* eyes[2] = {&s.eye_right, &s.eye_left};
-    const int first[2] = {36, 42};
+    const int first[2] = {kIbugEyeRight.first, kIbugEyeLeft.first};
     for (int e = 0; e < 2; ++e) {
       const float* a = pts[first[e]];
       const float* b = pts[first[e] + 3];

@@ -1133,7 +1133,7 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   solver_detail::BuildIdentityBasis(model, config.landmark_count, &s.identity_basis);
   s.K = s.identity_basis.num_modes;
   s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
-  s.reading_ok = config.landmark_count == 68 && ReadingSlots(model, s.reading_slot);
+  s.reading_ok = config.landmark_count == kIbugPoints && ReadingSlots(model, s.reading_slot);
   s.reading_active = s.reading_ok && config.fitted_expression_reading &&
                      config.method == SolverMethod::kBoundedLeastSquares &&
                      ExpressionReadingMatches(DefaultExpressionReading().key, model, s.class_expression);

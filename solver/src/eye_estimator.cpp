@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include "myoface/core/ibug68.h"
 #include "myoface/core/math_constants.h"
 
 namespace myoface {
@@ -13,6 +14,9 @@ struct EyePoints {
   int inner, outer, upper[2], lower[2];
 };
 constexpr EyePoints kEyePoints[2] = {{42, 45, {43, 44}, {47, 46}}, {39, 36, {38, 37}, {40, 41}}};
+static_assert(kIbugEyeLeft.contains(kEyePoints[0].inner) && kIbugEyeLeft.contains(kEyePoints[0].lower[0]) &&
+                  kIbugEyeRight.contains(kEyePoints[1].outer) && kIbugEyeRight.contains(kEyePoints[1].lower[1]),
+              "kEyePoints: [0] is the left eye, [1] the right");
 
 // Feature point of `model` driven by iBUG landmark `ibug`, or -1.
 int FindPoint(const SolverModel& model, int ibug) {
@@ -111,7 +115,7 @@ void EyeEstimator::Reset() {
 void EyeEstimator::Update(const Landmarks& lm, float dt, FaceState* state) {
   state->eye_left = EyeState();
   state->eye_right = EyeState();
-  if (!lm.success || lm.count < 68 || !(state->pose.scale > 0.0f)) return;
+  if (!lm.success || lm.count < kIbugPoints || !(state->pose.scale > 0.0f)) return;
   const float* qw = state->pose.quat_wxyz;
   const float w = qw[0], x = qw[1], y = qw[2], z = qw[3];
   // Rotation model -> camera (row-major) from the unit quaternion.

@@ -13,12 +13,13 @@
 
 #include "dlib_gray_view_image.h"
 #include "myoface/platform/input/shape_model.h"
+#include "myoface/core/ibug68.h"
 #include "face_search_worker.h"
 
 namespace myoface::platform {
 namespace {
 
-constexpr int kPoints = 68;
+constexpr int kPoints = kIbugPoints;
 
 // Centroid and RMS radius of a shape: a similarity-invariant position and size.
 struct ShapeFrame {

@@ -3,6 +3,8 @@
 // (docs/solver.md). Validated once by ContractionSolver::Init.
 #include <cstdint>
 
+#include "myoface/core/ibug68.h"
+
 namespace myoface {
 
 /// How contractions are computed from landmarks.
@@ -54,7 +56,7 @@ struct SolverConfig {
   SolverMethod method = SolverMethod::kBoundedLeastSquares;
   /// Landmarks per frame the rig's landmark_index refers to (68 for iBUG/dlib). A frame
   /// with a different count is rejected (InvalidReason::kCountMismatch).
-  int landmark_count = 68;
+  int landmark_count = kIbugPoints;
   /// Ridge weight on each contraction normalised by its range: lambda * (c_m / range_m)^2,
   /// in model units^2 (the residual is measured in model units, not pixels).
   float lambda = 1e-3f;
