@@ -62,18 +62,22 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   const Json single = Mode(j, "single"), automatic = Mode(j, "automatic"),
              calibrated = Mode(j, "calibrated");
   EXPECT_EQ(j["reading"], "fitted, leave-one-person-out");
-  // Measured: single 54.6 %, automatic 57.4 %, calibrated 64.8 % (chance 14 %).
+  // Measured: single 54.6 %, automatic 57.4 % (LDA), calibrated 68.5 % (either model,
+  // chosen nested: logistic in every fold; LDA alone 64.8 %); chance 14 %.
   EXPECT_GE(single["top1"].get<double>(), 0.50);
   EXPECT_GE(automatic["top1"].get<double>(), 0.52);
-  EXPECT_GE(calibrated["top1"].get<double>(), 0.60);
+  EXPECT_GE(calibrated["top1"].get<double>(), 0.66);
+  EXPECT_EQ(j["reading_model"]["single"], "lda");
+  EXPECT_EQ(j["reading_model"]["calibrated"], "any");
   // Neutral photos read neutral: single 80 %, automatic 87 %, calibrated 93 %.
   EXPECT_GE(single["neutral_read_neutral"].get<double>(), 0.73);
   EXPECT_GE(automatic["neutral_read_neutral"].get<double>(), 0.8);
   EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.86);
   // The weights are the posteriors at the temperature fitted on the training people
   // (softest meeting 0.8 / 0.5 there): neither 0/1 nor flat. Measured, calibrated, median
-  // weight over the photos read right: neutral 0.79, the expressions 0.44-1.00 (fear
-  // lowest); at temperature 1 (--no-temperature) they were 0.91-1.00.
+  // weight over the photos read right: neutral 0.79, the expressions 0.58-1.00 (fear
+  // lowest); at temperature 1 (--no-temperature) the logistic fit gave 0.36-0.96, LDA
+  // 0.91-1.00.
   const Json& right = calibrated["median_weight_read_right"];
   EXPECT_GE(right["neutral"].get<double>(), 0.7);
   EXPECT_LE(right["neutral"].get<double>(), 0.95);

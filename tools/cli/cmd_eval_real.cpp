@@ -60,7 +60,8 @@ struct Options {
   bool json = false;
   std::string features;
   std::string reading = "fitted";
-  std::string reading_model = "lda";
+  // The fitted reading's model per mode ("" = the mode's default, ReadingChoiceFor).
+  std::string reading_model;
   int synthetic = 6;
   std::string write_reading;
 };
@@ -520,6 +521,24 @@ void AddSyntheticPeople(const Evaluator& ev, int people, std::vector<Photo>* pho
 /// Which models the nested choice may pick (--reading-model).
 enum class ReadingChoice { kAny, kLogistic, kLda };
 
+/// The model choice for `mode`: --reading-model when given, else LDA from the rig's or the
+/// automatic neutral and either model (chosen nested, like the regularisation) from the
+/// calibrated one. Measured (docs/solver.md, "Real faces"): either model chosen nested
+/// reads calibrated photos better than LDA alone (logistic is chosen in every fold), and
+/// uncalibrated ones worse (neutral photos read as expressions).
+ReadingChoice ReadingChoiceFor(const std::string& reading_model, const std::string& mode) {
+  const std::string name = !reading_model.empty() ? reading_model
+                           : mode == "calibrated" ? "any"
+                                                  : "lda";
+  return name == "lda" ? ReadingChoice::kLda
+         : name == "logistic" ? ReadingChoice::kLogistic
+                              : ReadingChoice::kAny;
+}
+
+const char* ReadingChoiceName(ReadingChoice c) {
+  return c == ReadingChoice::kLda ? "lda" : c == ReadingChoice::kLogistic ? "logistic" : "any";
+}
+
 /// The candidate fits of `model` (kAny: both models' grids), weakest regularisation first.
 std::vector<myoface::ReadingFitOptions> FitGrid(ReadingChoice model) {
   std::vector<myoface::ReadingFitOptions> grid;
@@ -733,7 +752,7 @@ void PrintFloats(std::FILE* f, const float* v, int n) {
 
 /// Writes the compiled-in reading (solver/src/default_expression_reading.cpp): per mode
 /// the fit on every person at the regularisation chosen leave-one-person-out over them.
-Status WriteReading(const Options& o, ReadingChoice model, const Evaluator& ev,
+Status WriteReading(const Options& o, const Evaluator& ev,
                     const std::vector<std::string>& modes, const std::vector<Photo>& photos,
                     const std::vector<std::vector<PhotoResult>>& results) {
   auto set = std::make_unique<myoface::ExpressionReadingSet>();
@@ -754,7 +773,8 @@ Status WriteReading(const Options& o, ReadingChoice model, const Evaluator& ev,
   for (size_t k = 0; k < modes.size(); ++k) {
     const int n = static_cast<int>(ReadingNeutralOf(modes[k]));
     myoface::ReadingFitOptions fit;
-    MYOFACE_RETURN_IF_ERROR(ChooseFit(photos, results[k], people, model, &fit));
+    MYOFACE_RETURN_IF_ERROR(
+        ChooseFit(photos, results[k], people, ReadingChoiceFor(o.reading_model, modes[k]), &fit));
     float T = 1.0f;
     if (!o.no_temperature) {
       MYOFACE_RETURN_IF_ERROR(LopoTemperature(photos, results[k], people, fit,
@@ -942,18 +962,18 @@ int Execute(const Options& o) {
       std::printf("; on all people %.1f\n\n", static_cast<double>(all));
     }
   }
-  const ReadingChoice reading_model = o.reading_model == "lda"        ? ReadingChoice::kLda
-                                      : o.reading_model == "logistic" ? ReadingChoice::kLogistic
-                                                                      : ReadingChoice::kAny;
   if (!o.write_reading.empty()) {
-    if (!(st = WriteReading(o, reading_model, ev, modes, photos, chosen)).ok()) {
+    if (!(st = WriteReading(o, ev, modes, photos, chosen)).ok()) {
       std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
       return kExitError;
     }
   }
   if (o.reading == "fitted") {
     Json fits = Json::object();
+    Json models = Json::object();
     for (size_t k = 0; k < modes.size(); ++k) {
+      const ReadingChoice reading_model = ReadingChoiceFor(o.reading_model, modes[k]);
+      models[modes[k]] = ReadingChoiceName(reading_model);
       std::map<std::string, std::string> used;
       const TemperatureFloors floors{o.neutral_floor, o.expression_floor};
       if (!(st = ReadLeaveOnePersonOut(photos, reading_model,
@@ -966,8 +986,10 @@ int Execute(const Options& o) {
       for (const auto& [person, a] : used) m[person] = a;
       fits[modes[k]] = m;
       if (!o.json) {
-        std::printf("%s: reading fitted leave-one-person-out, model and temperature chosen on the others:",
-                    modes[k].c_str());
+        std::printf(
+            "%s: reading fitted leave-one-person-out (%s), model and temperature chosen on the "
+            "others:",
+            modes[k].c_str(), ReadingChoiceName(reading_model));
         for (const auto& [person, fit] : used) {
           std::printf(" without %s %s", person.c_str(), fit.c_str());
         }
@@ -975,7 +997,7 @@ int Execute(const Options& o) {
       }
     }
     out["reading"] = "fitted, leave-one-person-out";
-    out["reading_model"] = o.reading_model;
+    out["reading_model"] = models;
     out["reading_fit_without"] = fits;
     if (!o.json) std::printf("\n");
   } else {
@@ -1065,10 +1087,11 @@ void Setup(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
   cmd->add_option("--reading-model", o->reading_model,
-                  "The fitted reading's model: logistic (regression), lda (shrinkage) or any "
-                  "(the better of them, chosen leave-one-person-out like the regularisation)")
-      ->check(CLI::IsMember({"any", "logistic", "lda"}))
-      ->capture_default_str();
+                  "The fitted reading's model in every mode: logistic (regression), lda "
+                  "(shrinkage) or any (the better of them, chosen leave-one-person-out like the "
+                  "regularisation); default lda from the rig's and the automatic neutral, any "
+                  "from the calibrated one")
+      ->check(CLI::IsMember({"any", "logistic", "lda"}));
   cmd->add_option("--write-reading", o->write_reading,
                   "Write the reading fitted on every photo as the compiled-in tables "
                   "(solver/src/default_expression_reading.cpp)");
