@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "myoface/core/ibug68.h"
+
 namespace myoface {
 namespace {
 
@@ -32,8 +34,8 @@ bool Inside(const float* xs, const float* ys, int n, float x, float y) {
   return in;
 }
 
-// iBUG-68: the subject's left eye is 42-47, the right 36-41 (each a closed contour).
-constexpr int kFirstPoint[2] = {42, 36};
+// The subject's left eye, then the right (each a closed contour of six points).
+constexpr int kFirstPoint[2] = {kIbugEyeLeft.first, kIbugEyeRight.first};
 
 }  // namespace
 
@@ -43,7 +45,7 @@ void PupilLocator::Locate(const GrayView& image, Landmarks* lm) {
     lm->pupil_x_px[e] = 0.0f;
     lm->pupil_y_px[e] = 0.0f;
   }
-  if (image.empty() || image.width < 2 || image.height < 2 || !lm->success || lm->count < 68)
+  if (image.empty() || image.width < 2 || image.height < 2 || !lm->success || lm->count < kIbugPoints)
     return;
   for (int e = 0; e < 2; ++e) {
     float x = 0.0f, y = 0.0f;

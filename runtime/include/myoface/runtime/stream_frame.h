@@ -6,6 +6,7 @@
 #include <cstdint>
 
 #include "myoface/core/face_state.h"
+#include "myoface/core/ibug68.h"
 #include "myoface/core/landmarks.h"
 #include "myoface/core/status.h"
 #include "myoface/runtime/gray_view.h"
@@ -19,7 +20,7 @@ struct ReceiverValues;
 }  // namespace sinks
 
 /// Number of iBUG-68 points the 3D landmark array carries.
-constexpr int kNum3dLandmarks = 68;
+constexpr int kNum3dLandmarks = kIbugPoints;
 
 /// Names that describe the columns of a FaceState, from the rig, given once at sink init.
 /// Arrays of NUL-terminated C strings owned by the caller; they must outlive the sink.
