@@ -553,6 +553,37 @@ TEST(CliRobustness, AFullDiskLeavesWholeFilesAndFailsTheRun) {
   EXPECT_EQ(all.status, 1) << all.err;
 }
 
+// The same on a real full filesystem: a 64 KiB tmpfs (ENOSPC from the kernel's own
+// filesystem, not a resource limit), shared by all three outputs, so they fill it in turn
+// and each meets the full disk at another point of its buffer. Needs root to mount (CI
+// runs as root); otherwise it skips and says why.
+TEST(CliRobustness, ASmallTmpfsThatFillsLeavesWholeFilesAndFailsTheRun) {
+  Scratch s;
+  const std::string mnt = s.Path("tmpfs");
+  ::mkdir(mnt.c_str(), 0755);
+  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=64k tmpfs '" + mnt + "' 2>/dev/null").c_str()) != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
+  struct Unmount {
+    std::string at;
+    ~Unmount() { (void)std::system(("umount -l '" + at + "'").c_str()); }
+  } unmount{mnt};
+  const std::string csv = NeutralCsv(s, 600);
+  SpawnOptions o;
+  o.timeout_s = 90;
+  const Outcome r = RunCli(s,
+                           {"run", "--landmarks", csv, "--record", mnt + "/r.csv", "--fap",
+                            mnt + "/f.fap", "--record-landmarks", mnt + "/l.csv", "--quiet"},
+                           o);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_FALSE(r.signalled);
+  EXPECT_TRUE(Has(r.err, "No space left on device")) << r.err;
+  std::size_t rows = 0, lm_rows = 0, frames = 0;
+  ExpectWholeCsv(mnt + "/r.csv", &rows);
+  ExpectWholeCsv(mnt + "/l.csv", &lm_rows);
+  ExpectWholeFap(mnt + "/f.fap", &frames);
+  EXPECT_LT(rows + lm_rows + frames, 3u * 600u) << "the 64 KiB filesystem held every output whole";
+}
+
 // Signals at any moment end the run cleanly with 128 + signal: during model loading, and
 // while the input read blocks (stdin from a writer that stalls) in both thread modes;
 // SIGUSR1 is ignored; a second signal ends a run at once.
