@@ -1,5 +1,8 @@
 #include "myoface/core/status.h"
 
+#include <algorithm>
+#include <cstdio>
+
 namespace myoface {
 
 const char* StatusCodeName(StatusCode code) {
@@ -23,6 +26,26 @@ Status Status::Error(StatusCode code, const char* fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
   std::vsnprintf(s.message_, kMaxMessage, fmt, ap);
+  va_end(ap);
+  return s;
+}
+
+Status Status::ErrorV(StatusCode code, const char* prefix, const char* fmt, va_list ap) {
+  Status s;
+  s.code_ = code == StatusCode::kOk ? StatusCode::kInternal : code;
+  std::size_t used = 0;
+  if (prefix != nullptr && prefix[0] != '\0') {
+    const int n = std::snprintf(s.message_, kMaxMessage, "%s: ", prefix);
+    used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), kMaxMessage - 1);
+  }
+  if (used < kMaxMessage - 1) std::vsnprintf(s.message_ + used, kMaxMessage - used, fmt, ap);
+  return s;
+}
+
+Status ErrorPrefix::operator()(const char* fmt, ...) const {
+  va_list ap;
+  va_start(ap, fmt);
+  Status s = Status::ErrorV(code, prefix, fmt, ap);
   va_end(ap);
   return s;
 }

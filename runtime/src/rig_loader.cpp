@@ -12,15 +12,7 @@
 namespace myoface {
 namespace {
 
-Status Corrupt(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-Status Corrupt(const char* fmt, ...) {
-  char buf[Status::kMaxMessage];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return Status::Error(StatusCode::kCorrupt, ".myo: %s", buf);
-}
+constexpr ErrorPrefix Corrupt{StatusCode::kCorrupt, ".myo"};
 
 // Checked layout of a blob: header and section table, read with memcpy because the
 // caller's buffer need not be aligned.

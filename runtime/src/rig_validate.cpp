@@ -17,15 +17,7 @@ namespace {
 
 bool Finite3(const Vec3f& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
-Status Bad(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-Status Bad(const char* fmt, ...) {
-  char buf[Status::kMaxMessage];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return Status::Error(StatusCode::kInvalidArgument, "rig: %s", buf);
-}
+constexpr ErrorPrefix Bad{StatusCode::kInvalidArgument, "rig"};
 
 Status CheckName(const std::string& name, const char* what, size_t index) {
   if (name.empty()) return Bad("%s %zu: empty name", what, index);

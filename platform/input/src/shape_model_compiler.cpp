@@ -31,12 +31,12 @@ struct DlibCascade {
 
 Status Unfit(const std::string& path, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 Status Unfit(const std::string& path, const char* fmt, ...) {
-  char buf[Status::kMaxMessage];
+  const std::string prefix = "dlib shape predictor " + path;
   va_list ap;
   va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  Status s = Status::ErrorV(StatusCode::kCorrupt, prefix.c_str(), fmt, ap);
   va_end(ap);
-  return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: %s", path.c_str(), buf);
+  return s;
 }
 
 Status ReadDlib(const std::string& path, DlibCascade* c) {

@@ -18,15 +18,7 @@ namespace {
 
 static_assert(sizeof(ShapeSplit) == sizeof(myl::Split), "ShapeSplit is the file's split record");
 
-Status Corrupt(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-Status Corrupt(const char* fmt, ...) {
-  char buf[Status::kMaxMessage];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  return Status::Error(StatusCode::kCorrupt, ".myl: %s", buf);
-}
+constexpr ErrorPrefix Corrupt{StatusCode::kCorrupt, ".myl"};
 
 uint32_t Crc32Of(const unsigned char* data, std::size_t size) {
   uLong crc = crc32(0L, Z_NULL, 0);

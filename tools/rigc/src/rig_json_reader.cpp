@@ -71,13 +71,12 @@ class Reader {
       __attribute__((format(printf, 3, 4)))
 #endif
   {
-    char what[Status::kMaxMessage];
+    const std::string where = origin_ + ": " + (ptr.empty() ? "/" : ptr);
     va_list args;
     va_start(args, fmt);
-    std::vsnprintf(what, sizeof(what), fmt, args);
+    Status s = Status::ErrorV(StatusCode::kParseError, where.c_str(), fmt, args);
     va_end(args);
-    return Status::Error(StatusCode::kParseError, "%s: %s: %s", origin_.c_str(),
-                         ptr.empty() ? "/" : ptr.c_str(), what);
+    return s;
   }
 
   // Rejects keys the schema does not define, so a typo ("fall_strat") is an error

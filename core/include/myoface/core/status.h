@@ -43,6 +43,11 @@ class [[nodiscard]] Status {
 #endif
       ;
 
+  /// The one formatter behind every module's error helper (ErrorPrefix below): the
+  /// message is "<prefix>: <fmt...>", or just the formatted text when prefix is null or
+  /// empty; truncated to kMaxMessage-1 bytes.
+  static Status ErrorV(StatusCode code, const char* prefix, const char* fmt, va_list ap);
+
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
   /// The message; "" on success.
@@ -51,6 +56,20 @@ class [[nodiscard]] Status {
  private:
   StatusCode code_ = StatusCode::kOk;
   char message_[kMaxMessage];  // NUL-terminated; bytes past the NUL are never read
+};
+
+/// A module's error helper, declared once per file with its code and message prefix:
+///   constexpr ErrorPrefix Corrupt{StatusCode::kCorrupt, ".myo"};
+///   return Corrupt("section %u is out of the blob", id);  // ".myo: section 3 is out ..."
+/// The prefix may also be built at run time (a file name); it is read during the call.
+struct ErrorPrefix {
+  StatusCode code;
+  const char* prefix;
+  Status operator()(const char* fmt, ...) const
+#if defined(__GNUC__)
+      __attribute__((format(printf, 2, 3)))
+#endif
+      ;
 };
 
 }  // namespace myoface
