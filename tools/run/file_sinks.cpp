@@ -3,6 +3,7 @@
 #include <cstring>
 #include <string>
 
+#include "myoface/core/ibug68.h"
 #include "myoface/platform/sinks/csv_record_writer.h"
 #include "myoface/platform/sinks/fap_writer.h"
 #include "myoface/platform/sinks/landmark_csv_writer.h"
@@ -29,7 +30,7 @@ uint64_t AddFileSinks(const RunOptions& opts, const Rig& rig, const StreamNames&
   }
   if (!opts.record_landmarks.empty()) {
     auto lm = std::make_unique<sinks::LandmarkCsvWriter>();
-    Status st = lm->Open(opts.record_landmarks.c_str(), 68, log, log_ctx);
+    Status st = lm->Open(opts.record_landmarks.c_str(), kIbugPoints, log, log_ctx);
     if (st.ok()) {
       out->push_back(std::move(lm));
     } else {
