@@ -7,6 +7,7 @@ myoface_add_test(test_alloc_counter alloc_counter_test.cpp LIBS myoface_test_all
 # The one rotation and the angle constants against the copies they replaced.
 myoface_add_test(test_rotation rotation_test.cpp LIBS myoface_core LABELS unit)
 myoface_add_test(test_ibug68 ibug68_test.cpp LIBS myoface_core LABELS unit)
+myoface_add_test(test_span span_test.cpp LIBS myoface_core LABELS unit)
 
 # The base tier is std-only and light: one generated TU per core header, compiled with
 # core/include alone on the include path (no myoface library linked, so no usage

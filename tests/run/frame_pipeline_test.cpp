@@ -107,6 +107,9 @@ TEST_F(FramePipelineTest, EveryFrameReachesEverySinkInOrderThroughTheStages) {
   ASSERT_TRUE(p.AddSink(&a).ok());
   ASSERT_TRUE(p.AddSink(&b).ok());
   ASSERT_TRUE(p.Prepare().ok());
+  ASSERT_EQ(p.sinks().size(), 2u);
+  EXPECT_EQ(p.sinks()[0], &a);
+  EXPECT_EQ(p.sinks()[1], &b);
   EXPECT_EQ(p.Run(nullptr), RunEnd::kInputEnded);
   EXPECT_EQ(p.counters().frames, 40u);
   EXPECT_EQ(p.counters().solved, 40u);

@@ -24,6 +24,7 @@
 
 #include "myoface/core/face_state.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/core/span.h"
 #include "myoface/core/status.h"
 #include "myoface/pipeline/stage_times.h"
 #include "myoface/runtime/arena.h"
@@ -182,8 +183,10 @@ class FramePipeline {
   const Status& end_status() const { return end_status_; }
   /// Deformed vertices of the last frame [V*3].
   const float* deformed_xyz() const { return deformed_; }
-  FrameSink* const* sinks() const { return sinks_; }
-  int num_sinks() const { return num_sinks_; }
+  /// The registered outputs, in the order they are fed.
+  Span<FrameSink* const> sinks() const {
+    return Span<FrameSink* const>(sinks_, static_cast<std::size_t>(num_sinks_));
+  }
   const Rig& rig() const { return *rig_; }
 
  private:
