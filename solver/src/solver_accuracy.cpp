@@ -39,6 +39,30 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
   if (!(xmax > xmin)) return Status::Error(StatusCode::kInvalidArgument, "accuracy eval: model has zero width");
   const float scale = eval.face_width_px / (xmax - xmin);
 
+  if (eval.calibrated) {
+    // The rig's neutral, frontal, noise-free, at the draws' scale and position.
+    std::vector<float> rest(M), xyz0(3 * L);
+    for (int m = 0; m < M; ++m) rest[m] = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
+    model.evaluate(model.evaluate_ctx, rest.data(), xyz0.data(), nullptr);
+    auto neutral = std::make_unique<Landmarks>();
+    neutral->count = config.landmark_count;
+    neutral->success = true;
+    for (int i = 0; i < config.landmark_count; ++i) {
+      neutral->x_px[i] = NAN;
+      neutral->y_px[i] = NAN;
+      neutral->confidence[i] = 0.0f;
+    }
+    for (int k = 0; k < L; ++k) {
+      const int li = model.landmark_index[k];
+      if (li < 0) continue;
+      neutral->x_px[li] = 320.0f + scale * xyz0[3 * k];
+      neutral->y_px[li] = 240.0f - scale * xyz0[3 * k + 1];
+      neutral->confidence[li] = 1.0f;
+    }
+    auto cal = std::make_unique<PersonCalibration>();
+    MYOFACE_RETURN_IF_ERROR(solver->CalibrateNeutral(neutral.get(), 1, cal.get()));
+    MYOFACE_RETURN_IF_ERROR(solver->SetCalibration(*cal));
+  }
   std::mt19937 rng(eval.seed);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
   std::normal_distribution<float> noise(0.0f, 1.0f);

@@ -45,12 +45,16 @@ class DefaultRigAccuracy : public ::testing::Test {
   }
 
   AccuracyResult Eval(SolverMethod method, float noise, bool frontal, int draws, bool video = false,
-                      float jump_tol = SolverConfig().jump_tol, bool auto_neutral = true) {
+                      float jump_tol = SolverConfig().jump_tol, bool auto_neutral = true,
+                      bool calibrated = false,
+                      float noise_cap_px = SolverConfig().prior_noise_cap_px) {
     SolverConfig config;
     config.method = method;
     config.jump_tol = jump_tol;
     config.auto_neutral = auto_neutral;
+    config.prior_noise_cap_px = noise_cap_px;
     AccuracyEvalConfig eval;
+    eval.calibrated = calibrated;
     eval.draws = draws;
     eval.seed = 2026;
     eval.noise_px = noise;
@@ -98,6 +102,26 @@ TEST_F(DefaultRigAccuracy, OnePixelNoiseLooseBound) {
   EXPECT_EQ(r.invalid, 0);
   EXPECT_LT(r.contraction_mae, 0.033);
   EXPECT_LT(r.pose_error_deg, 1.0);
+}
+
+TEST_F(DefaultRigAccuracy, OnePixelNoiseWithACalibratedNeutral) {
+  // Calibrated on the rig's own neutral (as a person's calibration), the priors' noise is
+  // capped at prior_noise_cap_px (1 px): the 3 % / 1 deg hold (measured, 200
+  // draws of eval-solver --calibrated: 2.78 %; these 100: 2.74 %). A lower cap would let
+  // more of the real photos' weak muscles fire, but at 0.5 px the sparsity prior is too
+  // weak for 1 px of noise (4.18 %; these 100: 4.08 %): docs/solver.md, "Real faces".
+  const AccuracyResult noise_free = Eval(SolverMethod::kBoundedLeastSquares, 0.0f, false, 100,
+                                         false, SolverConfig().jump_tol, true, true);
+  EXPECT_EQ(noise_free.invalid, 0);
+  EXPECT_LT(noise_free.contraction_mae, 0.01);
+  const AccuracyResult r = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100, false,
+                                SolverConfig().jump_tol, true, true);
+  EXPECT_EQ(r.invalid, 0);
+  EXPECT_LT(r.contraction_mae, 0.033);
+  EXPECT_LT(r.pose_error_deg, 1.0);
+  const AccuracyResult low_cap = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100,
+                                      false, SolverConfig().jump_tol, true, true, 0.5f);
+  EXPECT_GT(low_cap.contraction_mae, r.contraction_mae + 0.005);
 }
 
 TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {

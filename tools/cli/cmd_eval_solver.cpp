@@ -28,9 +28,11 @@ struct Options {
   float lambda = -1.0f;
   float sparsity = -1.0f;
   float eps = -1.0f;
+  float noise_cap = -1.0f;
   int alternations = 0;
   bool per_muscle = false;
   bool video = false;
+  bool calibrated = false;
   float jump_tol = -1.0f;
   bool no_auto_neutral = false;
 };
@@ -97,6 +99,7 @@ int Run(const Options& o) {
         if (o.lambda >= 0.0f) config.lambda = o.lambda;
         if (o.sparsity >= 0.0f) config.sparsity = o.sparsity;
         if (o.eps >= 0.0f) config.reweight_eps = o.eps;
+        if (o.noise_cap > 0.0f) config.prior_noise_cap_px = o.noise_cap;
         if (o.alternations > 0) config.alternations = o.alternations;
         if (o.jump_tol >= 0.0f) config.jump_tol = o.jump_tol;
         if (o.no_auto_neutral) config.auto_neutral = false;
@@ -108,6 +111,7 @@ int Run(const Options& o) {
         eval.face_width_px = o.face_width;
         eval.active_probability = o.active;
         eval.video = o.video;
+        eval.calibrated = o.calibrated;
         AccuracyResult r;
         st = EvaluateSolverAccuracy(model, config, eval, &r);
         if (!st.ok()) {
@@ -149,8 +153,13 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--method", opts->method, "lsq, eq4 or both");
   cmd->add_option("--lambda", opts->lambda, "Override the ridge weight (SolverConfig::lambda)");
   cmd->add_option("--sparsity", opts->sparsity, "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
+  cmd->add_option("--noise-cap", opts->noise_cap,
+                  "Override the priors' noise cap from the person's own neutral, px "
+                  "(SolverConfig::prior_noise_cap_px)");
   cmd->add_option("--eps", opts->eps, "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
   cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
+  cmd->add_flag("--calibrated", opts->calibrated,
+                "Calibrate the solver on the rig's own neutral (frontal, noise-free) first");
   cmd->add_flag("--video", opts->video,
                 "Draws as consecutive 30 fps frames, each warm-started from the one before");
   cmd->add_flag("--no-auto-neutral", opts->no_auto_neutral,

@@ -30,6 +30,9 @@ struct AccuracyEvalConfig {
   /// draws are consecutive video frames 1/30 s apart, each warm-started from the one
   /// before, so every frame is a jump in expression and pose (the worst case of video).
   bool video = false;
+  /// true: the solver is calibrated (CalibrateNeutral) on the rig's own neutral, frontal and
+  /// noise-free, before the draws, as with a person's neutral calibration.
+  bool calibrated = false;
 };
 
 /// Averages over the draws.
