@@ -11,6 +11,10 @@ add_library(myoface_solver
   src/person_calibration.cpp
   src/eye_estimator.cpp
   src/contraction_solver.cpp
+  src/solver_init.cpp
+  src/solver_normal_equations.cpp
+  src/solver_temporal.cpp
+  src/solver_calibration.cpp
   src/solver_accuracy.cpp
 )
 add_library(myoface::solver ALIAS myoface_solver)
