@@ -310,8 +310,9 @@ double TemperatureLoss(const float* scores, const int* labels, int n, double bet
   return used ? sum / used : 0.0;
 }
 
-// Whether the weights softmax(beta * score) meet the floors (FitReadingTemperature): per
-// class, the median weight of its samples read right.
+// Whether the weights softmax(beta * score) meet the floors (FitReadingTemperature): the
+// median neutral weight of the neutral samples, and per expression the median weight of
+// its samples read right.
 bool MeetsFloors(const float* scores, const int* labels, int n, double beta, float neutral_floor,
                  float expression_floor) {
   std::vector<double> right[C];
@@ -321,12 +322,15 @@ bool MeetsFloors(const float* scores, const int* labels, int n, double beta, flo
     for (int c = 0; c < C; ++c) {
       if (std::isfinite(s[c]) && (best < 0 || s[c] > s[best])) best = c;
     }
-    if (best < 0 || best != labels[i]) continue;
+    if (best < 0 || labels[i] < 0 || labels[i] >= C) continue;
+    // A neutral sample counts whatever it reads as; an expression's only when read right.
+    const int w = labels[i] == 0 ? 0 : best;
+    if (w != labels[i] || !std::isfinite(s[w])) continue;
     double z = 0.0;
     for (int c = 0; c < C; ++c) {
-      if (std::isfinite(s[c])) z += std::exp(beta * (s[c] - s[best]));
+      if (std::isfinite(s[c])) z += std::exp(beta * (s[c] - s[w]));
     }
-    right[best].push_back(1.0 / z);
+    right[w].push_back(1.0 / z);
   }
   for (int c = 0; c < C; ++c) {
     std::vector<double>& v = right[c];

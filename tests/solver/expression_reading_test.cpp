@@ -170,7 +170,8 @@ TEST(ExpressionReading, TemperatureRecoversTheOneTheLabelsWereDrawnWith) {
   }
 }
 
-// Median weight of the top class over the samples of class `want` read right at `t`.
+// At `t`: for `want` = 0 the median neutral weight of the neutral samples, else the median
+// weight of class `want` over its samples read right.
 float MedianRightWeight(const std::vector<float>& s, const std::vector<int>& y, int want, float t) {
   std::vector<float> w;
   for (size_t i = 0; i < y.size(); ++i) {
@@ -179,9 +180,9 @@ float MedianRightWeight(const std::vector<float>& s, const std::vector<int>& y, 
     for (int c = 1; c < kReadingClasses; ++c) {
       if (v[c] > v[best]) best = c;
     }
-    if (best != y[i] || y[i] != want) continue;
+    if (y[i] != want || (want != 0 && best != want)) continue;
     float z = 0.0f;
-    for (int c = 0; c < kReadingClasses; ++c) z += std::exp((v[c] - v[best]) / t);
+    for (int c = 0; c < kReadingClasses; ++c) z += std::exp((v[c] - v[want]) / t);
     w.push_back(1.0f / z);
   }
   std::sort(w.begin(), w.end());
@@ -198,12 +199,15 @@ TEST(ExpressionReading, TemperatureWithFloorsIsTheLargestMeetingThem) {
   for (int i = 0; i < 701; ++i) {
     for (int c = 0; c < kReadingClasses; ++c) s.push_back(4.0f * Uniform(&seed));
     y.push_back(i % kReadingClasses);
+    // Most neutral samples score highest as neutral (the neutral floor is over all of
+    // them, so it needs that to be reachable).
+    if (y.back() == 0) s[s.size() - kReadingClasses] += 3.0f;
   }
   float free_t = 0.0f, t = 0.0f;
   const int n = static_cast<int>(y.size());
   ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &free_t).ok());
   ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &t, 0.8f, 0.5f).ok());
-  EXPECT_GT(free_t, 5.0f);
+  EXPECT_GT(free_t, 2.0f);
   EXPECT_LT(t, free_t);
   bool all = true, missed = false;
   for (int c = 0; c < kReadingClasses; ++c) {

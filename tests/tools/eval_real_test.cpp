@@ -75,7 +75,7 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.86);
   // The weights are the posteriors at the temperature fitted on the training people
   // (softest meeting 0.8 / 0.5 there): neither 0/1 nor flat. Measured, calibrated, median
-  // weight over the photos read right: neutral 0.79, the expressions 0.58-1.00 (fear
+  // weight over the photos read right: neutral 0.80, the expressions 0.59-1.00 (fear
   // lowest); at temperature 1 (--no-temperature) the logistic fit gave 0.36-0.96, LDA
   // 0.91-1.00.
   const Json& right = calibrated["median_weight_read_right"];

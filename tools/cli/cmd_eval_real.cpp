@@ -1067,7 +1067,7 @@ void Setup(CLI::App& app, int* exit_code) {
                 "temperature fitted leave-one-person-out on the training people");
   cmd->add_option("--neutral-floor", o->neutral_floor,
                   "Temperature: the median neutral weight of the training people's neutral "
-                  "photos read neutral stays at least this")
+                  "photos stays at least this")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--expression-floor", o->expression_floor,

@@ -106,9 +106,9 @@ struct ReadingFitOptions {
 /// [0.01, 20] (T in [0.05, 100]) by golden-section search. Non-finite scores count as
 /// -inf (weight 0); a sample whose labelled score is not finite is skipped.
 ///
-/// With floors (> 0) on the weights of the samples read right — per class, the median
-/// weight of its samples read right >= `neutral_floor` for neutral, `expression_floor`
-/// for the six expressions — the
+/// With floors (> 0) — the median neutral weight of the neutral samples >=
+/// `neutral_floor`, and per expression the median weight of its samples read right >=
+/// `expression_floor` — the
 /// cross-entropy is minimised subject to them: the top class's weight only grows as T
 /// falls and the loss is convex in 1/T, so that is the largest T <= the unconstrained
 /// one meeting both floors (bisection on 1/T; 0.05 if none does).
