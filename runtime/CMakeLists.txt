@@ -5,6 +5,7 @@ add_library(myoface_runtime
   src/crc32.cpp
   src/deformer.cpp
   src/muscle_kernels.cpp
+  src/muscle_kind.cpp
   src/pupil_locator.cpp
   src/rig.cpp
   src/rig_compiler.cpp

@@ -1,5 +1,4 @@
 #include "myoface/runtime/muscle_kernels.h"
-#include "myoface/runtime/rig_source.h"
 
 #include <cmath>
 
@@ -24,11 +23,6 @@ inline void Cross(const float a[3], const float b[3], float o[3]) {
   o[2] = z;
 }
 inline void Zero(float d[3]) { d[0] = d[1] = d[2] = 0.0f; }
-inline void Copy3(const Vec3f& s, float d[3]) {
-  d[0] = s[0];
-  d[1] = s[1];
-  d[2] = s[2];
-}
 
 }  // namespace
 
@@ -108,26 +102,6 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
     }
   }
   return Status::Ok();
-}
-
-MuscleParams MuscleParamsFrom(const MuscleSource& m) {
-  MuscleParams p;
-  p.kind = m.kind;
-  Copy3(m.attachment, p.attachment);
-  Copy3(m.insertion, p.insertion);
-  p.zone_deg = m.zone_deg;
-  p.fall_start = m.fall_start;
-  p.fall_end = m.fall_end;
-  p.radius = m.radius;
-  Copy3(m.center, p.center);
-  Copy3(m.axis_x, p.axis_x);
-  Copy3(m.normal, p.normal);
-  p.semi_a = m.semi_a;
-  p.semi_b = m.semi_b;
-  Copy3(m.pivot, p.pivot);
-  Copy3(m.axis, p.axis);
-  p.degrees_per_unit = m.degrees_per_unit;
-  return p;
 }
 
 void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
