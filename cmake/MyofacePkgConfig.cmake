@@ -1,5 +1,6 @@
 # pkg-config files for the installed libraries (component `dev`), one per library:
 #   myoface-<lib>.pc   Libs: -lmyoface_<lib>, Requires: the libraries it links
+#                      (myoface-rig-host: the host-only rig library, myoface_rig_host)
 #   myoface.pc         the runtime path with the compiled-in default rig (runtime + solver +
 #                      default_rig): what a program that loads and poses the default rig needs
 # prefix is derived from ${pcfiledir}, so the files stay right wherever the tree is
@@ -45,6 +46,10 @@ myoface_pkg_config(myoface-solver
 myoface_pkg_config(myoface-runtime
   "myoface runtime: compiled face rigs, influence tables, deformation"
   LIBS -lmyoface_runtime REQUIRES "myoface-solver ${pc_self}")
+# Host only (never on the board): rig source form, validation, compiler, whole-file I/O.
+myoface_pkg_config(myoface-rig-host
+  "myoface host rig tools: source rigs, validation, compilation to .myo, whole-file I/O"
+  LIBS -lmyoface_rig_host REQUIRES "myoface-runtime ${pc_self}")
 if(TARGET myoface_default_rig)
   myoface_pkg_config(myoface-default-rig "myoface's default face rig, compiled in as bytes"
                      LIBS -lmyoface_default_rig REQUIRES ${core_req})
@@ -58,7 +63,8 @@ if(TARGET myoface_shape_model)
     LIBS -lmyoface_shape_model REQUIRES "myoface-runtime ${pc_self}" zlib)
 endif()
 if(TARGET myoface_platform_input AND TARGET myoface_platform_sinks)
-  set(platform_req "myoface-solver ${pc_self}" "myoface-shape-model ${pc_self}" stb zlib)
+  set(platform_req "myoface-solver ${pc_self}" "myoface-shape-model ${pc_self}"
+                   "myoface-rig-host ${pc_self}" stb zlib)
   if(MYOFACE_WITH_LIBCAMERA)
     list(APPEND platform_req libcamera)
   endif()

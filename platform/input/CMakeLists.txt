@@ -41,9 +41,10 @@ target_include_directories(myoface_platform_input PUBLIC
 # (and its tests run) independently of the runtime's own sources.
 target_include_directories(myoface_platform_input PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/runtime/include>)
-# One runtime piece is linked: whole_file (non-blocking, fstat-checked opens of inputs).
+# One host piece is linked: whole_file (non-blocking, fstat-checked opens of inputs), from
+# myoface_rig_host (runtime/CMakeLists.txt).
 target_link_libraries(myoface_platform_input PUBLIC myoface_solver myoface_shape_model
-                      PRIVATE myoface_runtime myoface_warnings ZLIB::ZLIB)
+                      PRIVATE myoface_rig_host myoface_warnings ZLIB::ZLIB)
 
 # stb_image: Debian's libstb-dev ships a compiled libstb exporting the stbi_* symbols,
 # so we link it instead of compiling STB_IMAGE_IMPLEMENTATION ourselves.

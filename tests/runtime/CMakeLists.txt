@@ -2,7 +2,8 @@
 # deformation (rotation exactness, zero allocation), solver binding Jacobian, the arena and
 # measured arena sizes, header-lean.
 add_library(myoface_test_rigs STATIC test_rigs.cpp)
-target_link_libraries(myoface_test_rigs PUBLIC myoface_runtime GTest::gtest PRIVATE myoface_warnings)
+# The test rigs are compiled from source forms (CompileRig): host code.
+target_link_libraries(myoface_test_rigs PUBLIC myoface_rig_host GTest::gtest PRIVATE myoface_warnings)
 
 myoface_add_test(test_runtime_kernels muscle_kernels_test.cpp LIBS myoface_test_rigs LABELS unit)
 myoface_add_test(test_runtime_validate rig_validate_test.cpp LIBS myoface_test_rigs LABELS unit)

@@ -10,7 +10,8 @@ add_library(myoface_render STATIC
 )
 target_include_directories(myoface_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(TinyGLTF REQUIRED)
-target_link_libraries(myoface_render PUBLIC myoface_runtime PRIVATE TinyGLTF::TinyGLTF Eigen3::Eigen myoface_warnings)
+# whole_file: the -o outputs (PNG, glTF) are written whole or not at all.
+target_link_libraries(myoface_render PUBLIC myoface_runtime PRIVATE myoface_rig_host TinyGLTF::TinyGLTF Eigen3::Eigen myoface_warnings)
 
 # bench_render: the rasteriser on the default rig (Google Benchmark, like tests/*/bench_*).
 if(MYOFACE_BUILD_BENCHMARKS AND TARGET myoface_default_rig)

@@ -17,7 +17,7 @@ add_library(myoface_rigc STATIC
 )
 target_include_directories(myoface_rigc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(myoface_rigc
-  PUBLIC myoface_runtime
+  PUBLIC myoface_rig_host
   PRIVATE nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader myoface_warnings)
 
 add_executable(myoface-rigc rigc_main.cpp)

@@ -16,4 +16,4 @@ target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(myoface_run
   PUBLIC myoface_pipeline myoface_runtime Threads::Threads myoface_platform_input myoface_platform_sinks
          myoface_platform_http myoface_render
-  PRIVATE tomlplusplus::tomlplusplus myoface_warnings)
+  PRIVATE myoface_rig_host tomlplusplus::tomlplusplus myoface_warnings)  # rig_host: whole_file
