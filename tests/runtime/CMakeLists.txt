@@ -18,6 +18,54 @@ if(TARGET myoface_default_rig)
   target_compile_definitions(test_runtime_arena_bytes PRIVATE MYOFACE_TEST_DEFAULT_RIG=1)
 endif()
 
+# The board path holds no host code. myoface_rig_host (the rig's source form, validation,
+# compiler, whole-file I/O) is for the host: nm proves myoface_runtime's archive defines
+# and calls none of its symbols, and the link closure of every board library is walked
+# here so that linking it from runtime, solver, core or pipeline fails at configure time.
+add_test(NAME runtime_board_has_no_host_code
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_board_symbols.sh ${CMAKE_NM}
+                 $<TARGET_FILE:myoface_runtime> $<TARGET_FILE:myoface_rig_host>)
+set_tests_properties(runtime_board_has_no_host_code PROPERTIES LABELS "unit")
+function(myoface_check_board_links board)
+  set(todo ${board})
+  set(seen "")
+  while(todo)
+    list(POP_FRONT todo t)
+    if(t IN_LIST seen OR NOT TARGET ${t})
+      continue()
+    endif()
+    list(APPEND seen ${t})
+    get_target_property(aliased ${t} ALIASED_TARGET)
+    if(aliased)
+      list(APPEND todo ${aliased})
+      continue()
+    endif()
+    if(t STREQUAL "myoface_rig_host")
+      message(FATAL_ERROR "${board} links myoface_rig_host: host code on the board path "
+                          "(runtime/CMakeLists.txt says who may link it)")
+    endif()
+    get_target_property(type ${t} TYPE)
+    set(links "")
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      get_target_property(direct ${t} LINK_LIBRARIES)
+      if(direct)
+        list(APPEND links ${direct})
+      endif()
+    endif()
+    get_target_property(iface ${t} INTERFACE_LINK_LIBRARIES)
+    if(iface)
+      list(APPEND links ${iface})
+    endif()
+    foreach(l IN LISTS links)
+      string(REGEX REPLACE "^\\$<LINK_ONLY:(.*)>$" "\\1" l "${l}")
+      list(APPEND todo ${l})
+    endforeach()
+  endwhile()
+endfunction()
+foreach(board myoface_core myoface_solver myoface_runtime myoface_pipeline)
+  myoface_check_board_links(${board})
+endforeach()
+
 # Header-lean: one generated TU per public runtime header (so each must be self-contained),
 # compiled by a target that sees only runtime/, solver/ and core/include: it links no
 # myoface library, so no usage requirement can add Eigen's or anyone else's directory.
