@@ -26,7 +26,7 @@ c++ "${FLAGS[@]}" -c "$SRC/tests/runtime/bench_deform.cpp" -o "$WORK/bench.o"
 c++ "${FLAGS[@]}" -c "$WORK/deformer_old.cpp" -o "$WORK/deformer_old.o"
 c++ -O3 "$WORK/bench.o" "$WORK/deformer_old.o" -o "$WORK/bench_deform_old" \
   "$BUILD/tests/runtime/libmyoface_test_rigs.a" "$BUILD/runtime/default_rig/libmyoface_default_rig.a" \
-  "$BUILD/runtime/libmyoface_runtime.a" "$BUILD/solver/libmyoface_solver.a" "$BUILD/core/libmyoface_core.a" \
+  "$BUILD/runtime/libmyoface_rig_host.a" "$BUILD/runtime/libmyoface_runtime.a" "$BUILD/solver/libmyoface_solver.a" "$BUILD/core/libmyoface_core.a" \
   -lbenchmark -lgtest -ltinyobjloader -lpthread
 uptime
 for _ in $(seq "$N"); do
