@@ -54,6 +54,11 @@ Json Mode(const Json& j, const std::string& name) {
 
 TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
+#ifdef MYOFACE_TEST_EMULATED
+  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~25 s
+  // natively and over 15 min under qemu; the same code's figures are asserted natively.
+  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow emulated)";
+#endif
   const CliRun r = Myoface("eval-real '" + kData.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Json j = Json::parse(r.output);
@@ -96,6 +101,11 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
 
 TEST(EvalReal, FittedReadingBeatsThePrototypeFit) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
+#ifdef MYOFACE_TEST_EMULATED
+  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~25 s
+  // natively and over 15 min under qemu; the same code's figures are asserted natively.
+  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow emulated)";
+#endif
   const CliRun fitted = Myoface("eval-real '" + kData.string() + "' --json --modes calibrated");
   const CliRun prototypes =
       Myoface("eval-real '" + kData.string() + "' --json --modes calibrated --reading prototypes");
