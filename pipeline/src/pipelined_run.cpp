@@ -42,13 +42,13 @@ void CopyFrame(const GrayView& in, uint8_t* pixels, std::size_t capacity, GrayVi
 }
 
 // Stage threads run with the stop signals blocked and are woken out of a blocking read by
-// kWakeSignal (a no-op handler, installed without SA_RESTART so the read returns EINTR).
-constexpr int kWakeSignal = SIGURG;
+// kWakeSignal (frame_pipeline.h: a no-op handler, installed without SA_RESTART so the read
+// returns EINTR).
 extern "C" void OnPipelineWakeSignal(int) {}
 
 void InstallWakeHandlerIfNone() {
-  // A program that installed its own handler (myoface run does the same) keeps it; the
-  // default disposition of SIGURG is to ignore it, which would not interrupt the read.
+  // A program that installed its own handler keeps it; the default disposition of SIGURG
+  // is to ignore it, which would not interrupt the read.
   struct sigaction old;
   if (sigaction(kWakeSignal, nullptr, &old) != 0) return;
   if (old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) return;

@@ -272,7 +272,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     sinks_.push_back(std::move(page));
   }
   for (auto& sink : sinks_) MYOFACE_RETURN_IF_ERROR(pipeline_.AddSink(sink.get()));
-  for (uint64_t i = 0; i < open_failures; ++i) pipeline_.CountOpenFailure();
+  pipeline_.CountOpenFailures(open_failures);
 
   // --- pipelined mode: detections ahead -------------------------------------------
   // Detect ahead from a second reader of the same file (not stdin, not a camera: those

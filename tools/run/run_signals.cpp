@@ -26,8 +26,6 @@ extern "C" void OnStopSignal(int sig) {
   *g_stop = sig;
 }
 
-extern "C" void OnWakeSignal(int) {}
-
 }  // namespace
 
 void InstallRunSignals(volatile std::sig_atomic_t* stop) {
@@ -38,14 +36,10 @@ void InstallRunSignals(volatile std::sig_atomic_t* stop) {
   sa.sa_flags = 0;  // no SA_RESTART: blocking calls return EINTR
   sa.sa_handler = OnStopSignal;
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) sigaction(sig, &sa, nullptr);
-  sa.sa_handler = OnWakeSignal;
-  sigaction(kWakeSignal, &sa, nullptr);
   sa.sa_handler = SIG_IGN;
   for (int sig : {SIGUSR1, SIGUSR2, SIGPIPE}) sigaction(sig, &sa, nullptr);
 }
 
 void SetEmergencyFlush(void (*flush)()) { g_emergency_flush = flush; }
-
-void WakeThread(pthread_t thread) { pthread_kill(thread, kWakeSignal); }
 
 }  // namespace myoface::run

@@ -14,9 +14,8 @@
 //                                     its writes instead).
 // The handlers are installed without SA_RESTART: a blocking read (stdin, a FIFO) or open
 // (a FIFO output with no reader) returns EINTR, and the run sees the stop flag. A stage
-// thread that blocks those signals is woken by WakeThread().
-#include <pthread.h>
-
+// thread that blocks those signals is woken by the frame pipeline itself
+// (pipeline::kWakeSignal, installed by FramePipeline::Prepare).
 #include <csignal>
 
 namespace myoface::run {
@@ -31,13 +30,5 @@ void SetEmergencyFlush(void (*flush)());
 
 /// The exit status for a run stopped by signal `sig` (128 + sig).
 inline int ExitStatusForSignal(int sig) { return 128 + sig; }
-
-/// Interrupts a blocking system call on `thread` (a no-op handler on kWakeSignal, which
-/// stage threads leave unblocked). Call repeatedly until the thread is done: a wake-up
-/// that arrives just before it blocks is not remembered.
-void WakeThread(pthread_t thread);
-
-/// The signal WakeThread() uses.
-constexpr int kWakeSignal = SIGURG;
 
 }  // namespace myoface::run

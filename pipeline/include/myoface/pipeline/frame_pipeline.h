@@ -118,6 +118,11 @@ using FrameHook = void (*)(void* user, bool final);
 /// after its last (tests turn the per-thread allocation counter on with it).
 using ThreadHook = void (*)(bool running);
 
+/// The signal that wakes the pipelined capture thread out of a blocking read when a stop
+/// is asked for (its stop signals are blocked there). Prepare() gives it a no-op handler
+/// without SA_RESTART, unless the program has installed one of its own.
+constexpr int kWakeSignal = SIGURG;
+
 /// Capacities: outputs and stages one pipeline feeds.
 constexpr int kMaxSinks = 16;
 constexpr int kMaxStages = 4;
@@ -142,8 +147,8 @@ class FramePipeline {
   /// Registers a stage that adds to each frame before the sinks see it (e.g. the
   /// receivers' retargeting). Before Prepare.
   Status AddStage(FrameStage* stage);
-  /// Outputs requested that could not be opened: counted as lost file data.
-  void CountOpenFailure() { ++open_failures_; }
+  /// `n` outputs were requested but could not be opened: counted as lost file data.
+  void CountOpenFailures(uint64_t n) { open_failures_ += n; }
   /// Sizes what depends on the registered outputs. After Init, before Step/Run.
   Status Prepare();
 
