@@ -607,14 +607,13 @@ int Read(const myoface::ExpressionReadingTable& t, const std::vector<float>& fea
   return best;
 }
 
-/// Each solved photo of `people` scored by a fit on the others of `people` (and the
-/// synthetic people): scores[i * 7 + c] for photo i (other photos' rows left 0), and
-/// whether each photo was scored.
-Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-                  const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
-                  std::vector<float>* scores, std::vector<bool>* scored) {
-  scores->assign(photos.size() * myoface::kReadingClasses, 0.0f);
-  scored->assign(photos.size(), false);
+/// Leave-one-person-out within `people`: for each person, the reading fitted on the other
+/// people of it (and the synthetic people), handed with each of the held person's solved
+/// photos to `read(table, photo index)`.
+template <typename ReadFn>
+Status ForEachLopoRead(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                       const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                       ReadFn&& read) {
   for (const std::string& held : people) {
     std::vector<size_t> train;
     for (size_t i = 0; i < photos.size(); ++i) {
@@ -626,12 +625,26 @@ Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResul
     MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, fit, &t));
     for (size_t i = 0; i < photos.size(); ++i) {
       if (photos[i].subject != held || !results[i].solved) continue;
-      myoface::ScoreExpression(t, results[i].features.data(),
-                               scores->data() + i * myoface::kReadingClasses);
-      (*scored)[i] = true;
+      read(t, i);
     }
   }
   return Status::Ok();
+}
+
+/// Each solved photo of `people` scored by a fit on the others of `people` (and the
+/// synthetic people): scores[i * 7 + c] for photo i (other photos' rows left 0), and
+/// whether each photo was scored.
+Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                  const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                  std::vector<float>* scores, std::vector<bool>* scored) {
+  scores->assign(photos.size() * myoface::kReadingClasses, 0.0f);
+  scored->assign(photos.size(), false);
+  return ForEachLopoRead(photos, results, people, fit,
+                         [&](const myoface::ExpressionReadingTable& t, size_t i) {
+                           myoface::ScoreExpression(t, results[i].features.data(),
+                                                    scores->data() + i * myoface::kReadingClasses);
+                           (*scored)[i] = true;
+                         });
 }
 
 /// The temperature of `fit` (FitReadingTemperature, with the floors) on the photos of
@@ -664,23 +677,12 @@ Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResu
                    const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
                    int* correct) {
   *correct = 0;
-  for (const std::string& held : people) {
-    std::vector<size_t> train;
-    for (size_t i = 0; i < photos.size(); ++i) {
-      if (photos[i].synthetic || (photos[i].subject != held && people.count(photos[i].subject))) {
-        train.push_back(i);
-      }
-    }
-    myoface::ExpressionReadingTable t;
-    MYOFACE_RETURN_IF_ERROR(FitOn(photos, results, train, fit, &t));
-    for (size_t i = 0; i < photos.size(); ++i) {
-      if (photos[i].subject != held || !results[i].solved) continue;
-      float w;
-      *correct += Read(t, results[i].features, ClassIndex(photos[i].expression), &w) ==
-                  ClassIndex(photos[i].expression);
-    }
-  }
-  return Status::Ok();
+  return ForEachLopoRead(photos, results, people, fit,
+                         [&](const myoface::ExpressionReadingTable& t, size_t i) {
+                           float w;
+                           *correct += Read(t, results[i].features, ClassIndex(photos[i].expression),
+                                            &w) == ClassIndex(photos[i].expression);
+                         });
 }
 
 /// The grid's regularisation with the most right readings, leave-one-person-out within
