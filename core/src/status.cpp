@@ -7,15 +7,24 @@ namespace myoface {
 
 const char* StatusCodeName(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return "ok";
-    case StatusCode::kInvalidArgument: return "invalid argument";
-    case StatusCode::kParseError: return "parse error";
-    case StatusCode::kNotFound: return "not found";
-    case StatusCode::kOutOfMemory: return "out of memory";
-    case StatusCode::kIoError: return "I/O error";
-    case StatusCode::kUnavailable: return "unavailable";
-    case StatusCode::kCorrupt: return "corrupt";
-    case StatusCode::kInternal: return "internal error";
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kInvalidArgument:
+      return "invalid argument";
+    case StatusCode::kParseError:
+      return "parse error";
+    case StatusCode::kNotFound:
+      return "not found";
+    case StatusCode::kOutOfMemory:
+      return "out of memory";
+    case StatusCode::kIoError:
+      return "I/O error";
+    case StatusCode::kUnavailable:
+      return "unavailable";
+    case StatusCode::kCorrupt:
+      return "corrupt";
+    case StatusCode::kInternal:
+      return "internal error";
   }
   return "unknown";
 }

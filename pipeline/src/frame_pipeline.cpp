@@ -109,11 +109,11 @@ Status FramePipeline::Init(const Rig& rig, const PipelineConfig& config, FrameSo
     calibration_ = *config_.calibration;
     config_.calibration = nullptr;  // the copy is ours; the caller's may go
     const Status st = solver_.SetCalibration(calibration_);
-    if (!st.ok())
-      return Status::Error(st.code(), "%s: %s", config_.calibration_name, st.message());
+    if (!st.ok()) return Status::Error(st.code(), "%s: %s", config_.calibration_name, st.message());
     calib_done_ = true;
   }
-  calib_capacity_ = std::max(config_.calibrate_neutral_frames, config_.requested_calibration_frames);
+  calib_capacity_ =
+      std::max(config_.calibrate_neutral_frames, config_.requested_calibration_frames);
   if (calib_capacity_ > 0)
     calib_frames_ = std::make_unique<Landmarks[]>(static_cast<std::size_t>(calib_capacity_));
   calib_target_ = config_.calibrate_neutral_frames;
@@ -174,7 +174,8 @@ Status FramePipeline::AddStage(FrameStage* stage) {
 Status FramePipeline::Prepare() {
   if (!rig_) return Status::Error(StatusCode::kInternal, "pipeline: Prepare before Init");
   if (prepared_) return Status::Ok();
-  for (int i = 0; i < num_sinks_; ++i) sinks_want_image_ = sinks_want_image_ || sinks_[i]->wants_image();
+  for (int i = 0; i < num_sinks_; ++i)
+    sinks_want_image_ = sinks_want_image_ || sinks_[i]->wants_image();
   counters_.file_errors = OutputErrors();
   if (config_.threads == 2) MYOFACE_RETURN_IF_ERROR(PreparePipelined());
   prepared_ = true;  // from here on, log lines are rate-limited
@@ -208,13 +209,16 @@ FramePipeline::StepResult FramePipeline::ReadAndDetect(GrayView* view, Landmarks
     *t_read = NowSeconds() - t0;
     *t_lmk = 0;
     switch (r) {
-      case FrameResult::kFrame: break;
-      case FrameResult::kEnd: return StepResult::kEnd;
+      case FrameResult::kFrame:
+        break;
+      case FrameResult::kEnd:
+        return StepResult::kEnd;
       case FrameResult::kSkipped:
         ++c->skipped;
         Log("%s: %s", feed_->Describe(), why.message());
         return StepResult::kNoFrame;
-      case FrameResult::kRetry: return StepResult::kNoFrame;
+      case FrameResult::kRetry:
+        return StepResult::kNoFrame;
       case FrameResult::kFatal:
         end_status_ = why;
         return StepResult::kError;
@@ -227,13 +231,16 @@ FramePipeline::StepResult FramePipeline::ReadAndDetect(GrayView* view, Landmarks
   double t1 = NowSeconds();
   *t_read = t1 - t0;
   switch (r) {
-    case FrameResult::kFrame: break;
-    case FrameResult::kEnd: return StepResult::kEnd;
+    case FrameResult::kFrame:
+      break;
+    case FrameResult::kEnd:
+      return StepResult::kEnd;
     case FrameResult::kSkipped:
       ++c->skipped;
       Log("%s: %s", source_->Describe(), why.message());
       return StepResult::kNoFrame;
-    case FrameResult::kRetry: return StepResult::kNoFrame;
+    case FrameResult::kRetry:
+      return StepResult::kNoFrame;
     case FrameResult::kFatal:
       end_status_ = why;
       // A file is not a camera: reopening a Y4M that lost sync replayed it for ever (the
@@ -382,8 +389,8 @@ bool FramePipeline::ReopenSource(const StopFlag& stopped, RunCounters* c) {
   double backoff = config_.retry_backoff_s;
   for (int attempt = 1; attempt <= config_.retry_max; ++attempt) {
     source_->Close();
-    Log("%s lost: %s; retry %d/%d in %.1f s", source_->Describe(), end_status_.message(),
-        attempt, config_.retry_max, backoff);
+    Log("%s lost: %s; retry %d/%d in %.1f s", source_->Describe(), end_status_.message(), attempt,
+        config_.retry_max, backoff);
     const double until = NowSeconds() + backoff;
     while (NowSeconds() < until) {
       if (stopped()) return false;

@@ -28,15 +28,15 @@ struct FramePipeline::StopFlag {
 
 /// One frame (or the end marker) passed from the capture stage to the emit stage.
 struct PipelineSlot {
-  bool end = false;                   ///< True: the capture stage stopped, see `end_reason`.
+  bool end = false;  ///< True: the capture stage stopped, see `end_reason`.
   RunEnd end_reason = RunEnd::kInputEnded;
   Landmarks landmarks;
   GrayView view;                      ///< data -> pixels, or null when no sink reads them.
   std::unique_ptr<uint8_t[]> pixels;  ///< pixel_capacity bytes, only when a sink reads them.
   std::size_t pixel_capacity = 0;
-  double t0 = 0;                      ///< Capture start (NowSeconds()).
-  double t_read = 0, t_lmk = 0;       ///< Stage times of the capture thread, s.
-  double t_push = 0;                  ///< When it was handed to the emit stage (NowSeconds()).
+  double t0 = 0;                 ///< Capture start (NowSeconds()).
+  double t_read = 0, t_lmk = 0;  ///< Stage times of the capture thread, s.
+  double t_push = 0;             ///< When it was handed to the emit stage (NowSeconds()).
   uint64_t frames = 0, skipped = 0, source_retries = 0;  ///< Producer counters after it.
 };
 
@@ -47,11 +47,11 @@ constexpr std::size_t kPipelineDepth = 4;
 /// The pipelined mode's state of a FramePipeline.
 struct FramePipeline::Pipelined {
   SpscRing<PipelineSlot, kPipelineDepth> ring;
-  Doorbell bell;                      ///< Rung after every push and pop of `ring`.
-  GrayView view;                      ///< Capture thread's current frame.
-  Landmarks landmarks;                ///< Capture thread's current landmarks.
-  RunCounters counters;               ///< Owned by the capture thread while it runs.
-  std::atomic<uint64_t> dropped{0};   ///< Frames dropped (live policy).
+  Doorbell bell;                            ///< Rung after every push and pop of `ring`.
+  GrayView view;                            ///< Capture thread's current frame.
+  Landmarks landmarks;                      ///< Capture thread's current landmarks.
+  RunCounters counters;                     ///< Owned by the capture thread while it runs.
+  std::atomic<uint64_t> dropped{0};         ///< Frames dropped (live policy).
   std::atomic<bool> stop_requested{false};  ///< The calling thread saw the stop flag.
 };
 

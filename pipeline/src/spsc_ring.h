@@ -31,7 +31,9 @@ class SpscRing {
     return &slots_[tail % N];
   }
   /// Producer: publishes the slot returned by the last BeginPush().
-  void CommitPush() { tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
+  void CommitPush() {
+    tail_.store(tail_.load(std::memory_order_relaxed) + 1, std::memory_order_release);
+  }
 
   /// Consumer: the oldest published slot, or nullptr when empty.
   T* Front() {

@@ -11,7 +11,8 @@ namespace myoface::sinks {
 namespace {
 
 /// Appends printf output at *len; false (and *len unchanged) if it does not fit.
-bool Put(char* buf, std::size_t cap, std::size_t* len, const char* fmt, ...) __attribute__((format(printf, 4, 5)));
+bool Put(char* buf, std::size_t cap, std::size_t* len, const char* fmt, ...)
+    __attribute__((format(printf, 4, 5)));
 bool Put(char* buf, std::size_t cap, std::size_t* len, const char* fmt, ...) {
   if (*len >= cap) return false;
   va_list ap;
@@ -44,7 +45,8 @@ Status CsvRecordWriter::Open(const char* path, const StreamNames& names, LogFn l
 std::size_t CsvRecordWriter::FormatHeader(char* buf, std::size_t cap) const {
   std::size_t len = 0;
   bool ok = Put(buf, cap, &len, "frame,time,success,yaw,pitch,roll,tx,ty,scale");
-  for (int i = 0; ok && i < names_.num_muscles; ++i) ok = Put(buf, cap, &len, ",%s", names_.muscle_names[i]);
+  for (int i = 0; ok && i < names_.num_muscles; ++i)
+    ok = Put(buf, cap, &len, ",%s", names_.muscle_names[i]);
   for (int i = 0; ok && i < names_.num_expressions; ++i) {
     ok = Put(buf, cap, &len, ",expr_%s", names_.expression_names[i]);
   }
@@ -61,15 +63,20 @@ std::size_t CsvRecordWriter::FormatHeader(char* buf, std::size_t cap) const {
   return ok ? len : 0;
 }
 
-std::size_t CsvRecordWriter::FormatRow(const FaceState& s, const float* arkit, char* buf, std::size_t cap) const {
+std::size_t CsvRecordWriter::FormatRow(const FaceState& s, const float* arkit, char* buf,
+                                       std::size_t cap) const {
   std::size_t len = 0;
   bool ok = Put(buf, cap, &len, "%llu", static_cast<unsigned long long>(s.frame));
-  ok = ok && (std::isfinite(s.time_s) ? Put(buf, cap, &len, ",%.6f", s.time_s) : Put(buf, cap, &len, ","));
+  ok = ok && (std::isfinite(s.time_s) ? Put(buf, cap, &len, ",%.6f", s.time_s)
+                                      : Put(buf, cap, &len, ","));
   ok = ok && Put(buf, cap, &len, ",%d", s.valid ? 1 : 0);
-  const float pose[6] = {s.pose.yaw_deg, s.pose.pitch_deg, s.pose.roll_deg, s.pose.tx_px, s.pose.ty_px, s.pose.scale};
+  const float pose[6] = {s.pose.yaw_deg, s.pose.pitch_deg, s.pose.roll_deg,
+                         s.pose.tx_px,   s.pose.ty_px,     s.pose.scale};
   for (float v : pose) ok = ok && PutFloat(buf, cap, &len, v);
-  for (int i = 0; ok && i < names_.num_muscles; ++i) ok = PutFloat(buf, cap, &len, s.contraction[i]);
-  for (int i = 0; ok && i < names_.num_expressions; ++i) ok = PutFloat(buf, cap, &len, s.expression_weight[i]);
+  for (int i = 0; ok && i < names_.num_muscles; ++i)
+    ok = PutFloat(buf, cap, &len, s.contraction[i]);
+  for (int i = 0; ok && i < names_.num_expressions; ++i)
+    ok = PutFloat(buf, cap, &len, s.expression_weight[i]);
   for (int a = 0; ok && a < num_aus_; ++a) {
     // By AU number, so a state listing its AUs in another order still lands in the right column.
     float v = NAN;
@@ -91,24 +98,33 @@ std::size_t CsvRecordWriter::FormatRow(const FaceState& s, const float* arkit, c
 }
 
 Status CsvRecordWriter::Write(const FaceState& s, const float* arkit) {
-  if (!file_.is_open()) return Status::Error(StatusCode::kInternal, "csv record: Write before Open");
+  if (!file_.is_open())
+    return Status::Error(StatusCode::kInternal, "csv record: Write before Open");
   if (s.num_muscles != names_.num_muscles || s.num_expressions != names_.num_expressions) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "csv record: frame has %d muscles / %d expressions, header has %d / %d", s.num_muscles,
-                         s.num_expressions, names_.num_muscles, names_.num_expressions);
+                         "csv record: frame has %d muscles / %d expressions, header has %d / %d",
+                         s.num_muscles, s.num_expressions, names_.num_muscles,
+                         names_.num_expressions);
   }
   if (!header_written_) {
     if (num_aus_ == 0) {  // AU columns from the first frame
-      num_aus_ = s.num_action_units < 0 ? 0 : (s.num_action_units > kMaxActionUnits ? kMaxActionUnits : s.num_action_units);
+      num_aus_ =
+          s.num_action_units < 0
+              ? 0
+              : (s.num_action_units > kMaxActionUnits ? kMaxActionUnits : s.num_action_units);
       for (int i = 0; i < num_aus_; ++i) au_numbers_[i] = s.au_number[i];
     }
     std::size_t n = FormatHeader(row_, sizeof row_);
-    if (n == 0) return Status::Error(StatusCode::kOutOfMemory, "csv record: header exceeds %zu bytes", sizeof row_);
+    if (n == 0)
+      return Status::Error(StatusCode::kOutOfMemory, "csv record: header exceeds %zu bytes",
+                           sizeof row_);
     file_.Append(row_, n);
     header_written_ = true;
   }
   std::size_t n = FormatRow(s, arkit, row_, sizeof row_);
-  if (n == 0) return Status::Error(StatusCode::kOutOfMemory, "csv record: row exceeds %zu bytes", sizeof row_);
+  if (n == 0)
+    return Status::Error(StatusCode::kOutOfMemory, "csv record: row exceeds %zu bytes",
+                         sizeof row_);
   file_.Append(row_, n);
   ++rows_;
   return Status::Ok();

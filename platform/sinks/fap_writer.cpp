@@ -24,16 +24,20 @@ constexpr int kLidUpperL[2] = {43, 44}, kLidLowerL[2] = {46, 47};
 constexpr int kLidUpperR[2] = {37, 38}, kLidLowerR[2] = {40, 41};
 static_assert(kIbugBrowLeft.contains(kBrowInnerL) && kIbugBrowLeft.contains(kBrowOuterL) &&
                   kIbugBrowRight.contains(kBrowInnerR) && kIbugBrowRight.contains(kBrowOuterR) &&
-                  kIbugMouthOuter.contains(kCornerOuterL) && kIbugMouthInner.contains(kCornerInnerR) &&
-                  kIbugEyeLeft.contains(kLidLowerL[1]) && kIbugEyeRight.contains(kLidUpperR[0]) &&
-                  kIbugJaw.contains(kChin),
+                  kIbugMouthOuter.contains(kCornerOuterL) &&
+                  kIbugMouthInner.contains(kCornerInnerR) && kIbugEyeLeft.contains(kLidLowerL[1]) &&
+                  kIbugEyeRight.contains(kLidUpperR[0]) && kIbugJaw.contains(kChin),
               "the FAP points sit in the iBUG ranges their names say");
 float Dist(const float a[3], const float b[3], int axis) { return std::fabs(a[axis] - b[axis]); }
 
 }  // namespace
 
 Status FapUnitsFromFdp(const FdpPoints& f, FapUnits* u) {
-  struct Unit { const char* name; float d; float* out; };
+  struct Unit {
+    const char* name;
+    float d;
+    float* out;
+  };
   FapUnits r;
   const Unit units[] = {{"ES (|3.5.x - 3.6.x|)", Dist(f.p3_5, f.p3_6, 0), &r.es},
                         {"ENS (|3.5.y - 9.15.y|)", Dist(f.p3_5, f.p9_15, 1), &r.ens},
@@ -42,8 +46,9 @@ Status FapUnitsFromFdp(const FdpPoints& f, FapUnits* u) {
                         {"IRISD (|3.1.y - 3.3.y|)", Dist(f.p3_1, f.p3_3, 1), &r.irisd}};
   for (const Unit& x : units) {
     if (!(x.d > 0) || !std::isfinite(x.d)) {
-      return Status::Error(StatusCode::kInvalidArgument, "FAP units: %s is %g; check the rig's FDP points",
-                           x.name, static_cast<double>(x.d));
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "FAP units: %s is %g; check the rig's FDP points", x.name,
+                           static_cast<double>(x.d));
     }
     *x.out = x.d / 1024.0f;
   }
@@ -59,7 +64,8 @@ Status FapWriter::Open(const char* path, const FapConfig& config, LogFn log, voi
   }
   const char* name = config.name != nullptr && config.name[0] != '\0' ? config.name : "myoface";
   std::size_t n = std::strlen(name);
-  if (n >= sizeof name_) return Status::Error(StatusCode::kInvalidArgument, "FAP: name longer than 63 bytes");
+  if (n >= sizeof name_)
+    return Status::Error(StatusCode::kInvalidArgument, "FAP: name longer than 63 bytes");
   for (std::size_t i = 0; i < n; ++i) {
     name_[i] = (name[i] == ' ' || name[i] == '\t' || name[i] == '\n') ? '_' : name[i];  // one token
   }
@@ -70,7 +76,8 @@ Status FapWriter::Open(const char* path, const FapConfig& config, LogFn log, voi
   frames_ = 0;
   MYOFACE_RETURN_IF_ERROR(file_.Open(path, "fap", log, log_ctx));
   // The frame count is unknown until Close: leave a fixed-width field to overwrite.
-  int len = std::snprintf(line_, sizeof line_, "2.1 %s %g ", name_, static_cast<double>(config.frame_rate));
+  int len = std::snprintf(line_, sizeof line_, "2.1 %s %g ", name_,
+                          static_cast<double>(config.frame_rate));
   header_count_offset_ = static_cast<std::size_t>(len);
   len += std::snprintf(line_ + len, sizeof line_ - static_cast<std::size_t>(len), "%-10u\n", 0u);
   file_.Append(line_, static_cast<std::size_t>(len));
@@ -82,7 +89,8 @@ Status FapWriter::Open(const char* path, const FapConfig& config, LogFn log, voi
   return Status::Ok();
 }
 
-void FapWriter::ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps], int value[kNumFaps]) const {
+void FapWriter::ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps],
+                            int value[kNumFaps]) const {
   for (int i = 0; i < kNumFaps; ++i) {
     mask[i] = false;
     value[i] = 0;
@@ -90,7 +98,8 @@ void FapWriter::ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps], int v
   if (frame.state == nullptr || !frame.state->valid) return;
   const FaceState& s = *frame.state;
   auto set = [&](int fap, double v) {
-    if (!std::isfinite(v) || std::fabs(v) > 1e9) return;  // never write garbage; leave it masked off
+    if (!std::isfinite(v) || std::fabs(v) > 1e9)
+      return;  // never write garbage; leave it masked off
     mask[fap - 1] = true;
     value[fap - 1] = static_cast<int>(std::lround(v));
   };
@@ -102,26 +111,28 @@ void FapWriter::ComputeFaps(const StreamFrame& frame, bool mask[kNumFaps], int v
   const float* p = frame.points3d_model;
   if (p != nullptr && have_neutral_) {
     // Displacement of iBUG point k from the neutral rig along `axis`, in model units.
-    auto d = [&](int k, int axis) { return static_cast<double>(p[k * 3 + axis]) - neutral_[k * 3 + axis]; };
+    auto d = [&](int k, int axis) {
+      return static_cast<double>(p[k * 3 + axis]) - neutral_[k * 3 + axis];
+    };
     auto d2 = [&](const int k[2], int axis) { return 0.5 * (d(k[0], axis) + d(k[1], axis)); };
-    set(3, -d(kChin, 1) / units_.mns);                 // open_jaw: chin down
-    set(6, d(kCornerInnerL, 0) / units_.mw);           // stretch_l_cornerlip: outwards (+x)
-    set(7, -d(kCornerInnerR, 0) / units_.mw);          // stretch_r_cornerlip: outwards (-x)
-    set(12, d(kCornerInnerL, 1) / units_.mns);         // raise_l_cornerlip: up
+    set(3, -d(kChin, 1) / units_.mns);          // open_jaw: chin down
+    set(6, d(kCornerInnerL, 0) / units_.mw);    // stretch_l_cornerlip: outwards (+x)
+    set(7, -d(kCornerInnerR, 0) / units_.mw);   // stretch_r_cornerlip: outwards (-x)
+    set(12, d(kCornerInnerL, 1) / units_.mns);  // raise_l_cornerlip: up
     set(13, d(kCornerInnerR, 1) / units_.mns);
-    set(19, -d2(kLidUpperL, 1) / units_.irisd);        // close_t_l_eyelid: down
+    set(19, -d2(kLidUpperL, 1) / units_.irisd);  // close_t_l_eyelid: down
     set(20, -d2(kLidUpperR, 1) / units_.irisd);
-    set(21, d2(kLidLowerL, 1) / units_.irisd);         // close_b_l_eyelid: up
+    set(21, d2(kLidLowerL, 1) / units_.irisd);  // close_b_l_eyelid: up
     set(22, d2(kLidLowerR, 1) / units_.irisd);
-    set(31, d(kBrowInnerL, 1) / units_.ens);           // raise_l_i_eyebrow: up
+    set(31, d(kBrowInnerL, 1) / units_.ens);  // raise_l_i_eyebrow: up
     set(32, d(kBrowInnerR, 1) / units_.ens);
     set(33, d(kBrowMidL, 1) / units_.ens);
     set(34, d(kBrowMidR, 1) / units_.ens);
     set(35, d(kBrowOuterL, 1) / units_.ens);
     set(36, d(kBrowOuterR, 1) / units_.ens);
-    set(53, d(kCornerOuterL, 0) / units_.mw);          // stretch_l_cornerlip_o
+    set(53, d(kCornerOuterL, 0) / units_.mw);  // stretch_l_cornerlip_o
     set(54, -d(kCornerOuterR, 0) / units_.mw);
-    set(59, d(kCornerOuterL, 1) / units_.mns);         // raise_l_cornerlip_o
+    set(59, d(kCornerOuterL, 1) / units_.mns);  // raise_l_cornerlip_o
     set(60, d(kCornerOuterR, 1) / units_.mns);
   } else {
     // No rig geometry: the top eyelids from the solver's closure (1 = lid lowered by one
@@ -146,7 +157,9 @@ void FapWriter::Write(const StreamFrame& frame) {
   len += static_cast<std::size_t>(std::snprintf(line_ + len, sizeof line_ - len, "%llu",
                                                 static_cast<unsigned long long>(frames_)));
   for (int i = 0; i < kNumFaps; ++i) {
-    if (mask[i]) len += static_cast<std::size_t>(std::snprintf(line_ + len, sizeof line_ - len, " %d", value[i]));
+    if (mask[i])
+      len +=
+          static_cast<std::size_t>(std::snprintf(line_ + len, sizeof line_ - len, " %d", value[i]));
   }
   line_[len++] = '\n';
   file_.Append(line_, len);

@@ -21,7 +21,9 @@ inline double Finite(double v, int* count) {
 
 /// Intensity of FACS action unit `au` in the state (0 when absent or non-finite).
 inline float AuIntensity(const FaceState& s, int au) {
-  int n = s.num_action_units < 0 ? 0 : (s.num_action_units > kMaxActionUnits ? kMaxActionUnits : s.num_action_units);
+  int n = s.num_action_units < 0
+              ? 0
+              : (s.num_action_units > kMaxActionUnits ? kMaxActionUnits : s.num_action_units);
   for (int i = 0; i < n; ++i) {
     if (s.au_number[i] == au) return std::isfinite(s.au_intensity[i]) ? s.au_intensity[i] : 0.0f;
   }

@@ -9,10 +9,14 @@ namespace myoface::sinks {
 
 std::unique_ptr<FrameEncoder> CreateEncoder(Protocol protocol) {
   switch (protocol) {
-    case Protocol::kMyoface: return std::make_unique<MyofaceEncoder>();
-    case Protocol::kVmc: return std::make_unique<VmcEncoder>();
-    case Protocol::kOpenSeeFace: return std::make_unique<OpenSeeFaceEncoder>();
-    case Protocol::kIFacialMocap: return std::make_unique<IFacialMocapEncoder>();
+    case Protocol::kMyoface:
+      return std::make_unique<MyofaceEncoder>();
+    case Protocol::kVmc:
+      return std::make_unique<VmcEncoder>();
+    case Protocol::kOpenSeeFace:
+      return std::make_unique<OpenSeeFaceEncoder>();
+    case Protocol::kIFacialMocap:
+      return std::make_unique<IFacialMocapEncoder>();
   }
   return nullptr;
 }

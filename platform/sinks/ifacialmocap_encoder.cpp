@@ -27,7 +27,6 @@ const char* const kNames[kNumArkitShapes] = {
     "browOuterUp_R",  "cheekPuff",      "cheekSquint_L",    "cheekSquint_R",    "noseSneer_L",
     "noseSneer_R",    "tongueOut"};
 
-
 }  // namespace
 
 const char* IFacialMocapShapeName(int s) { return s >= 0 && s < kNumArkitShapes ? kNames[s] : ""; }

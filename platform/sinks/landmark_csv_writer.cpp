@@ -8,8 +8,8 @@ namespace myoface::sinks {
 
 Status LandmarkCsvWriter::Open(const char* path, int num_points, LogFn log, void* log_ctx) {
   if (num_points < 1 || num_points > kMaxLandmarks) {
-    return Status::Error(StatusCode::kInvalidArgument, "landmark csv: %d points outside 1..%d", num_points,
-                         kMaxLandmarks);
+    return Status::Error(StatusCode::kInvalidArgument, "landmark csv: %d points outside 1..%d",
+                         num_points, kMaxLandmarks);
   }
   num_points_ = num_points;
   rows_ = 0;
@@ -31,11 +31,13 @@ void LandmarkCsvWriter::Write(const Landmarks& lm) {
       std::snprintf(row_, sizeof row_, "%llu", static_cast<unsigned long long>(lm.frame)));
   for (int k = 0; k < num_points_; ++k) {
     // 1e6: LandmarkCsvSource refuses larger coordinates (and with them the whole row).
-    const bool present = lm.success && k < lm.count && std::isfinite(lm.x_px[k]) && std::isfinite(lm.y_px[k]) &&
-                         std::fabs(lm.x_px[k]) < 1e6f && std::fabs(lm.y_px[k]) < 1e6f;
-    int n = present ? std::snprintf(row_ + len, sizeof row_ - len, ",%.3f,%.3f", static_cast<double>(lm.x_px[k]),
-                                    static_cast<double>(lm.y_px[k]))
-                    : std::snprintf(row_ + len, sizeof row_ - len, ",,");
+    const bool present = lm.success && k < lm.count && std::isfinite(lm.x_px[k]) &&
+                         std::isfinite(lm.y_px[k]) && std::fabs(lm.x_px[k]) < 1e6f &&
+                         std::fabs(lm.y_px[k]) < 1e6f;
+    int n = present
+                ? std::snprintf(row_ + len, sizeof row_ - len, ",%.3f,%.3f",
+                                static_cast<double>(lm.x_px[k]), static_cast<double>(lm.y_px[k]))
+                : std::snprintf(row_ + len, sizeof row_ - len, ",,");
     len += static_cast<std::size_t>(n);
   }
   len += static_cast<std::size_t>(std::snprintf(row_ + len, sizeof row_ - len, "\n"));
@@ -49,7 +51,8 @@ Status LandmarkCsvWriter::Flush() { return FlushRecord(&file_, name()); }
 
 Status LandmarkCsvWriter::Consume(const StreamFrame& frame) {
   if (frame.landmarks == nullptr)
-    return Status::Error(StatusCode::kInvalidArgument, "record-landmarks: a frame without landmarks");
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "record-landmarks: a frame without landmarks");
   Write(*frame.landmarks);
   return Status::Ok();
 }

@@ -64,8 +64,8 @@ Status DecodeNames(const OscMessage& m, int limit, char (*names)[kMaxNameBytes],
   const int n = static_cast<int>(ntags - 2);
   if (total < 0 || total > limit) return BAD("myoface: %s announces %d names", address, total);
   if (first < 0 || first > total || n > total - first) {
-    return Status::Error(StatusCode::kParseError, "myoface: %s chunk [%d, %d) outside 0..%d", address,
-                         first, first + n, total);
+    return Status::Error(StatusCode::kParseError, "myoface: %s chunk [%d, %d) outside 0..%d",
+                         address, first, first + n, total);
   }
   if (total != *num_names) {  // a new name list (rig changed): forget the old one
     for (int i = 0; i < limit; ++i) {
@@ -78,8 +78,8 @@ Status DecodeNames(const OscMessage& m, int limit, char (*names)[kMaxNameBytes],
     const char* name = "";
     if (!it.String(&name)) return ArgError(it, address);
     if (!CopyName(name, names[first + i], kMaxNameBytes)) {
-      return Status::Error(StatusCode::kParseError, "myoface: %s name %d is longer than %d bytes", address,
-                           first + i, kMaxNameBytes - 1);
+      return Status::Error(StatusCode::kParseError, "myoface: %s name %d is longer than %d bytes",
+                           address, first + i, kMaxNameBytes - 1);
     }
     have[first + i] = true;
   }
@@ -96,7 +96,7 @@ void MyofaceDatagram::ToFaceState(FaceState* s, const char (*expression_names)[k
   s->valid = success;
   s->holding = (flags & schema::kFlagHolding) != 0;
   s->calibrated = (flags & schema::kFlagCalibrated) != 0;
-  s->neutral_source = s->calibrated                              ? NeutralSource::kCalibrated
+  s->neutral_source = s->calibrated                             ? NeutralSource::kCalibrated
                       : (flags & schema::kFlagAutoNeutral) != 0 ? NeutralSource::kAutomatic
                                                                 : NeutralSource::kModel;
   s->reason = static_cast<InvalidReason>(reason);
@@ -145,14 +145,17 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
   *out = MyofaceDatagram{};
   if (data == nullptr || size == 0) return BAD("myoface: empty datagram");
   if (size % 4 != 0 || size > 65536) {
-    return Status::Error(StatusCode::kParseError, "myoface: datagram size %zu is not a multiple of 4 "
-                         "(or above 64 KiB)", size);
+    return Status::Error(StatusCode::kParseError,
+                         "myoface: datagram size %zu is not a multiple of 4 "
+                         "(or above 64 KiB)",
+                         size);
   }
   // The whole datagram's framing first (nested bundles are rejected below, so one level
   // is enough), so the name tables are never half-updated from a broken datagram.
   const char* why = "";
   if (!CheckOscPacket(data, size, 1, &why)) return BAD("myoface: malformed OSC: %s", why);
-  if (!IsOscBundle(data, size)) return BAD("myoface: datagram is a bare message, expected a bundle");
+  if (!IsOscBundle(data, size))
+    return BAD("myoface: datagram is a bare message, expected a bundle");
   OscBundleReader bundle;
   if (!bundle.Open(data, size)) return BAD("myoface: malformed OSC: %s", bundle.error());
   out->timetag = bundle.timetag();
@@ -187,7 +190,8 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       out->flags = flags;
       out->reason = reason;
       if (!std::isfinite(out->time_s)) return BAD("myoface: /myoface/frame time is not finite");
-      if (success != 0 && success != 1) return BAD("myoface: /myoface/frame success %d is not 0/1", static_cast<int>(success));
+      if (success != 0 && success != 1)
+        return BAD("myoface: /myoface/frame success %d is not 0/1", static_cast<int>(success));
       out->success = success == 1;
       seen_frame = true;
       continue;
@@ -211,7 +215,8 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
         return BAD("myoface: /myoface/expression type tags \",%.80s\" are not ,f...sf", tags);
       }
       out->num_expressions = static_cast<int>(ntags - 2);
-      MYOFACE_RETURN_IF_ERROR(ReadFloats(it, out->num_expressions, out->expression_weights, address));
+      MYOFACE_RETURN_IF_ERROR(
+          ReadFloats(it, out->num_expressions, out->expression_weights, address));
       const char* label = "";
       if (!it.String(&label)) return ArgError(it, address);
       if (!CopyName(label, out->top_label, kMaxNameBytes)) {
@@ -237,17 +242,20 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       }
       ++main_parts;
     } else if (std::strcmp(address, schema::kEyesJaw) == 0) {
-      if (std::strcmp(tags, "fff") != 0) return BAD("myoface: /myoface/eyes_jaw type tags \",%s\" are not ,fff", tags);
+      if (std::strcmp(tags, "fff") != 0)
+        return BAD("myoface: /myoface/eyes_jaw type tags \",%s\" are not ,fff", tags);
       MYOFACE_RETURN_IF_ERROR(ReadFloats(it, 3, out->eyes_jaw, address));
       ++main_parts;
     } else if (std::strcmp(address, schema::kArkit) == 0) {
       if (ntags != static_cast<std::size_t>(schema::kArkitFloats) || !AllTags(tags, ntags, 'f'))
-        return BAD("myoface: /myoface/arkit type tags \",%.60s\" are not %d floats", tags, schema::kArkitFloats);
+        return BAD("myoface: /myoface/arkit type tags \",%.60s\" are not %d floats", tags,
+                   schema::kArkitFloats);
       MYOFACE_RETURN_IF_ERROR(ReadFloats(it, schema::kArkitFloats, out->arkit, address));
       out->has_arkit = true;
     } else if (std::strcmp(address, schema::kEyes) == 0) {
       if (std::strcmp(tags, schema::kEyesTags) != 0) {
-        return BAD("myoface: /myoface/eyes type tags \",%.40s\" are not ,%s", tags, schema::kEyesTags);
+        return BAD("myoface: /myoface/eyes type tags \",%.40s\" are not ,%s", tags,
+                   schema::kEyesTags);
       }
       for (EyeState& e : out->eyes) {
         int32_t valid = 0;
@@ -263,7 +271,8 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       }
       out->has_eyes = true;
     } else if (std::strcmp(address, schema::kMuscleNames) == 0) {
-      MYOFACE_RETURN_IF_ERROR(DecodeNames(m, kMaxMuscles, muscle_names_, muscle_have_, &num_muscle_names_));
+      MYOFACE_RETURN_IF_ERROR(
+          DecodeNames(m, kMaxMuscles, muscle_names_, muscle_have_, &num_muscle_names_));
       out->has_names = true;
     } else if (std::strcmp(address, schema::kExpressionNames) == 0) {
       MYOFACE_RETURN_IF_ERROR(DecodeNames(m, kMaxExpressions, expression_names_, expression_have_,
@@ -279,8 +288,10 @@ Status MyofaceDecoder::Decode(const uint8_t* data, std::size_t size, MyofaceData
       MYOFACE_RETURN_IF_ERROR(ReadInt(it, &total, address));
       const int n = static_cast<int>((ntags - 2) / 3);
       if (total < 0 || total > kMaxLandmarks || first < 0 || first > total || n > total - first) {
-        return Status::Error(StatusCode::kParseError, "myoface: /myoface/landmarks chunk [%d, %d) of %d "
-                             "outside 0..%d", static_cast<int>(first), static_cast<int>(first) + n,
+        return Status::Error(StatusCode::kParseError,
+                             "myoface: /myoface/landmarks chunk [%d, %d) of %d "
+                             "outside 0..%d",
+                             static_cast<int>(first), static_cast<int>(first) + n,
                              static_cast<int>(total), kMaxLandmarks);
       }
       for (int k = first; k < first + n; ++k) {

@@ -20,7 +20,8 @@ namespace sz = osc_sizes;
 std::size_t FrameMessageBytes() { return sz::Message(schema::kFrame, 6, 4 + 4 + 8 + 4 + 4 + 4); }
 
 /// Writes /myoface/frame: sequence, frame number (low 31 bits), time (s), success, flags, reason.
-void WriteFrameMessage(OscWriter& w, uint32_t seq, const FaceState& s, int32_t flags, int* nonfinite) {
+void WriteFrameMessage(OscWriter& w, uint32_t seq, const FaceState& s, int32_t flags,
+                       int* nonfinite) {
   w.BeginMessage(schema::kFrame);
   w.Int32(static_cast<int32_t>(seq & 0x7fffffffu));
   w.Int32(static_cast<int32_t>(s.frame & 0x7fffffffu));
@@ -60,15 +61,21 @@ int CountNonFiniteMain(const FaceState& s) {
   int n = 0;
   auto chk = [&n](float v) { n += std::isfinite(v) ? 0 : 1; };
   if (!std::isfinite(s.time_s)) ++n;
-  chk(s.pose.yaw_deg); chk(s.pose.pitch_deg); chk(s.pose.roll_deg);
-  chk(s.pose.tx_px); chk(s.pose.ty_px); chk(s.pose.scale);
+  chk(s.pose.yaw_deg);
+  chk(s.pose.pitch_deg);
+  chk(s.pose.roll_deg);
+  chk(s.pose.tx_px);
+  chk(s.pose.ty_px);
+  chk(s.pose.scale);
   for (float q : s.pose.quat_wxyz) chk(q);
   chk(s.residual_px);
   for (int i = 0; i < s.num_muscles; ++i) chk(s.contraction[i]);
   for (int i = 0; i < s.num_expressions; ++i) chk(s.expression_weight[i]);
   chk(s.top_confidence);
   for (int i = 0; i < s.num_action_units; ++i) chk(s.au_intensity[i]);
-  chk(s.eye_closure_left); chk(s.eye_closure_right); chk(s.jaw_open);
+  chk(s.eye_closure_left);
+  chk(s.eye_closure_right);
+  chk(s.jaw_open);
   for (const EyeState* e : {&s.eye_left, &s.eye_right}) {
     chk(e->openness);
     if (e->gaze_valid) {
@@ -80,8 +87,8 @@ int CountNonFiniteMain(const FaceState& s) {
 }
 
 /// Writes /myoface/<x>_names chunks starting at name `first`; returns the next index.
-int WriteNamesChunk(OscWriter& w, const char* address, int total,
-                    const char* const* list, int first, std::size_t budget) {
+int WriteNamesChunk(OscWriter& w, const char* address, int total, const char* const* list,
+                    int first, std::size_t budget) {
   std::size_t args = 8;
   int end = first;
   while (end < total) {
@@ -141,23 +148,31 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
   {
     // 1. Names first (so a receiver knows the columns before the values), on the first
     // frame and every N frames: as many chunks as needed.
-    const bool names_due = seq == 0 || (options_.names_every_n_frames > 0 &&
-                                        seq % static_cast<uint32_t>(options_.names_every_n_frames) == 0);
+    const bool names_due =
+        seq == 0 || (options_.names_every_n_frames > 0 &&
+                     seq % static_cast<uint32_t>(options_.names_every_n_frames) == 0);
     if (names_due) {
-      struct List { const char* address; int total; const char* const* names; };
-      const List lists[2] = {{schema::kMuscleNames, names_.num_muscles, names_.muscle_names},
-                             {schema::kExpressionNames, names_.num_expressions, names_.expression_names}};
+      struct List {
+        const char* address;
+        int total;
+        const char* const* names;
+      };
+      const List lists[2] = {
+          {schema::kMuscleNames, names_.num_muscles, names_.muscle_names},
+          {schema::kExpressionNames, names_.num_expressions, names_.expression_names}};
       for (const List& l : lists) {
         int next = 0;
         do {
           if (out->count >= kMaxDatagramsPerFrame) {
-            return Status::Error(StatusCode::kInternal, "myoface encoder: names need more than %d datagrams",
+            return Status::Error(StatusCode::kInternal,
+                                 "myoface encoder: names need more than %d datagrams",
                                  kMaxDatagramsPerFrame);
           }
           OscWriter w(out->data[out->count], kSafeDatagramBytes);
           w.BeginBundle(tt);
           WriteFrameMessage(w, seq, s, plain_flags, &bad);
-          std::size_t used = sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
+          std::size_t used =
+              sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
           next = WriteNamesChunk(w, l.address, l.total, l.names, next, kSafeDatagramBytes - used);
           w.EndBundle();
           MYOFACE_RETURN_IF_ERROR(Finish(w, out));
@@ -179,7 +194,8 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
       w.EndMessage();
       w.BeginMessage(schema::kMuscles);
       for (int i = 0; i < s.num_muscles; ++i) {
-        const float c = options_.normalised_contractions ? s.contraction[i] / far_[i] : s.contraction[i];
+        const float c =
+            options_.normalised_contractions ? s.contraction[i] / far_[i] : s.contraction[i];
         w.Float(Finite(c, &bad));
       }
       w.EndMessage();
@@ -223,16 +239,19 @@ Status MyofaceEncoder::Encode(const StreamFrame& frame, DatagramBatch* out) {
     // confidence 0) goes out as (0, 0, 0): that is the convention, not a sanitisation.
     if (options_.send_landmarks && frame.landmarks != nullptr) {
       const Landmarks& lm = *frame.landmarks;
-      const std::size_t fixed = sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
+      const std::size_t fixed =
+          sz::kBundleHeader + sz::kElementPrefix + FrameMessageBytes() + sz::kElementPrefix;
       int first = 0;
       do {
         if (out->count >= kMaxDatagramsPerFrame) {
-          return Status::Error(StatusCode::kInternal, "myoface encoder: landmarks need more than %d datagrams",
+          return Status::Error(StatusCode::kInternal,
+                               "myoface encoder: landmarks need more than %d datagrams",
                                kMaxDatagramsPerFrame);
         }
         int n = 0;
         while (first + n < lm.count &&
-               fixed + sz::Message(schema::kLandmarks, 2 + 3 * (n + 1), 8 + 12 * (n + 1)) <= kSafeDatagramBytes) {
+               fixed + sz::Message(schema::kLandmarks, 2 + 3 * (n + 1), 8 + 12 * (n + 1)) <=
+                   kSafeDatagramBytes) {
           ++n;
         }
         OscWriter w(out->data[out->count], kSafeDatagramBytes);

@@ -16,8 +16,8 @@
 #include <initializer_list>
 
 #include "finite_value.h"
-#include "myoface/core/math_constants.h"
 #include "myoface/core/ibug68.h"
+#include "myoface/core/math_constants.h"
 
 namespace myoface::sinks {
 
@@ -181,7 +181,8 @@ void OpenSeeFaceFaceFrom(const StreamFrame& frame, const ReceiverValues& values,
     auto at = [P](int k, int a) { return static_cast<double>(P[k * 3 + a]); };
     double ry = 0, rx = 0;
     const int bridge = kIbugNoseBridge.first;  // 27-28, 28-29, 29-30
-    for (int i = 0; i < 3; ++i) ry += (at(bridge + i, 1) - at(bridge + i + 1, 1)) / kBaseNoseSegments[i];
+    for (int i = 0; i < 3; ++i)
+      ry += (at(bridge + i, 1) - at(bridge + i + 1, 1)) / kBaseNoseSegments[i];
     // Jaw ends 0-16, right eye corners 36-39, left eye corners 42-45.
     const int wa[3] = {kIbugJaw.first, kIbugEyeRight.first, kIbugEyeLeft.first};
     const int wb[3] = {kIbugJaw.last(), kIbugEyeRight.first + 3, kIbugEyeLeft.first + 3};

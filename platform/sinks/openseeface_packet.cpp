@@ -7,11 +7,20 @@
 
 namespace myoface::sinks {
 
-const char* const kOpenSeeFaceFeatureNames[kOpenSeeFaceFeatures] = {
-    "eye_l", "eye_r", "eyebrow_steepness_l", "eyebrow_updown_l", "eyebrow_quirk_l",
-    "eyebrow_steepness_r", "eyebrow_updown_r", "eyebrow_quirk_r", "mouth_corner_updown_l",
-    "mouth_corner_inout_l", "mouth_corner_updown_r", "mouth_corner_inout_r", "mouth_open",
-    "mouth_wide"};
+const char* const kOpenSeeFaceFeatureNames[kOpenSeeFaceFeatures] = {"eye_l",
+                                                                    "eye_r",
+                                                                    "eyebrow_steepness_l",
+                                                                    "eyebrow_updown_l",
+                                                                    "eyebrow_quirk_l",
+                                                                    "eyebrow_steepness_r",
+                                                                    "eyebrow_updown_r",
+                                                                    "eyebrow_quirk_r",
+                                                                    "mouth_corner_updown_l",
+                                                                    "mouth_corner_inout_l",
+                                                                    "mouth_corner_updown_r",
+                                                                    "mouth_corner_inout_r",
+                                                                    "mouth_open",
+                                                                    "mouth_wide"};
 
 namespace {
 
@@ -107,14 +116,15 @@ Status DecodeOpenSeeFace(const uint8_t* data, std::size_t size, OpenSeeFaceFace*
     return Status::Error(StatusCode::kParseError, "openseeface: empty datagram");
   }
   if (size % kOpenSeeFaceFaceBytes != 0) {
-    return Status::Error(StatusCode::kParseError,
-                         "openseeface: datagram of %zu bytes is not a multiple of %zu (bytes per face)",
-                         size, kOpenSeeFaceFaceBytes);
+    return Status::Error(
+        StatusCode::kParseError,
+        "openseeface: datagram of %zu bytes is not a multiple of %zu (bytes per face)", size,
+        kOpenSeeFaceFaceBytes);
   }
   const std::size_t n = size / kOpenSeeFaceFaceBytes;
   if (n > static_cast<std::size_t>(max_faces)) {
-    return Status::Error(StatusCode::kParseError, "openseeface: %zu faces in one datagram, limit %d", n,
-                         max_faces);
+    return Status::Error(StatusCode::kParseError,
+                         "openseeface: %zu faces in one datagram, limit %d", n, max_faces);
   }
   for (std::size_t i = 0; i < n; ++i) {
     Reader r(data + i * kOpenSeeFaceFaceBytes);
@@ -143,28 +153,37 @@ Status DecodeOpenSeeFace(const uint8_t* data, std::size_t size, OpenSeeFaceFace*
     for (float& v : f.features) v = r.F32();
 
     if (f.success > 1) {
-      return Status::Error(StatusCode::kParseError, "openseeface face %zu: success byte %u is not 0 or 1",
-                           i, static_cast<unsigned>(f.success));
+      return Status::Error(StatusCode::kParseError,
+                           "openseeface face %zu: success byte %u is not 0 or 1", i,
+                           static_cast<unsigned>(f.success));
     }
     if (!std::isfinite(f.time)) {
       return Status::Error(StatusCode::kParseError, "openseeface face %zu: time is not finite", i);
     }
     // Every float field, by name and index, so the reason says where the garbage was.
-    struct Field { const char* name; const float* v; int n; };
-    const Field fields[] = {
-        {"width", &f.width, 1}, {"height", &f.height, 1}, {"right_eye_open", &f.right_eye_open, 1},
-        {"left_eye_open", &f.left_eye_open, 1}, {"pnp_error", &f.pnp_error, 1},
-        {"quaternion", f.quaternion_xyzw, 4}, {"euler", f.euler_deg, 3},
-        {"translation", f.translation, 3}, {"confidence", f.confidence, kOpenSeeFaceLandmarks},
-        {"landmark_x", f.landmark_x, kOpenSeeFaceLandmarks},
-        {"landmark_y", f.landmark_y, kOpenSeeFaceLandmarks},
-        {"points3d", &f.points3d_wire[0][0], kOpenSeeFacePoints3d * 3},
-        {"features", f.features, kOpenSeeFaceFeatures}};
+    struct Field {
+      const char* name;
+      const float* v;
+      int n;
+    };
+    const Field fields[] = {{"width", &f.width, 1},
+                            {"height", &f.height, 1},
+                            {"right_eye_open", &f.right_eye_open, 1},
+                            {"left_eye_open", &f.left_eye_open, 1},
+                            {"pnp_error", &f.pnp_error, 1},
+                            {"quaternion", f.quaternion_xyzw, 4},
+                            {"euler", f.euler_deg, 3},
+                            {"translation", f.translation, 3},
+                            {"confidence", f.confidence, kOpenSeeFaceLandmarks},
+                            {"landmark_x", f.landmark_x, kOpenSeeFaceLandmarks},
+                            {"landmark_y", f.landmark_y, kOpenSeeFaceLandmarks},
+                            {"points3d", &f.points3d_wire[0][0], kOpenSeeFacePoints3d * 3},
+                            {"features", f.features, kOpenSeeFaceFeatures}};
     for (const Field& fl : fields) {
       for (int k = 0; k < fl.n; ++k) {
         if (!std::isfinite(fl.v[k])) {
-          return Status::Error(StatusCode::kParseError, "openseeface face %zu: %s[%d] is not finite", i,
-                               fl.name, k);
+          return Status::Error(StatusCode::kParseError,
+                               "openseeface face %zu: %s[%d] is not finite", i, fl.name, k);
         }
       }
     }

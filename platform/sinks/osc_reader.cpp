@@ -38,7 +38,8 @@ bool ParseOscMessage(const uint8_t* data, std::size_t size, OscMessage* out, con
   if ((size & 3u) != 0) return fail("OSC message size is not a multiple of 4");
   if (data[0] != '/') return fail("OSC message address does not start with '/'");
   std::size_t p = 0;
-  if (!PaddedString(data, size, 0, &p)) return fail("OSC address has no NUL (or its padding is cut off)");
+  if (!PaddedString(data, size, 0, &p))
+    return fail("OSC address has no NUL (or its padding is cut off)");
   out->address = reinterpret_cast<const char*>(data);
   if (p == size) {  // no type-tag string (old senders): no arguments
     out->args = data + p;
@@ -47,7 +48,8 @@ bool ParseOscMessage(const uint8_t* data, std::size_t size, OscMessage* out, con
   if (data[p] != ',') return fail("OSC type-tag string does not start with ','");
   const std::size_t tags = p + 1;
   std::size_t args = 0;
-  if (!PaddedString(data, size, p, &args)) return fail("OSC type-tag string has no NUL (or its padding is cut off)");
+  if (!PaddedString(data, size, p, &args))
+    return fail("OSC type-tag string has no NUL (or its padding is cut off)");
   out->tags = reinterpret_cast<const char*>(data + tags);
   out->num_tags = std::strlen(out->tags);
   out->args = data + args;
@@ -56,11 +58,30 @@ bool ParseOscMessage(const uint8_t* data, std::size_t size, OscMessage* out, con
   for (std::size_t t = tags; data[t] != 0; ++t) {
     std::size_t need = 0;
     switch (data[t]) {
-      case 'i': case 'f': case 'c': case 'r': case 'm': need = 4; break;
-      case 'h': case 't': case 'd': need = 8; break;
-      case 'T': case 'F': case 'N': case 'I': case '[': case ']': need = 0; break;
-      case 's': case 'S':
-        if (!PaddedString(data, size, args, &args)) return fail("OSC string argument has no NUL inside the message");
+      case 'i':
+      case 'f':
+      case 'c':
+      case 'r':
+      case 'm':
+        need = 4;
+        break;
+      case 'h':
+      case 't':
+      case 'd':
+        need = 8;
+        break;
+      case 'T':
+      case 'F':
+      case 'N':
+      case 'I':
+      case '[':
+      case ']':
+        need = 0;
+        break;
+      case 's':
+      case 'S':
+        if (!PaddedString(data, size, args, &args))
+          return fail("OSC string argument has no NUL inside the message");
         continue;
       case 'b': {
         if (size - args < 4) return fail("OSC blob size is cut off");
@@ -71,7 +92,8 @@ bool ParseOscMessage(const uint8_t* data, std::size_t size, OscMessage* out, con
         args += 4 + padded;
         continue;
       }
-      default: return fail("unknown OSC type tag");
+      default:
+        return fail("unknown OSC type tag");
     }
     if (need > size - args) return fail("OSC argument is cut off");
     args += need;

@@ -86,6 +86,8 @@ class OscBundleReader {
 inline uint32_t OscLoad32(const uint8_t* p) {
   return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
 }
-inline uint64_t OscLoad64(const uint8_t* p) { return (uint64_t{OscLoad32(p)} << 32) | OscLoad32(p + 4); }
+inline uint64_t OscLoad64(const uint8_t* p) {
+  return (uint64_t{OscLoad32(p)} << 32) | OscLoad32(p + 4);
+}
 
 }  // namespace myoface::sinks

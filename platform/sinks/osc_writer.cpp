@@ -130,7 +130,7 @@ void OscWriter::EndMessage() {
     // Nearly full: A moved up would overwrite R. Rotate R to the front (in place, no
     // allocation; only here, it costs a pass over A), put the tags in order, then move A
     // up to leave exactly the tag string's room before it.
-    std::rotate(t, buf_ + cap_ - n, buf_ + cap_);  // R, A, free
+    std::rotate(t, buf_ + cap_ - n, buf_ + cap_);   // R, A, free
     std::reverse(t, t + n);                         // tags in order
     std::memmove(t + tag_bytes, t + n, arg_bytes);  // A to its place (tag_bytes > n)
     std::memmove(t + 1, t, n);

@@ -49,13 +49,13 @@ class OscWriter {
   void Put32(uint32_t v);
   void Put64(uint64_t v);
   bool Arg(char tag, std::size_t bytes);  ///< Checks order + room, records the tag.
-  void OpenElement();  ///< Size placeholder when inside a bundle.
+  void OpenElement();                     ///< Size placeholder when inside a bundle.
 
   uint8_t* buf_;
   std::size_t cap_;
   std::size_t pos_ = 0;
   const char* error_ = nullptr;
-  int depth_ = 0;                         ///< Open bundles.
+  int depth_ = 0;                               ///< Open bundles.
   std::size_t bundle_size_at_[kMaxDepth] = {};  ///< Per open bundle: where its size word is,
   bool bundle_has_size_[kMaxDepth] = {};        ///< if it has one (the top bundle has none).
   bool in_message_ = false;

@@ -81,7 +81,8 @@ void RecordFile::EmergencyFlush() {
   if (count_width_ > 0 && units >= count_uncounted_) {
     char field[20];
     FormatCount(units - count_uncounted_, count_width_, field);
-    (void)::pwrite(fd_, field, static_cast<std::size_t>(count_width_), static_cast<off_t>(count_offset_));
+    (void)::pwrite(fd_, field, static_cast<std::size_t>(count_width_),
+                   static_cast<off_t>(count_offset_));
   }
 }
 
@@ -113,11 +114,13 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
   // "-" is standard output, as everywhere on the command line (--record -, --fap -).
   if (std::strcmp(path, "-") == 0) return OpenStandardOutput(what, log, log_ctx);
   if (std::strlen(path) >= sizeof path_) {
-    return Status::Error(StatusCode::kInvalidArgument, "%s: path longer than %zu bytes", what_, sizeof path_ - 1);
+    return Status::Error(StatusCode::kInvalidArgument, "%s: path longer than %zu bytes", what_,
+                         sizeof path_ - 1);
   }
   int fd = ::open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
-    return Status::Error(StatusCode::kIoError, "%s: cannot create \"%s\": %s", what_, path, std::strerror(errno));
+    return Status::Error(StatusCode::kIoError, "%s: cannot create \"%s\": %s", what_, path,
+                         std::strerror(errno));
   }
   std::snprintf(path_, sizeof path_, "%s", path);
   fd_ = fd;
@@ -128,7 +131,9 @@ Status RecordFile::Open(const char* path, const char* what, LogFn log, void* log
 Status RecordFile::OpenStandardOutput(const char* what, LogFn log, void* log_ctx) {
   Begin(what, log, log_ctx);
   const int fd = ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 0);
-  if (fd < 0) return Status::Error(StatusCode::kIoError, "%s: standard output: %s", what_, std::strerror(errno));
+  if (fd < 0)
+    return Status::Error(StatusCode::kIoError, "%s: standard output: %s", what_,
+                         std::strerror(errno));
   std::snprintf(path_, sizeof path_, "stdout");
   fd_ = fd;
   Register();
@@ -146,7 +151,8 @@ void RecordFile::Fail(int err, std::size_t dropped) {
     std::snprintf(line, sizeof line,
                   "%s \"%s\": write failed: %s; the file keeps its %llu whole rows and is closed "
                   "for writing (the run goes on; the exit status will say data was lost)",
-                  what_, path_, std::strerror(err), static_cast<unsigned long long>(units_written_));
+                  what_, path_, std::strerror(err),
+                  static_cast<unsigned long long>(units_written_));
     log_(log_ctx_, line);
   }
   reported_ = true;
@@ -243,9 +249,10 @@ Status RecordFile::Close() {
   }
   fd_ = -1;
   if (stats_.write_errors > 0) {
-    return Status::Error(StatusCode::kIoError, "%s \"%s\": %llu write(s) failed, %llu bytes lost (last: %s)",
-                         what_, path_, static_cast<unsigned long long>(stats_.write_errors),
-                         static_cast<unsigned long long>(stats_.bytes_dropped), std::strerror(stats_.last_errno));
+    return Status::Error(
+        StatusCode::kIoError, "%s \"%s\": %llu write(s) failed, %llu bytes lost (last: %s)", what_,
+        path_, static_cast<unsigned long long>(stats_.write_errors),
+        static_cast<unsigned long long>(stats_.bytes_dropped), std::strerror(stats_.last_errno));
   }
   return Status::Ok();
 }

@@ -42,9 +42,19 @@ const char* const kVrm1ShapeNames[kNumVrm1Shapes] = {
 
 bool ArkitMapped(int s) {
   switch (s) {
-    case kJawForward: case kJawLeft: case kJawRight: case kMouthClose: case kMouthLeft:
-    case kMouthRight: case kMouthRollLower: case kMouthRollUpper: case kMouthShrugUpper:
-    case kMouthPressLeft: case kMouthPressRight: case kCheekPuff: case kTongueOut:
+    case kJawForward:
+    case kJawLeft:
+    case kJawRight:
+    case kMouthClose:
+    case kMouthLeft:
+    case kMouthRight:
+    case kMouthRollLower:
+    case kMouthRollUpper:
+    case kMouthShrugUpper:
+    case kMouthPressLeft:
+    case kMouthPressRight:
+    case kCheekPuff:
+    case kTongueOut:
       return false;
     default:
       return s >= 0 && s < kNumArkitShapes;

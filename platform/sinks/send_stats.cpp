@@ -9,29 +9,41 @@ namespace myoface::sinks {
 
 const char* SendErrorKindName(SendErrorKind kind) {
   switch (kind) {
-    case SendErrorKind::kRefused: return "refused";
-    case SendErrorKind::kNetUnreachable: return "network unreachable";
-    case SendErrorKind::kHostUnreachable: return "host unreachable";
-    case SendErrorKind::kBufferFull: return "buffer full";
-    case SendErrorKind::kTooLong: return "too long";
-    case SendErrorKind::kOther: return "other";
+    case SendErrorKind::kRefused:
+      return "refused";
+    case SendErrorKind::kNetUnreachable:
+      return "network unreachable";
+    case SendErrorKind::kHostUnreachable:
+      return "host unreachable";
+    case SendErrorKind::kBufferFull:
+      return "buffer full";
+    case SendErrorKind::kTooLong:
+      return "too long";
+    case SendErrorKind::kOther:
+      return "other";
   }
   return "unknown";
 }
 
 SendErrorKind ClassifySendErrno(int err) {
   switch (err) {
-    case ECONNREFUSED: return SendErrorKind::kRefused;
-    case ENETUNREACH: return SendErrorKind::kNetUnreachable;
+    case ECONNREFUSED:
+      return SendErrorKind::kRefused;
+    case ENETUNREACH:
+      return SendErrorKind::kNetUnreachable;
     case EHOSTUNREACH:
-    case EHOSTDOWN: return SendErrorKind::kHostUnreachable;
+    case EHOSTDOWN:
+      return SendErrorKind::kHostUnreachable;
     case EAGAIN:
 #if EWOULDBLOCK != EAGAIN
     case EWOULDBLOCK:
 #endif
-    case ENOBUFS: return SendErrorKind::kBufferFull;
-    case EMSGSIZE: return SendErrorKind::kTooLong;
-    default: return SendErrorKind::kOther;
+    case ENOBUFS:
+      return SendErrorKind::kBufferFull;
+    case EMSGSIZE:
+      return SendErrorKind::kTooLong;
+    default:
+      return SendErrorKind::kOther;
   }
 }
 
@@ -48,7 +60,10 @@ double MonotonicSeconds() {
 }
 
 SendErrorLog::SendErrorLog(LogFn log, void* ctx, double interval_s, ClockFn clock)
-    : log_(log), ctx_(ctx), interval_s_(interval_s), clock_(clock != nullptr ? clock : MonotonicSeconds) {
+    : log_(log),
+      ctx_(ctx),
+      interval_s_(interval_s),
+      clock_(clock != nullptr ? clock : MonotonicSeconds) {
   for (double& t : last_logged_) t = -1e300;
 }
 
@@ -60,8 +75,9 @@ void SendErrorLog::Report(const char* destination, SendErrorKind kind, int err) 
   last_logged_[k] = now;
   if (log_ != nullptr) {
     char line[400];
-    std::snprintf(line, sizeof line, "udp %s: send failed: %s (%s), %llu time(s) since the last report",
-                  destination, SendErrorKindName(kind), std::strerror(err),
+    std::snprintf(line, sizeof line,
+                  "udp %s: send failed: %s (%s), %llu time(s) since the last report", destination,
+                  SendErrorKindName(kind), std::strerror(err),
                   static_cast<unsigned long long>(unlogged_[k]));
     log_(ctx_, line);
     ++lines_;

@@ -30,8 +30,8 @@ Status UdpReceiver::Bind(const char* address, uint16_t port) {
   addrinfo* res = nullptr;
   int rc = getaddrinfo(address, port_text, &hints, &res);
   if (rc != 0 || res == nullptr) {
-    return Status::Error(StatusCode::kNotFound, "bind address \"%s\": %s", address ? address : "(any)",
-                         gai_strerror(rc));
+    return Status::Error(StatusCode::kNotFound, "bind address \"%s\": %s",
+                         address ? address : "(any)", gai_strerror(rc));
   }
   int fd = ::socket(res->ai_family, res->ai_socktype | SOCK_CLOEXEC, res->ai_protocol);
   if (fd < 0) {
@@ -58,7 +58,8 @@ Status UdpReceiver::Bind(const char* address, uint16_t port) {
   return Status::Ok();
 }
 
-ReceiveResult UdpReceiver::Receive(uint8_t* buf, std::size_t capacity, std::size_t* size, int timeout_ms) {
+ReceiveResult UdpReceiver::Receive(uint8_t* buf, std::size_t capacity, std::size_t* size,
+                                   int timeout_ms) {
   *size = 0;
   if (fd_ < 0) {
     last_errno_ = EBADF;

@@ -27,8 +27,8 @@ Status ParseHostPort(const char* text, char* host, std::size_t host_capacity, ui
   if (text[0] == '[') {  // [v6]:port
     const char* close = std::strchr(text, ']');
     if (close == nullptr || close[1] != ':') {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "destination \"%s\": expected [IPv6]:PORT", text);
+      return Status::Error(StatusCode::kInvalidArgument, "destination \"%s\": expected [IPv6]:PORT",
+                           text);
     }
     host_begin = text + 1;
     host_end = close;
@@ -40,23 +40,25 @@ Status ParseHostPort(const char* text, char* host, std::size_t host_capacity, ui
     }
     if (std::strchr(text, ':') != colon) {
       return Status::Error(StatusCode::kInvalidArgument,
-                           "destination \"%s\": write IPv6 addresses in brackets, [addr]:PORT", text);
+                           "destination \"%s\": write IPv6 addresses in brackets, [addr]:PORT",
+                           text);
     }
     host_end = colon;
     port_text = colon + 1;
   }
   const std::size_t host_len = static_cast<std::size_t>(host_end - host_begin);
-  if (host_len == 0) return Status::Error(StatusCode::kInvalidArgument, "destination \"%s\" has no host", text);
+  if (host_len == 0)
+    return Status::Error(StatusCode::kInvalidArgument, "destination \"%s\" has no host", text);
   if (host_len + 1 > host_capacity) {
-    return Status::Error(StatusCode::kInvalidArgument, "destination \"%s\": host longer than %zu bytes",
-                         text, host_capacity - 1);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "destination \"%s\": host longer than %zu bytes", text, host_capacity - 1);
   }
   char* end = nullptr;
   errno = 0;
   long p = std::strtol(port_text, &end, 10);
   if (port_text[0] == '\0' || end == nullptr || *end != '\0' || errno != 0 || p < 1 || p > 65535) {
-    return Status::Error(StatusCode::kInvalidArgument, "destination \"%s\": port \"%s\" is not 1..65535",
-                         text, port_text);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "destination \"%s\": port \"%s\" is not 1..65535", text, port_text);
   }
   std::memcpy(host, host_begin, host_len);
   host[host_len] = '\0';
@@ -96,15 +98,17 @@ Status UdpSender::Open(const char* destination, SendErrorLog* log) {
     rc = getaddrinfo(host, port_text, &hints, &res);
   }
   if (rc != 0 || res == nullptr) {
-    return Status::Error(StatusCode::kNotFound, "udp %s: cannot resolve host \"%s\": %s", destination, host,
-                         gai_strerror(rc));
+    return Status::Error(StatusCode::kNotFound, "udp %s: cannot resolve host \"%s\": %s",
+                         destination, host, gai_strerror(rc));
   }
   // First address the kernel gives a socket for; the first one resolved is the preferred.
   Status st = Status::Error(StatusCode::kIoError, "udp %s: no usable address", destination);
   for (addrinfo* ai = res; ai != nullptr; ai = ai->ai_next) {
-    int fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, ai->ai_protocol);
+    int fd =
+        ::socket(ai->ai_family, ai->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, ai->ai_protocol);
     if (fd < 0) {
-      st = Status::Error(StatusCode::kIoError, "udp %s: socket(): %s", destination, std::strerror(errno));
+      st = Status::Error(StatusCode::kIoError, "udp %s: socket(): %s", destination,
+                         std::strerror(errno));
       continue;
     }
     fd_ = fd;
@@ -122,7 +126,8 @@ Status UdpSender::Open(const char* destination, SendErrorLog* log) {
     const int err = errno;
     if (err != ENETUNREACH && err != EHOSTUNREACH && err != EADDRNOTAVAIL) {
       Close();
-      return Status::Error(StatusCode::kIoError, "udp %s: connect(): %s", destination, std::strerror(err));
+      return Status::Error(StatusCode::kIoError, "udp %s: connect(): %s", destination,
+                           std::strerror(err));
     }
     // No route now: keep the socket, count every send as unreachable until there is one.
     CountError(err);
@@ -146,8 +151,8 @@ bool UdpSender::Send(const uint8_t* data, std::size_t size) {
   if (connected_) {
     n = ::send(fd_, data, size, MSG_DONTWAIT | MSG_NOSIGNAL);
   } else {
-    n = ::sendto(fd_, data, size, MSG_DONTWAIT | MSG_NOSIGNAL, reinterpret_cast<const sockaddr*>(addr_),
-                 addr_len_);
+    n = ::sendto(fd_, data, size, MSG_DONTWAIT | MSG_NOSIGNAL,
+                 reinterpret_cast<const sockaddr*>(addr_), addr_len_);
     if (n >= 0 && ::connect(fd_, reinterpret_cast<const sockaddr*>(addr_), addr_len_) == 0) {
       connected_ = true;  // a route appeared: connect so refusals are reported again
     }

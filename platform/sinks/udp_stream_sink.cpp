@@ -7,7 +7,8 @@ namespace myoface::sinks {
 UdpStreamSink::UdpStreamSink() = default;
 UdpStreamSink::~UdpStreamSink() = default;
 
-Status UdpStreamSink::Init(const UdpSinkConfig& config, const StreamNames& names, SendErrorLog* log) {
+Status UdpStreamSink::Init(const UdpSinkConfig& config, const StreamNames& names,
+                           SendErrorLog* log) {
   encoder_ = CreateEncoder(config.protocol);
   if (encoder_ == nullptr) return Status::Error(StatusCode::kInvalidArgument, "unknown protocol");
   MYOFACE_RETURN_IF_ERROR(encoder_->Init(names, config.encoder));
@@ -24,7 +25,8 @@ Status UdpStreamSink::Init(const UdpSinkConfig& config, const StreamNames& names
 }
 
 Status UdpStreamSink::Send(const StreamFrame& frame) {
-  if (encoder_ == nullptr) return Status::Error(StatusCode::kInternal, "UdpStreamSink::Send before Init");
+  if (encoder_ == nullptr)
+    return Status::Error(StatusCode::kInternal, "UdpStreamSink::Send before Init");
   MYOFACE_RETURN_IF_ERROR(encoder_->Encode(frame, batch_.get()));
   for (int i = 0; i < batch_->count; ++i) sender_.Send(batch_->data[i], batch_->size[i]);
   ++frames_;

@@ -43,8 +43,10 @@ Status DecodeMessage(const uint8_t* data, std::size_t size, VmcDatagram* out) {
   const std::size_t ntags = m.num_tags;
   OscArgReader it(m);
   if (std::strcmp(address, "/VMC/Ext/Blend/Val") == 0) {
-    if (std::strcmp(tags, "sf") != 0) return BAD("vmc: /VMC/Ext/Blend/Val type tags \",%.40s\" are not ,sf", tags);
-    if (out->num_blend >= kMaxVmcBlendValues) return BAD("vmc: more than %d blend values", kMaxVmcBlendValues);
+    if (std::strcmp(tags, "sf") != 0)
+      return BAD("vmc: /VMC/Ext/Blend/Val type tags \",%.40s\" are not ,sf", tags);
+    if (out->num_blend >= kMaxVmcBlendValues)
+      return BAD("vmc: more than %d blend values", kMaxVmcBlendValues);
     const int i = out->num_blend;
     const char* name = "";
     if (!it.String(&name)) return ArgError(it, address);
@@ -82,7 +84,8 @@ Status DecodeMessage(const uint8_t* data, std::size_t size, VmcDatagram* out) {
     }
     out->has_ok = true;
   } else if (std::strcmp(address, "/VMC/Ext/T") == 0) {
-    if (std::strcmp(tags, "f") != 0) return BAD("vmc: /VMC/Ext/T type tags \",%.40s\" are not ,f", tags);
+    if (std::strcmp(tags, "f") != 0)
+      return BAD("vmc: /VMC/Ext/T type tags \",%.40s\" are not ,f", tags);
     MYOFACE_RETURN_IF_ERROR(Floats(it, 1, &out->time_s, address));
     out->has_time = true;
   } else {
@@ -122,7 +125,8 @@ float VmcDatagram::Blend(const char* name, float fallback) const {
 Status DecodeVmc(const uint8_t* data, std::size_t size, VmcDatagram* out) {
   *out = VmcDatagram{};
   if (data == nullptr || size == 0) return BAD("vmc: empty datagram");
-  if (size % 4 != 0 || size > 65536) return BAD("vmc: datagram size %zu is not a multiple of 4 (or above 64 KiB)", size);
+  if (size % 4 != 0 || size > 65536)
+    return BAD("vmc: datagram size %zu is not a multiple of 4 (or above 64 KiB)", size);
   // The whole datagram's framing first: every size word, string and argument checked,
   // bundles at most kMaxBundleDepth deep, before any message is decoded.
   const char* why = "";

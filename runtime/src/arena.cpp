@@ -19,8 +19,8 @@ Status Arena::Allocate(std::size_t bytes, std::size_t align, void** out) {
   }
   // Align the address, not just the offset: the caller's buffer may itself be unaligned.
   // A measuring arena aligns the address its imagined buffer would have.
-  const std::uintptr_t base =
-      measuring_ ? static_cast<std::uintptr_t>(address_offset_) : reinterpret_cast<std::uintptr_t>(base_);
+  const std::uintptr_t base = measuring_ ? static_cast<std::uintptr_t>(address_offset_)
+                                         : reinterpret_cast<std::uintptr_t>(base_);
   const std::uintptr_t at = (base + used_ + align - 1) & ~(static_cast<std::uintptr_t>(align) - 1);
   const std::size_t start = static_cast<std::size_t>(at - base);
   if ((base_ == nullptr && !measuring_) || start > capacity_ || bytes > capacity_ - start) {
@@ -28,8 +28,8 @@ Status Arena::Allocate(std::size_t bytes, std::size_t align, void** out) {
     const std::size_t need = (start - used_) + bytes;
     const std::size_t free_b = capacity_ - used_;
     return Status::Error(StatusCode::kOutOfMemory,
-                         "arena: asked %zu bytes (align %zu), free %zu of %zu, missing %zu",
-                         bytes, align, free_b, capacity_, need > free_b ? need - free_b : 0);
+                         "arena: asked %zu bytes (align %zu), free %zu of %zu, missing %zu", bytes,
+                         align, free_b, capacity_, need > free_b ? need - free_b : 0);
   }
   if (align > largest_align_) largest_align_ = align;
   *out = measuring_ ? nullptr : base_ + start;

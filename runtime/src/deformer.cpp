@@ -26,10 +26,10 @@ void UnitAxis(const MuscleParams& p, float k[3]) {
 // Sizes of the rotation plan. A muscle's distinct weights are at most the runs of equal
 // weights in its (vertex-ordered) list, which bounds them without sorting anything.
 struct RotationSizes {
-  uint32_t entries = 0;         // all rotation entries
-  uint32_t runs = 0;            // sum over muscles of their runs
-  uint32_t most_runs = 0;       // of one muscle
-  uint32_t most_entries = 0;    // of one muscle
+  uint32_t entries = 0;       // all rotation entries
+  uint32_t runs = 0;          // sum over muscles of their runs
+  uint32_t most_runs = 0;     // of one muscle
+  uint32_t most_entries = 0;  // of one muscle
 };
 
 RotationSizes CountRotations(const Rig& rig) {
@@ -63,7 +63,8 @@ std::size_t Deformer::ArenaBytes(const Rig& rig) {
 Status Deformer::Init(const Rig& rig, Arena* arena) {
   rig_ = nullptr;
   mode_ = DeformMode::kTables;
-  if (arena == nullptr) return Status::Error(StatusCode::kInvalidArgument, "Deformer: arena is null");
+  if (arena == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "Deformer: arena is null");
   rig_ = &rig;
   const std::size_t mark = arena->used();
   Status st = arena->AllocateArray<float>(rig.num_vertices(), &vertex_weight_);
@@ -84,8 +85,10 @@ Status Deformer::BuildRotationPlan(Arena* arena) {
   const RotationSizes z = CountRotations(*rig_);
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<RotationEntry>(z.entries, &rotation_entries_));
   MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<float>(z.runs, &rotation_distinct_));
-  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<RotationPlan>(static_cast<std::size_t>(nm), &rotation_plan_));
-  MYOFACE_RETURN_IF_ERROR(arena->AllocateArray<Float4>(std::size_t{3} * z.most_runs, &rotation_columns_));
+  MYOFACE_RETURN_IF_ERROR(
+      arena->AllocateArray<RotationPlan>(static_cast<std::size_t>(nm), &rotation_plan_));
+  MYOFACE_RETURN_IF_ERROR(
+      arena->AllocateArray<Float4>(std::size_t{3} * z.most_runs, &rotation_columns_));
   // Sort scratch, given back to the arena at the end (ArenaBytes measures the peak, so it
   // counts it).
   const std::size_t mark = arena->used();
@@ -106,8 +109,8 @@ Status Deformer::BuildRotationPlan(Arena* arena) {
     std::copy(sorted, sorted + u, d);
     rotation_plan_[i] = RotationPlan{entry, n, distinct, u};
     for (uint32_t j = 0; j < n; ++j)
-      rotation_entries_[entry + j] =
-          RotationEntry{w[j].vertex, static_cast<uint32_t>(std::lower_bound(d, d + u, w[j].weight) - d)};
+      rotation_entries_[entry + j] = RotationEntry{
+          w[j].vertex, static_cast<uint32_t>(std::lower_bound(d, d + u, w[j].weight) - d)};
     entry += n;
     distinct += u;
   }
@@ -116,19 +119,28 @@ Status Deformer::BuildRotationPlan(Arena* arena) {
 }
 
 Status Deformer::Deform(const float* c, float* out_xyz, float* out_normals) {
-  if (rig_ == nullptr) return Status::Error(StatusCode::kInvalidArgument, "Deformer: not initialised");
+  if (rig_ == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "Deformer: not initialised");
   if (c == nullptr || out_xyz == nullptr)
-    return Status::Error(StatusCode::kInvalidArgument, "Deformer: null contraction or output pointer");
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "Deformer: null contraction or output pointer");
   const int nm = rig_->num_muscles();
   for (int i = 0; i < nm; ++i)
     if (!std::isfinite(c[i]))
-      return Status::Error(StatusCode::kInvalidArgument, "Deformer: contraction %d (%s) = %g is not finite", i,
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "Deformer: contraction %d (%s) = %g is not finite", i,
                            rig_->muscle(i).name, static_cast<double>(c[i]));
   std::memcpy(out_xyz, rig_->neutral_xyz(), std::size_t{rig_->num_vertices()} * 3 * sizeof(float));
   switch (mode_) {
-    case DeformMode::kTables: ApplyTables(c, out_xyz); break;
-    case DeformMode::kSequential: ApplySequential(c, out_xyz); break;
-    case DeformMode::kDirect: ApplyDirect(c, out_xyz); break;
+    case DeformMode::kTables:
+      ApplyTables(c, out_xyz);
+      break;
+    case DeformMode::kSequential:
+      ApplySequential(c, out_xyz);
+      break;
+    case DeformMode::kDirect:
+      ApplyDirect(c, out_xyz);
+      break;
   }
   ApplyRotations(c, out_xyz);
   if (out_normals) ComputeNormals(out_xyz, out_normals);
@@ -259,7 +271,8 @@ void Deformer::ComputeNormals(const float* xyz, float* out_normals) const {
     const float e1[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
     const float e2[3] = {pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
     // The unnormalised cross product is twice the area: area weighting for free.
-    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                        e1[0] * e2[1] - e1[1] * e2[0]};
     for (const uint32_t v : {a, b, cc})
       for (int k = 0; k < 3; ++k) out_normals[3 * std::size_t{v} + k] += n[k];
   }

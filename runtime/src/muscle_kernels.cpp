@@ -8,7 +8,9 @@
 namespace myoface {
 namespace {
 
-inline float Dot(const float a[3], const float b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline float Dot(const float a[3], const float b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 inline void Sub(const float a[3], const float b[3], float o[3]) {
   o[0] = a[0] - b[0];
   o[1] = a[1] - b[1];
@@ -27,24 +29,31 @@ inline void Zero(float d[3]) { d[0] = d[1] = d[2] = 0.0f; }
 }  // namespace
 
 namespace {
-bool Finite3(const float v[3]) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool Finite3(const float v[3]) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 float Norm3(const float v[3]) { return std::sqrt(Dot(v, v)); }
 
 Status CheckVec(const float v[3], const char* field) {
-  if (!Finite3(v)) return Status::Error(StatusCode::kInvalidArgument, "%s = (%g, %g, %g) is not finite", field, v[0], v[1], v[2]);
+  if (!Finite3(v))
+    return Status::Error(StatusCode::kInvalidArgument, "%s = (%g, %g, %g) is not finite", field,
+                         v[0], v[1], v[2]);
   return Status::Ok();
 }
 
 }  // namespace
 
-Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, GroupMode group_mode,
-                         bool has_group) {
+Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi,
+                         GroupMode group_mode, bool has_group) {
   if (static_cast<uint32_t>(m.kind) > static_cast<uint32_t>(MuscleKind::kRotation))
-    return Status::Error(StatusCode::kInvalidArgument, "kind = %u is not a known kind", static_cast<unsigned>(m.kind));
+    return Status::Error(StatusCode::kInvalidArgument, "kind = %u is not a known kind",
+                         static_cast<unsigned>(m.kind));
   if (!std::isfinite(range_lo) || !std::isfinite(range_hi) || !(range_lo < range_hi))
-    return Status::Error(StatusCode::kInvalidArgument, "range = [%g, %g] must be finite with lo < hi", range_lo, range_hi);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "range = [%g, %g] must be finite with lo < hi", range_lo, range_hi);
   if (static_cast<uint32_t>(group_mode) > static_cast<uint32_t>(GroupMode::kExclude))
-    return Status::Error(StatusCode::kInvalidArgument, "group_mode = %u is not a known mode", static_cast<unsigned>(group_mode));
+    return Status::Error(StatusCode::kInvalidArgument, "group_mode = %u is not a known mode",
+                         static_cast<unsigned>(group_mode));
   switch (m.kind) {
     case MuscleKind::kLinear:
     case MuscleKind::kGeoface:
@@ -54,11 +63,13 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       float d[3];
       Sub(m.insertion, m.attachment, d);
       if (!(Norm3(d) > 0.0f))
-        return Status::Error(StatusCode::kInvalidArgument, "zero length (attachment == insertion = (%g, %g, %g))", m.attachment[0],
-                   m.attachment[1], m.attachment[2]);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "zero length (attachment == insertion = (%g, %g, %g))",
+                             m.attachment[0], m.attachment[1], m.attachment[2]);
       if (m.kind == MuscleKind::kRadial) {
         if (!std::isfinite(m.radius) || !(m.radius > 0.0f))
-          return Status::Error(StatusCode::kInvalidArgument, "radius = %g must be finite and > 0", m.radius);
+          return Status::Error(StatusCode::kInvalidArgument, "radius = %g must be finite and > 0",
+                               m.radius);
         break;
       }
       // geoface divides by cos(Omega), so its zone must stay below 90 degrees.
@@ -66,11 +77,15 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       const float zone_max = geoface ? 90.0f : 180.0f;
       if (!std::isfinite(m.zone_deg) || !(m.zone_deg > 0.0f) ||
           (geoface ? !(m.zone_deg < zone_max) : !(m.zone_deg <= zone_max)))
-        return Status::Error(StatusCode::kInvalidArgument, "zone_deg = %g must lie in (0, %g%c", m.zone_deg, zone_max, geoface ? ')' : ']');
+        return Status::Error(StatusCode::kInvalidArgument, "zone_deg = %g must lie in (0, %g%c",
+                             m.zone_deg, zone_max, geoface ? ')' : ']');
       if (!std::isfinite(m.fall_start) || m.fall_start < 0.0f)
-        return Status::Error(StatusCode::kInvalidArgument, "fall_start = %g must be finite and >= 0", m.fall_start);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "fall_start = %g must be finite and >= 0", m.fall_start);
       if (!std::isfinite(m.fall_end) || !(m.fall_end > m.fall_start))
-        return Status::Error(StatusCode::kInvalidArgument, "fall_end = %g must be finite and > fall_start = %g", m.fall_end, m.fall_start);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "fall_end = %g must be finite and > fall_start = %g", m.fall_end,
+                             m.fall_start);
       break;
     }
     case MuscleKind::kSphincter: {
@@ -83,21 +98,30 @@ Status CheckMuscleParams(const MuscleParams& m, float range_lo, float range_hi, 
       const float u[3] = {m.axis_x[0] - an * m.normal[0] / nn, m.axis_x[1] - an * m.normal[1] / nn,
                           m.axis_x[2] - an * m.normal[2] / nn};
       if (!(Norm3(u) > 1e-6f * (Norm3(m.axis_x) + 1e-30f)) || !(Norm3(m.axis_x) > 0.0f))
-        return Status::Error(StatusCode::kInvalidArgument, "axis_x = (%g, %g, %g) is zero or parallel to the normal", m.axis_x[0], m.axis_x[1],
-                   m.axis_x[2]);
-      if (!std::isfinite(m.semi_a) || !std::isfinite(m.semi_b) || !(m.semi_a > 0.0f) || !(m.semi_b > 0.0f))
-        return Status::Error(StatusCode::kInvalidArgument, "semi_axes = [%g, %g] must be finite and > 0", m.semi_a, m.semi_b);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "axis_x = (%g, %g, %g) is zero or parallel to the normal", m.axis_x[0],
+                             m.axis_x[1], m.axis_x[2]);
+      if (!std::isfinite(m.semi_a) || !std::isfinite(m.semi_b) || !(m.semi_a > 0.0f) ||
+          !(m.semi_b > 0.0f))
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "semi_axes = [%g, %g] must be finite and > 0", m.semi_a, m.semi_b);
       break;
     }
     case MuscleKind::kRotation: {
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.pivot, "pivot"));
       MYOFACE_RETURN_IF_ERROR(CheckVec(m.axis, "axis"));
-      if (!(Norm3(m.axis) > 0.0f)) return Status::Error(StatusCode::kInvalidArgument, "axis = (0, 0, 0)");
+      if (!(Norm3(m.axis) > 0.0f))
+        return Status::Error(StatusCode::kInvalidArgument, "axis = (0, 0, 0)");
       if (!std::isfinite(m.degrees_per_unit) || m.degrees_per_unit == 0.0f)
-        return Status::Error(StatusCode::kInvalidArgument, "degrees_per_unit = %g must be finite and non-zero", m.degrees_per_unit);
-      if (!has_group) return Status::Error(StatusCode::kInvalidArgument, "a rotation needs a group (its vertex weights)");
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "degrees_per_unit = %g must be finite and non-zero",
+                             m.degrees_per_unit);
+      if (!has_group)
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "a rotation needs a group (its vertex weights)");
       if (group_mode == GroupMode::kExclude)
-        return Status::Error(StatusCode::kInvalidArgument, "a rotation's group must have group_mode weight, not exclude");
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "a rotation's group must have group_mode weight, not exclude");
       break;
     }
   }
@@ -187,17 +211,26 @@ void SphincterMuscleDisplacement(const MuscleParams& m, const float p[3], float 
 
 void MuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]) {
   switch (m.kind) {
-    case MuscleKind::kLinear: LinearMuscleDisplacement(m, p, d); return;
-    case MuscleKind::kRadial: RadialMuscleDisplacement(m, p, d); return;
-    case MuscleKind::kGeoface: GeofaceMuscleDisplacement(m, p, d); return;
-    case MuscleKind::kSphincter: SphincterMuscleDisplacement(m, p, d); return;
-    case MuscleKind::kRotation: break;
+    case MuscleKind::kLinear:
+      LinearMuscleDisplacement(m, p, d);
+      return;
+    case MuscleKind::kRadial:
+      RadialMuscleDisplacement(m, p, d);
+      return;
+    case MuscleKind::kGeoface:
+      GeofaceMuscleDisplacement(m, p, d);
+      return;
+    case MuscleKind::kSphincter:
+      SphincterMuscleDisplacement(m, p, d);
+      return;
+    case MuscleKind::kRotation:
+      break;
   }
   Zero(d);
 }
 
-void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad,
-                 const float p[3], float out[3]) {
+void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad, const float p[3],
+                 float out[3]) {
   // The matrix the deformer and the solver binding rotate by (core/rotation.h), applied
   // as the binding applies it, so this reference form cannot drift from them.
   float r[9];

@@ -4,11 +4,16 @@ namespace myoface {
 
 const char* MuscleKindName(MuscleKind kind) {
   switch (kind) {
-    case MuscleKind::kLinear: return "linear";
-    case MuscleKind::kRadial: return "radial";
-    case MuscleKind::kGeoface: return "geoface";
-    case MuscleKind::kSphincter: return "sphincter";
-    case MuscleKind::kRotation: return "rotation";
+    case MuscleKind::kLinear:
+      return "linear";
+    case MuscleKind::kRadial:
+      return "radial";
+    case MuscleKind::kGeoface:
+      return "geoface";
+    case MuscleKind::kSphincter:
+      return "sphincter";
+    case MuscleKind::kRotation:
+      return "rotation";
   }
   return "unknown";
 }

@@ -79,9 +79,17 @@ constexpr uint32_t kRecordBytes[kNumSections + 1] = {
 };
 
 /// Section names for messages.
-constexpr const char* kSectionNames[kNumSections + 1] = {
-    "?", "info", "vertices", "triangles", "muscles", "group_weights", "feature_points",
-    "expressions", "expression_contractions", "influence", "rotation_weights"};
+constexpr const char* kSectionNames[kNumSections + 1] = {"?",
+                                                         "info",
+                                                         "vertices",
+                                                         "triangles",
+                                                         "muscles",
+                                                         "group_weights",
+                                                         "feature_points",
+                                                         "expressions",
+                                                         "expression_contractions",
+                                                         "influence",
+                                                         "rotation_weights"};
 
 }  // namespace myoface::myo
 

@@ -45,7 +45,8 @@ void PupilLocator::Locate(const GrayView& image, Landmarks* lm) {
     lm->pupil_x_px[e] = 0.0f;
     lm->pupil_y_px[e] = 0.0f;
   }
-  if (image.empty() || image.width < 2 || image.height < 2 || !lm->success || lm->count < kIbugPoints)
+  if (image.empty() || image.width < 2 || image.height < 2 || !lm->success ||
+      lm->count < kIbugPoints)
     return;
   for (int e = 0; e < 2; ++e) {
     float x = 0.0f, y = 0.0f;

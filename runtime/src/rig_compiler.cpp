@@ -20,8 +20,8 @@ void CopyName(char* dst, std::size_t cap, const std::string& s) {
 }
 
 // Appends raw records to the blob at the next aligned offset and fills the table entry.
-void AppendSection(std::vector<uint8_t>* blob, myo::SectionEntry* entry, uint32_t id, const void* data,
-                   std::size_t size, std::size_t count) {
+void AppendSection(std::vector<uint8_t>* blob, myo::SectionEntry* entry, uint32_t id,
+                   const void* data, std::size_t size, std::size_t count) {
   blob->resize(Arena::AlignUp(blob->size(), myo::kSectionAlign), 0);
   entry->id = id;
   entry->offset = static_cast<uint32_t>(blob->size());
@@ -79,7 +79,7 @@ Status CompileRig(const RigSource& rig, std::vector<uint8_t>* out) {
     m.num_aus = static_cast<uint32_t>(src.action_units.size());
     for (std::size_t a = 0; a < src.action_units.size(); ++a) m.aus[a] = src.action_units[a];
     // A group named without a mode means "weight" (the JSON default).
-    m.group_mode = src.group.empty() ? GroupMode::kNone
+    m.group_mode = src.group.empty()                    ? GroupMode::kNone
                    : src.group_mode == GroupMode::kNone ? GroupMode::kWeight
                                                         : src.group_mode;
 
@@ -95,7 +95,8 @@ Status CompileRig(const RigSource& rig, std::vector<uint8_t>* out) {
     m.group_count = static_cast<uint32_t>(members.size());
     group_weights.insert(group_weights.end(), members.begin(), members.end());
     std::fill(w.begin(), w.end(), m.group_mode == GroupMode::kWeight ? 0.0f : 1.0f);
-    for (const auto& mem : members) w[mem.vertex] = m.group_mode == GroupMode::kExclude ? 0.0f : mem.weight;
+    for (const auto& mem : members)
+      w[mem.vertex] = m.group_mode == GroupMode::kExclude ? 0.0f : mem.weight;
 
     if (src.kind == MuscleKind::kRotation) {
       m.table_begin = static_cast<uint32_t>(rotation_weights.size());
@@ -111,7 +112,8 @@ Status CompileRig(const RigSource& rig, std::vector<uint8_t>* out) {
       float d[3];
       MuscleDisplacement(m.params, &vertices[v * 3], d);
       if (d[0] == 0.0f && d[1] == 0.0f && d[2] == 0.0f) continue;
-      influence.push_back(InfluenceEntry{static_cast<uint32_t>(v), {d[0] * w[v], d[1] * w[v], d[2] * w[v]}});
+      influence.push_back(
+          InfluenceEntry{static_cast<uint32_t>(v), {d[0] * w[v], d[1] * w[v], d[2] * w[v]}});
     }
     m.table_count = static_cast<uint32_t>(influence.size()) - m.table_begin;
   }
@@ -130,33 +132,38 @@ Status CompileRig(const RigSource& rig, std::vector<uint8_t>* out) {
   std::vector<float> expr_c(rig.expressions.size() * nm, 0.0f);
   for (std::size_t e = 0; e < exprs.size(); ++e) {
     CopyName(exprs[e].name, sizeof exprs[e].name, rig.expressions[e].name);
-    for (const auto& kv : rig.expressions[e].contractions) expr_c[e * nm + muscle_index[kv.first]] = kv.second;
+    for (const auto& kv : rig.expressions[e].contractions)
+      expr_c[e * nm + muscle_index[kv.first]] = kv.second;
   }
 
   std::vector<uint8_t>& blob = *out;
   blob.assign(myo::kHeaderBytes + myo::kNumSections * myo::kSectionEntryBytes, 0);
   myo::SectionEntry table[myo::kNumSections];
   AppendSection(&blob, &table[0], myo::kInfo, &info, sizeof info, 1);
-  AppendSection(&blob, &table[1], myo::kVertices, vertices.data(), vertices.size() * sizeof(float), nv);
-  AppendSection(&blob, &table[2], myo::kTriangles, triangles.data(), triangles.size() * sizeof(uint32_t),
-                rig.triangles.size());
-  AppendSection(&blob, &table[3], myo::kMuscles, muscles.data(), muscles.size() * sizeof(RigMuscle), nm);
+  AppendSection(&blob, &table[1], myo::kVertices, vertices.data(), vertices.size() * sizeof(float),
+                nv);
+  AppendSection(&blob, &table[2], myo::kTriangles, triangles.data(),
+                triangles.size() * sizeof(uint32_t), rig.triangles.size());
+  AppendSection(&blob, &table[3], myo::kMuscles, muscles.data(), muscles.size() * sizeof(RigMuscle),
+                nm);
   AppendSection(&blob, &table[4], myo::kGroupWeights, group_weights.data(),
                 group_weights.size() * sizeof(VertexWeight), group_weights.size());
-  AppendSection(&blob, &table[5], myo::kFeaturePoints, fps.data(), fps.size() * sizeof(RigFeaturePoint), fps.size());
-  AppendSection(&blob, &table[6], myo::kExpressions, exprs.data(), exprs.size() * sizeof(RigExpression),
-                exprs.size());
-  AppendSection(&blob, &table[7], myo::kExpressionContractions, expr_c.data(), expr_c.size() * sizeof(float),
-                expr_c.size());
-  AppendSection(&blob, &table[8], myo::kInfluence, influence.data(), influence.size() * sizeof(InfluenceEntry),
-                influence.size());
+  AppendSection(&blob, &table[5], myo::kFeaturePoints, fps.data(),
+                fps.size() * sizeof(RigFeaturePoint), fps.size());
+  AppendSection(&blob, &table[6], myo::kExpressions, exprs.data(),
+                exprs.size() * sizeof(RigExpression), exprs.size());
+  AppendSection(&blob, &table[7], myo::kExpressionContractions, expr_c.data(),
+                expr_c.size() * sizeof(float), expr_c.size());
+  AppendSection(&blob, &table[8], myo::kInfluence, influence.data(),
+                influence.size() * sizeof(InfluenceEntry), influence.size());
   AppendSection(&blob, &table[9], myo::kRotationWeights, rotation_weights.data(),
                 rotation_weights.size() * sizeof(VertexWeight), rotation_weights.size());
   blob.resize(Arena::AlignUp(blob.size(), myo::kSectionAlign), 0);
   if (blob.size() > myo::kMaxBlobBytes) {
     std::size_t n = blob.size();
     blob.clear();
-    return Status::Error(StatusCode::kOutOfMemory, "CompileRig: blob would be %zu bytes, the limit is %llu", n,
+    return Status::Error(StatusCode::kOutOfMemory,
+                         "CompileRig: blob would be %zu bytes, the limit is %llu", n,
                          static_cast<unsigned long long>(myo::kMaxBlobBytes));
   }
   std::memcpy(blob.data() + myo::kHeaderBytes, table, sizeof table);

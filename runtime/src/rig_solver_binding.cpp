@@ -51,15 +51,18 @@ const T* FindVertex(const T* entries, uint32_t n, uint32_t vertex) {
   uint32_t lo = 0, hi = n;
   while (lo < hi) {
     const uint32_t mid = lo + (hi - lo) / 2;
-    if (entries[mid].vertex < vertex) lo = mid + 1;
-    else hi = mid;
+    if (entries[mid].vertex < vertex)
+      lo = mid + 1;
+    else
+      hi = mid;
   }
   return lo < n && entries[lo].vertex == vertex ? entries + lo : nullptr;
 }
 
 int CountRotations(const Rig& rig) {
   int r = 0;
-  for (int i = 0; i < rig.num_muscles(); ++i) r += rig.muscle(i).params.kind == MuscleKind::kRotation;
+  for (int i = 0; i < rig.num_muscles(); ++i)
+    r += rig.muscle(i).params.kind == MuscleKind::kRotation;
   return r;
 }
 
@@ -101,22 +104,27 @@ void CountEntries(const Rig& rig, std::size_t* linear, std::size_t* rotations) {
 
 std::size_t RigSolverBinding::ArenaBytes(const Rig& rig) {
   // Init itself, against measuring arenas: the figure is what Init allocates, by construction.
-  return Arena::MeasureWorstCase([&rig](Arena* arena) { return RigSolverBinding().Init(rig, arena); });
+  return Arena::MeasureWorstCase(
+      [&rig](Arena* arena) { return RigSolverBinding().Init(rig, arena); });
 }
 
-Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindingOptions& options) {
+Status RigSolverBinding::Init(const Rig& rig, Arena* arena,
+                              const RigSolverBindingOptions& options) {
   rig_ = nullptr;
   model_ = SolverModel();
-  if (arena == nullptr) return Status::Error(StatusCode::kInvalidArgument, "RigSolverBinding: arena is null");
+  if (arena == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "RigSolverBinding: arena is null");
   if (!std::isfinite(options.nonrigid_weight) || options.nonrigid_weight < 0.0f)
-    return Status::Error(StatusCode::kInvalidArgument, "RigSolverBinding: nonrigid_weight = %g must be >= 0",
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "RigSolverBinding: nonrigid_weight = %g must be >= 0",
                          static_cast<double>(options.nonrigid_weight));
   const int L = rig.num_feature_points(), M = rig.num_muscles(), R = CountRotations(rig);
   int aus[kMaxActionUnits];
   const int A = CollectAus(rig, aus, kMaxActionUnits);
   if (A > kMaxActionUnits)
-    return Status::Error(StatusCode::kOutOfMemory, "RigSolverBinding: rig uses %d action units, kMaxActionUnits is %d",
-                         A, kMaxActionUnits);
+    return Status::Error(StatusCode::kOutOfMemory,
+                         "RigSolverBinding: rig uses %d action units, kMaxActionUnits is %d", A,
+                         kMaxActionUnits);
   const std::size_t mark = arena->used();
   std::size_t NL = 0, NR = 0;
   CountEntries(rig, &NL, &NR);
@@ -244,7 +252,8 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
     for (int m = 0; m < M && model_.jaw_open_muscle < 0; ++m) {
       const RigMuscle& mu = rig.muscle(m);
       // Prefer a rotation (the jaw hinge); fall back to any muscle listing AU 26/27.
-      if ((pass == 1 || mu.params.kind == MuscleKind::kRotation) && (HasAu(mu, 26) || HasAu(mu, 27)))
+      if ((pass == 1 || mu.params.kind == MuscleKind::kRotation) &&
+          (HasAu(mu, 26) || HasAu(mu, 27)))
         model_.jaw_open_muscle = m;
     }
 
@@ -266,7 +275,8 @@ Status RigSolverBinding::Init(const Rig& rig, Arena* arena, const RigSolverBindi
 void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_out) const {
   const int L = num_points_, M = num_muscles_;
   for (int k = 0; k < L; ++k) {
-    float q[3] = {model_.neutral_xyz[3 * k], model_.neutral_xyz[3 * k + 1], model_.neutral_xyz[3 * k + 2]};
+    float q[3] = {model_.neutral_xyz[3 * k], model_.neutral_xyz[3 * k + 1],
+                  model_.neutral_xyz[3 * k + 2]};
     const int e0 = linear_start_[k], e1 = linear_start_[k + 1];
     // Same order (ascending muscle) as the Deformer's sum; the skipped terms are zero.
     for (int e = e0; e < e1; ++e) {
@@ -276,7 +286,8 @@ void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_
       q[1] += ce * d[1];
       q[2] += ce * d[2];
     }
-    float* jk = jacobian_out ? jacobian_out + std::size_t{static_cast<std::size_t>(k)} * 3 * M : nullptr;
+    float* jk =
+        jacobian_out ? jacobian_out + std::size_t{static_cast<std::size_t>(k)} * 3 * M : nullptr;
     if (jk) {
       for (int i = 0; i < 3 * M; ++i) jk[i] = 0.0f;
       for (int e = e0; e < e1; ++e)
@@ -295,26 +306,30 @@ void RigSolverBinding::Evaluate(const float* c, float* xyz_out, float* jacobian_
       RotationMatrix(ax, c[mi] * s, R);  // the Deformer's matrix (core/rotation.h)
       const float v[3] = {q[0] - p.pivot[0], q[1] - p.pivot[1], q[2] - p.pivot[2]};
       float rv[3];
-      for (int a = 0; a < 3; ++a) rv[a] = R[3 * a] * v[0] + R[3 * a + 1] * v[1] + R[3 * a + 2] * v[2];
+      for (int a = 0; a < 3; ++a)
+        rv[a] = R[3 * a] * v[0] + R[3 * a + 1] * v[1] + R[3 * a + 2] * v[2];
       for (int a = 0; a < 3; ++a) q[a] = p.pivot[a] + rv[a];
       if (!jk) continue;
       // Chain rule: earlier columns (the linear muscles and the earlier rotations at this
       // point; every other column is zero) are carried through this rotation ...
       const auto turn = [&](int m) {
         const float col[3] = {jk[m], jk[M + m], jk[2 * M + m]};
-        for (int a = 0; a < 3; ++a) jk[a * M + m] = R[3 * a] * col[0] + R[3 * a + 1] * col[1] + R[3 * a + 2] * col[2];
+        for (int a = 0; a < 3; ++a)
+          jk[a * M + m] = R[3 * a] * col[0] + R[3 * a + 1] * col[1] + R[3 * a + 2] * col[2];
       };
       for (int e = e0; e < e1; ++e) turn(linear_muscle_[e]);
       for (int rj = r0; rj < ri; ++rj) turn(rotation_muscle_[rotation_index_[rj]]);
       // ... and this rotation's own column is its tangent: d/dtheta R v = k x (R v).
-      const float t[3] = {ax[1] * rv[2] - ax[2] * rv[1], ax[2] * rv[0] - ax[0] * rv[2], ax[0] * rv[1] - ax[1] * rv[0]};
+      const float t[3] = {ax[1] * rv[2] - ax[2] * rv[1], ax[2] * rv[0] - ax[0] * rv[2],
+                          ax[0] * rv[1] - ax[1] * rv[0]};
       for (int a = 0; a < 3; ++a) jk[a * M + mi] += s * t[a];
     }
     for (int a = 0; a < 3; ++a) xyz_out[3 * k + a] = q[a];
   }
 }
 
-void RigSolverBinding::EvaluateThunk(const void* ctx, const float* c, float* xyz_out, float* jacobian_out) {
+void RigSolverBinding::EvaluateThunk(const void* ctx, const float* c, float* xyz_out,
+                                     float* jacobian_out) {
   static_cast<const RigSolverBinding*>(ctx)->Evaluate(c, xyz_out, jacobian_out);
 }
 

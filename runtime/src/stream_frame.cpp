@@ -7,12 +7,12 @@ namespace {
 
 Status CheckNameList(const char* what, int count, int limit, const char* const* list) {
   if (count < 0 || count > limit) {
-    return Status::Error(StatusCode::kInvalidArgument, "%s count %d outside 0..%d (limits.h)",
-                         what, count, limit);
+    return Status::Error(StatusCode::kInvalidArgument, "%s count %d outside 0..%d (limits.h)", what,
+                         count, limit);
   }
   if (count > 0 && list == nullptr) {
-    return Status::Error(StatusCode::kInvalidArgument, "%s: %d names announced but the list is null",
-                         what, count);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "%s: %d names announced but the list is null", what, count);
   }
   for (int i = 0; i < count; ++i) {
     const char* n = list[i];
@@ -40,15 +40,18 @@ Status CheckNameList(const char* what, int count, int limit, const char* const* 
 }  // namespace
 
 Status ValidateStreamNames(const StreamNames& names) {
-  MYOFACE_RETURN_IF_ERROR(CheckNameList("muscle", names.num_muscles, kMaxMuscles, names.muscle_names));
-  MYOFACE_RETURN_IF_ERROR(CheckNameList("expression", names.num_expressions, kMaxExpressions,
-                                        names.expression_names));
+  MYOFACE_RETURN_IF_ERROR(
+      CheckNameList("muscle", names.num_muscles, kMaxMuscles, names.muscle_names));
+  MYOFACE_RETURN_IF_ERROR(
+      CheckNameList("expression", names.num_expressions, kMaxExpressions, names.expression_names));
   if (names.num_action_units < 0 || names.num_action_units > kMaxActionUnits ||
       (names.num_action_units > 0 && names.au_numbers == nullptr)) {
-    return Status::Error(StatusCode::kInvalidArgument, "action unit count %d outside 0..%d or list null",
-                         names.num_action_units, kMaxActionUnits);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "action unit count %d outside 0..%d or list null", names.num_action_units,
+                         kMaxActionUnits);
   }
-  if (names.rig_name == nullptr || std::strlen(names.rig_name) >= static_cast<std::size_t>(kMaxNameBytes)) {
+  if (names.rig_name == nullptr ||
+      std::strlen(names.rig_name) >= static_cast<std::size_t>(kMaxNameBytes)) {
     return Status::Error(StatusCode::kInvalidArgument, "rig name is null or longer than %d bytes",
                          kMaxNameBytes - 1);
   }
@@ -57,7 +60,8 @@ Status ValidateStreamNames(const StreamNames& names) {
 
 Status ValidateStreamFrame(const StreamFrame& frame, const StreamNames& names) {
   const FaceState* s = frame.state;
-  if (s == nullptr) return Status::Error(StatusCode::kInvalidArgument, "StreamFrame without a FaceState");
+  if (s == nullptr)
+    return Status::Error(StatusCode::kInvalidArgument, "StreamFrame without a FaceState");
   if (s->num_muscles != names.num_muscles) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "FaceState has %d muscles but the sink was initialised with %d names",

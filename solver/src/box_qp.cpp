@@ -87,10 +87,12 @@ BoxQp::Result BoxQp::Solve(const MatM& H, const VecM& g, const float* lo, const 
     if (infeasible < best_infeasible) {
       best_infeasible = infeasible;
       backup_steps = 3;
-      for (int i = 0; i < n; ++i) if (violated_[i]) flip(i);
+      for (int i = 0; i < n; ++i)
+        if (violated_[i]) flip(i);
     } else if (backup_steps > 0) {
       --backup_steps;
-      for (int i = 0; i < n; ++i) if (violated_[i]) flip(i);
+      for (int i = 0; i < n; ++i)
+        if (violated_[i]) flip(i);
     } else {
       flip(last);  // Murty: only the largest-index violator
     }

@@ -8,8 +8,10 @@ namespace myoface {
 
 const char* SolverMethodName(SolverMethod method) {
   switch (method) {
-    case SolverMethod::kBoundedLeastSquares: return "lsq";
-    case SolverMethod::kPaperEq4: return "eq4";
+    case SolverMethod::kBoundedLeastSquares:
+      return "lsq";
+    case SolverMethod::kPaperEq4:
+      return "eq4";
   }
   return "unknown";
 }
@@ -67,15 +69,16 @@ void ContractionSolver::Impl::FillNeutralSource(FaceState* st) const {
 
 void ContractionSolver::Impl::ScoreReading(const float* d, float* out) const {
   const ReadingNeutral which = calibration.has_neutral ? ReadingNeutral::kCalibrated
-                               : auto_active          ? ReadingNeutral::kAutomatic
-                                                      : ReadingNeutral::kModel;
+                               : auto_active           ? ReadingNeutral::kAutomatic
+                                                       : ReadingNeutral::kModel;
   ScoreExpression(DefaultExpressionReading().table[static_cast<int>(which)], d, out);
 }
 
 void ContractionSolver::Impl::FillExpressions(const float* scores, FaceState* st) {
   st->num_expressions = model.num_expressions;
   if (!reading_active) {
-    expressions.Fit(st->contraction, st->expression_weight, &st->top_expression, &st->top_confidence);
+    expressions.Fit(st->contraction, st->expression_weight, &st->top_expression,
+                    &st->top_confidence);
     return;
   }
   float w[kReadingClasses];
@@ -169,7 +172,8 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   for (int j = 0; j < s.K; ++j) s.prev_identity[j] = s.identity[j];
   s.has_prev = true;
   if (s.config.method == SolverMethod::kBoundedLeastSquares) s.ComputeDisplacementFeatures();
-  if (s.config.auto_neutral && !s.calibration.has_neutral && s.config.method == SolverMethod::kBoundedLeastSquares) {
+  if (s.config.auto_neutral && !s.calibration.has_neutral &&
+      s.config.method == SolverMethod::kBoundedLeastSquares) {
     s.OfferAutoNeutral(lm.time_s);
   }
   if (s.reading_active) s.ScoreReading(s.displacement, s.score);

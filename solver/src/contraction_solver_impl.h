@@ -17,16 +17,16 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "auto_neutral.h"
 #include "box_qp.h"
 #include "eigen_types.h"
-#include "auto_neutral.h"
 #include "expression_fit.h"
 #include "identity_basis.h"
+#include "myoface/core/math_constants.h"
 #include "myoface/solver/expression_reading.h"
 #include "myoface/solver/eye_estimator.h"
 #include "myoface/solver/one_euro_filter.h"
 #include "weak_perspective_pose.h"
-#include "myoface/core/math_constants.h"
 
 namespace myoface {
 
@@ -41,7 +41,6 @@ using solver_detail::WeakPose;
 // towards the camera. Camera axes: x right, y down, z forward. A frontal face therefore
 // has R(model->camera) = diag(1, -1, -1); head yaw/pitch/roll are measured from it.
 inline const Eigen::Matrix3f kFrontal = Eigen::Vector3f(1.0f, -1.0f, -1.0f).asDiagonal();
-
 
 inline void PoseToHeadPose(const WeakPose& pose, HeadPose* out) {
   Eigen::Quaternionf q(pose.R);
@@ -69,8 +68,7 @@ struct ContractionSolver::Impl {
   int L = 0, M = 0;
 
   // Per-muscle constants.
-  float lo[kMaxMuscles] = {}, hi[kMaxMuscles] = {}, range[kMaxMuscles] = {},
-        rest[kMaxMuscles] = {};
+  float lo[kMaxMuscles] = {}, hi[kMaxMuscles] = {}, range[kMaxMuscles] = {}, rest[kMaxMuscles] = {};
   // Bounds of the QP unknowns: the muscle ranges, then +-inf for the pose increment.
   float x_lo[solver_detail::kMaxUnknowns] = {}, x_hi[solver_detail::kMaxUnknowns] = {};
   float rigid_weight[kMaxLandmarks] = {};
@@ -184,7 +182,6 @@ struct ContractionSolver::Impl {
   // the rig's neutral) and expressiveness to the automatic neutral.
   void OfferAutoNeutral(double time_s);
 
-
   SolverStats stats;
   // Result of the last SolveFrame.
   float c_out[kMaxMuscles] = {};
@@ -192,7 +189,7 @@ struct ContractionSolver::Impl {
   float residual_px = 0.0f;
 
   // Temporal state.
-  bool has_prev = false;   // prev_c / prev_pose are from a recent valid frame
+  bool has_prev = false;  // prev_c / prev_pose are from a recent valid frame
   float prev_c[kMaxMuscles] = {};
   WeakPose prev_pose;
   bool has_last_valid = false;

@@ -24,8 +24,8 @@ using MatM = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajo
 /// Vector over the unknowns.
 using VecM = Eigen::Matrix<float, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxUnknowns, 1>;
 /// The design matrix A of the contraction step (2L x unknowns).
-using MatA = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows,
-                           kMaxUnknowns>;
+using MatA =
+    Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxRows, kMaxUnknowns>;
 /// Vector over rows of A.
 using VecR = Eigen::Matrix<float, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxRows, 1>;
 

@@ -24,12 +24,12 @@ class ExpressionFit {
 
  private:
   int num_muscles_ = 0;
-  int num_expressions_ = 0;       // rig expressions
-  int num_fit_ = 0;               // expressions in the fit
+  int num_expressions_ = 0;  // rig expressions
+  int num_fit_ = 0;          // expressions in the fit
   int fit_index_[kMaxExpressions] = {};
   float inv_range_[kMaxMuscles] = {};
-  MatM v_;      // M x num_fit, expression vectors / range
-  MatM gram_;   // num_fit x num_fit
+  MatM v_;     // M x num_fit, expression vectors / range
+  MatM gram_;  // num_fit x num_fit
   VecM rhs_, shifted_, w_, w_try_;
   float lo_[kMaxMuscles] = {}, hi_[kMaxMuscles] = {};
   BoxQp qp_;

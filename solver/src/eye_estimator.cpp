@@ -14,8 +14,10 @@ struct EyePoints {
   int inner, outer, upper[2], lower[2];
 };
 constexpr EyePoints kEyePoints[2] = {{42, 45, {43, 44}, {47, 46}}, {39, 36, {38, 37}, {40, 41}}};
-static_assert(kIbugEyeLeft.contains(kEyePoints[0].inner) && kIbugEyeLeft.contains(kEyePoints[0].lower[0]) &&
-                  kIbugEyeRight.contains(kEyePoints[1].outer) && kIbugEyeRight.contains(kEyePoints[1].lower[1]),
+static_assert(kIbugEyeLeft.contains(kEyePoints[0].inner) &&
+                  kIbugEyeLeft.contains(kEyePoints[0].lower[0]) &&
+                  kIbugEyeRight.contains(kEyePoints[1].outer) &&
+                  kIbugEyeRight.contains(kEyePoints[1].lower[1]),
               "kEyePoints: [0] is the left eye, [1] the right");
 
 // Feature point of `model` driven by iBUG landmark `ibug`, or -1.

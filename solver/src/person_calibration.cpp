@@ -153,8 +153,8 @@ Status ParseCalibration(const char* text, std::size_t length, PersonCalibration*
     } else if (std::strcmp(key, "muscles") == 0 && want(2)) {
       if (!ParseInt(line.tok[1], 0, kMaxMuscles, &cal.num_muscles)) {
         return Status::Error(StatusCode::kParseError,
-                             "calibration line %d: muscles '%s' not an integer in 0..%d",
-                             line_no, line.tok[1], kMaxMuscles);
+                             "calibration line %d: muscles '%s' not an integer in 0..%d", line_no,
+                             line.tok[1], kMaxMuscles);
       }
       seen_muscles = true;
     } else if (std::strcmp(key, "neutral_frames") == 0 && want(2)) {
@@ -211,13 +211,15 @@ Status ParseCalibration(const char* text, std::size_t length, PersonCalibration*
     }
   }
   if (!seen_header || !seen_points || !seen_muscles || !seen_end) {
-    return Status::Error(StatusCode::kParseError,
-                         "calibration: missing %s", !seen_header ? "header" : !seen_points ? "'points'"
-                         : !seen_muscles ? "'muscles'" : "'end'");
+    return Status::Error(StatusCode::kParseError, "calibration: missing %s",
+                         !seen_header    ? "header"
+                         : !seen_points  ? "'points'"
+                         : !seen_muscles ? "'muscles'"
+                                         : "'end'");
   }
   if (cal.has_neutral && offsets != cal.num_points) {
-    return Status::Error(StatusCode::kParseError,
-                         "calibration: %d offset lines for %d points", offsets, cal.num_points);
+    return Status::Error(StatusCode::kParseError, "calibration: %d offset lines for %d points",
+                         offsets, cal.num_points);
   }
   if (!cal.has_neutral && offsets != 0) {
     return Status::Error(StatusCode::kParseError,

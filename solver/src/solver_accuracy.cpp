@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "myoface/solver/contraction_solver.h"
 #include "myoface/core/math_constants.h"
+#include "myoface/solver/contraction_solver.h"
 
 namespace myoface {
 
@@ -18,10 +18,10 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
                               const AccuracyEvalConfig& eval, AccuracyResult* result) {
   if (!result) return Status::Error(StatusCode::kInvalidArgument, "accuracy eval: null result");
   if (eval.draws < 1 || !(eval.noise_px >= 0.0f) || !(eval.face_width_px > 0.0f)) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "accuracy eval: draws = %d (>= 1), noise = %g (>= 0), face width = %g (> 0)",
-                         eval.draws, static_cast<double>(eval.noise_px),
-                         static_cast<double>(eval.face_width_px));
+    return Status::Error(
+        StatusCode::kInvalidArgument,
+        "accuracy eval: draws = %d (>= 1), noise = %g (>= 0), face width = %g (> 0)", eval.draws,
+        static_cast<double>(eval.noise_px), static_cast<double>(eval.face_width_px));
   }
   SolverConfig config = solver_config;
   config.smoothing.enabled = false;
@@ -36,7 +36,8 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
     xmin = std::min(xmin, model.neutral_xyz[3 * k]);
     xmax = std::max(xmax, model.neutral_xyz[3 * k]);
   }
-  if (!(xmax > xmin)) return Status::Error(StatusCode::kInvalidArgument, "accuracy eval: model has zero width");
+  if (!(xmax > xmin))
+    return Status::Error(StatusCode::kInvalidArgument, "accuracy eval: model has zero width");
   const float scale = eval.face_width_px / (xmax - xmin);
 
   if (eval.calibrated) {
@@ -88,11 +89,10 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
       pitch = (2 * rp - 1) * eval.pitch_max_deg * kDegToRadF;
       roll = (2 * rr - 1) * eval.roll_max_deg * kDegToRadF;
     }
-    const Eigen::Matrix3f R_true =
-        frontal * (Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()) *
-                   Eigen::AngleAxisf(pitch, Eigen::Vector3f::UnitX()) *
-                   Eigen::AngleAxisf(roll, Eigen::Vector3f::UnitZ()))
-                      .toRotationMatrix();
+    const Eigen::Matrix3f R_true = frontal * (Eigen::AngleAxisf(yaw, Eigen::Vector3f::UnitY()) *
+                                              Eigen::AngleAxisf(pitch, Eigen::Vector3f::UnitX()) *
+                                              Eigen::AngleAxisf(roll, Eigen::Vector3f::UnitZ()))
+                                                 .toRotationMatrix();
     const Eigen::Vector2f t(320.0f, 240.0f);
     model.evaluate(model.evaluate_ctx, c_true.data(), xyz.data(), nullptr);
     *landmarks = Landmarks();
@@ -107,7 +107,8 @@ Status EvaluateSolverAccuracy(const SolverModel& model, const SolverConfig& solv
       landmarks->confidence[i] = 0.0f;
     }
     for (int k = 0; k < L; ++k) {
-      const Eigen::Vector3f Y = R_true * Eigen::Vector3f(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]);
+      const Eigen::Vector3f Y =
+          R_true * Eigen::Vector3f(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]);
       true_u[k] = scale * Y.x() + t.x();
       true_v[k] = scale * Y.y() + t.y();
       const int li = model.landmark_index[k];

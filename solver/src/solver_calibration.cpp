@@ -5,22 +5,24 @@
 namespace myoface {
 
 Status ContractionSolver::SetCalibration(const PersonCalibration& cal) {
-  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: SetCalibration before Init");
+  if (!impl_)
+    return Status::Error(StatusCode::kInvalidArgument, "solver: SetCalibration before Init");
   Impl& s = *impl_;
   if (cal.num_points != s.L || cal.num_muscles != s.M) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "calibration is for %d points / %d muscles, the rig has %d / %d", cal.num_points,
-                         cal.num_muscles, s.L, s.M);
+                         "calibration is for %d points / %d muscles, the rig has %d / %d",
+                         cal.num_points, cal.num_muscles, s.L, s.M);
   }
   for (int i = 0; i < 3 * s.L; ++i) {
     if (cal.has_neutral && !Finite(cal.neutral_offset[i])) {
-      return Status::Error(StatusCode::kInvalidArgument, "calibration: neutral_offset[%d] is not finite", i);
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "calibration: neutral_offset[%d] is not finite", i);
     }
   }
   for (int m = 0; m < s.M; ++m) {
     if (cal.has_gains && (!Finite(cal.gain[m]) || !(cal.gain[m] > 0.0f))) {
-      return Status::Error(StatusCode::kInvalidArgument, "calibration: gain[%d] = %g must be > 0", m,
-                           static_cast<double>(cal.gain[m]));
+      return Status::Error(StatusCode::kInvalidArgument, "calibration: gain[%d] = %g must be > 0",
+                           m, static_cast<double>(cal.gain[m]));
     }
   }
   s.calibration = cal;
@@ -42,10 +44,13 @@ void ContractionSolver::ClearCalibration() {
   s.ResetNeutral();
 }
 
-Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out) {
-  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateNeutral before Init");
+Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_frames,
+                                           PersonCalibration* out) {
+  if (!impl_)
+    return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateNeutral before Init");
   if (!frames || num_frames < 1 || !out) {
-    return Status::Error(StatusCode::kInvalidArgument, "CalibrateNeutral: need frames (got %d) and an output", num_frames);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "CalibrateNeutral: need frames (got %d) and an output", num_frames);
   }
   Impl& s = *impl_;
   const PersonCalibration saved = s.calibration;
@@ -98,7 +103,8 @@ Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_fram
   }
   s.calibration = saved;
   if (used_frames == 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "CalibrateNeutral: none of the %d frames is usable", num_frames);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "CalibrateNeutral: none of the %d frames is usable", num_frames);
   }
   out->num_points = s.L;
   out->num_muscles = s.M;
@@ -111,10 +117,13 @@ Status ContractionSolver::CalibrateNeutral(const Landmarks* frames, int num_fram
   return Status::Ok();
 }
 
-Status ContractionSolver::EstimateNeutral(const Landmarks* frames, int num_frames, PersonCalibration* out) {
-  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: EstimateNeutral before Init");
+Status ContractionSolver::EstimateNeutral(const Landmarks* frames, int num_frames,
+                                          PersonCalibration* out) {
+  if (!impl_)
+    return Status::Error(StatusCode::kInvalidArgument, "solver: EstimateNeutral before Init");
   if (!frames || num_frames < 1 || !out) {
-    return Status::Error(StatusCode::kInvalidArgument, "EstimateNeutral: need frames (got %d) and an output", num_frames);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "EstimateNeutral: need frames (got %d) and an output", num_frames);
   }
   Impl& s = *impl_;
   // How expressive each frame reads with the neutral in use: identity differences add
@@ -128,26 +137,32 @@ Status ContractionSolver::EstimateNeutral(const Landmarks* frames, int num_frame
     score.emplace_back(sum, f);
   }
   if (score.empty()) {
-    return Status::Error(StatusCode::kInvalidArgument, "EstimateNeutral: none of the %d frames could be solved", num_frames);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "EstimateNeutral: none of the %d frames could be solved", num_frames);
   }
   std::sort(score.begin(), score.end());
-  const size_t keep = std::max<size_t>(1, static_cast<size_t>(kAutoNeutralShare * score.size() + 0.5f));
+  const size_t keep =
+      std::max<size_t>(1, static_cast<size_t>(kAutoNeutralShare * score.size() + 0.5f));
   std::vector<Landmarks> least;
   for (size_t i = 0; i < keep; ++i) least.push_back(frames[score[i].second]);
   return CalibrateNeutral(least.data(), static_cast<int>(least.size()), out);
 }
 
-Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* expression_index, int num_frames,
-                                         PersonCalibration* cal) {
-  if (!impl_) return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateGains before Init");
+Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* expression_index,
+                                         int num_frames, PersonCalibration* cal) {
+  if (!impl_)
+    return Status::Error(StatusCode::kInvalidArgument, "solver: CalibrateGains before Init");
   if (!frames || !expression_index || num_frames < 1 || !cal) {
-    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: need frames (got %d), labels and a calibration",
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "CalibrateGains: need frames (got %d), labels and a calibration",
                          num_frames);
   }
   Impl& s = *impl_;
   if (cal->num_points != s.L || cal->num_muscles != s.M) {
-    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: calibration is for %d points / %d muscles, rig has %d / %d",
-                         cal->num_points, cal->num_muscles, s.L, s.M);
+    return Status::Error(
+        StatusCode::kInvalidArgument,
+        "CalibrateGains: calibration is for %d points / %d muscles, rig has %d / %d",
+        cal->num_points, cal->num_muscles, s.L, s.M);
   }
   const PersonCalibration saved = s.calibration;
   const SolverMethod saved_method = s.config.method;
@@ -162,7 +177,8 @@ Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* exp
   for (int f = 0; f < num_frames; ++f) {
     const int e = expression_index[f];
     if (e < 0 || e >= s.model.num_expressions) {
-      status = Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: frame %d expression index %d not in 0..%d", f, e,
+      status = Status::Error(StatusCode::kInvalidArgument,
+                             "CalibrateGains: frame %d expression index %d not in 0..%d", f, e,
                              s.model.num_expressions - 1);
       break;
     }
@@ -178,14 +194,16 @@ Status ContractionSolver::CalibrateGains(const Landmarks* frames, const int* exp
   MYOFACE_RETURN_IF_ERROR(SetCalibration(saved));
   if (!status.ok()) return status;
   if (solved == 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "CalibrateGains: none of the %d frames could be solved", num_frames);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "CalibrateGains: none of the %d frames could be solved", num_frames);
   }
   for (int m = 0; m < kMaxMuscles; ++m) cal->gain[m] = 1.0f;
   for (int m = 0; m < s.M; ++m) {
     // A muscle the posed frames barely moved (relative to its range) keeps gain 1.
     const double floor = 1e-4 * s.range[m] * s.range[m];
     if (den[m] > floor && num[m] > 0.0) {
-      cal->gain[m] = std::max(s.config.min_gain, std::min(s.config.max_gain, static_cast<float>(num[m] / den[m])));
+      cal->gain[m] = std::max(s.config.min_gain,
+                              std::min(s.config.max_gain, static_cast<float>(num[m] / den[m])));
     }
   }
   cal->has_gains = true;

@@ -14,7 +14,8 @@ Status ValidateConfig(const SolverConfig& c) {
   if (c.method != SolverMethod::kBoundedLeastSquares && c.method != SolverMethod::kPaperEq4) {
     return bad("method", static_cast<int>(c.method), "lsq (0) or eq4 (1)");
   }
-  if (c.landmark_count < 1 || c.landmark_count > kMaxLandmarks) return bad("landmark_count", c.landmark_count, "1..kMaxLandmarks (128)");
+  if (c.landmark_count < 1 || c.landmark_count > kMaxLandmarks)
+    return bad("landmark_count", c.landmark_count, "1..kMaxLandmarks (128)");
   if (!(c.lambda >= 0.0f) || !Finite(c.lambda)) return bad("lambda", c.lambda, "finite and >= 0");
   if (!(c.mu >= 0.0f) || !Finite(c.mu)) return bad("mu", c.mu, "finite and >= 0");
   if (!(c.prior_noise_cap_px > 0.0f)) return bad("prior_noise_cap_px", c.prior_noise_cap_px, "> 0");
@@ -25,96 +26,131 @@ Status ValidateConfig(const SolverConfig& c) {
     return bad("identity_noise_floor", c.identity_noise_floor, "finite and > 0");
   }
   if (!Finite(c.identity_test)) return bad("identity_test", c.identity_test, "finite");
-  if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity)) return bad("sparsity", c.sparsity, "finite and >= 0");
-  if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps)) return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
-  if (c.alternations < 1 || c.alternations > 20) return bad("alternations", c.alternations, "1..20");
-  if (c.pose_iterations < 1 || c.pose_iterations > 50) return bad("pose_iterations", c.pose_iterations, "1..50");
-  if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol)) return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
-  if (!(c.warm_step_tol >= 0.0f) || !Finite(c.warm_step_tol)) return bad("warm_step_tol", c.warm_step_tol, "finite and >= 0");
+  if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity))
+    return bad("sparsity", c.sparsity, "finite and >= 0");
+  if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps))
+    return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
+  if (c.alternations < 1 || c.alternations > 20)
+    return bad("alternations", c.alternations, "1..20");
+  if (c.pose_iterations < 1 || c.pose_iterations > 50)
+    return bad("pose_iterations", c.pose_iterations, "1..50");
+  if (!(c.convergence_tol >= 0.0f) || !Finite(c.convergence_tol))
+    return bad("convergence_tol", c.convergence_tol, "finite and >= 0");
+  if (!(c.warm_step_tol >= 0.0f) || !Finite(c.warm_step_tol))
+    return bad("warm_step_tol", c.warm_step_tol, "finite and >= 0");
   if (!Finite(c.jump_tol)) return bad("jump_tol", c.jump_tol, "finite (<= 0: no jump check)");
-  if (c.qp_max_iterations < 1 || c.qp_max_iterations > 100000) return bad("qp_max_iterations", c.qp_max_iterations, "1..100000");
-  if (c.min_valid_landmarks < 4) return bad("min_valid_landmarks", c.min_valid_landmarks, ">= 4 (the pose needs 4 points)");
-  if (!(c.min_face_size_px > 0.0f) || !Finite(c.min_face_size_px)) return bad("min_face_size_px", c.min_face_size_px, "> 0");
-  if (!(c.hold_time_s >= 0.0f) || !Finite(c.hold_time_s)) return bad("hold_time_s", c.hold_time_s, ">= 0");
-  if (!(c.decay_time_s >= 0.0f) || !Finite(c.decay_time_s)) return bad("decay_time_s", c.decay_time_s, ">= 0");
-  if (!(c.default_frame_dt_s > 0.0f) || !Finite(c.default_frame_dt_s)) return bad("default_frame_dt_s", c.default_frame_dt_s, "> 0");
-  if (!(c.min_gain > 0.0f) || !(c.max_gain >= c.min_gain) || !Finite(c.max_gain)) return bad("min_gain/max_gain", c.min_gain, "0 < min_gain <= max_gain");
+  if (c.qp_max_iterations < 1 || c.qp_max_iterations > 100000)
+    return bad("qp_max_iterations", c.qp_max_iterations, "1..100000");
+  if (c.min_valid_landmarks < 4)
+    return bad("min_valid_landmarks", c.min_valid_landmarks, ">= 4 (the pose needs 4 points)");
+  if (!(c.min_face_size_px > 0.0f) || !Finite(c.min_face_size_px))
+    return bad("min_face_size_px", c.min_face_size_px, "> 0");
+  if (!(c.hold_time_s >= 0.0f) || !Finite(c.hold_time_s))
+    return bad("hold_time_s", c.hold_time_s, ">= 0");
+  if (!(c.decay_time_s >= 0.0f) || !Finite(c.decay_time_s))
+    return bad("decay_time_s", c.decay_time_s, ">= 0");
+  if (!(c.default_frame_dt_s > 0.0f) || !Finite(c.default_frame_dt_s))
+    return bad("default_frame_dt_s", c.default_frame_dt_s, "> 0");
+  if (!(c.min_gain > 0.0f) || !(c.max_gain >= c.min_gain) || !Finite(c.max_gain))
+    return bad("min_gain/max_gain", c.min_gain, "0 < min_gain <= max_gain");
   const SmoothingConfig& s = c.smoothing;
-  if (!(s.min_cutoff_hz > 0.0f) || !Finite(s.min_cutoff_hz)) return bad("smoothing.min_cutoff_hz", s.min_cutoff_hz, "> 0");
+  if (!(s.min_cutoff_hz > 0.0f) || !Finite(s.min_cutoff_hz))
+    return bad("smoothing.min_cutoff_hz", s.min_cutoff_hz, "> 0");
   if (!(s.beta >= 0.0f) || !Finite(s.beta)) return bad("smoothing.beta", s.beta, ">= 0");
-  if (!(s.d_cutoff_hz > 0.0f) || !Finite(s.d_cutoff_hz)) return bad("smoothing.d_cutoff_hz", s.d_cutoff_hz, "> 0");
+  if (!(s.d_cutoff_hz > 0.0f) || !Finite(s.d_cutoff_hz))
+    return bad("smoothing.d_cutoff_hz", s.d_cutoff_hz, "> 0");
   return Status::Ok();
 }
 
 Status ValidateModel(const SolverModel& m, const SolverConfig& config) {
   if (m.num_points < 1 || m.num_points > kMaxLandmarks) {
-    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_points = %d, must be 1..%d", m.num_points, kMaxLandmarks);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: num_points = %d, must be 1..%d", m.num_points,
+                         kMaxLandmarks);
   }
   if (m.num_muscles < 1 || m.num_muscles > kMaxMuscles) {
-    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_muscles = %d, must be 1..%d", m.num_muscles, kMaxMuscles);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: num_muscles = %d, must be 1..%d", m.num_muscles,
+                         kMaxMuscles);
   }
   if (!m.landmark_index || !m.neutral_xyz || !m.lo || !m.hi || !m.evaluate) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "solver model: null %s", !m.landmark_index ? "landmark_index" : !m.neutral_xyz ? "neutral_xyz"
-                         : !m.lo ? "lo" : !m.hi ? "hi" : "evaluate");
+    return Status::Error(StatusCode::kInvalidArgument, "solver model: null %s",
+                         !m.landmark_index ? "landmark_index"
+                         : !m.neutral_xyz  ? "neutral_xyz"
+                         : !m.lo           ? "lo"
+                         : !m.hi           ? "hi"
+                                           : "evaluate");
   }
   int mapped = 0;
   for (int k = 0; k < m.num_points; ++k) {
     const int li = m.landmark_index[k];
     if (li < -1 || li >= config.landmark_count) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "solver model: landmark_index[%d] = %d, must be -1..%d (landmark_count - 1)", k, li,
-                           config.landmark_count - 1);
+      return Status::Error(
+          StatusCode::kInvalidArgument,
+          "solver model: landmark_index[%d] = %d, must be -1..%d (landmark_count - 1)", k, li,
+          config.landmark_count - 1);
     }
     if (li >= 0) ++mapped;
     for (int a = 0; a < 3; ++a) {
       if (!Finite(m.neutral_xyz[3 * k + a])) {
-        return Status::Error(StatusCode::kInvalidArgument, "solver model: neutral_xyz[%d] is not finite", 3 * k + a);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "solver model: neutral_xyz[%d] is not finite", 3 * k + a);
       }
     }
     if (m.rigid_weight && (!Finite(m.rigid_weight[k]) || m.rigid_weight[k] < 0.0f)) {
-      return Status::Error(StatusCode::kInvalidArgument, "solver model: rigid_weight[%d] = %g, must be finite and >= 0", k,
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: rigid_weight[%d] = %g, must be finite and >= 0", k,
                            static_cast<double>(m.rigid_weight[k]));
     }
   }
   if (mapped < config.min_valid_landmarks) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "solver model: only %d feature points map to landmarks, config.min_valid_landmarks = %d", mapped,
-                         config.min_valid_landmarks);
+    return Status::Error(
+        StatusCode::kInvalidArgument,
+        "solver model: only %d feature points map to landmarks, config.min_valid_landmarks = %d",
+        mapped, config.min_valid_landmarks);
   }
   for (int i = 0; i < m.num_muscles; ++i) {
     if (!Finite(m.lo[i]) || !Finite(m.hi[i]) || !(m.lo[i] < m.hi[i])) {
-      return Status::Error(StatusCode::kInvalidArgument, "solver model: muscle %d range [%g, %g] must be finite with lo < hi", i,
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: muscle %d range [%g, %g] must be finite with lo < hi", i,
                            static_cast<double>(m.lo[i]), static_cast<double>(m.hi[i]));
     }
   }
-  if (m.num_expressions < 0 || m.num_expressions > kMaxExpressions || (m.num_expressions > 0 && !m.expression_c)) {
-    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_expressions = %d (max %d) or null expression_c",
+  if (m.num_expressions < 0 || m.num_expressions > kMaxExpressions ||
+      (m.num_expressions > 0 && !m.expression_c)) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: num_expressions = %d (max %d) or null expression_c",
                          m.num_expressions, kMaxExpressions);
   }
   if (m.neutral_expression < -1 || m.neutral_expression >= m.num_expressions) {
-    return Status::Error(StatusCode::kInvalidArgument, "solver model: neutral_expression = %d out of range", m.neutral_expression);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: neutral_expression = %d out of range",
+                         m.neutral_expression);
   }
   for (int i = 0; i < m.num_expressions * m.num_muscles; ++i) {
     if (!Finite(m.expression_c[i])) {
-      return Status::Error(StatusCode::kInvalidArgument, "solver model: expression %d muscle %d is not finite",
-                           i / m.num_muscles, i % m.num_muscles);
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: expression %d muscle %d is not finite", i / m.num_muscles,
+                           i % m.num_muscles);
     }
   }
   if (m.num_action_units < 0 || m.num_action_units > kMaxActionUnits ||
       (m.num_action_units > 0 && (!m.au_number || !m.au_from_muscle))) {
-    return Status::Error(StatusCode::kInvalidArgument, "solver model: num_action_units = %d (max %d) or null AU arrays",
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "solver model: num_action_units = %d (max %d) or null AU arrays",
                          m.num_action_units, kMaxActionUnits);
   }
   for (int i = 0; i < m.num_action_units * m.num_muscles; ++i) {
     if (!Finite(m.au_from_muscle[i]) || m.au_from_muscle[i] < 0.0f) {
-      return Status::Error(StatusCode::kInvalidArgument, "solver model: au_from_muscle[%d] must be finite and >= 0", i);
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: au_from_muscle[%d] must be finite and >= 0", i);
     }
   }
   const int specials[3] = {m.eye_close_muscle_left, m.eye_close_muscle_right, m.jaw_open_muscle};
   for (int s : specials) {
     if (s < -1 || s >= m.num_muscles) {
-      return Status::Error(StatusCode::kInvalidArgument, "solver model: eye/jaw muscle index %d out of range", s);
+      return Status::Error(StatusCode::kInvalidArgument,
+                           "solver model: eye/jaw muscle index %d out of range", s);
     }
   }
   return Status::Ok();
@@ -149,10 +185,12 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   s.K = s.identity_basis.num_modes;
   s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
   s.reading_ok = config.landmark_count == kIbugPoints && ReadingSlots(model, s.reading_slot);
-  s.reading_active = s.reading_ok && config.fitted_expression_reading &&
-                     config.method == SolverMethod::kBoundedLeastSquares &&
-                     ExpressionReadingMatches(DefaultExpressionReading().key, model, s.class_expression);
-  for (int k = 0; k < s.L; ++k) s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
+  s.reading_active =
+      s.reading_ok && config.fitted_expression_reading &&
+      config.method == SolverMethod::kBoundedLeastSquares &&
+      ExpressionReadingMatches(DefaultExpressionReading().key, model, s.class_expression);
+  for (int k = 0; k < s.L; ++k)
+    s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
   s.calibration.num_points = s.L;
   s.calibration.num_muscles = s.M;
   for (int m = 0; m < kMaxMuscles; ++m) s.calibration.gain[m] = 1.0f;
@@ -171,7 +209,10 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
     float probe[kMaxMuscles];
     for (int p = 0; p < 4; ++p) {
       for (int m = 0; m < s.M; ++m) {
-        probe[m] = p == 0 ? s.rest[m] : p == 1 ? s.lo[m] : p == 2 ? s.hi[m] : 0.5f * (s.lo[m] + s.hi[m]);
+        probe[m] = p == 0   ? s.rest[m]
+                   : p == 1 ? s.lo[m]
+                   : p == 2 ? s.hi[m]
+                            : 0.5f * (s.lo[m] + s.hi[m]);
       }
       s.Evaluate(probe, true);
       for (int k = 0; k < s.L; ++k) {

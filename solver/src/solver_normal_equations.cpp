@@ -79,9 +79,11 @@ InvalidReason ContractionSolver::Impl::Gather(const Landmarks& lm) {
   syy /= n_used;
   sxy /= n_used;
   const double tr = 0.5 * (sxx + syy);
-  const double minor_var = tr - std::sqrt(std::max(0.0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
+  const double minor_var =
+      tr - std::sqrt(std::max(0.0, 0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy));
   const float size = config.min_face_size_px;
-  if (std::min(xmax - xmin, ymax - ymin) < size || !(std::sqrt(std::max(0.0, minor_var)) >= 0.25 * size)) {
+  if (std::min(xmax - xmin, ymax - ymin) < size ||
+      !(std::sqrt(std::max(0.0, minor_var)) >= 0.25 * size)) {
     return InvalidReason::kDegenerateLandmarks;
   }
   // The pose fit needs some weight on the rigid points.
@@ -189,8 +191,8 @@ InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev) {
       for (int m = 0; m < M; ++m) g[m] += l1_term[m];  // back to the data term
       AddSparsity(prior_weight, c_ref);
     }
-    float change = 0.0f;            // largest contraction change as a fraction of its range
-    float nonlinear_step = 0.0f;    // largest curvature * change: the step's own error
+    float change = 0.0f;          // largest contraction change as a fraction of its range
+    float nonlinear_step = 0.0f;  // largest curvature * change: the step's own error
     for (int m = 0; m < M; ++m) {
       const float d = std::fabs(c[m] - c_out[m]) / range[m];
       change = std::max(change, d);
@@ -217,9 +219,11 @@ InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev) {
     // move the answer, so stop early (the usual case when warm-started from a frame).
     float pose_step = 0.0f, rotation_step = 0.0f;
     if (joint) {
-      rotation_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(), std::fabs(c[M + 3]));
-      pose_step = std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(),
-                           std::max(std::fabs(c[M + 3]), std::fabs(c[M + 4]) + std::fabs(c[M + 5])));
+      rotation_step =
+          std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(), std::fabs(c[M + 3]));
+      pose_step =
+          std::max(Eigen::Vector3f(c[M], c[M + 1], c[M + 2]).norm(),
+                   std::max(std::fabs(c[M + 3]), std::fabs(c[M + 4]) + std::fabs(c[M + 5])));
     }
     const bool converged = change < config.convergence_tol && pose_step < config.convergence_tol &&
                            !crossed && (have_noise || config.sparsity == 0.0f);
@@ -231,7 +235,8 @@ InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev) {
     // small, the step is taken as the answer and the next frame starts from it; one more
     // iteration would only confirm it (and cost as much again).
     const bool warm_small = joint && use_prev && !crossed && have_noise &&
-                            rotation_step < config.warm_step_tol && nonlinear_step < config.warm_step_tol;
+                            rotation_step < config.warm_step_tol &&
+                            nonlinear_step < config.warm_step_tol;
     const bool last = converged || warm_small || it + 1 == config.alternations;
     Evaluate(c_out, !last || !joint);
     if (!joint) solver_detail::RefinePose(PoseInput(w_pose), config.pose_iterations, &pose);
@@ -336,10 +341,12 @@ float ContractionSolver::Impl::BuildSystem(bool joint, float mu) {
       moments.Add<float>(w, yx, yy, yz);
       solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * bx, sw * by, gp);
       for (int a = 0; a < n; ++a) {
-        solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * rx[a], sw * ry[a], hpc + 6 * nz[a]);
+        solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * rx[a], sw * ry[a],
+                                            hpc + 6 * nz[a]);
       }
       for (int j = 0; j < ni; ++j) {
-        solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * qx[j], sw * qy[j], hpi + 6 * idm[j]);
+        solver_detail::AddPoseColumn<float>(1.0f, yx, yy, yz, sw * qx[j], sw * qy[j],
+                                            hpi + 6 * idm[j]);
       }
     }
   }
@@ -366,7 +373,8 @@ float ContractionSolver::Impl::BuildSystem(bool joint, float mu) {
     }
   }
   // A whisper of damping on the pose increment keeps H definite with few points.
-  for (int j = M; j < M + solver_detail::kPoseUnknowns && j < nx; ++j) H(j, j) += 1e-6f * (1.0f + H(j, j));
+  for (int j = M; j < M + solver_detail::kPoseUnknowns && j < nx; ++j)
+    H(j, j) += 1e-6f * (1.0f + H(j, j));
   // Symmetric fill: the muscle block was accumulated in its upper triangle, the pose
   // rows (cross block and 6 x 6 block) in the lower one.
   auto hcc = H.topLeftCorner(M, M);
@@ -394,7 +402,10 @@ void ContractionSolver::Impl::AddSparsity(float weight, const float* c_ref) {
       // Two-sided range: the prior is |c - rest|; this iteration works on one side.
       if (side[m] == 0.0f) side[m] = c_ref[m] >= rest[m] ? 1.0f : -1.0f;
       sign = side[m];
-      if (sign > 0.0f) q_lo[m] = rest[m]; else q_hi[m] = rest[m];
+      if (sign > 0.0f)
+        q_lo[m] = rest[m];
+      else
+        q_hi[m] = rest[m];
     }
     float wm = weight;
     if (eps > 0.0f) wm /= 1.0f + std::fabs(c_ref[m] - rest[m]) / (range[m] * eps);
@@ -458,8 +469,10 @@ float ContractionSolver::Impl::Residual() const {
 InvalidReason ContractionSolver::Impl::SolveFrame(const Landmarks& lm, bool use_prev) {
   const InvalidReason reason = Gather(lm);
   if (reason != InvalidReason::kNone) return reason;
-  InvalidReason r = config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveChoosingIdentity(use_prev);
-  if (r == InvalidReason::kNone && use_prev && config.method != SolverMethod::kPaperEq4 && Jumped()) {
+  InvalidReason r =
+      config.method == SolverMethod::kPaperEq4 ? SolveEq4() : SolveChoosingIdentity(use_prev);
+  if (r == InvalidReason::kNone && use_prev && config.method != SolverMethod::kPaperEq4 &&
+      Jumped()) {
     const SolverStats warm = stats;
     r = SolveChoosingIdentity(false);
     stats.iterations += warm.iterations;

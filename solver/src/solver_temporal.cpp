@@ -14,7 +14,8 @@ void ContractionSolver::Impl::OfferAutoNeutral(double time_s) {
   }
   float expressive = 0.0f;
   for (int m = 0; m < M; ++m) expressive += std::fabs(c_out[m] - rest[m]) / range[m];
-  if (auto_neutral.Offer(time_s, auto_sample, expressive) && auto_neutral.ready()) auto_active = true;
+  if (auto_neutral.Offer(time_s, auto_sample, expressive) && auto_neutral.ready())
+    auto_active = true;
 }
 
 void ContractionSolver::Impl::ResetNeutral() {
@@ -36,7 +37,8 @@ void ContractionSolver::Impl::ResetTemporal() {
 
 void ContractionSolver::Impl::ConfigureFilters() {
   const SmoothingConfig& s = config.smoothing;
-  for (int m = 0; m < kMaxMuscles; ++m) filter_c[m].Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
+  for (int m = 0; m < kMaxMuscles; ++m)
+    filter_c[m].Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
   for (auto& f : filter_q) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
   for (auto& f : filter_t) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
   for (auto& f : filter_score) f.Configure(s.min_cutoff_hz, s.beta, s.d_cutoff_hz);
@@ -50,7 +52,8 @@ bool ContractionSolver::Impl::Jumped() const {
     if (std::fabs(c_out[m] - prev_c[m]) > tol * range[m]) return true;
   }
   const Eigen::Quaternionf turn(pose.R * prev_pose.R.transpose());
-  return Eigen::AngleAxisf(turn).angle() > tol || std::fabs(pose.s - prev_pose.s) > tol * prev_pose.s;
+  return Eigen::AngleAxisf(turn).angle() > tol ||
+         std::fabs(pose.s - prev_pose.s) > tol * prev_pose.s;
 }
 
 void ContractionSolver::Impl::Hold(const Landmarks& lm, InvalidReason reason, FaceState* st) {
@@ -64,7 +67,8 @@ void ContractionSolver::Impl::Hold(const Landmarks& lm, InvalidReason reason, Fa
               : 0.0f;
       f = std::max(0.0f, std::min(1.0f, f));
     }
-    for (int m = 0; m < M; ++m) st->contraction[m] = rest[m] + f * (last_valid.contraction[m] - rest[m]);
+    for (int m = 0; m < M; ++m)
+      st->contraction[m] = rest[m] + f * (last_valid.contraction[m] - rest[m]);
     for (int j = 0; j < kReadingFeatures; ++j) hold_scratch[j] = f * held_displacement[j];
     st->holding = true;
   } else {

@@ -105,7 +105,8 @@ float RefinePose(const PoseFitInput& in, int iterations, WeakPose* pose) {
     pose->s += step[3];
     if (!(pose->s > 0.0f)) pose->s = s * 0.5f;
     pose->t += step.tail<2>();
-    if (step.head<4>().cwiseAbs().maxCoeff() < 1e-7f && step.tail<2>().cwiseAbs().maxCoeff() < 1e-5f) {
+    if (step.head<4>().cwiseAbs().maxCoeff() < 1e-7f &&
+        step.tail<2>().cwiseAbs().maxCoeff() < 1e-5f) {
       // Converged: evaluate the residual once more at the final pose.
       iterations = it + 1;
     }
@@ -140,7 +141,8 @@ Eigen::Matrix<double, 6, 6> PoseMoments::Block(double k, bool full) const {
   return h;
 }
 
-bool FitSimilarity2d(const PoseFitInput& in, float* s_out, float* theta_out, Eigen::Vector2f* t_out) {
+bool FitSimilarity2d(const PoseFitInput& in, float* s_out, float* theta_out,
+                     Eigen::Vector2f* t_out) {
   // Model plane points p = (x, -y) (model y is up, image y is down), image points q.
   Eigen::Vector2f mp = Eigen::Vector2f::Zero(), mq = Eigen::Vector2f::Zero();
   float wsum = 0.0f;

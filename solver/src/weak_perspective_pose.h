@@ -13,18 +13,18 @@ namespace myoface::solver_detail {
 /// A weak-perspective camera pose (model -> image).
 struct WeakPose {
   Eigen::Matrix3f R = Eigen::Matrix3f::Identity();  ///< Model -> camera rotation.
-  float s = 0.0f;                                    ///< Pixels per model unit.
-  Eigen::Vector2f t = Eigen::Vector2f::Zero();       ///< Image position of the model origin.
+  float s = 0.0f;                                   ///< Pixels per model unit.
+  Eigen::Vector2f t = Eigen::Vector2f::Zero();      ///< Image position of the model origin.
 };
 
 /// The points a pose is fitted to, as parallel arrays over n used points.
 struct PoseFitInput {
   int n = 0;
-  const int* point = nullptr;   ///< Model point index of used point i.
-  const float* xyz = nullptr;   ///< Model points, [point*3 + a].
-  const float* u = nullptr;     ///< Image x of used point i.
-  const float* v = nullptr;     ///< Image y of used point i.
-  const float* w = nullptr;     ///< Weight of used point i (>= 0).
+  const int* point = nullptr;  ///< Model point index of used point i.
+  const float* xyz = nullptr;  ///< Model points, [point*3 + a].
+  const float* u = nullptr;    ///< Image x of used point i.
+  const float* v = nullptr;    ///< Image y of used point i.
+  const float* w = nullptr;    ///< Weight of used point i (>= 0).
 };
 
 /// Closed-form affine camera fit, projected onto a weak-perspective pose. Returns false

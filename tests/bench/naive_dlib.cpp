@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
     checksum += shape.part(30).x();  // keep the prediction observable
   }
   double cpu = CpuSeconds() - c0;
-  std::printf("naive: %ld frames, face found on %ld, loop cpu %.3f s (%.1f fps cpu), checksum %.0f\n",
-              frames, faces, cpu, frames / (cpu > 0 ? cpu : 1e-9), checksum);
+  std::printf(
+      "naive: %ld frames, face found on %ld, loop cpu %.3f s (%.1f fps cpu), checksum %.0f\n",
+      frames, faces, cpu, frames / (cpu > 0 ? cpu : 1e-9), checksum);
   return 0;
 }

@@ -33,20 +33,28 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string k = argv[i];
     const char* v = argv[i + 1];
-    if (k == "--input") o.input = v;
-    else if (k == "--threads") o.threads = std::atoi(v);
-    else if (k == "--redetect-every") o.redetect_every = std::atoi(v);
-    else if (k == "--detect-ahead") o.detect_ahead = std::atoi(v) != 0;
-    else if (k == "--udp-port") port = std::atoi(v);
-    else if (k == "--max-width") o.max_width = std::atoi(v);
-    else if (k == "--max-height") o.max_height = std::atoi(v);
+    if (k == "--input")
+      o.input = v;
+    else if (k == "--threads")
+      o.threads = std::atoi(v);
+    else if (k == "--redetect-every")
+      o.redetect_every = std::atoi(v);
+    else if (k == "--detect-ahead")
+      o.detect_ahead = std::atoi(v) != 0;
+    else if (k == "--udp-port")
+      port = std::atoi(v);
+    else if (k == "--max-width")
+      o.max_width = std::atoi(v);
+    else if (k == "--max-height")
+      o.max_height = std::atoi(v);
     else {
       std::fprintf(stderr, "bench_run_clip: unknown option %s\n", k.c_str());
       return 2;
     }
   }
   if (port > 0)
-    for (sinks::Protocol p : {sinks::Protocol::kMyoface, sinks::Protocol::kVmc, sinks::Protocol::kOpenSeeFace})
+    for (sinks::Protocol p :
+         {sinks::Protocol::kMyoface, sinks::Protocol::kVmc, sinks::Protocol::kOpenSeeFace})
       o.udp.push_back({"127.0.0.1", port, p});
   std::size_t size = 0;
   const uint8_t* blob = DefaultRigBlob(&size);

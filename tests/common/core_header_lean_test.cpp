@@ -23,7 +23,8 @@ TEST(CoreHeaderLean, InlinePartsWorkWithoutAnyLibrary) {
   Landmarks lm;
   EXPECT_EQ(lm.count, 0);
   EXPECT_GE(kMaxLandmarks, 68);
-  static_assert(kIbugMouth.end == kIbugPoints && kIbugPoints <= kMaxLandmarks, "iBUG-68 fits a frame");
+  static_assert(kIbugMouth.end == kIbugPoints && kIbugPoints <= kMaxLandmarks,
+                "iBUG-68 fits a frame");
   static_assert(kRadToDeg * kDegToRad > 0.999999 && kRadToDeg * kDegToRad < 1.000001, "degrees");
   const float z[3] = {0, 0, 1}, pivot[3] = {0, 0, 0}, p[3] = {1, 0, 0};
   float r[9], q[3];

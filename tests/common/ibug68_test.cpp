@@ -8,8 +8,9 @@ namespace myoface {
 namespace {
 
 TEST(Ibug68, RangesTileTheSixtyEightPointsInOrder) {
-  const IbugRange parts[] = {kIbugJaw,      kIbugBrowRight, kIbugBrowLeft,   kIbugNoseBridge, kIbugNoseBase,
-                             kIbugEyeRight, kIbugEyeLeft,   kIbugMouthOuter, kIbugMouthInner};
+  const IbugRange parts[] = {kIbugJaw,        kIbugBrowRight,  kIbugBrowLeft,
+                             kIbugNoseBridge, kIbugNoseBase,   kIbugEyeRight,
+                             kIbugEyeLeft,    kIbugMouthOuter, kIbugMouthInner};
   const int sizes[] = {17, 5, 5, 4, 5, 6, 6, 12, 8};
   int next = 0;
   for (int i = 0; i < 9; ++i) {

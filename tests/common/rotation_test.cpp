@@ -27,7 +27,7 @@ TEST(MathConstants, EqualTheLiteralsTheyReplacedBitForBit) {
   EXPECT_TRUE(SameBits(kHalfPiF, 1.57079632679489661923f));
   EXPECT_TRUE(SameBits(kDegToRadF, 3.14159265358979f / 180.0f));  // solver_accuracy
   EXPECT_TRUE(SameBits(kPiF, 3.14159265358979f));                 // one_euro_filter
-  EXPECT_TRUE(SameBits(kRadToDegF, 57.2957795130823f));           // contraction_solver, eye_estimator
+  EXPECT_TRUE(SameBits(kRadToDegF, 57.2957795130823f));  // contraction_solver, eye_estimator
   // the double copies: sinks, rasterizer, riggen
   EXPECT_TRUE(SameBits(kPi, 3.14159265358979323846));
   EXPECT_TRUE(SameBits(kDegToRad, 3.14159265358979323846 / 180.0));
@@ -65,9 +65,11 @@ void OldDeformerMatrix(const float k[3], float t, float r[9]) {
 }
 
 // RotatePoint (runtime/muscle_kernels) before it used core/: the vector form.
-void OldRotatePoint(const float pivot[3], const float k[3], float t, const float p[3], float out[3]) {
+void OldRotatePoint(const float pivot[3], const float k[3], float t, const float p[3],
+                    float out[3]) {
   const float v[3] = {p[0] - pivot[0], p[1] - pivot[1], p[2] - pivot[2]};
-  const float kv[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
+  const float kv[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2],
+                       k[0] * v[1] - k[1] * v[0]};
   const float c = std::cos(t), s = std::sin(t);
   const float kd = (k[0] * v[0] + k[1] * v[1] + k[2] * v[2]) * (1.0f - c);
   for (int a = 0; a < 3; ++a) out[a] = pivot[a] + v[a] * c + kv[a] * s + k[a] * kd;
@@ -121,7 +123,8 @@ TEST(Rotation, MatrixIsBitForBitTheOldBindingAndDeformerCopies) {
       // last bits with the change; the binding's scalar form still agrees bit for bit.
       deformer_diff += std::fabs(now[e] - deformer[e]) <= 4 * FLT_EPSILON ? 0 : 1;
 #else
-      deformer_diff += (now[e] == 0.0f ? deformer[e] == 0.0f : SameBits(now[e], deformer[e])) ? 0 : 1;
+      deformer_diff +=
+          (now[e] == 0.0f ? deformer[e] == 0.0f : SameBits(now[e], deformer[e])) ? 0 : 1;
 #endif
     }
   });
@@ -145,13 +148,14 @@ TEST(Rotation, WithinAFewUlpsOfALongDoubleReference) {
     OldRotatePoint(pivot, k, t, p, old_q);
     for (int a = 0; a < 3; ++a) {
       long double want = pivot[a];
-      for (int b = 0; b < 3; ++b) want += ref[3 * a + b] * (static_cast<long double>(p[b]) - pivot[b]);
+      for (int b = 0; b < 3; ++b)
+        want += ref[3 * a + b] * (static_cast<long double>(p[b]) - pivot[b]);
       worst_point = std::fmax(worst_point, static_cast<double>(std::fabs(q[a] - want)));
       worst_old_point = std::fmax(worst_old_point, static_cast<double>(std::fabs(old_q[a] - want)));
     }
   });
-  std::printf("largest error: matrix element %.3g, point %.3g (old vector form %.3g)\n", worst_matrix,
-              worst_point, worst_old_point);
+  std::printf("largest error: matrix element %.3g, point %.3g (old vector form %.3g)\n",
+              worst_matrix, worst_point, worst_old_point);
   // Elements are at most 1: a few ulps of 1. Points are |p - pivot| = 7.6 from the pivot,
   // with coordinates up to 4: a few ulps of 8.
   EXPECT_LE(worst_matrix, 4 * FLT_EPSILON);

@@ -5,8 +5,8 @@
 #include <cstdlib>
 
 #include "fuzz_input_file.h"
-#include "myoface/platform/input/landmark_csv.h"
 #include "myoface/core/limits.h"
+#include "myoface/platform/input/landmark_csv.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   const std::string path = myoface::fuzz::WriteInputFile("input.csv", data, size);

@@ -24,11 +24,14 @@ void TouchRig(const myoface::Rig& rig) {
   for (int i = 0; i < rig.num_muscles(); ++i) {
     uint32_t n = 0;
     const myoface::InfluenceEntry* table = rig.influence(i, &n);
-    for (uint32_t k = 0; k < n; ++k) sink = sink + table[k].d[0] + rig.neutral_xyz()[3 * table[k].vertex];
+    for (uint32_t k = 0; k < n; ++k)
+      sink = sink + table[k].d[0] + rig.neutral_xyz()[3 * table[k].vertex];
     const myoface::VertexWeight* rot = rig.rotation_weights(i, &n);
-    for (uint32_t k = 0; k < n; ++k) sink = sink + rot[k].weight + rig.neutral_xyz()[3 * rot[k].vertex];
+    for (uint32_t k = 0; k < n; ++k)
+      sink = sink + rot[k].weight + rig.neutral_xyz()[3 * rot[k].vertex];
     const myoface::VertexWeight* group = rig.group_weights(i, &n);
-    for (uint32_t k = 0; k < n; ++k) sink = sink + group[k].weight + rig.neutral_xyz()[3 * group[k].vertex];
+    for (uint32_t k = 0; k < n; ++k)
+      sink = sink + group[k].weight + rig.neutral_xyz()[3 * group[k].vertex];
   }
   for (int k = 0; k < rig.num_feature_points(); ++k) {
     sink = sink + rig.neutral_xyz()[3 * rig.feature_point(k).vertex];

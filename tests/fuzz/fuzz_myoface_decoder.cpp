@@ -10,8 +10,8 @@
 #include <cstring>
 #include <memory>
 
-#include "myoface/platform/sinks/myoface_decoder.h"
 #include "myoface/core/limits.h"
+#include "myoface/platform/sinks/myoface_decoder.h"
 
 namespace {
 
@@ -67,13 +67,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     begin = end + 4;
   }
   // The name tables stay consistent whatever arrived.
-  if (decoder.num_muscle_names() < 0 || decoder.num_muscle_names() > myoface::kMaxMuscles) std::abort();
-  if (decoder.num_expression_names() < 0 || decoder.num_expression_names() > myoface::kMaxExpressions) std::abort();
+  if (decoder.num_muscle_names() < 0 || decoder.num_muscle_names() > myoface::kMaxMuscles)
+    std::abort();
+  if (decoder.num_expression_names() < 0 ||
+      decoder.num_expression_names() > myoface::kMaxExpressions)
+    std::abort();
   for (int i = 0; i < decoder.num_muscle_names(); ++i) {
     if (std::memchr(decoder.muscle_name(i), '\0', myoface::kMaxNameBytes) == nullptr) std::abort();
   }
   for (int i = 0; i < decoder.num_expression_names(); ++i) {
-    if (std::memchr(decoder.expression_name(i), '\0', myoface::kMaxNameBytes) == nullptr) std::abort();
+    if (std::memchr(decoder.expression_name(i), '\0', myoface::kMaxNameBytes) == nullptr)
+      std::abort();
   }
   (void)decoder.names_complete();
   return 0;

@@ -47,7 +47,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     // Round trip: what was accepted re-encodes to the same bytes.
     uint8_t again[kOpenSeeFaceFaceBytes];
     WriteOpenSeeFaceFace(face, again);
-    if (std::memcmp(again, data + f * kOpenSeeFaceFaceBytes, kOpenSeeFaceFaceBytes) != 0) std::abort();
+    if (std::memcmp(again, data + f * kOpenSeeFaceFaceBytes, kOpenSeeFaceFaceBytes) != 0)
+      std::abort();
   }
   return 0;
 }

@@ -23,8 +23,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   }
   // A small valid OBJ next to the JSON, for {"obj": "face.obj"}.
   static const char kObj[] =
-      "v 0 0 0\nv 10 0 0\nv 0 10 0\nv 10 10 1\nv 5 5 3\nv 5 -5 1\nf 1 2 3\nf 2 4 3\nf 3 4 5\nf 1 6 2\n";
-  (void)myoface::fuzz::WriteInputFile("face.obj", reinterpret_cast<const uint8_t*>(kObj), sizeof kObj - 1);
+      "v 0 0 0\nv 10 0 0\nv 0 10 0\nv 10 10 1\nv 5 5 3\nv 5 -5 1\nf 1 2 3\nf 2 4 3\nf 3 4 5\nf 1 6 "
+      "2\n";
+  (void)myoface::fuzz::WriteInputFile("face.obj", reinterpret_cast<const uint8_t*>(kObj),
+                                      sizeof kObj - 1);
   const std::string origin = myoface::fuzz::ScratchDir() + "/rig.json";
   myoface::RigSource source;
   if (!myoface::rigc::ParseRigJson(text, origin, &source).ok()) return 0;
@@ -35,6 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   std::vector<unsigned char> buffer(bytes + 64);
   myoface::Arena arena(buffer.data(), buffer.size());
   const myoface::Rig* rig = nullptr;
-  if (!myoface::LoadRig(blob.data(), blob.size(), &arena, &rig).ok()) std::abort();  // compiled => loads
+  if (!myoface::LoadRig(blob.data(), blob.size(), &arena, &rig).ok())
+    std::abort();  // compiled => loads
   return 0;
 }

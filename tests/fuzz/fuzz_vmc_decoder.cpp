@@ -18,8 +18,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   if (d->num_blend < 0 || d->num_blend > myoface::sinks::kMaxVmcBlendValues) std::abort();
   if (d->num_ok_args < 0 || d->num_ok_args > 4) std::abort();
   if (!std::isfinite(d->time_s)) std::abort();
-  for (float v : d->head_position) if (!std::isfinite(v)) std::abort();
-  for (float v : d->head_quat_xyzw) if (!std::isfinite(v)) std::abort();
+  for (float v : d->head_position)
+    if (!std::isfinite(v)) std::abort();
+  for (float v : d->head_quat_xyzw)
+    if (!std::isfinite(v)) std::abort();
   for (int i = 0; i < d->num_blend; ++i) {
     if (!std::isfinite(d->blend_value[i])) std::abort();
     if (std::memchr(d->blend_name[i], '\0', myoface::kMaxNameBytes) == nullptr) std::abort();

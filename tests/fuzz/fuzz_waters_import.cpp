@@ -18,7 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     if (end == std::string::npos || i == 3) end = text.size();
     const std::size_t from = begin < text.size() ? begin : text.size();
     const std::size_t to = end > from ? end : from;
-    myoface::fuzz::WriteInputFile(kNames[i], reinterpret_cast<const uint8_t*>(text.data()) + from, to - from);
+    myoface::fuzz::WriteInputFile(kNames[i], reinterpret_cast<const uint8_t*>(text.data()) + from,
+                                  to - from);
     begin = end + 5;
   }
   myoface::RigSource source;

@@ -13,9 +13,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   // The header parser on the first line (with and without its newline).
   const void* nl = std::memchr(data, '\n', size);
-  const std::size_t line = nl ? static_cast<std::size_t>(static_cast<const uint8_t*>(nl) - data) + 1 : size;
+  const std::size_t line =
+      nl ? static_cast<std::size_t>(static_cast<const uint8_t*>(nl) - data) + 1 : size;
   myoface::platform::Y4mHeader header;
-  (void)myoface::platform::ParseY4mHeader(reinterpret_cast<const char*>(data), line, "fuzz", &header);
+  (void)myoface::platform::ParseY4mHeader(reinterpret_cast<const char*>(data), line, "fuzz",
+                                          &header);
 
   const std::string path = myoface::fuzz::WriteInputFile("input.y4m", data, size);
   myoface::platform::Y4mSourceOptions options;
@@ -29,7 +31,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
     if (frames > size + 1) std::abort();  // every frame consumes input: must end
     const myoface::FrameResult r = source.Next(&view, &why);
     if (r == myoface::FrameResult::kFrame) {
-      if (view.width != source.header().width || view.height != source.header().height) std::abort();
+      if (view.width != source.header().width || view.height != source.header().height)
+        std::abort();
       // Read every pixel of the view: ASan checks the buffer really holds them.
       volatile unsigned sum = 0;
       for (int y = 0; y < view.height; ++y) {

@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
       }
       if (n == 0) {
         std::vector<uint8_t> d = Datagram(*batch, 0);
-        Write(sub + "broken_truncated.bin", std::vector<uint8_t>(d.begin(), d.begin() + d.size() / 2 + 1));
+        Write(sub + "broken_truncated.bin",
+              std::vector<uint8_t>(d.begin(), d.begin() + d.size() / 2 + 1));
         d[d.size() / 3] ^= 0x40;
         Write(sub + "broken_bitflip.bin", d);
       }

@@ -14,7 +14,8 @@ namespace {
 
 TEST(RigJsonRegression, NumberOverflowIsAParseErrorNamingTheFile) {
   RigSource source;
-  const Status st = ParseRigJson(R"({"format": "myoface-rig", "version": 1e400})", "overflow.json", &source);
+  const Status st =
+      ParseRigJson(R"({"format": "myoface-rig", "version": 1e400})", "overflow.json", &source);
   EXPECT_EQ(st.code(), StatusCode::kParseError) << st.message();
   EXPECT_NE(std::strstr(st.message(), "overflow.json"), nullptr) << st.message();
 }

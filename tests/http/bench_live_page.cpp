@@ -32,11 +32,11 @@ class DrainingClient {
     a.sin_port = htons(static_cast<uint16_t>(port));
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     if (connect(fd_, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) return;
-    const std::string req = "GET /ws?token=" + token + " HTTP/1.1\r\nHost: 127.0.0.1:" +
-                            std::to_string(port) +
-                            "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
-                            "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: myoface-live\r\n\r\n";
+    const std::string req =
+        "GET /ws?token=" + token + " HTTP/1.1\r\nHost: 127.0.0.1:" + std::to_string(port) +
+        "\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+        "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: myoface-live\r\n\r\n";
     if (write(fd_, req.data(), req.size()) != static_cast<ssize_t>(req.size())) return;
     timeval tv{0, 200000};
     setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
@@ -95,7 +95,8 @@ void BM_LivePageConsume(benchmark::State& state) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   std::vector<uint8_t> pixels(640 * 480);
-  for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = static_cast<uint8_t>(i * 31 + (i >> 9));
+  for (std::size_t i = 0; i < pixels.size(); ++i)
+    pixels[i] = static_cast<uint8_t>(i * 31 + (i >> 9));
   GrayView view{pixels.data(), 640, 480, 640};
   LiveSnapshot snap;
   snap.num_landmarks = 68;
@@ -115,7 +116,11 @@ void BM_LivePageConsume(benchmark::State& state) {
   server.Stop();
 }
 // The time is Publish()'s own (the frame thread's cost), not the loop's sleep.
-BENCHMARK(BM_LivePageConsume)->Arg(0)->Arg(3)->Iterations(600)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_LivePageConsume)
+    ->Arg(0)
+    ->Arg(3)
+    ->Iterations(600)
+    ->Unit(benchmark::kMicrosecond)
     ->UseManualTime();
 
 }  // namespace

@@ -39,7 +39,9 @@ class Client {
     if (fd_ >= 0) close(fd_);
   }
   bool ok() const { return ok_; }
-  void Send(const std::string& s) { ASSERT_EQ(write(fd_, s.data(), s.size()), static_cast<ssize_t>(s.size())); }
+  void Send(const std::string& s) {
+    ASSERT_EQ(write(fd_, s.data(), s.size()), static_cast<ssize_t>(s.size()));
+  }
   // Reads until `until` appears, the peer closes, or 5 s pass.
   std::string Read(const std::string& until = "\r\n\r\n", std::size_t max = 1 << 22) {
     std::string got;
@@ -124,7 +126,8 @@ TEST_F(LivePageServerTest, ServesThePageWithItsTokenAndNothingElse) {
 
   const std::string page = Get(port, "/" + Token());
   EXPECT_EQ(page.rfind("HTTP/1.1 200", 0), 0u) << page.substr(0, 200);
-  EXPECT_NE(page.find("<title>myoface live</title>"), std::string::npos) << page.size() << " bytes: " << page.substr(0, 600);
+  EXPECT_NE(page.find("<title>myoface live</title>"), std::string::npos)
+      << page.size() << " bytes: " << page.substr(0, 600);
   EXPECT_NE(page.find("content-security-policy"), std::string::npos);
 
   EXPECT_EQ(Get(port, "/").rfind("HTTP/1.1 403", 0), 0u);
@@ -248,7 +251,8 @@ TEST_F(LivePageServerTest, AClientThatStopsReadingDoesNotGrowMemory) {
   ASSERT_TRUE(Switched(Upgrade(stalled, port, "/ws" + Token(), "")));
   std::vector<uint8_t> noise(1280 * 720);
   uint32_t x = 12345;
-  for (auto& p : noise) p = static_cast<uint8_t>((x = x * 1664525u + 1013904223u) >> 24);  // JPEG-hostile
+  for (auto& p : noise)
+    p = static_cast<uint8_t>((x = x * 1664525u + 1013904223u) >> 24);  // JPEG-hostile
   GrayView big{noise.data(), 1280, 720, 1280};
   auto rss_kib = [] {
     long pages = 0, resident = 0;

@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "alloc_counter.h"
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/default_rig.h"
 #include "myoface/runtime/deformer.h"
@@ -26,8 +28,6 @@
 #include "myoface/runtime/rig_loader.h"
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
-#include "myoface/core/face_state.h"
-#include "myoface/core/landmarks.h"
 #include "myoface/solver/solver_config.h"
 
 namespace {
@@ -96,8 +96,8 @@ int main() {
 
     // Both components in one arena: the sum of their measured sizes is exact and enough
     // wherever the buffer starts (Arena::MeasureWorstCase), so no slack is added.
-    work_arena_bytes = myoface::RigSolverBinding::ArenaBytes(*rt.rig) +
-                       myoface::Deformer::ArenaBytes(*rt.rig);
+    work_arena_bytes =
+        myoface::RigSolverBinding::ArenaBytes(*rt.rig) + myoface::Deformer::ArenaBytes(*rt.rig);
     rt.work_bytes.assign(work_arena_bytes, 0);
     rt.work_arena = std::make_unique<myoface::Arena>(rt.work_bytes.data(), rt.work_bytes.size());
     st = rt.binding.Init(*rt.rig, rt.work_arena.get());
@@ -132,8 +132,9 @@ int main() {
   for (int f = 0; f < kFrames; ++f) {
     int e = m.num_expressions > 0 ? (f / 20) % m.num_expressions : -1;
     float w = 0.5f - 0.5f * std::cos(static_cast<float>(f % 20) * 3.14159265f / 10.0f);
-    for (int j = 0; j < M; ++j) c[static_cast<std::size_t>(j)] =
-        e >= 0 ? w * m.expression_c[static_cast<std::size_t>(e) * M + j] : 0.0f;
+    for (int j = 0; j < M; ++j)
+      c[static_cast<std::size_t>(j)] =
+          e >= 0 ? w * m.expression_c[static_cast<std::size_t>(e) * M + j] : 0.0f;
     MakeFrame(rt, c.data(), scale, cx, cy, &xyz, &frames[static_cast<std::size_t>(f)]);
     frames[static_cast<std::size_t>(f)].frame = static_cast<uint64_t>(f);
     frames[static_cast<std::size_t>(f)].time_s = f / 30.0;

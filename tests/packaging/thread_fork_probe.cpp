@@ -33,8 +33,7 @@ int main() {
   if (pid == 0) _exit(42);  // the child only proves it started
   int status = 0;
   if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 42) {
-    std::fprintf(stderr, "thread-fork-probe: the child did not exit with 42 (status %d)\n",
-                 status);
+    std::fprintf(stderr, "thread-fork-probe: the child did not exit with 42 (status %d)\n", status);
     return 1;
   }
   std::printf("thread and fork ok\n");

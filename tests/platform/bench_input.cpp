@@ -43,10 +43,11 @@ std::string Clip640() {
   static std::string path;
   if (!path.empty()) return path;
   const std::string p = "/tmp/myoface_bench_input_640x480.y4m";
-  const std::string cmd = std::string(MYOFACE_FFMPEG) + " -nostdin -loglevel error -y -loop 1 -i " +
-                          kPhoto +
-                          " -vf \"scale=384:384,pad=700:480:158:48:black,crop=640:480:'30+n':0\" -frames:v 30 "
-                          "-pix_fmt gray " + p;
+  const std::string cmd =
+      std::string(MYOFACE_FFMPEG) + " -nostdin -loglevel error -y -loop 1 -i " + kPhoto +
+      " -vf \"scale=384:384,pad=700:480:158:48:black,crop=640:480:'30+n':0\" -frames:v 30 "
+      "-pix_fmt gray " +
+      p;
   if (std::string(MYOFACE_FFMPEG).empty() || std::system(cmd.c_str()) != 0) return "";
   path = p;
   return path;
@@ -101,7 +102,8 @@ void BM_Detect640x480(benchmark::State& state) {
   Y4mSource src(clip);
   GrayView v;
   Status why;
-  if (!src.Open().ok() || src.Next(&v, &why) != FrameResult::kFrame) return state.SkipWithError("clip");
+  if (!src.Open().ok() || src.Next(&v, &why) != FrameResult::kFrame)
+    return state.SkipWithError("clip");
   Landmarks lm;
   for (auto _ : state) {
     det->Reset();
@@ -123,7 +125,8 @@ void TrackOn(benchmark::State& state, bool dlib_own, bool compact = false) {
     benchmark::DoNotOptimize(lm.x_px[0]);
   }
   if (!lm.tracked) state.SkipWithError("did not track");
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 void BM_Track(benchmark::State& state) { TrackOn(state, false); }
 void BM_TrackDlibOwnPredictor(benchmark::State& state) { TrackOn(state, true); }
@@ -141,7 +144,8 @@ void PredictCompact(benchmark::State& state, bool simd) {
   Arena arena(buffer.get(), bytes);
   const ShapeModel* model = nullptr;
   ShapePredictor p;
-  if (!LoadShapeModelFile(MYOFACE_COMPACT_MODEL, &arena, &model).ok() || !p.Init(model, &arena).ok())
+  if (!LoadShapeModelFile(MYOFACE_COMPACT_MODEL, &arena, &model).ok() ||
+      !p.Init(model, &arena).ok())
     return state.SkipWithError("compact model does not load");
   p.set_simd(simd);
   float x[68], y[68];
@@ -166,8 +170,14 @@ void LoadModel(benchmark::State& state, const char* path) {
 }
 void BM_InitWithDlibModel(benchmark::State& state) { LoadModel(state, MYOFACE_DLIB_MODEL); }
 void BM_InitWithCompactModel(benchmark::State& state) { LoadModel(state, MYOFACE_COMPACT_MODEL); }
-BENCHMARK(BM_InitWithDlibModel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
-BENCHMARK(BM_InitWithCompactModel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+BENCHMARK(BM_InitWithDlibModel)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_InitWithCompactModel)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_Y4mNext640x480(benchmark::State& state) {
   const std::string clip = Clip640();
@@ -204,8 +214,10 @@ void BM_Y4mPlusTrack640x480(benchmark::State& state) {
     tracked += lm.tracked ? 1 : 0;
     ++frames;
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
-  state.counters["tracked_share"] = frames ? static_cast<double>(tracked) / static_cast<double>(frames) : 0;
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
+  state.counters["tracked_share"] =
+      frames ? static_cast<double>(tracked) / static_cast<double>(frames) : 0;
 }
 BENCHMARK(BM_Y4mPlusTrack640x480)->Unit(benchmark::kMicrosecond);
 

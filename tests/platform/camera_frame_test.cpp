@@ -71,11 +71,13 @@ TEST_P(CameraPacked, ConvertsToExpectedLuma) {
   std::vector<uint8_t> scratch(ScratchBytes(layout));
   GrayView v;
   test::AllocCounter counter;
-  ASSERT_TRUE(GrayFromCameraPlane(layout, buf.data(), buf.size(), scratch.data(), scratch.size(), &v).ok());
+  ASSERT_TRUE(
+      GrayFromCameraPlane(layout, buf.data(), buf.size(), scratch.data(), scratch.size(), &v).ok());
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(v.data, scratch.data());
   for (int r = 0; r < kH; ++r)
-    for (int c = 0; c < kW; ++c) EXPECT_EQ(v.data[r * v.stride_bytes + c], ExpectedY(r, c)) << r << "," << c;
+    for (int c = 0; c < kW; ++c)
+      EXPECT_EQ(v.data[r * v.stride_bytes + c], ExpectedY(r, c)) << r << "," << c;
 }
 
 INSTANTIATE_TEST_SUITE_P(

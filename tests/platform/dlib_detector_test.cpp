@@ -60,8 +60,10 @@ class DlibAstronaut : public ::testing::Test {
   }
   void SetUp() override {
     if (!DlibSupportBuiltIn()) GTEST_SKIP() << "built without dlib";
-    if (!test::FileExists(MYOFACE_DLIB_MODEL)) GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
-    if (!test::FileExists(test::AstronautPath())) GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
+    if (!test::FileExists(MYOFACE_DLIB_MODEL))
+      GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
+    if (!test::FileExists(test::AstronautPath()))
+      GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
     ASSERT_NE(detector_, nullptr);
     ASSERT_FALSE(photo_.empty());
     detector_->Reset();
@@ -126,8 +128,8 @@ TEST_F(DlibAstronaut, PrimaryFaceIsHerFaceChosenByScore) {
   ASSERT_GE(n, 2) << "expected a weaker second detection at threshold -1";
   bool larger_elsewhere = false;
   for (int i = 0; i < n; ++i) {
-    std::printf("[ info ] threshold -1: box %d at %.0f,%.0f %.0fx%.0f score %.3f\n", i, boxes[i].left,
-                boxes[i].top, boxes[i].width, boxes[i].height, scores[i]);
+    std::printf("[ info ] threshold -1: box %d at %.0f,%.0f %.0fx%.0f score %.3f\n", i,
+                boxes[i].left, boxes[i].top, boxes[i].width, boxes[i].height, scores[i]);
     if (i > 0) {
       EXPECT_LE(scores[i], scores[0]);
       larger_elsewhere |= boxes[i].width > b.width && boxes[i].top > kFaceBottom - 40;
@@ -175,7 +177,8 @@ TEST_F(DlibAstronaut, LandmarksAreInsideTheBoxInTheRightOrderAndShowTheSmile) {
   // She smiles: both mouth corners are higher (smaller y) than the lower-lip centre.
   EXPECT_LT(lm.y_px[48], lm.y_px[57]);
   EXPECT_LT(lm.y_px[54], lm.y_px[57]);
-  std::printf("[ info ] corners y %.1f %.1f, lower lip y %.1f\n", lm.y_px[48], lm.y_px[54], lm.y_px[57]);
+  std::printf("[ info ] corners y %.1f %.1f, lower lip y %.1f\n", lm.y_px[48], lm.y_px[54],
+              lm.y_px[57]);
 }
 
 TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
@@ -186,7 +189,8 @@ TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
   // 2 px right + 1 px down per frame and a slow rotation (0.25 deg per frame).
   ASSERT_TRUE(test::Ffmpeg(std::string("-loop 1 -i ") + test::AstronautPath() +
                            " -vf \"rotate=a='0.0044*n':c=black,crop=448:448:'32+2*n':'32+n'\""
-                           " -frames:v " + std::to_string(kFrames) + " -pix_fmt gray " + clip));
+                           " -frames:v " +
+                           std::to_string(kFrames) + " -pix_fmt gray " + clip));
   Y4mSource source(clip);
   ASSERT_TRUE(source.Open().ok());
   GrayView view;
@@ -224,10 +228,12 @@ TEST_F(DlibAstronaut, TracksAShiftingRotatingClipWithin2PxOfFreshDetections) {
   EXPECT_EQ(frames, kFrames);
   // Frame 0 detects; the rest should be tracked (re-detection only if the fit check fails).
   EXPECT_GE(tracked, kFrames - 3);
-  std::printf("[ info ] %d frames, %d tracked, %llu detections; tracked vs fresh: worst mean %.2f px, "
-              "worst point %.2f px; lowest appearance correlation %.3f\n",
-              frames, tracked, static_cast<unsigned long long>(detector_->stats().detections - detections_before),
-              worst_mean, worst_point, worst_corr);
+  std::printf(
+      "[ info ] %d frames, %d tracked, %llu detections; tracked vs fresh: worst mean %.2f px, "
+      "worst point %.2f px; lowest appearance correlation %.3f\n",
+      frames, tracked,
+      static_cast<unsigned long long>(detector_->stats().detections - detections_before),
+      worst_mean, worst_point, worst_corr);
 }
 
 // Tracking frames (shape predictor only, myoface's evaluation of the dlib model) make no
@@ -252,7 +258,8 @@ TEST_F(DlibAstronaut, TrackingDoesNotAllocateDetectionAllocationsAreStable) {
     c = counter.count();
   }
   std::printf("[ info ] allocations per frame: tracking %llu, full detection (dlib HOG) %llu\n",
-              static_cast<unsigned long long>(track[0]), static_cast<unsigned long long>(detect[0]));
+              static_cast<unsigned long long>(track[0]),
+              static_cast<unsigned long long>(detect[0]));
   EXPECT_EQ(track[0], 0u);
   EXPECT_EQ(track[1], 0u);
   EXPECT_EQ(track[2], 0u);
@@ -281,7 +288,8 @@ TEST_F(DlibAstronaut, CascadeMatchesDlibsOwnShapePredictor) {
       worst = std::max(worst, std::max(std::fabs(ours.x_px[i] - theirs.x_px[i]),
                                        std::fabs(ours.y_px[i] - theirs.y_px[i])));
     }
-    std::printf("[ info ] box shift %+.0f: largest difference to dlib's predictor %.3f px\n", shift, worst);
+    std::printf("[ info ] box shift %+.0f: largest difference to dlib's predictor %.3f px\n", shift,
+                worst);
     EXPECT_LE(worst, 0.75f) << "shift " << shift;
   }
 }

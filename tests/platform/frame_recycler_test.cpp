@@ -123,7 +123,8 @@ TEST(FrameRecycler, RandomScheduleConservesSlotsWithoutAllocating) {
     int seen[kBuffers] = {};
     for (int i = 0; i < qlen; ++i) ++seen[camera_queue[(qhead + i) % 64]];
     if (held >= 0) ++seen[held];
-    for (int s = 0; s < kBuffers; ++s) ASSERT_LE(seen[s], 1) << "slot " << s << " duplicated at step " << step;
+    for (int s = 0; s < kBuffers; ++s)
+      ASSERT_LE(seen[s], 1) << "slot " << s << " duplicated at step " << step;
   }
   // Drain: the last Acquire shows the newest pending frame and re-queues the rest, so every
   // good frame is now either shown or dropped, and sensor gaps are dropped too.

@@ -13,9 +13,11 @@ namespace {
 
 // A 5x3 binary PGM whose pixels are 10*i + marker.
 std::vector<uint8_t> Pgm(int width, int height, uint8_t marker) {
-  const std::string head = "P5\n" + std::to_string(width) + " " + std::to_string(height) + "\n255\n";
+  const std::string head =
+      "P5\n" + std::to_string(width) + " " + std::to_string(height) + "\n255\n";
   std::vector<uint8_t> bytes(head.begin(), head.end());
-  for (int i = 0; i < width * height; ++i) bytes.push_back(static_cast<uint8_t>((10 * i + marker) & 0xff));
+  for (int i = 0; i < width * height; ++i)
+    bytes.push_back(static_cast<uint8_t>((10 * i + marker) & 0xff));
   return bytes;
 }
 
@@ -36,8 +38,9 @@ std::string CorpusFile(const char* name) {
 // A directory of `bad` (written as `bad_name`, sorted first) and a good 4x4 PGM of value
 // `marker`: the bad file is skipped with a message naming it and `reason`, and the
 // sequence goes on with the good one.
-void ExpectSkippedThenGoodFrame(const char* scratch, const char* bad_name, const std::vector<uint8_t>& bad,
-                                const char* reason, uint8_t marker) {
+void ExpectSkippedThenGoodFrame(const char* scratch, const char* bad_name,
+                                const std::vector<uint8_t>& bad, const char* reason,
+                                uint8_t marker) {
   const std::string dir = test::ScratchDir(scratch);
   test::WriteBytes(dir + "/" + bad_name, bad);
   test::WriteBytes(dir + "/b_good.pgm", Pgm(4, 4, marker));
@@ -78,7 +81,7 @@ TEST(ImageSource, PpmIsConvertedWithDocumentedLumaWeights) {
   GrayView view;
   Status why;
   ASSERT_EQ(source.Next(&view, &why), FrameResult::kFrame) << why.message();
-  EXPECT_EQ(view.data[0], (77 * 200) >> 8);                       // 60
+  EXPECT_EQ(view.data[0], (77 * 200) >> 8);                        // 60
   EXPECT_EQ(view.data[1], (77 * 10 + 150 * 100 + 29 * 250) >> 8);  // 89
 }
 
@@ -223,18 +226,18 @@ TEST(ImageSource, CorruptPngIsSkippedNamingTheFile) {
 // Debian's stb_image 2.27 overflows a heap buffer on a DHT segment declaring more than 256
 // codes (found by fuzz_image_source); ImageSource must reject such a JPEG before decoding.
 TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
-  std::vector<uint8_t> jpg = {0xFF, 0xD8,                 // SOI
+  std::vector<uint8_t> jpg = {0xFF, 0xD8,                          // SOI
                               0xFF, 0xE0, 0x00, 0x04, 0x4A, 0x46,  // APP0 (skipped)
-                              0xFF, 0xC4};                // DHT
-  const int n_codes = 16 * 17;                            // 272 > 256
+                              0xFF, 0xC4};                         // DHT
+  const int n_codes = 16 * 17;                                     // 272 > 256
   const int length = 2 + 1 + 16 + n_codes;
   jpg.push_back(static_cast<uint8_t>(length >> 8));
   jpg.push_back(static_cast<uint8_t>(length & 0xFF));
-  jpg.push_back(0x00);                                    // class 0, id 0
-  for (int i = 0; i < 16; ++i) jpg.push_back(17);         // 16 x 17 codes
+  jpg.push_back(0x00);                             // class 0, id 0
+  for (int i = 0; i < 16; ++i) jpg.push_back(17);  // 16 x 17 codes
   for (int i = 0; i < n_codes; ++i) jpg.push_back(static_cast<uint8_t>(i));
   jpg.push_back(0xFF);
-  jpg.push_back(0xD9);                                    // EOI
+  jpg.push_back(0xD9);  // EOI
   ExpectSkippedThenGoodFrame("dht", "a_bad_dht.jpg", jpg, "Huffman", 9);
 }
 
@@ -244,7 +247,8 @@ TEST(ImageSource, JpegWithOversizedHuffmanTableIsSkippedBeforeDecoding) {
 // before SOF0. The check must run before any stb call, so the message names the table.
 TEST(ImageSource, JpegWithOversizedHuffmanTableBeforeTheFrameHeaderIsSkipped) {
   ExpectSkippedThenGoodFrame("dht_before_sof", "a_bad_dht.jpg",
-                             test::ReadBytes(CorpusFile("regression_dht_before_sof.jpg")), "Huffman", 8);
+                             test::ReadBytes(CorpusFile("regression_dht_before_sof.jpg")),
+                             "Huffman", 8);
 }
 
 // stb_image 2.27 mallocs its JPEG decoder state without clearing it: a scan that selects a
@@ -291,7 +295,8 @@ TEST(ImageSource, PgmWithZeroHeightIsSkippedNotAnEmptyFrame) {
 // than the rest of the file is rejected before stb sees the file.
 TEST(ImageSource, PngChunkLongerThanTheFileIsSkippedBeforeDecoding) {
   ExpectSkippedThenGoodFrame("png_chunk", "a_huge_idat.png",
-                             test::ReadBytes(CorpusFile("regression_png_huge_idat.png")), "chunk", 4);
+                             test::ReadBytes(CorpusFile("regression_png_huge_idat.png")), "chunk",
+                             4);
 }
 
 // stb_image 2.27 parses PNM header numbers into an int without a bound (signed overflow,

@@ -13,7 +13,8 @@ namespace {
 
 std::string Pts(int n, int listed, bool close = true) {
   std::string s = "version: 1\nn_points:  " + std::to_string(n) + "\n{\n";
-  for (int i = 0; i < listed; ++i) s += std::to_string(100 + i) + ".5 " + std::to_string(200 + 2 * i) + "\n";
+  for (int i = 0; i < listed; ++i)
+    s += std::to_string(100 + i) + ".5 " + std::to_string(200 + 2 * i) + "\n";
   if (close) s += "}\n";
   return s;
 }
@@ -123,22 +124,25 @@ TEST(LandmarkCsv, BadRowsAreSkippedWithLineNumbersAndReadingGoesOn) {
   test::WriteText(dir + "/b.csv",
                   "frame,x0,y0\n"
                   "0,1,2\n"
-                  "1,1\n"           // line 3: too few values
-                  "2,1,2,3\n"       // line 4: too many
-                  "3,abc,2\n"       // line 5: not a number
-                  "4,inf,2\n"       // line 6: not finite
-                  "4,1e9,2\n"       // line 7: out of bounds
-                  "x,1,2\n"         // line 8: bad frame
-                  "0,1,2\n"         // line 9: frame goes back
+                  "1,1\n"      // line 3: too few values
+                  "2,1,2,3\n"  // line 4: too many
+                  "3,abc,2\n"  // line 5: not a number
+                  "4,inf,2\n"  // line 6: not finite
+                  "4,1e9,2\n"  // line 7: out of bounds
+                  "x,1,2\n"    // line 8: bad frame
+                  "0,1,2\n"    // line 9: frame goes back
                   "9,7,8\n");
   LandmarkCsvSource src(dir + "/b.csv");
   ASSERT_TRUE(src.Open().ok());
   Landmarks lm;
   Status why;
   ASSERT_EQ(src.Next(&lm, &why), FrameResult::kFrame);
-  const char* expected[] = {":3: 1 values, the header has 2", ":4: 3 values, the header has 2",
-                            ":5: column 2 (x0) is not a number", ":6: column 2 (x0)",
-                            ":7: column 2 (x0)", ":8: the frame column",
+  const char* expected[] = {":3: 1 values, the header has 2",
+                            ":4: 3 values, the header has 2",
+                            ":5: column 2 (x0) is not a number",
+                            ":6: column 2 (x0)",
+                            ":7: column 2 (x0)",
+                            ":8: the frame column",
                             ":9: frame 0 does not follow frame 0"};
   for (const char* e : expected) {
     ASSERT_EQ(src.Next(&lm, &why), FrameResult::kSkipped) << e;
@@ -174,7 +178,8 @@ TEST(LandmarkCsv, BadHeaders) {
     EXPECT_NE(std::strstr(st.message(), c.expect), nullptr) << st.message();
   }
   std::string big = "frame";
-  for (int p = 0; p <= kMaxLandmarks; ++p) big += ",x" + std::to_string(p) + ",y" + std::to_string(p);
+  for (int p = 0; p <= kMaxLandmarks; ++p)
+    big += ",x" + std::to_string(p) + ",y" + std::to_string(p);
   test::WriteText(dir + "/big.csv", big + "\n");
   LandmarkCsvSource src(dir + "/big.csv");
   EXPECT_EQ(src.Open().code(), StatusCode::kOutOfMemory);

@@ -18,8 +18,8 @@ namespace myoface::test {
 inline std::string ScratchDir(const std::string& name) {
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string dir = ::testing::TempDir() + "myoface_" + std::to_string(::getpid()) + "_" +
-                    (info ? std::string(info->test_suite_name()) + "_" + info->name() : "x") +
-                    "_" + name;
+                    (info ? std::string(info->test_suite_name()) + "_" + info->name() : "x") + "_" +
+                    name;
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
   return dir;
 }
@@ -39,7 +39,8 @@ inline std::vector<uint8_t> ReadBytes(const std::string& path) {
 
 inline void WriteBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
 }
 
 inline void WriteText(const std::string& path, const std::string& text) {

@@ -69,9 +69,9 @@ TEST_F(RigCli, RenderExpressionWritesPng) {
 
 TEST_F(RigCli, RenderContractionsViewsAndOverlays) {
   const fs::path out = dir_ / "pose.png";
-  const CliRun r = Myoface({"render", "--contractions", "zygomatic_major_L=6,jaw=0.4", "--yaw", "25",
-                            "--pitch", "-10", "--wireframe", "--muscles", "--landmarks", "--size",
-                            "128", "-o", out.string()});
+  const CliRun r = Myoface({"render", "--contractions", "zygomatic_major_L=6,jaw=0.4", "--yaw",
+                            "25", "--pitch", "-10", "--wireframe", "--muscles", "--landmarks",
+                            "--size", "128", "-o", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("128x128"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out));
@@ -85,7 +85,8 @@ TEST_F(RigCli, RenderRejectsUnknownNames) {
   EXPECT_EQ(b.exit_code, 2) << b.output;
   EXPECT_NE(b.output.find("nope"), std::string::npos) << b.output;
   EXPECT_NE(b.output.find("its muscles: frontalis_medial_L, "), std::string::npos) << b.output;
-  const CliRun c = Myoface({"render", "--contractions", "jaw=0.2,,jaw=0.3", "-o", (dir_ / "c.png").string()});
+  const CliRun c =
+      Myoface({"render", "--contractions", "jaw=0.2,,jaw=0.3", "-o", (dir_ / "c.png").string()});
   EXPECT_EQ(c.exit_code, 2) << "an empty item is an error for render as for deform: " << c.output;
   EXPECT_FALSE(fs::exists(dir_ / "a.png"));
   EXPECT_FALSE(fs::exists(dir_ / "c.png"));

@@ -52,7 +52,8 @@ class DefaultRig : public ::testing::Test {
   static std::vector<int> MirrorMap() {
     std::map<std::array<float, 3>, int> at;
     const float* x = rig().neutral_xyz();
-    for (uint32_t v = 0; v < rig().num_vertices(); ++v) at[{x[3 * v], x[3 * v + 1], x[3 * v + 2]}] = v;
+    for (uint32_t v = 0; v < rig().num_vertices(); ++v)
+      at[{x[3 * v], x[3 * v + 1], x[3 * v + 2]}] = v;
     std::vector<int> m(rig().num_vertices(), -1);
     for (uint32_t v = 0; v < rig().num_vertices(); ++v) {
       auto it = at.find({-x[3 * v], x[3 * v + 1], x[3 * v + 2]});
@@ -63,13 +64,15 @@ class DefaultRig : public ::testing::Test {
 
   static int Landmark(int ibug) {
     for (int k = 0; k < rig().num_feature_points(); ++k) {
-      if (rig().feature_point(k).ibug == ibug) return static_cast<int>(rig().feature_point(k).vertex);
+      if (rig().feature_point(k).ibug == ibug)
+        return static_cast<int>(rig().feature_point(k).vertex);
     }
     return -1;
   }
   static int Fdp(const char* label) {
     for (int k = 0; k < rig().num_feature_points(); ++k) {
-      if (std::strcmp(rig().feature_point(k).fdp, label) == 0) return static_cast<int>(rig().feature_point(k).vertex);
+      if (std::strcmp(rig().feature_point(k).fdp, label) == 0)
+        return static_cast<int>(rig().feature_point(k).vertex);
     }
     return -1;
   }
@@ -79,7 +82,9 @@ class DefaultRig : public ::testing::Test {
     const int e = rig().FindExpression(expression);
     EXPECT_GE(e, 0) << expression;
     std::vector<float> c(rig().num_muscles(), 0.0f);
-    if (e >= 0) c.assign(rig().expression_contractions(e), rig().expression_contractions(e) + rig().num_muscles());
+    if (e >= 0)
+      c.assign(rig().expression_contractions(e),
+               rig().expression_contractions(e) + rig().num_muscles());
     return PoseC(c);
   }
   static std::vector<float> PoseC(const std::vector<float>& c) {
@@ -168,7 +173,8 @@ TEST_F(DefaultRig, ConsistentWindingAndManifoldEdges) {
   }
   int boundary = 0;
   for (const auto& [e, n] : directed) {
-    ASSERT_EQ(n, 1) << "edge " << e.first << "-" << e.second << " used " << n << " times in one direction";
+    ASSERT_EQ(n, 1) << "edge " << e.first << "-" << e.second << " used " << n
+                    << " times in one direction";
     if (!directed.count({e.second, e.first})) ++boundary;
   }
   EXPECT_GT(boundary, 0);  // the face mask is open (edges, eye and mouth openings)
@@ -183,12 +189,14 @@ TEST_F(DefaultRig, ConsistentWindingAndManifoldEdges) {
     const double nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     (nz > 0 ? front : back) += 1;
   }
-  EXPECT_GT(front, 20 * back) << front << " front-facing vs " << back << " back-facing in the centre";
+  EXPECT_GT(front, 20 * back) << front << " front-facing vs " << back
+                              << " back-facing in the centre";
 }
 
 TEST_F(DefaultRig, IsMirrorSymmetric) {
   const std::vector<int> m = MirrorMap();
-  for (uint32_t v = 0; v < rig().num_vertices(); ++v) ASSERT_GE(m[v], 0) << "vertex " << v << " has no mirror image";
+  for (uint32_t v = 0; v < rig().num_vertices(); ++v)
+    ASSERT_GE(m[v], 0) << "vertex " << v << " has no mirror image";
   // Triangles map to triangles (with reversed orientation).
   std::set<std::array<uint32_t, 3>> tris;
   auto canon = [](std::array<uint32_t, 3> a) {
@@ -196,9 +204,11 @@ TEST_F(DefaultRig, IsMirrorSymmetric) {
     return a;
   };
   const uint32_t* t = rig().triangles();
-  for (uint32_t i = 0; i < rig().num_triangles(); ++i) tris.insert(canon({t[3 * i], t[3 * i + 1], t[3 * i + 2]}));
+  for (uint32_t i = 0; i < rig().num_triangles(); ++i)
+    tris.insert(canon({t[3 * i], t[3 * i + 1], t[3 * i + 2]}));
   for (uint32_t i = 0; i < rig().num_triangles(); ++i) {
-    const std::array<uint32_t, 3> mt = {uint32_t(m[t[3 * i]]), uint32_t(m[t[3 * i + 2]]), uint32_t(m[t[3 * i + 1]])};
+    const std::array<uint32_t, 3> mt = {uint32_t(m[t[3 * i]]), uint32_t(m[t[3 * i + 2]]),
+                                        uint32_t(m[t[3 * i + 1]])};
     ASSERT_TRUE(tris.count(canon(mt))) << "triangle " << i << " has no mirror image";
   }
 }
@@ -255,7 +265,8 @@ TEST_F(DefaultRig, MuscleConventionsTheSolverBindingRelies) {
   int eye_closers = 0;
   for (int i = 0; i < rig().num_muscles(); ++i) {
     const std::string n = rig().muscle(i).name;
-    if (n.find("blink") != std::string::npos || n.find("palpebral") != std::string::npos) ++eye_closers;
+    if (n.find("blink") != std::string::npos || n.find("palpebral") != std::string::npos)
+      ++eye_closers;
   }
   EXPECT_EQ(eye_closers, 2) << "exactly one eye-closing muscle per side";
   const int jaw = rig().FindMuscle("jaw");
@@ -305,10 +316,11 @@ TEST_F(DefaultRig, AllIbugLandmarksAndFdpPoints) {
   EXPECT_GT(Y(27), Y(30));  // nose bridge runs down to the tip
   // Mirror pairs map to mirror vertices.
   const std::vector<int> m = MirrorMap();
-  const int pairs[][2] = {{0, 16}, {4, 12}, {17, 26}, {21, 22}, {31, 35}, {36, 45}, {37, 44},
+  const int pairs[][2] = {{0, 16},  {4, 12},  {17, 26}, {21, 22}, {31, 35}, {36, 45}, {37, 44},
                           {39, 42}, {41, 46}, {48, 54}, {50, 52}, {60, 64}, {61, 63}, {67, 65}};
   for (const auto& p : pairs) EXPECT_EQ(m[Landmark(p[0])], Landmark(p[1])) << p[0] << "/" << p[1];
-  for (int i : {8, 27, 30, 33, 51, 57, 62, 66}) EXPECT_EQ(m[Landmark(i)], Landmark(i)) << i << " on the midline";
+  for (int i : {8, 27, 30, 33, 51, 57, 62, 66})
+    EXPECT_EQ(m[Landmark(i)], Landmark(i)) << i << " on the midline";
 }
 
 TEST_F(DefaultRig, NeutralMovesNothing) {
@@ -344,7 +356,7 @@ TEST_F(DefaultRig, BlinkClosesTheUpperLidOntoTheLowerLid) {
   const std::vector<float> p = Pose("blink");
   const std::pair<int, int> lids[] = {{Landmark(37), Landmark(41)}, {Landmark(38), Landmark(40)},
                                       {Landmark(43), Landmark(47)}, {Landmark(44), Landmark(46)},
-                                      {Fdp("3.1"), Fdp("3.3")}, {Fdp("3.2"), Fdp("3.4")}};
+                                      {Fdp("3.1"), Fdp("3.3")},     {Fdp("3.2"), Fdp("3.4")}};
   for (const auto& [up, lo] : lids) {
     EXPECT_GT(Dist(n, up, lo), 5.0) << "open at neutral";
     EXPECT_LT(Dist(p, up, lo), 0.1) << "closed by blink: " << up << " onto " << lo;
@@ -355,7 +367,8 @@ TEST_F(DefaultRig, BlinkClosesTheUpperLidOntoTheLowerLid) {
 
 TEST_F(DefaultRig, JawOpenMovesTheLowerLipNotTheUpperLip) {
   const std::vector<float> p = Pose("jaw_open");
-  for (int up : {50, 51, 52, 61, 62, 63}) EXPECT_LT(std::fabs(Move(p, Landmark(up), 1)), 0.05) << up;
+  for (int up : {50, 51, 52, 61, 62, 63})
+    EXPECT_LT(std::fabs(Move(p, Landmark(up), 1)), 0.05) << up;
   for (int lo : {56, 57, 58, 65, 66, 67}) EXPECT_LT(Move(p, Landmark(lo), 1), -10.0) << lo;
   EXPECT_LT(Move(p, Landmark(8), 1), -8.0) << "chin";
   EXPECT_EQ(Move(p, Landmark(30), 1), 0.0);

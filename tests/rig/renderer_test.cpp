@@ -54,7 +54,8 @@ TEST(Rasterizer, SingleTriangleExactPixels) {
       const bool in = Inside(x + 0.5, y + 0.5, s, 3);
       covered += in;
       const uint8_t* px = img.At(x, y);
-      const std::array<uint8_t, 3> want = in ? std::array<uint8_t, 3>{255, 0, 0} : std::array<uint8_t, 3>{0, 0, 255};
+      const std::array<uint8_t, 3> want =
+          in ? std::array<uint8_t, 3>{255, 0, 0} : std::array<uint8_t, 3>{0, 0, 255};
       ASSERT_EQ(px[0], want[0]) << x << "," << y;
       ASSERT_EQ(px[1], want[1]) << x << "," << y;
       ASSERT_EQ(px[2], want[2]) << x << "," << y;
@@ -93,7 +94,7 @@ TEST(Rasterizer, SharedEdgeCoversEachPixelExactlyOnce) {
 }
 
 TEST(Rasterizer, NearerSurfaceWinsWhateverTheDrawOrder) {
-  const float xyz[] = {0, 0, 1, 4, 0, 1, 0, 4, 1,    // near (z = 1), red
+  const float xyz[] = {0, 0, 1,  4, 0, 1,  0, 4, 1,    // near (z = 1), red
                        0, 0, -1, 4, 0, -1, 0, 4, -1};  // far, green
   const float rgb[] = {1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0};
   View view;
@@ -102,7 +103,8 @@ TEST(Rasterizer, NearerSurfaceWinsWhateverTheDrawOrder) {
   view.cy = 18.1;
   ShadeOptions opt;
   opt.shading = false;
-  for (const auto& order : {std::array<uint32_t, 6>{0, 1, 2, 3, 4, 5}, std::array<uint32_t, 6>{3, 4, 5, 0, 1, 2}}) {
+  for (const auto& order :
+       {std::array<uint32_t, 6>{0, 1, 2, 3, 4, 5}, std::array<uint32_t, 6>{3, 4, 5, 0, 1, 2}}) {
     RgbImage img;
     img.Reset(20, 20, {0, 0, 0});
     Rasterizer r;
@@ -115,17 +117,16 @@ TEST(Rasterizer, NearerSurfaceWinsWhateverTheDrawOrder) {
 TEST(Rasterizer, LambertCubeExactPixels) {
   // A cube with flat faces (24 vertices, normals per face), turned by yaw -30 degrees:
   // the front face (+z, camera normal z = cos 30) and the +x face (camera normal
-  // z = sin 30) are visible; the others are hidden by the z-buffer or edge-on. Light along +z (camera): intensity =
-  // ambient + diffuse * |n.z|, each face a constant colour.
+  // z = sin 30) are visible; the others are hidden by the z-buffer or edge-on. Light along +z
+  // (camera): intensity = ambient + diffuse * |n.z|, each face a constant colour.
   std::vector<float> xyz;
   std::vector<uint32_t> tris;
-  const int faces[6][4][3] = {
-      {{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},       // +z
-      {{1, -1, -1}, {-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}},   // -z
-      {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},       // +x
-      {{-1, -1, -1}, {-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}},   // -x
-      {{-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, {-1, 1, -1}},       // +y
-      {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};  // -y
+  const int faces[6][4][3] = {{{-1, -1, 1}, {1, -1, 1}, {1, 1, 1}, {-1, 1, 1}},       // +z
+                              {{1, -1, -1}, {-1, -1, -1}, {-1, 1, -1}, {1, 1, -1}},   // -z
+                              {{1, -1, 1}, {1, -1, -1}, {1, 1, -1}, {1, 1, 1}},       // +x
+                              {{-1, -1, -1}, {-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}},   // -x
+                              {{-1, 1, 1}, {1, 1, 1}, {1, 1, -1}, {-1, 1, -1}},       // +y
+                              {{-1, -1, -1}, {1, -1, -1}, {1, -1, 1}, {-1, -1, 1}}};  // -y
   for (const auto& f : faces) {
     const uint32_t b = static_cast<uint32_t>(xyz.size() / 3);
     for (const auto& v : f) xyz.insert(xyz.end(), {float(v[0]), float(v[1]), float(v[2])});
@@ -144,15 +145,18 @@ TEST(Rasterizer, LambertCubeExactPixels) {
   RgbImage img;
   img.Reset(100, 100, {0, 0, 0});
   Rasterizer r;
-  ASSERT_TRUE(r.DrawMesh(xyz.data(), xyz.size() / 3, tris.data(), tris.size() / 3, rgb.data(),
-                         view, opt, &img).ok());
+  ASSERT_TRUE(r.DrawMesh(xyz.data(), xyz.size() / 3, tris.data(), tris.size() / 3, rgb.data(), view,
+                         opt, &img)
+                  .ok());
   // Independent projection: camera x = cos(yaw) x + sin(yaw) z, y unchanged.
   const double c = std::cos(-30 * M_PI / 180), s = std::sin(-30 * M_PI / 180);
   auto proj = [&](double x, double y, double z) {
     return std::array<double, 2>{50.17 + 20.3 * (c * x + s * z), 50.23 - 20.3 * y};
   };
-  const std::array<double, 2> front[4] = {proj(-1, -1, 1), proj(1, -1, 1), proj(1, 1, 1), proj(-1, 1, 1)};
-  const std::array<double, 2> left[4] = {proj(1, -1, 1), proj(1, -1, -1), proj(1, 1, -1), proj(1, 1, 1)};
+  const std::array<double, 2> front[4] = {proj(-1, -1, 1), proj(1, -1, 1), proj(1, 1, 1),
+                                          proj(-1, 1, 1)};
+  const std::array<double, 2> left[4] = {proj(1, -1, 1), proj(1, -1, -1), proj(1, 1, -1),
+                                         proj(1, 1, 1)};
   // Camera-space normals: front (0,0,1) -> z = cos(yaw); +x (1,0,0) -> z = -sin(yaw).
   const uint8_t front_v = static_cast<uint8_t>(std::lround((0.2 + 0.8 * std::fabs(c)) * 255));
   const uint8_t left_v = static_cast<uint8_t>(std::lround((0.2 + 0.8 * std::fabs(s)) * 255));
@@ -188,7 +192,8 @@ TEST(Rasterizer, RejectsBadInput) {
 
 TEST(RigRender, RendersTheDefaultRigAndWritesPng) {
   rigc::LoadedRig loaded;
-  const Status st = rigc::LoadRigFile(std::string(MYOFACE_SOURCE_DIR) + "/models/default/rig.json", &loaded);
+  const Status st =
+      rigc::LoadRigFile(std::string(MYOFACE_SOURCE_DIR) + "/models/default/rig.json", &loaded);
   ASSERT_TRUE(st.ok()) << st.message();
   const Rig& rig = *loaded.rig();
   RigRenderOptions o;
@@ -209,7 +214,8 @@ TEST(RigRender, RendersTheDefaultRigAndWritesPng) {
   const uint8_t* c = img.At(80, 80);
   EXPECT_GT(c[0], c[2]);
   const std::string path = (std::filesystem::temp_directory_path() /
-                            ("myoface_render_" + std::to_string(::getpid()) + ".png")).string();
+                            ("myoface_render_" + std::to_string(::getpid()) + ".png"))
+                               .string();
   ASSERT_TRUE(WritePng(img, path).ok());
   EXPECT_GT(std::filesystem::file_size(path), 1000u);
   std::filesystem::remove(path);
@@ -222,7 +228,8 @@ TEST(RigRender, RendersTheDefaultRigAndWritesPng) {
   EXPECT_NE(over.rgb, img.rgb);
   // Contact sheet of two expressions: two tiles side by side plus a label row.
   RgbImage sheet;
-  ASSERT_TRUE(RenderContactSheet(rig, {"neutral", "blink"}, 2, 96, RigRenderOptions(), &sheet).ok());
+  ASSERT_TRUE(
+      RenderContactSheet(rig, {"neutral", "blink"}, 2, 96, RigRenderOptions(), &sheet).ok());
   EXPECT_EQ(sheet.width, 192);
   EXPECT_GT(sheet.height, 96);
   EXPECT_FALSE(RenderContactSheet(rig, {"no_such"}, 1, 96, RigRenderOptions(), &sheet).ok());

@@ -499,9 +499,7 @@ TEST(CliRobustness, AnOutputThatIsAnInputOrAnotherOutputIsRefused) {
 TEST(CliRobustness, EveryCommandRefusesToWriteOverItsInput) {
   Scratch s;
   const std::string rig = s.Path("rig.json");
-  {
-    std::ofstream(rig) << ReadText(std::string(MYOFACE_SOURCE_DIR) + "/models/default/rig.json");
-  }
+  { std::ofstream(rig) << ReadText(std::string(MYOFACE_SOURCE_DIR) + "/models/default/rig.json"); }
   const std::string before = ReadText(rig);
   ASSERT_FALSE(before.empty());
   ASSERT_EQ(::mkdir(s.Path("waters").c_str(), 0755), 0);
@@ -561,7 +559,8 @@ TEST(CliRobustness, ASmallTmpfsThatFillsLeavesWholeFilesAndFailsTheRun) {
   Scratch s;
   const std::string mnt = s.Path("tmpfs");
   ::mkdir(mnt.c_str(), 0755);
-  if (::geteuid() != 0 || std::system(("mount -t tmpfs -o size=64k tmpfs '" + mnt + "' 2>/dev/null").c_str()) != 0)
+  if (::geteuid() != 0 ||
+      std::system(("mount -t tmpfs -o size=64k tmpfs '" + mnt + "' 2>/dev/null").c_str()) != 0)
     GTEST_SKIP() << "cannot mount a tmpfs here (needs root and CAP_SYS_ADMIN)";
   struct Unmount {
     std::string at;
@@ -683,8 +682,9 @@ TEST(CliRobustness, ASecondSignalWritesTheBuffersBeforeItExits) {
   opt.signal2 = SIGTERM;
   opt.signal2_after_s = 0.55;
   opt.timeout_s = 60;
-  const Outcome o = RunCli(s, {"run", "--landmarks", csv, "--fps", "5", "--realtime",
-                               "--status-every", "0.05", "--record", record, "--fap", fap},
+  const Outcome o = RunCli(s,
+                           {"run", "--landmarks", csv, "--fps", "5", "--realtime", "--status-every",
+                            "0.05", "--record", record, "--fap", fap},
                            opt);
   EXPECT_EQ(o.status, 143) << o.err;
   EXPECT_FALSE(o.signalled);

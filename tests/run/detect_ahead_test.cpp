@@ -33,7 +33,8 @@ class DetectAhead : public ::testing::Test {
     // 90 frames of 640x480 panning over the photo (as tools/bench.sh's clip, shorter).
     if (!test::Ffmpeg(std::string("-loop 1 -i ") + test::AstronautPath() +
                       " -frames:v 90 -vf \"scale=800:800,crop=640:480:'n*160/300':'40+n*0.2'\""
-                      " -pix_fmt gray " + *clip_)) {
+                      " -pix_fmt gray " +
+                      *clip_)) {
       delete clip_;
       clip_ = nullptr;
     }
@@ -45,8 +46,10 @@ class DetectAhead : public ::testing::Test {
   }
   void SetUp() override {
     if (!platform::DlibSupportBuiltIn()) GTEST_SKIP() << "built without dlib";
-    if (!test::FileExists(MYOFACE_DLIB_MODEL)) GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
-    if (!test::FileExists(test::AstronautPath())) GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
+    if (!test::FileExists(MYOFACE_DLIB_MODEL))
+      GTEST_SKIP() << "no dlib model at " << MYOFACE_DLIB_MODEL;
+    if (!test::FileExists(test::AstronautPath()))
+      GTEST_SKIP() << "astronaut.png (python3-skimage) absent";
     if (!test::HaveFfmpeg()) GTEST_SKIP() << "ffmpeg not found at configure time";
     ASSERT_NE(clip_, nullptr) << "ffmpeg could not make the clip";
   }
@@ -221,8 +224,8 @@ TEST_F(DetectAhead, StageNeverMakesTheTrackerWaitForAFrameItWillNotDeliver) {
 TEST_F(DetectAhead, StoppedStageSaysNoAndASourceThatCannotOpenIsAnError) {
   platform::FrameSourceOptions fo;
   DetectAheadStage missing;
-  const Status st = missing.Init(platform::MakeFrameSource("/nonexistent/clip.y4m", fo), 640, 480,
-                                 640, 0.0);
+  const Status st =
+      missing.Init(platform::MakeFrameSource("/nonexistent/clip.y4m", fo), 640, 480, 640, 0.0);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(std::string(st.message()).find("/nonexistent/clip.y4m"), std::string::npos)
       << st.message();

@@ -84,10 +84,13 @@ class FramePipelineTest : public ::testing::Test {
     const int happy = rig.FindExpression("happiness");
     ASSERT_GE(happy, 0);
     const float* e = rig.expression_contractions(happy);
-    frames_.push_back(test::ProjectRig(rig, std::vector<float>(e, e + rig.num_muscles()), 1.5f, 320, 240));
+    frames_.push_back(
+        test::ProjectRig(rig, std::vector<float>(e, e + rig.num_muscles()), 1.5f, 320, 240));
     config_.solver.smoothing.enabled = false;
   }
-  static std::vector<Cue> Frames(int n) { return std::vector<Cue>(static_cast<std::size_t>(n), Cue::kFrame); }
+  static std::vector<Cue> Frames(int n) {
+    return std::vector<Cue>(static_cast<std::size_t>(n), Cue::kFrame);
+  }
 
   rigc::LoadedRig rig_;
   std::vector<Landmarks> frames_;
@@ -124,7 +127,8 @@ TEST_F(FramePipelineTest, EveryFrameReachesEverySinkInOrderThroughTheStages) {
   // Neutral and happiness alternate: the solved contractions must differ between them,
   // or the sinks saw something else than the solver's state.
   float spread = 0;
-  for (int m = 0; m < p.state().num_muscles; ++m) spread = std::fmax(spread, std::fabs(p.state().contraction[m]));
+  for (int m = 0; m < p.state().num_muscles; ++m)
+    spread = std::fmax(spread, std::fabs(p.state().contraction[m]));
   EXPECT_GT(spread, 0.1f) << "the last frame (happiness) solved to no contraction";
 }
 
@@ -214,7 +218,7 @@ TEST_F(FramePipelineTest, ASinksRequestsCalibrateAndResetTracking) {
   ScriptedSource source(Frames(30));
   ScriptedDetector detector({frames_[0]});
   RecordingSink sink;
-  sink.calibrate_on_ = 5;   // asked after the 5th frame
+  sink.calibrate_on_ = 5;  // asked after the 5th frame
   sink.reset_on_ = 10;
   PipelineConfig c = config_;
   c.requested_calibration_frames = 8;

@@ -245,7 +245,8 @@ TEST_F(LiveDetection, Y4mThroughStandardInputAtItsOwnPace) {
   // times slower against a writer that keeps 30 fps, and whether a frame or two go by
   // without a face depends on that timing (seen: 0, 1 or 2 gaps run to run). Natively
   // the test asserts no gap at all.
-  GTEST_SKIP() << "under AddressSanitizer the run's timing against a 30 fps writer is not the product's";
+  GTEST_SKIP()
+      << "under AddressSanitizer the run's timing against a 30 fps writer is not the product's";
 #endif
   rigc::LoadedRig rig;
   ASSERT_TRUE(test::LoadDefaultRig(&rig).ok());

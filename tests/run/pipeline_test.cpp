@@ -74,7 +74,8 @@ class PipelineTest : public ::testing::Test {
                    std::to_string(threads) + ".csv";
     RunLoop loop;
     EXPECT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(n)),
-                          std::make_unique<ScriptedDetector>(frames_)).ok());
+                          std::make_unique<ScriptedDetector>(frames_))
+                    .ok());
     EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
     *counters = loop.counters();
     Finish(&loop);  // closes (flushes) the record file
@@ -120,7 +121,8 @@ TEST_F(PipelineTest, LivePolicyCountsEveryDropAndKeepsOrder) {
   o.record_csv = ::testing::TempDir() + "/pipeline_live.csv";
   RunLoop loop;
   ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(400)),
-                        std::make_unique<ScriptedDetector>(frames_)).ok());
+                        std::make_unique<ScriptedDetector>(frames_))
+                  .ok());
   loop.set_drop_when_slow(true);
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   RunCounters c = loop.counters();
@@ -150,7 +152,8 @@ extern "C" void OnTestSignal(int) { g_stop = 1; }
 // stop to them (the volatile flag is only touched by the thread whose handler set it).
 TEST_F(PipelineTest, SignalStopsBothThreads) {
   g_stop = 0;
-  struct sigaction sa {}, old {};
+  struct sigaction sa {
+  }, old{};
   sa.sa_handler = OnTestSignal;
   sigemptyset(&sa.sa_mask);
   ASSERT_EQ(sigaction(SIGTERM, &sa, &old), 0);
@@ -159,7 +162,8 @@ TEST_F(PipelineTest, SignalStopsBothThreads) {
   RunLoop loop;
   ASSERT_TRUE(loop.Init(o, *rig_.rig(),
                         std::make_unique<ScriptedSource>(std::vector<Cue>(2000000, Cue::kFrame)),
-                        std::make_unique<ScriptedDetector>(frames_)).ok());
+                        std::make_unique<ScriptedDetector>(frames_))
+                  .ok());
   std::thread raiser([] {
     sigset_t block;  // not this thread: the signal must find the main thread
     sigemptyset(&block);
@@ -186,7 +190,8 @@ TEST_F(PipelineTest, AFrameAllocatesNothingOnEitherThread) {
   o.max_frames = 50;
   RunLoop loop;
   ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(1000)),
-                        std::make_unique<ScriptedDetector>(frames_)).ok());
+                        std::make_unique<ScriptedDetector>(frames_))
+                  .ok());
   ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);  // warm-up (lazy stdio state)
   loop.set_max_frames(550);
   // The hook turns the per-thread counter on in the capture thread and in this thread

@@ -23,8 +23,8 @@ namespace {
 
 namespace st = myoface::sinks::test;
 
-const std::vector<std::string> kPosed = {"neutral", "happiness", "anger", "surprise",
-                                         "sadness", "fear", "disgust"};
+const std::vector<std::string> kPosed = {"neutral", "happiness", "anger",  "surprise",
+                                         "sadness", "fear",      "disgust"};
 
 /// Writes a landmark CSV: `per` frames of each named expression of the default rig (a
 /// little deterministic jitter so no two rows are equal). Returns the path.
@@ -38,7 +38,9 @@ std::string WriteLandmarkCsv(const Rig& rig, const std::vector<std::string>& nam
   for (const std::string& name : names) {
     int e = rig.FindExpression(name.c_str());
     std::vector<float> c(static_cast<std::size_t>(rig.num_muscles()), 0.0f);
-    if (e >= 0) std::copy(rig.expression_contractions(e), rig.expression_contractions(e) + c.size(), c.begin());
+    if (e >= 0)
+      std::copy(rig.expression_contractions(e), rig.expression_contractions(e) + c.size(),
+                c.begin());
     for (int i = 0; i < per; ++i, ++frame) {
       Landmarks lm = test::ProjectRig(rig, c, 1.6f, 320.0f + 0.3f * (i % 3), 240.0f);
       f << frame;
@@ -117,8 +119,7 @@ TEST_F(RunCliTest, BadConfigFieldIsAUsageErrorNamingTheField) {
 // prints what it would run and exits without opening the camera (this machine has none).
 TEST_F(RunCliTest, CheckConfigAcceptsTheShippedExampleAndSaysWhatWouldRun) {
   std::string out;
-  EXPECT_EQ(RunCli({"run", "--config", MYOFACE_EXAMPLE_CONFIG, "--check-config"}, &out), 0)
-      << out;
+  EXPECT_EQ(RunCli({"run", "--config", MYOFACE_EXAMPLE_CONFIG, "--check-config"}, &out), 0) << out;
   EXPECT_NE(out.find("configuration OK"), std::string::npos) << out;
   EXPECT_NE(out.find("input: camera 0"), std::string::npos) << out;
   EXPECT_NE(out.find("udp: 192.168.1.50:9000 (myoface)"), std::string::npos) << out;
@@ -127,19 +128,27 @@ TEST_F(RunCliTest, CheckConfigAcceptsTheShippedExampleAndSaysWhatWouldRun) {
 
 TEST_F(RunCliTest, DetectAheadIsOnOrOffAndTheCommandLineOverridesTheConfig) {
   std::string out;
-  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--threads", "2", "--check-config"}, &out), 0) << out;
+  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--threads", "2", "--check-config"}, &out), 0)
+      << out;
   EXPECT_NE(out.find("threads: 2, smoothing"), std::string::npos) << out;
   EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--threads", "2", "--detect-ahead", "off",
-                    "--check-config"}, &out), 0) << out;
+                    "--check-config"},
+                   &out),
+            0)
+      << out;
   EXPECT_NE(out.find("threads: 2 (no detect-ahead)"), std::string::npos) << out;
   std::string cfg = dir_ + "/ahead.toml";
   std::ofstream(cfg) << "[run]\nthreads = 2\ndetect_ahead = false\n";
   EXPECT_EQ(RunCli({"run", "--config", cfg, "--input", "x.y4m", "--check-config"}, &out), 0) << out;
   EXPECT_NE(out.find("(no detect-ahead)"), std::string::npos) << out;
-  EXPECT_EQ(RunCli({"run", "--config", cfg, "--input", "x.y4m", "--detect-ahead", "on",
-                    "--check-config"}, &out), 0) << out;
+  EXPECT_EQ(
+      RunCli({"run", "--config", cfg, "--input", "x.y4m", "--detect-ahead", "on", "--check-config"},
+             &out),
+      0)
+      << out;
   EXPECT_EQ(out.find("(no detect-ahead)"), std::string::npos) << out;
-  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--detect-ahead", "maybe", "--check-config"}, &out), 2);
+  EXPECT_EQ(RunCli({"run", "--input", "x.y4m", "--detect-ahead", "maybe", "--check-config"}, &out),
+            2);
   EXPECT_NE(out.find("--detect-ahead"), std::string::npos) << out;
 }
 
@@ -151,8 +160,9 @@ TEST_F(RunCliTest, CheckConfigRejectsABadFieldAndABadRig) {
   EXPECT_NE(out.find("solver.beta"), std::string::npos) << out;
   EXPECT_EQ(out.find("configuration OK"), std::string::npos) << out;
   std::ofstream(dir_ + "/broken.json") << "{\"vertices\": [";
-  EXPECT_EQ(RunCli({"run", "--input", "x.png", "--rig", dir_ + "/broken.json",
-                    "--check-config"}, &out), 2);
+  EXPECT_EQ(
+      RunCli({"run", "--input", "x.png", "--rig", dir_ + "/broken.json", "--check-config"}, &out),
+      2);
   EXPECT_EQ(out.find("configuration OK"), std::string::npos) << out;
 }
 
@@ -161,8 +171,8 @@ TEST_F(RunCliTest, OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord) {
   GTEST_SKIP() << "oscdump (liblo-tools) not installed";
 #else
   const Rig& rig = *rig_.rig();
-  std::string csv = WriteLandmarkCsv(rig, {"neutral", "happiness", "surprise"}, 4,
-                                     dir_ + "/lm.csv");
+  std::string csv =
+      WriteLandmarkCsv(rig, {"neutral", "happiness", "surprise"}, 4, dir_ + "/lm.csv");
   const int kFrames = 12;
   uint16_t port_m = st::FreeUdpPort();
   st::Child dump_m;
@@ -175,10 +185,10 @@ TEST_F(RunCliTest, OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord) {
 
   std::string record = dir_ + "/record.csv";
   std::string out;
-  int rc = RunCli({"run", "--landmarks", csv, "--quiet", "--smoothing", "off",
-                   "--udp", "127.0.0.1:" + std::to_string(port_m), "--protocol", "myoface",
-                   "--udp", "127.0.0.1:" + std::to_string(port_v), "--protocol", "vmc",
-                   "--record", record}, &out);
+  int rc = RunCli({"run", "--landmarks", csv, "--quiet", "--smoothing", "off", "--udp",
+                   "127.0.0.1:" + std::to_string(port_m), "--protocol", "myoface", "--udp",
+                   "127.0.0.1:" + std::to_string(port_v), "--protocol", "vmc", "--record", record},
+                  &out);
   ASSERT_EQ(rc, 0) << out;
   CsvTable rec = ReadCsv(record);
   ASSERT_EQ(rec.rows.size(), static_cast<std::size_t>(kFrames)) << out;
@@ -195,18 +205,20 @@ TEST_F(RunCliTest, OscdumpReceivesTheRunsStreamsAndTheyMatchItsRecord) {
     if (tok[1] == "/myoface/muscles") {
       ASSERT_EQ(tok[2], std::string(static_cast<std::size_t>(rig.num_muscles()), 'f')) << line;
       std::vector<double> v;
-      for (std::size_t i = 3; i < tok.size(); ++i) v.push_back(std::strtod(tok[i].c_str(), nullptr));
+      for (std::size_t i = 3; i < tok.size(); ++i)
+        v.push_back(std::strtod(tok[i].c_str(), nullptr));
       muscles_seen.push_back(v);
     }
   }
-  ASSERT_EQ(muscles_seen.size(), static_cast<std::size_t>(kFrames)) << "oscdump: " << lines.size()
-                                                                    << " lines";
+  ASSERT_EQ(muscles_seen.size(), static_cast<std::size_t>(kFrames))
+      << "oscdump: " << lines.size() << " lines";
   for (int f = 0; f < kFrames; ++f) {
     for (int m = 0; m < rig.num_muscles(); ++m) {
       int col = rec.Column(rig.muscle(m).name);
       ASSERT_GE(col, 0) << rig.muscle(m).name;
       double in_csv = std::strtod(rec.rows[f][col].c_str(), nullptr);
-      EXPECT_NEAR(muscles_seen[f][static_cast<std::size_t>(m)], in_csv, 2e-5 + 1e-5 * std::fabs(in_csv))
+      EXPECT_NEAR(muscles_seen[f][static_cast<std::size_t>(m)], in_csv,
+                  2e-5 + 1e-5 * std::fabs(in_csv))
           << "frame " << f << " muscle " << rig.muscle(m).name;
     }
   }
@@ -278,7 +290,8 @@ TEST_F(RunCliTest, AnUnknownCommandIsNamedWithTheCommandsThatExist) {
 TEST_F(RunCliTest, AnUnknownOptionIsNamedWithTheOptionsThatExist) {
   std::string out, err;
   EXPECT_EQ(RunCliSplit({"run", "--landmarks", "x.csv", "--bogus"}, &out, &err), 2);
-  EXPECT_NE(err.find("myoface run: unknown option or argument '--bogus'"), std::string::npos) << err;
+  EXPECT_NE(err.find("myoface run: unknown option or argument '--bogus'"), std::string::npos)
+      << err;
   EXPECT_NE(err.find("--record"), std::string::npos) << err;
 }
 
@@ -295,20 +308,20 @@ TEST_F(RunCliTest, RecordDashIsStandardOutputAndQuietAddsNothing) {
   std::string csv = WriteLandmarkCsv(*rig_.rig(), {"neutral", "happiness"}, 3, dir_ + "/six.csv");
   std::string record = dir_ + "/record.csv";
   std::string out, err;
-  ASSERT_EQ(RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record",
-                         record},
-                        &out, &err),
-            0)
+  ASSERT_EQ(
+      RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record", record},
+                  &out, &err),
+      0)
       << err;
   EXPECT_EQ(out, "") << "--quiet printed on stdout";
   const std::string from_file = st::ReadFile(record);
   ASSERT_FALSE(from_file.empty());
   struct stat before;
   const bool dash_existed = ::stat("-", &before) == 0;
-  ASSERT_EQ(RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record",
-                         "-"},
-                        &out, &err),
-            0)
+  ASSERT_EQ(
+      RunCliSplit({"run", "--landmarks", csv, "--smoothing", "off", "--quiet", "--record", "-"},
+                  &out, &err),
+      0)
       << err;
   EXPECT_EQ(out, from_file);
   struct stat after;

@@ -73,7 +73,8 @@ protocol = "vmc"
 host = "::1"
 port = 11573
 protocol = "openseeface"
-)"), &o);
+)"),
+                          &o);
   ASSERT_TRUE(st.ok()) << st.message();
   EXPECT_EQ(o.input, "clip.y4m");
   EXPECT_EQ(o.max_width, 800);
@@ -144,7 +145,8 @@ TEST(RunOptions, ValidationCatchesConflictsAndBadValues) {
   EXPECT_FALSE(ValidateRunOptions(o).ok());
   // An unknown protocol never reaches the options: the file's reader names it.
   RunOptions p;
-  auto st = LoadRunConfig(WriteTemp("[[udp]]\nhost = \"127.0.0.1\"\nport = 9000\nprotocol = \"osc\"\n"), &p);
+  auto st = LoadRunConfig(
+      WriteTemp("[[udp]]\nhost = \"127.0.0.1\"\nport = 9000\nprotocol = \"osc\"\n"), &p);
   EXPECT_FALSE(st.ok());
   EXPECT_NE(std::string(st.message()).find("osc"), std::string::npos) << st.message();
 }
@@ -153,7 +155,9 @@ TEST(RunConfig, VmcNameSetAndRootPosition) {
   RunOptions o;
   EXPECT_EQ(o.vmc_names, myoface::sinks::VmcNames::kVrm0);
   EXPECT_FALSE(o.vmc_root_position);
-  ASSERT_TRUE(LoadRunConfig(WriteTemp("[stream]\nvmc_names = \"arkit\"\nvmc_root_position = true\n"), &o).ok());
+  ASSERT_TRUE(
+      LoadRunConfig(WriteTemp("[stream]\nvmc_names = \"arkit\"\nvmc_root_position = true\n"), &o)
+          .ok());
   EXPECT_EQ(o.vmc_names, myoface::sinks::VmcNames::kArkit);
   EXPECT_TRUE(o.vmc_root_position);
   EXPECT_TRUE(ValidateRunOptions(o).ok());

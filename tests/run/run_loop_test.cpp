@@ -68,7 +68,9 @@ class RunLoopTest : public ::testing::Test {
   std::unique_ptr<ScriptedDetector> Detector() {
     return std::make_unique<ScriptedDetector>(frames_);
   }
-  std::vector<Cue> Frames(int n) { return std::vector<Cue>(static_cast<std::size_t>(n), Cue::kFrame); }
+  std::vector<Cue> Frames(int n) {
+    return std::vector<Cue>(static_cast<std::size_t>(n), Cue::kFrame);
+  }
 
   rigc::LoadedRig rig_;
   std::vector<Landmarks> frames_;
@@ -77,8 +79,8 @@ class RunLoopTest : public ::testing::Test {
 
 TEST_F(RunLoopTest, ProcessesEveryFrameAndEndsWithTheInput) {
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(20)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(20)), Detector()).ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   EXPECT_EQ(loop.counters().frames, 20u);
   EXPECT_EQ(loop.counters().faces, 20u);
@@ -93,7 +95,8 @@ TEST_F(RunLoopTest, RealtimePacesFramesAtTheirTimeStamps) {
   RunOptions o = opts_;
   o.realtime = true;
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(16)), Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(16)), Detector()).ok());
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -107,7 +110,8 @@ TEST_F(RunLoopTest, StallsAndBadFramesAreNotFatal) {
   script.push_back(Cue::kSkip);
   for (Cue c : Frames(3)) script.push_back(c);
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(script), Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(script), Detector()).ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   EXPECT_EQ(loop.counters().frames, 6u);
   EXPECT_EQ(loop.counters().skipped, 1u);
@@ -155,7 +159,8 @@ TEST_F(RunLoopTest, StopPolicyStopsAtTheFirstLoss) {
   for (Cue c : Frames(5)) script.push_back(c);
   opts_.on_source_loss = SourceLossPolicy::kStop;
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(script), Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(script), Detector()).ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kSourceLost);
   EXPECT_EQ(loop.counters().frames, 2u);
   EXPECT_EQ(loop.counters().source_retries, 0u);
@@ -164,8 +169,9 @@ TEST_F(RunLoopTest, StopPolicyStopsAtTheFirstLoss) {
 TEST_F(RunLoopTest, SignalStopsTheLoop) {
   volatile std::sig_atomic_t stop = 1;
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(100)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(100)), Detector())
+          .ok());
   EXPECT_EQ(loop.Run(&stop), RunEnd::kSignal);
   EXPECT_EQ(loop.counters().frames, 0u);
 }
@@ -177,8 +183,8 @@ TEST_F(RunLoopTest, UnwritableOutputsAreReportedAndTheStreamGoesOn) {
   opts_.fap = "/nonexistent-dir/out.fap";
   opts_.preview_dir = "/proc/version";  // not a directory
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(10)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(10)), Detector()).ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   EXPECT_EQ(loop.counters().frames, 10u);
   EXPECT_GE(loop.counters().file_errors, 3u);
@@ -194,8 +200,8 @@ TEST_F(RunLoopTest, ClosedUdpPortIsCountedNeverFatal) {
   }
   opts_.udp.push_back({"127.0.0.1", port, sinks::Protocol::kOpenSeeFace});
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(30)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(30)), Detector()).ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   EXPECT_EQ(loop.counters().frames, 30u);
   EXPECT_GE(loop.counters().send_errors, 1u);  // ICMP port unreachable comes back as ECONNREFUSED
@@ -212,7 +218,8 @@ TEST_F(RunLoopTest, NonFiniteLandmarksNeverReachTheOutputs) {
   std::vector<Landmarks> seq = {frames_[0], bad, inf, none, frames_[0]};
   RunLoop loop;
   ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(5)),
-                        std::make_unique<ScriptedDetector>(seq)).ok());
+                        std::make_unique<ScriptedDetector>(seq))
+                  .ok());
   EXPECT_EQ(loop.Run(nullptr), RunEnd::kInputEnded);
   const FaceState& s = loop.state();
   EXPECT_TRUE(s.valid);
@@ -235,8 +242,9 @@ TEST_F(RunLoopTest, AFrameAllocatesNothing) {
   opts_.smoothing = true;
   opts_.max_frames = 50;
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(1000)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(1000)), Detector())
+          .ok());
   // The first frames may touch lazily initialised state (stdio, the kernel's socket
   // buffers); count over a steady stretch after them.
   ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
@@ -258,8 +266,9 @@ TEST_F(RunLoopTest, AFrameAllocatesNothingWithTheLivePageServing) {
   opts_.http_fps = 60;  // the page takes a frame as often as it ever would
   opts_.max_frames = 50;
   RunLoop loop;
-  ASSERT_TRUE(loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(1000)),
-                        Detector()).ok());
+  ASSERT_TRUE(
+      loop.Init(opts_, *rig_.rig(), std::make_unique<ScriptedSource>(Frames(1000)), Detector())
+          .ok());
   ASSERT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
   loop.set_max_frames(550);
   uint64_t allocations;

@@ -167,7 +167,8 @@ TEST(RunOptionSchema, CheckConfigPrintsEveryKeyAtItsDefault) {
   ASSERT_EQ(r.status, 0) << r.out;
   const RunOptions defaults;
   for (const OptionSpec* s : Specs()) {
-    const std::string line = std::string("  ") + s->key + " = " + FormatOption(*s, defaults) + "  (";
+    const std::string line =
+        std::string("  ") + s->key + " = " + FormatOption(*s, defaults) + "  (";
     if (std::string(s->key) == "input.landmarks") continue;  // given above
     EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
   }
@@ -238,8 +239,8 @@ TEST(RunOptionSchema, CommandLineOverFileOverDefault) {
       if (std::string(s->key) == c.key) spec = s;
     ASSERT_NE(spec, nullptr) << c.key;
     const std::string key = c.key, section = key.substr(0, key.find('.'));
-    const std::string file =
-        WriteToml("[" + section + "]\n" + key.substr(key.find('.') + 1) + " = " + c.file_value + "\n");
+    const std::string file = WriteToml("[" + section + "]\n" + key.substr(key.find('.') + 1) +
+                                       " = " + c.file_value + "\n");
     std::vector<std::string> args = {"run", "--check-config", "--config", file};
     args.insert(args.end(), kInput.begin(), kInput.end());
     Result r = Cli(args);

@@ -36,8 +36,8 @@ inline Status LoadDefaultRig(rigc::LoadedRig* out) {
 
 /// Landmarks of `rig` posed by contractions `c`, seen frontally: x = cx + s*X,
 /// y = cy - s*Y (image rows grow downwards, model y grows upwards).
-inline Landmarks ProjectRig(const Rig& rig, const std::vector<float>& c, float scale_px,
-                            float cx, float cy) {
+inline Landmarks ProjectRig(const Rig& rig, const std::vector<float>& c, float scale_px, float cx,
+                            float cy) {
   std::vector<uint8_t> buf(RigSolverBinding::ArenaBytes(rig));
   Arena arena(buf.data(), buf.size());
   RigSolverBinding binding;

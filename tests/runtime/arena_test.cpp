@@ -37,7 +37,8 @@ TEST(Arena, MeasuringArenaMovesLikeARealArenaAtEveryAddress) {
       ASSERT_TRUE(measured.Allocate(s.bytes, s.align, &q).ok());
       EXPECT_EQ(q, nullptr) << "a measuring arena hands out null";
       EXPECT_EQ(reinterpret_cast<std::uintptr_t>(p) % s.align, 0u);
-      ASSERT_EQ(measured.used(), real.used()) << "offset " << offset << ", " << s.bytes << " bytes align " << s.align;
+      ASSERT_EQ(measured.used(), real.used())
+          << "offset " << offset << ", " << s.bytes << " bytes align " << s.align;
     }
     EXPECT_EQ(measured.peak(), real.peak());
     EXPECT_EQ(measured.largest_align(), 64u);

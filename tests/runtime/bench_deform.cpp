@@ -52,7 +52,8 @@ std::unique_ptr<Setup> Finish(std::unique_ptr<Setup> s) {
   const Rig& rig = *s->loaded.rig;
   s->scratch.resize(Deformer::ArenaBytes(rig) + RigSolverBinding::ArenaBytes(rig));
   s->arena = std::make_unique<Arena>(s->scratch.data(), s->scratch.size());
-  if (!s->deformer.Init(rig, s->arena.get()).ok() || !s->binding.Init(rig, s->arena.get()).ok()) return s;
+  if (!s->deformer.Init(rig, s->arena.get()).ok() || !s->binding.Init(rig, s->arena.get()).ok())
+    return s;
   // Every muscle active (no zero-skipping shortcut in the figures).
   s->c.resize(rig.num_muscles());
   for (int i = 0; i < rig.num_muscles(); ++i) s->c[i] = 0.3f + 0.02f * static_cast<float>(i % 10);
@@ -97,7 +98,8 @@ Setup* DefaultRig() {
     if (!RigArenaBytes(blob, size, &bytes).ok()) return d;
     d->loaded.arena_buffer.resize(bytes);
     d->loaded.arena = std::make_unique<Arena>(d->loaded.arena_buffer.data(), bytes);
-    if (!LoadRig(d->loaded.blob.data(), size, d->loaded.arena.get(), &d->loaded.rig).ok()) d->loaded.rig = nullptr;
+    if (!LoadRig(d->loaded.blob.data(), size, d->loaded.arena.get(), &d->loaded.rig).ok())
+      d->loaded.rig = nullptr;
     return Finish(std::move(d));
   }();
   return s.get();
@@ -178,18 +180,34 @@ void BM_Waters_ModeDifference(benchmark::State& state) {
   state.counters["max_displacement"] = max_disp;
 }
 
-void BM_Synthetic_Tables(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, false); }
-void BM_Synthetic_Direct(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kDirect, false); }
-void BM_Synthetic_Sequential(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kSequential, false); }
-void BM_Synthetic_TablesNormals(benchmark::State& st) { Run(st, Synthetic(false), DeformMode::kTables, true); }
-void BM_SyntheticJaw_Tables(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kTables, false); }
-void BM_SyntheticJaw_Direct(benchmark::State& st) { Run(st, Synthetic(true), DeformMode::kDirect, false); }
+void BM_Synthetic_Tables(benchmark::State& st) {
+  Run(st, Synthetic(false), DeformMode::kTables, false);
+}
+void BM_Synthetic_Direct(benchmark::State& st) {
+  Run(st, Synthetic(false), DeformMode::kDirect, false);
+}
+void BM_Synthetic_Sequential(benchmark::State& st) {
+  Run(st, Synthetic(false), DeformMode::kSequential, false);
+}
+void BM_Synthetic_TablesNormals(benchmark::State& st) {
+  Run(st, Synthetic(false), DeformMode::kTables, true);
+}
+void BM_SyntheticJaw_Tables(benchmark::State& st) {
+  Run(st, Synthetic(true), DeformMode::kTables, false);
+}
+void BM_SyntheticJaw_Direct(benchmark::State& st) {
+  Run(st, Synthetic(true), DeformMode::kDirect, false);
+}
 void BM_Default_Tables(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kTables, false); }
 void BM_Default_Direct(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kDirect, false); }
-void BM_Default_Sequential(benchmark::State& st) { Run(st, DefaultRig(), DeformMode::kSequential, false); }
+void BM_Default_Sequential(benchmark::State& st) {
+  Run(st, DefaultRig(), DeformMode::kSequential, false);
+}
 void BM_Waters_Tables(benchmark::State& st) { Run(st, Waters(), DeformMode::kTables, false); }
 void BM_Waters_Direct(benchmark::State& st) { Run(st, Waters(), DeformMode::kDirect, false); }
-void BM_Waters_Sequential(benchmark::State& st) { Run(st, Waters(), DeformMode::kSequential, false); }
+void BM_Waters_Sequential(benchmark::State& st) {
+  Run(st, Waters(), DeformMode::kSequential, false);
+}
 
 // The solver's per-iteration cost: 68 feature points, positions + Jacobian.
 void BM_Synthetic_FeatureJacobian(benchmark::State& state) {

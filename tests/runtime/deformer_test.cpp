@@ -39,9 +39,10 @@ D3 RefRotate(const Vec3f& pivot, D3 k, double t, const D3& p) {
   const double n = test::Len(k);
   for (double& x : k) x /= n;
   const double c = std::cos(t), s = std::sin(t), v = 1 - c;
-  const double R[3][3] = {{c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s},
-                          {k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s},
-                          {k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v}};
+  const double R[3][3] = {
+      {c + k[0] * k[0] * v, k[0] * k[1] * v - k[2] * s, k[0] * k[2] * v + k[1] * s},
+      {k[1] * k[0] * v + k[2] * s, c + k[1] * k[1] * v, k[1] * k[2] * v - k[0] * s},
+      {k[2] * k[0] * v - k[1] * s, k[2] * k[1] * v + k[0] * s, c + k[2] * k[2] * v}};
   const D3 q = {p[0] - pivot[0], p[1] - pivot[1], p[2] - pivot[2]};
   D3 out;
   for (int a = 0; a < 3; ++a) out[a] = pivot[a] + R[a][0] * q[0] + R[a][1] * q[1] + R[a][2] * q[2];
@@ -66,7 +67,8 @@ std::vector<D3> RefDeform(const RigSource& src, const std::vector<float>& c) {
     for (size_t v = 0; v < x.size(); ++v) {
       const double w = test::GroupWeight(src, m, static_cast<uint32_t>(v));
       if (w == 0) continue;
-      x[v] = RefRotate(m.pivot, {m.axis[0], m.axis[1], m.axis[2]}, c[i] * m.degrees_per_unit * kPi / 180 * w, x[v]);
+      x[v] = RefRotate(m.pivot, {m.axis[0], m.axis[1], m.axis[2]},
+                       c[i] * m.degrees_per_unit * kPi / 180 * w, x[v]);
     }
   }
   return x;
@@ -85,7 +87,8 @@ TEST(Deformer, TablesMatchTheModelInDoublePrecision) {
     ASSERT_TRUE(p.deformer.Deform(c.data(), out.data()).ok());
     const std::vector<D3> ref = RefDeform(src, c);
     for (size_t v = 0; v < ref.size(); ++v)
-      for (int a = 0; a < 3; ++a) ASSERT_NEAR(out[3 * v + a], ref[v][a], 2e-5) << "trial " << trial << " vertex " << v;
+      for (int a = 0; a < 3; ++a)
+        ASSERT_NEAR(out[3 * v + a], ref[v][a], 2e-5) << "trial " << trial << " vertex " << v;
   }
 }
 
@@ -130,7 +133,7 @@ TEST(Deformer, RotationIsExactRodrigues) {
   EXPECT_NEAR(out[3], 1.0f + 2.0f * std::sqrt(0.5f), 1e-6);
   EXPECT_NEAR(out[4], 2.0f * std::sqrt(0.5f), 1e-6);
   EXPECT_EQ(out[6], 0.0f);  // not in the group
-  const float two = 2.0f;    // half turn: (2,0,0) -> (0,0,0); not a linearisation
+  const float two = 2.0f;   // half turn: (2,0,0) -> (0,0,0); not a linearisation
   ASSERT_TRUE(p.deformer.Deform(&two, out).ok());
   EXPECT_NEAR(out[0], 0.0f, 1e-6);
   EXPECT_NEAR(out[1], 0.0f, 1e-6);
@@ -149,7 +152,8 @@ TEST(Deformer, RotationGroupsWithRepeatedWeightsMatchRodrigues) {
   const float levels[] = {0.25f, 1.0f, 0.0f, 0.5f, 0.25f, 0.2500001f, 1.0f, 0.75f};
   VertexGroupSource g{"lid", {}}, h{"jaw", {}};
   for (uint32_t v = 0; v < 64; ++v) {
-    src.vertices.push_back({static_cast<float>(v % 8), static_cast<float>(v / 8), 0.1f * static_cast<float>(v % 3)});
+    src.vertices.push_back(
+        {static_cast<float>(v % 8), static_cast<float>(v / 8), 0.1f * static_cast<float>(v % 3)});
     g.members.push_back({v, levels[v % 8]});
     if (v % 3 != 0) h.members.push_back({v, levels[(v / 3) % 8]});
   }
@@ -174,13 +178,15 @@ TEST(Deformer, RotationGroupsWithRepeatedWeightsMatchRodrigues) {
   Posed p;
   Prepare(src, &p);
   std::vector<float> out(src.vertices.size() * 3);
-  for (const std::vector<float>& c : {std::vector<float>{1.0f, 0.0f}, std::vector<float>{0.0f, -0.6f},
-                                      std::vector<float>{1.7f, 0.9f}, std::vector<float>{-0.3f, 2.0f}}) {
+  for (const std::vector<float>& c :
+       {std::vector<float>{1.0f, 0.0f}, std::vector<float>{0.0f, -0.6f},
+        std::vector<float>{1.7f, 0.9f}, std::vector<float>{-0.3f, 2.0f}}) {
     ASSERT_TRUE(p.deformer.Deform(c.data(), out.data()).ok());
     const std::vector<D3> ref = RefDeform(src, c);
     for (size_t v = 0; v < ref.size(); ++v)
       for (int a = 0; a < 3; ++a)
-        ASSERT_NEAR(out[3 * v + a], ref[v][a], 2e-5) << "c " << c[0] << "," << c[1] << " vertex " << v;
+        ASSERT_NEAR(out[3 * v + a], ref[v][a], 2e-5)
+            << "c " << c[0] << "," << c[1] << " vertex " << v;
   }
 }
 
@@ -275,7 +281,8 @@ TEST(Deformer, SequentialWithOneMuscleEqualsTablesIncludingGroups) {
     ASSERT_TRUE(p.deformer.Deform(c.data(), seq.data()).ok());
     p.deformer.set_mode(DeformMode::kTables);
     ASSERT_TRUE(p.deformer.Deform(c.data(), tab.data()).ok());
-    for (size_t k = 0; k < seq.size(); ++k) ASSERT_NEAR(seq[k], tab[k], 1e-6) << src.muscles[i].name << " " << k;
+    for (size_t k = 0; k < seq.size(); ++k)
+      ASSERT_NEAR(seq[k], tab[k], 1e-6) << src.muscles[i].name << " " << k;
   }
 }
 
@@ -301,7 +308,9 @@ TEST(Deformer, NormalsAreAreaWeightedUnitVectors) {
   ASSERT_TRUE(p.deformer.Deform(&one, xyz.data(), n.data()).ok());
   // Vertex (1, 0) (index 13): a bump rising towards -x tilts its normal to +x.
   EXPECT_GT(n[3 * 13 + 0], 0.1f);
-  EXPECT_NEAR(n[3 * 13 + 0] * n[3 * 13 + 0] + n[3 * 13 + 1] * n[3 * 13 + 1] + n[3 * 13 + 2] * n[3 * 13 + 2], 1.0f, 1e-5);
+  EXPECT_NEAR(
+      n[3 * 13 + 0] * n[3 * 13 + 0] + n[3 * 13 + 1] * n[3 * 13 + 1] + n[3 * 13 + 2] * n[3 * 13 + 2],
+      1.0f, 1e-5);
   // Independent check of vertex 13: the sum of the cross products of its triangles, in double.
   double cr[3] = {0, 0, 0};
   for (const auto& t : rig.triangles) {
@@ -309,7 +318,8 @@ TEST(Deformer, NormalsAreAreaWeightedUnitVectors) {
     const float* a = &xyz[3 * t[0]];
     const float* b = &xyz[3 * t[1]];
     const float* c = &xyz[3 * t[2]];
-    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]},
+                 e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
     cr[0] += e1[1] * e2[2] - e1[2] * e2[1];
     cr[1] += e1[2] * e2[0] - e1[0] * e2[2];
     cr[2] += e1[0] * e2[1] - e1[1] * e2[0];
@@ -345,8 +355,10 @@ TEST(Deformer, TenThousandCallsAllocateNothing) {
   {
     test::AllocCounter counter;
     for (int it = 0; it < 10000; ++it) {
-      for (size_t i = 0; i < c.size(); ++i) c[i] = 0.5f + 0.5f * std::sin(0.01f * it + static_cast<float>(i));
-      const Status st = p.deformer.Deform(c.data(), xyz.data(), (it % 10 == 0) ? n.data() : nullptr);
+      for (size_t i = 0; i < c.size(); ++i)
+        c[i] = 0.5f + 0.5f * std::sin(0.01f * it + static_cast<float>(i));
+      const Status st =
+          p.deformer.Deform(c.data(), xyz.data(), (it % 10 == 0) ? n.data() : nullptr);
       if (!st.ok()) ADD_FAILURE() << st.message();
     }
     tables = counter.count();

@@ -12,7 +12,9 @@ namespace myoface::test {
 using D3 = std::array<double, 3>;
 constexpr double kPi = 3.14159265358979323846;
 
-inline D3 Sub(const Vec3f& a, const Vec3f& b) { return {double(a[0]) - b[0], double(a[1]) - b[1], double(a[2]) - b[2]}; }
+inline D3 Sub(const Vec3f& a, const Vec3f& b) {
+  return {double(a[0]) - b[0], double(a[1]) - b[1], double(a[2]) - b[2]};
+}
 inline double Dot(const D3& a, const D3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 inline double Len(const D3& a) { return std::sqrt(Dot(a, a)); }
 
@@ -23,8 +25,9 @@ inline D3 RefLinear(const MuscleSource& m, const Vec3f& p) {
   if (d == 0.0 || d > m.fall_end) return {0, 0, 0};
   const double mu = std::acos(std::max(-1.0, std::min(1.0, Dot(v, mv) / (d * Len(mv)))));
   if (mu > m.zone_deg * kPi / 180.0) return {0, 0, 0};
-  const double r = d < m.fall_start ? std::cos((1.0 - d / m.fall_start) * kPi / 2)
-                                    : std::cos((d - m.fall_start) / (m.fall_end - m.fall_start) * kPi / 2);
+  const double r = d < m.fall_start
+                       ? std::cos((1.0 - d / m.fall_start) * kPi / 2)
+                       : std::cos((d - m.fall_start) / (m.fall_end - m.fall_start) * kPi / 2);
   const double a = std::cos(mu);
   return {a * r * -v[0] / d, a * r * -v[1] / d, a * r * -v[2] / d};
 }
@@ -36,7 +39,8 @@ inline D3 RefGeoface(const MuscleSource& m, const Vec3f& p) {
   const double cos_mu = d > 0 ? Dot(v, mv) / (d * Len(mv)) : 0;
   const double cos_zone = std::cos(m.zone_deg * kPi / 180.0);
   if (!(d > 0) || cos_mu < cos_zone || d > m.fall_end) return {0, 0, 0};
-  const double r = d < m.fall_start ? 1.0 : std::cos(kPi / 2 * (d - m.fall_start) / (m.fall_end - m.fall_start));
+  const double r =
+      d < m.fall_start ? 1.0 : std::cos(kPi / 2 * (d - m.fall_start) / (m.fall_end - m.fall_start));
   const double k = (cos_mu / cos_zone - 1.0) * r;
   return {-k * v[0], -k * v[1], -k * v[2]};
 }
@@ -70,11 +74,16 @@ inline D3 RefSphincter(const MuscleSource& m, const Vec3f& p) {
 
 inline D3 Reference(const MuscleSource& m, const Vec3f& p) {
   switch (m.kind) {
-    case MuscleKind::kLinear: return RefLinear(m, p);
-    case MuscleKind::kGeoface: return RefGeoface(m, p);
-    case MuscleKind::kRadial: return RefRadial(m, p);
-    case MuscleKind::kSphincter: return RefSphincter(m, p);
-    default: return {0, 0, 0};
+    case MuscleKind::kLinear:
+      return RefLinear(m, p);
+    case MuscleKind::kGeoface:
+      return RefGeoface(m, p);
+    case MuscleKind::kRadial:
+      return RefRadial(m, p);
+    case MuscleKind::kSphincter:
+      return RefSphincter(m, p);
+    default:
+      return {0, 0, 0};
   }
 }
 

@@ -27,15 +27,18 @@ uint32_t Crc32Bitwise(const uint8_t* p, size_t n) {
   return ~c;
 }
 uint32_t U32(const std::vector<uint8_t>& b, size_t at) {
-  return uint32_t{b[at]} | uint32_t{b[at + 1]} << 8 | uint32_t{b[at + 2]} << 16 | uint32_t{b[at + 3]} << 24;
+  return uint32_t{b[at]} | uint32_t{b[at + 1]} << 8 | uint32_t{b[at + 2]} << 16 |
+         uint32_t{b[at + 3]} << 24;
 }
 void PutU32(std::vector<uint8_t>* b, size_t at, uint32_t v) {
   ASSERT_LE(at + 4, b->size());
-  const uint8_t bytes[4] = {static_cast<uint8_t>(v), static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v >> 16),
-                            static_cast<uint8_t>(v >> 24)};
+  const uint8_t bytes[4] = {static_cast<uint8_t>(v), static_cast<uint8_t>(v >> 8),
+                            static_cast<uint8_t>(v >> 16), static_cast<uint8_t>(v >> 24)};
   std::memcpy(b->data() + at, bytes, 4);
 }
-void FixCrc(std::vector<uint8_t>* b) { PutU32(b, 12, Crc32Bitwise(b->data() + 16, b->size() - 16)); }
+void FixCrc(std::vector<uint8_t>* b) {
+  PutU32(b, 12, Crc32Bitwise(b->data() + 16, b->size() - 16));
+}
 
 // Section table entry s (0-based): id, offset, size, count.
 struct Entry {
@@ -153,10 +156,12 @@ TEST(RigFormat, RoundTripKeepsEverything) {
     uint32_t n = 0;
     const InfluenceEntry* e = rig.influence(i, &n);
     const MuscleSource& ms = src.muscles[i];
-    std::vector<float> weight(src.vertices.size(), ms.group_mode == GroupMode::kWeight ? 0.0f : 1.0f);
+    std::vector<float> weight(src.vertices.size(),
+                              ms.group_mode == GroupMode::kWeight ? 0.0f : 1.0f);
     for (const auto& g : src.groups)
       if (g.name == ms.group)
-        for (const auto& mem : g.members) weight[mem.first] = ms.group_mode == GroupMode::kExclude ? 0.0f : mem.second;
+        for (const auto& mem : g.members)
+          weight[mem.first] = ms.group_mode == GroupMode::kExclude ? 0.0f : mem.second;
     uint32_t expected_entries = 0;
     for (uint32_t v = 0; v < src.vertices.size(); ++v) {
       float d[3];
@@ -167,7 +172,8 @@ TEST(RigFormat, RoundTripKeepsEverything) {
     for (uint32_t k = 0; k < n; ++k) {
       float d[3];
       MuscleDisplacement(MuscleParamsFrom(ms), rig.neutral_xyz() + 3 * e[k].vertex, d);
-      for (int a = 0; a < 3; ++a) ASSERT_EQ(e[k].d[a], d[a] * weight[e[k].vertex]) << ms.name << " entry " << k;
+      for (int a = 0; a < 3; ++a)
+        ASSERT_EQ(e[k].d[a], d[a] * weight[e[k].vertex]) << ms.name << " entry " << k;
     }
   }
   std::vector<uint8_t> again;
@@ -270,7 +276,8 @@ TEST(RigFormat, StructuralChecksBehindAValidCrcNeverCrash) {
   std::vector<unsigned char> buf(1 << 16);
   int loaded = 0, rejected = 0;
   for (size_t i = 16; i < blob.size(); ++i) {
-    for (uint8_t value : {uint8_t{0x00}, uint8_t{0x7F}, uint8_t{0xFF}, static_cast<uint8_t>(blob[i] + 1)}) {
+    for (uint8_t value :
+         {uint8_t{0x00}, uint8_t{0x7F}, uint8_t{0xFF}, static_cast<uint8_t>(blob[i] + 1)}) {
       std::vector<uint8_t> bad = blob;
       if (bad[i] == value) continue;
       bad[i] = value;
@@ -285,7 +292,8 @@ TEST(RigFormat, StructuralChecksBehindAValidCrcNeverCrash) {
       }
       ++loaded;
       // Whatever loaded holds only in-range indices: touch every one.
-      for (uint32_t t = 0; t < rig->num_triangles() * 3; ++t) ASSERT_LT(rig->triangles()[t], rig->num_vertices());
+      for (uint32_t t = 0; t < rig->num_triangles() * 3; ++t)
+        ASSERT_LT(rig->triangles()[t], rig->num_vertices());
       for (int m = 0; m < rig->num_muscles(); ++m) {
         uint32_t n = 0;
         const InfluenceEntry* e = rig->influence(m, &n);
@@ -337,7 +345,8 @@ TEST(RigFormat, ErrorsNameTheSectionAndValue) {
     src.muscles[0].zone_deg = 200;  // linear: must lie in (0, 180]
     std::vector<uint8_t> unused;
     const Status compiled = CompileRig(src, &unused);
-    EXPECT_NE(std::string(compiled.message()).find("zone_deg"), std::string::npos) << compiled.message();
+    EXPECT_NE(std::string(compiled.message()).find("zone_deg"), std::string::npos)
+        << compiled.message();
     std::vector<uint8_t> b = blob;
     const uint32_t m0 = SectionAt(b, 3).offset;
     const float zone = 200.0f;
@@ -361,7 +370,8 @@ TEST(RigFormat, ErrorsNameTheSectionAndValue) {
     FixCrc(&b);
     const Status st = load(b);
     EXPECT_EQ(st.code(), StatusCode::kCorrupt);
-    EXPECT_NE(std::string(st.message()).find("degrees_per_unit"), std::string::npos) << st.message();
+    EXPECT_NE(std::string(st.message()).find("degrees_per_unit"), std::string::npos)
+        << st.message();
     EXPECT_NE(std::string(st.message()).find("rot"), std::string::npos) << st.message();
   }
   {  // wrong version is reported as such

@@ -43,7 +43,8 @@ TEST_F(BindingTest, ModelDescribesTheRig) {
   for (int k = 0; k < 6; ++k) {
     EXPECT_EQ(m.landmark_index[k], ibug[k]);
     EXPECT_FLOAT_EQ(m.rigid_weight[k], k == 0 ? 1.0f : 0.1f);
-    for (int a = 0; a < 3; ++a) EXPECT_EQ(m.neutral_xyz[3 * k + a], src_.vertices[src_.feature_points[k].vertex][a]);
+    for (int a = 0; a < 3; ++a)
+      EXPECT_EQ(m.neutral_xyz[3 * k + a], src_.vertices[src_.feature_points[k].vertex][a]);
   }
   EXPECT_EQ(m.lo[5], -0.5f);
   EXPECT_EQ(m.hi[5], 1.5f);
@@ -60,9 +61,9 @@ TEST_F(BindingTest, ModelDescribesTheRig) {
   EXPECT_FLOAT_EQ(m.au_from_muscle[0 * 6 + 1], 1.0f);
   EXPECT_FLOAT_EQ(m.au_from_muscle[0 * 6 + 0], 0.0f);
   EXPECT_FLOAT_EQ(m.au_from_muscle[4 * 6 + 5], 1.0f);
-  EXPECT_EQ(m.eye_close_muscle_left, 5);   // blink_L
+  EXPECT_EQ(m.eye_close_muscle_left, 5);  // blink_L
   EXPECT_EQ(m.eye_close_muscle_right, -1);
-  EXPECT_EQ(m.jaw_open_muscle, 4);         // the rotation with AU 26
+  EXPECT_EQ(m.jaw_open_muscle, 4);  // the rotation with AU 26
 }
 
 TEST_F(BindingTest, PositionsEqualTheDeformedFeatureVertices) {
@@ -76,7 +77,8 @@ TEST_F(BindingTest, PositionsEqualTheDeformedFeatureVertices) {
     m.evaluate(m.evaluate_ctx, c.data(), fp.data(), nullptr);
     for (int k = 0; k < m.num_points; ++k)
       for (int a = 0; a < 3; ++a)
-        ASSERT_NEAR(fp[3 * k + a], xyz[3 * src_.feature_points[k].vertex + a], 1e-5) << "point " << k;
+        ASSERT_NEAR(fp[3 * k + a], xyz[3 * src_.feature_points[k].vertex + a], 1e-5)
+            << "point " << k;
   }
 }
 
@@ -85,8 +87,9 @@ TEST_F(BindingTest, JacobianMatchesCentralDifferences) {
   const int L = m.num_points, M = m.num_muscles;
   std::vector<float> J(L * 3 * M), xyz(L * 3), plus(L * 3), minus(L * 3);
   // Points that move under both a linear muscle and the jaw exercise the chain rule.
-  const std::vector<std::vector<float>> points = {
-      {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f}, {0.6f, 0.3f, 0.8f, 0.9f, 0.7f, 0.4f}, {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.4f}};
+  const std::vector<std::vector<float>> points = {{0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f},
+                                                  {0.6f, 0.3f, 0.8f, 0.9f, 0.7f, 0.4f},
+                                                  {1.0f, 1.0f, 1.0f, 1.0f, 1.0f, 1.4f}};
   const float h = 1e-2f;
   bool chained = false;
   for (const auto& c0 : points) {
@@ -99,7 +102,8 @@ TEST_F(BindingTest, JacobianMatchesCentralDifferences) {
       m.evaluate(m.evaluate_ctx, cm.data(), minus.data(), nullptr);
       for (int r = 0; r < L * 3; ++r) {
         const double fd = (double(plus[r]) - minus[r]) / (2.0 * h);
-        ASSERT_NEAR(J[r * M + mu], fd, 2e-4 + 1e-3 * std::fabs(fd)) << "row " << r << " muscle " << mu;
+        ASSERT_NEAR(J[r * M + mu], fd, 2e-4 + 1e-3 * std::fabs(fd))
+            << "row " << r << " muscle " << mu;
       }
     }
     // mouth_left (point 1) moves with the sphincter (3) and the jaw (4): with the jaw open its

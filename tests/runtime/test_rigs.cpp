@@ -19,7 +19,8 @@ RigSource MakeGridRig(int n, float step) {
     for (int i = 0; i < n; ++i) rig.vertices.push_back({-half + step * i, -half + step * j, 0.0f});
   for (int j = 0; j + 1 < n; ++j)
     for (int i = 0; i + 1 < n; ++i) {
-      const uint32_t a = static_cast<uint32_t>(j * n + i), b = a + 1, c = a + static_cast<uint32_t>(n), d = c + 1;
+      const uint32_t a = static_cast<uint32_t>(j * n + i), b = a + 1,
+                     c = a + static_cast<uint32_t>(n), d = c + 1;
       rig.triangles.push_back({a, b, d});
       rig.triangles.push_back({a, d, c});
     }
@@ -47,8 +48,9 @@ RigSource MakeAllKindsRig() {
   lin.action_units = {12};
   lin.mirror_of = "geoface_R";
   // Zone border at D = 5: just inside and just outside the 30 degree cone; off-plane too.
-  for (double deg : {29.9, 30.1}) AddVertex(&rig, static_cast<float>(-4.0 + 5.0 * std::cos(deg * kDeg)),
-                                           static_cast<float>(5.0 * std::sin(deg * kDeg)), 0.0f);
+  for (double deg : {29.9, 30.1})
+    AddVertex(&rig, static_cast<float>(-4.0 + 5.0 * std::cos(deg * kDeg)),
+              static_cast<float>(5.0 * std::sin(deg * kDeg)), 0.0f);
   AddVertex(&rig, -1.5f, 0.3f, 0.4f);
   rig.muscles.push_back(lin);
 
@@ -127,12 +129,10 @@ RigSource MakeAllKindsRig() {
   rig.groups = {upper, rim, lower};
 
   rig.feature_points = {
-      {"nose", 220, 30, "9.3", true},        // centre of the grid
+      {"nose", 220, 30, "9.3", true},         // centre of the grid
       {"mouth_left", 161, 48, "8.3", false},  // (2, -1.5): sphincter and jaw
-      {"mouth_right", 190, 54, "8.4", false},
-      {"chin", 10, 8, "2.1", false},
-      {"cheek", 250, -1, "", false},
-      {"lid", 330, 37, "", false},
+      {"mouth_right", 190, 54, "8.4", false}, {"chin", 10, 8, "2.1", false},
+      {"cheek", 250, -1, "", false},          {"lid", 330, 37, "", false},
   };
   rig.expressions = {
       {"neutral", {}},
@@ -150,7 +150,9 @@ RigSource MakeSyntheticFaceRig(int muscles, bool with_jaw, uint32_t seed) {
   for (auto& v : rig.vertices) v[2] = 40.0f - (v[0] * v[0] + v[1] * v[1]) / 180.0f;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> pos(-45.0f, 45.0f), ang(0.0f, 6.2831853f), u01(0.0f, 1.0f);
-  const auto surface = [](float x, float y) { return Vec3f{x, y, 40.0f - (x * x + y * y) / 180.0f}; };
+  const auto surface = [](float x, float y) {
+    return Vec3f{x, y, 40.0f - (x * x + y * y) / 180.0f};
+  };
   for (int i = 0; i < muscles; ++i) {
     MuscleSource m;
     m.name = "m" + std::to_string(i);
@@ -197,7 +199,8 @@ RigSource MakeSyntheticFaceRig(int muscles, bool with_jaw, uint32_t seed) {
     rig.muscles.push_back(j);
   }
   for (int k = 0; k < 68; ++k)
-    rig.feature_points.push_back({"fp" + std::to_string(k), static_cast<uint32_t>((k * 29 + 300) % 2025), k, "",
+    rig.feature_points.push_back({"fp" + std::to_string(k),
+                                  static_cast<uint32_t>((k * 29 + 300) % 2025), k, "",
                                   k >= 27 && k <= 35});
   return rig;
 }

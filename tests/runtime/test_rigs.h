@@ -5,10 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_source.h"
-#include "myoface/core/status.h"
 
 namespace myoface::test {
 

@@ -79,8 +79,15 @@ BENCHMARK(BM_CsvRecordRow);
 void BM_FapFrame(benchmark::State& st) {
   test::TestRig rig;
   FapConfig cfg;
-  cfg.fdp.p3_5[0] = 30; cfg.fdp.p3_5[1] = 40; cfg.fdp.p3_6[0] = -30; cfg.fdp.p3_6[1] = 40;
-  cfg.fdp.p2_2[1] = -20; cfg.fdp.p8_3[0] = 25; cfg.fdp.p8_4[0] = -25; cfg.fdp.p3_1[1] = 45; cfg.fdp.p3_3[1] = 35;
+  cfg.fdp.p3_5[0] = 30;
+  cfg.fdp.p3_5[1] = 40;
+  cfg.fdp.p3_6[0] = -30;
+  cfg.fdp.p3_6[1] = 40;
+  cfg.fdp.p2_2[1] = -20;
+  cfg.fdp.p8_3[0] = 25;
+  cfg.fdp.p8_4[0] = -25;
+  cfg.fdp.p3_1[1] = 45;
+  cfg.fdp.p3_3[1] = 35;
   float neutral[68 * 3] = {};
   cfg.neutral_points3d = neutral;
   FapWriter w;

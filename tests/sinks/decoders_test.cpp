@@ -31,14 +31,19 @@ struct BeginMessage {
   explicit BeginMessage(const char* a) : address(a) {}
   const char* address;
 };
-constexpr struct EndMessageTag {} EndMessage{};
-constexpr struct BeginBundleImmediateTag {} BeginBundleImmediate{};
-constexpr struct EndBundleTag {} EndBundle{};
+constexpr struct EndMessageTag {
+} EndMessage{};
+constexpr struct BeginBundleImmediateTag {
+} BeginBundleImmediate{};
+constexpr struct EndBundleTag {
+} EndBundle{};
 
 class OutboundPacketStream {
  public:
   explicit OutboundPacketStream(OscWriter* w) : w_(w) {}
-  OutboundPacketStream& operator<<(const BeginMessage& m) { return w_->BeginMessage(m.address), *this; }
+  OutboundPacketStream& operator<<(const BeginMessage& m) {
+    return w_->BeginMessage(m.address), *this;
+  }
   OutboundPacketStream& operator<<(EndMessageTag) { return w_->EndMessage(), *this; }
   OutboundPacketStream& operator<<(BeginBundleImmediateTag) { return w_->BeginBundle(1), *this; }
   OutboundPacketStream& operator<<(EndBundleTag) { return w_->EndBundle(), *this; }
@@ -87,21 +92,24 @@ TEST(MyofaceDecoder, RejectsHandMadeMalformedDatagrams) {
   }
   {  // first message is not /myoface/frame
     Builder b;
-    b.p() << osc::BeginBundleImmediate << osc::BeginMessage("/myoface/pose") << 1.0f << osc::EndMessage << osc::EndBundle;
+    b.p() << osc::BeginBundleImmediate << osc::BeginMessage("/myoface/pose") << 1.0f
+          << osc::EndMessage << osc::EndBundle;
     EXPECT_NE(Reject(b.bytes()).find("expected /myoface/frame"), std::string::npos);
   }
   {  // wrong type tags on /myoface/frame
     Builder b;
-    b.p() << osc::BeginBundleImmediate << osc::BeginMessage("/myoface/frame") << 1 << 2 << 0.5f << osc::EndMessage
-          << osc::EndBundle;
+    b.p() << osc::BeginBundleImmediate << osc::BeginMessage("/myoface/frame") << 1 << 2 << 0.5f
+          << osc::EndMessage << osc::EndBundle;
     EXPECT_NE(Reject(b.bytes()).find("are not ,iidiii"), std::string::npos);
   }
   {  // NaN among the muscles
     Builder b;
     b.p() << osc::BeginBundleImmediate;
     FrameMsg(b.p());
-    b.p() << osc::BeginMessage("/myoface/muscles") << 0.5f << NAN << osc::EndMessage << osc::EndBundle;
-    EXPECT_NE(Reject(b.bytes()).find("argument 1 is not finite"), std::string::npos) << Reject(b.bytes());
+    b.p() << osc::BeginMessage("/myoface/muscles") << 0.5f << NAN << osc::EndMessage
+          << osc::EndBundle;
+    EXPECT_NE(Reject(b.bytes()).find("argument 1 is not finite"), std::string::npos)
+        << Reject(b.bytes());
   }
   {  // 65 muscles (over kMaxMuscles)
     Builder b;
@@ -116,15 +124,16 @@ TEST(MyofaceDecoder, RejectsHandMadeMalformedDatagrams) {
     Builder b;
     b.p() << osc::BeginBundleImmediate;
     FrameMsg(b.p());
-    b.p() << osc::BeginMessage("/myoface/muscle_names") << 3 << 4 << "a" << "b" << osc::EndMessage << osc::EndBundle;
+    b.p() << osc::BeginMessage("/myoface/muscle_names") << 3 << 4 << "a"
+          << "b" << osc::EndMessage << osc::EndBundle;
     EXPECT_NE(Reject(b.bytes()).find("outside"), std::string::npos) << Reject(b.bytes());
   }
   {  // landmark total above kMaxLandmarks
     Builder b;
     b.p() << osc::BeginBundleImmediate;
     FrameMsg(b.p());
-    b.p() << osc::BeginMessage("/myoface/landmarks") << 0 << 1000 << 1.0f << 2.0f << 1.0f << osc::EndMessage
-          << osc::EndBundle;
+    b.p() << osc::BeginMessage("/myoface/landmarks") << 0 << 1000 << 1.0f << 2.0f << 1.0f
+          << osc::EndMessage << osc::EndBundle;
     EXPECT_NE(Reject(b.bytes()).find("outside"), std::string::npos);
   }
   {  // partial state: pose without the rest
@@ -138,12 +147,14 @@ TEST(MyofaceDecoder, RejectsHandMadeMalformedDatagrams) {
   }
   {  // nested bundle
     Builder b;
-    b.p() << osc::BeginBundleImmediate << osc::BeginBundleImmediate << osc::EndBundle << osc::EndBundle;
+    b.p() << osc::BeginBundleImmediate << osc::BeginBundleImmediate << osc::EndBundle
+          << osc::EndBundle;
     EXPECT_NE(Reject(b.bytes()).find("nested"), std::string::npos);
   }
   EXPECT_NE(Reject({}).find("empty"), std::string::npos);
   EXPECT_NE(Reject({'#', 'b', 'u'}).find("multiple of 4"), std::string::npos);
-  EXPECT_FALSE(Reject({'#', 'b', 'u', 'n', 'd', 'l', 'e', 0}).empty()) << "bundle without its timetag";
+  EXPECT_FALSE(Reject({'#', 'b', 'u', 'n', 'd', 'l', 'e', 0}).empty())
+      << "bundle without its timetag";
 }
 
 /// "#bundle\0", an immediate timetag, then one element of the given raw size word and
@@ -161,7 +172,8 @@ TEST(Decoders, CraftedBundleFramingIsRejected) {
   auto vd = std::make_unique<VmcDatagram>();
   for (const Bytes& b : {BundleWithElementSize(0, 0), BundleWithElementSize(0xfffffffcu, 8),
                          BundleWithElementSize(6, 8), BundleWithElementSize(64, 8)}) {
-    EXPECT_FALSE(Reject(b).empty()) << "myoface accepted a crafted bundle of " << b.size() << " bytes";
+    EXPECT_FALSE(Reject(b).empty())
+        << "myoface accepted a crafted bundle of " << b.size() << " bytes";
     EXPECT_FALSE(DecodeVmc(b.data(), b.size(), vd.get()).ok());
   }
 }
@@ -177,8 +189,8 @@ TEST(VmcDecoder, RejectsWrongTypeTagsAndGarbage) {
   }
   {
     Builder b;
-    b.p() << osc::BeginMessage("/VMC/Ext/Bone/Pos") << "Head" << 0.f << 0.f << 0.f << 0.f << 0.f << 0.f
-          << INFINITY << osc::EndMessage;
+    b.p() << osc::BeginMessage("/VMC/Ext/Bone/Pos") << "Head" << 0.f << 0.f << 0.f << 0.f << 0.f
+          << 0.f << INFINITY << osc::EndMessage;
     Bytes x = b.bytes();
     EXPECT_FALSE(DecodeVmc(x.data(), x.size(), d.get()).ok());
   }
@@ -194,7 +206,8 @@ TEST(VmcDecoder, RejectsWrongTypeTagsAndGarbage) {
     for (int i = 0; i < 6; ++i) b.p() << osc::BeginBundleImmediate;
     for (int i = 0; i < 6; ++i) b.p() << osc::EndBundle;
     Bytes x = b.bytes();
-    EXPECT_NE(std::string(DecodeVmc(x.data(), x.size(), d.get()).message()).find("nested"), std::string::npos);
+    EXPECT_NE(std::string(DecodeVmc(x.data(), x.size(), d.get()).message()).find("nested"),
+              std::string::npos);
   }
   // An address without a type tag string is an old-style OSC message with no
   // arguments: accepted, but it carries nothing.
@@ -267,7 +280,8 @@ Corpus MakeCorpus() {
   EXPECT_TRUE(ve.Init(rig.names(), opt).ok());
   EXPECT_TRUE(oe.Init(rig.names(), opt).ok());
   EXPECT_TRUE(me.Encode({&s, &lm, nullptr, 1.7e9}, batch.get()).ok());
-  for (int i = 0; i < batch->count; ++i) c.myoface.emplace_back(batch->data[i], batch->data[i] + batch->size[i]);
+  for (int i = 0; i < batch->count; ++i)
+    c.myoface.emplace_back(batch->data[i], batch->data[i] + batch->size[i]);
   EXPECT_TRUE(ve.Encode({&s, &lm, nullptr, 1.7e9}, batch.get()).ok());
   c.vmc.emplace_back(batch->data[0], batch->data[0] + batch->size[0]);
   EXPECT_TRUE(oe.Encode({&s, &lm, nullptr, 0}, batch.get()).ok());
@@ -288,7 +302,8 @@ TEST(Decoders, EveryTruncationIsRejectedOrAShorterValidBundle) {
     ASSERT_TRUE(dec.Decode(b.data(), b.size(), md.get()).ok());
     for (size_t len = 0; len < b.size(); ++len) {
       if (dec.Decode(b.data(), len, md.get()).ok()) {
-        EXPECT_FALSE(md->has_state || md->has_landmarks) << "myoface cut at " << len << " of " << b.size();
+        EXPECT_FALSE(md->has_state || md->has_landmarks)
+            << "myoface cut at " << len << " of " << b.size();
         EXPECT_EQ(len, 72u) << "only the /myoface/frame prefix (16 + 4 + 52 bytes) is a valid cut";
       }
     }
@@ -305,13 +320,15 @@ TEST(Decoders, EveryTruncationIsRejectedOrAShorterValidBundle) {
     EXPECT_LE(accepted, 20) << "at most one valid cut per element boundary";
   }
   for (size_t len = 0; len < c.osf[0].size(); ++len) {
-    EXPECT_FALSE(DecodeOpenSeeFace(c.osf[0].data(), len, faces.get(), kOpenSeeFaceMaxFaces, &n).ok());
+    EXPECT_FALSE(
+        DecodeOpenSeeFace(c.osf[0].data(), len, faces.get(), kOpenSeeFaceMaxFaces, &n).ok());
   }
 }
 
 uint32_t Seed() {
   const char* env = std::getenv("MYOFACE_TEST_SEED");
-  uint32_t seed = env != nullptr ? static_cast<uint32_t>(std::strtoul(env, nullptr, 10)) : 20261213u;
+  uint32_t seed =
+      env != nullptr ? static_cast<uint32_t>(std::strtoul(env, nullptr, 10)) : 20261213u;
   std::printf("MYOFACE_TEST_SEED=%u\n", seed);
   return seed;
 }
@@ -329,10 +346,18 @@ TEST(Decoders, RandomMutationsNeverCrashAndAcceptedOutputIsFinite) {
     for (int e = 0; e < edits && !b.empty(); ++e) {
       size_t at = rng() % b.size();
       switch (rng() % 4) {
-        case 0: b[at] = static_cast<uint8_t>(rng()); break;                 // random byte
-        case 1: b[at] ^= static_cast<uint8_t>(1u << (rng() % 8)); break;    // bit flip
-        case 2: b[at] = (rng() % 2) ? 0xff : 0x7f; break;                    // size/exponent bytes
-        case 3: b.resize(b.size() - std::min<size_t>(b.size(), 4 * (rng() % 3))); break;
+        case 0:
+          b[at] = static_cast<uint8_t>(rng());
+          break;  // random byte
+        case 1:
+          b[at] ^= static_cast<uint8_t>(1u << (rng() % 8));
+          break;  // bit flip
+        case 2:
+          b[at] = (rng() % 2) ? 0xff : 0x7f;
+          break;  // size/exponent bytes
+        case 3:
+          b.resize(b.size() - std::min<size_t>(b.size(), 4 * (rng() % 3)));
+          break;
       }
     }
     return b;

@@ -27,7 +27,8 @@ using test::TestRig;
 /// 0x7f/0xff exponent pattern can come from either.
 bool HasNonFiniteWord(const uint8_t* d, size_t n) {
   for (size_t i = 0; i + 4 <= n; i += 4) {
-    uint32_t be = (uint32_t{d[i]} << 24) | (uint32_t{d[i + 1]} << 16) | (uint32_t{d[i + 2]} << 8) | d[i + 3];
+    uint32_t be =
+        (uint32_t{d[i]} << 24) | (uint32_t{d[i + 1]} << 16) | (uint32_t{d[i + 2]} << 8) | d[i + 3];
     if ((be & 0x7f800000u) == 0x7f800000u) return true;
   }
   return false;

@@ -22,15 +22,17 @@ using test::TestRig;
 // Field table: f64 time | i32 id | f32 w, h | f32 right eye open | f32 left eye open |
 // u8 success | f32 pnp error | 4 f32 quaternion | 3 f32 euler | 3 f32 translation |
 // 68 f32 confidence | 68 x (f32 y, f32 x) | 70 x (f32 x, -y, -z) | 14 f32 features.
-constexpr size_t kTime = 0, kId = 8, kWidth = 12, kHeight = 16, kRightEye = 20, kLeftEye = 24, kSuccess = 28,
-                 kPnp = 29, kQuat = 33, kEuler = 49, kTrans = 61, kConf = 73, kLms = 345, kPts = 889,
-                 kFeatures = 1729, kEnd = 1785;
-static_assert(kQuat + 16 == kEuler && kEuler + 12 == kTrans && kTrans + 12 == kConf && kConf + 68 * 4 == kLms &&
-                  kLms + 68 * 8 == kPts && kPts + 70 * 12 == kFeatures && kFeatures + 14 * 4 == kEnd,
+constexpr size_t kTime = 0, kId = 8, kWidth = 12, kHeight = 16, kRightEye = 20, kLeftEye = 24,
+                 kSuccess = 28, kPnp = 29, kQuat = 33, kEuler = 49, kTrans = 61, kConf = 73,
+                 kLms = 345, kPts = 889, kFeatures = 1729, kEnd = 1785;
+static_assert(kQuat + 16 == kEuler && kEuler + 12 == kTrans && kTrans + 12 == kConf &&
+                  kConf + 68 * 4 == kLms && kLms + 68 * 8 == kPts && kPts + 70 * 12 == kFeatures &&
+                  kFeatures + 14 * 4 == kEnd,
               "field table arithmetic");
 
 float F32(const uint8_t* p, size_t off) {
-  uint32_t v = uint32_t{p[off]} | uint32_t{p[off + 1]} << 8 | uint32_t{p[off + 2]} << 16 | uint32_t{p[off + 3]} << 24;
+  uint32_t v = uint32_t{p[off]} | uint32_t{p[off + 1]} << 8 | uint32_t{p[off + 2]} << 16 |
+               uint32_t{p[off + 3]} << 24;
   float f;
   std::memcpy(&f, &v, 4);
   return f;
@@ -62,12 +64,12 @@ TEST(OpenSeeFace, PacketFieldsMatchTheStateSent) {
   s.pose.tx_px = 400.0f;
   s.pose.ty_px = 200.0f;
   for (int i = 0; i < s.num_action_units; ++i) s.au_intensity[i] = 0;
-  s.au_intensity[0] = 0.5f;   // AU1
-  s.au_intensity[2] = 0.25f;  // AU4
-  s.au_intensity[3] = 0.75f;  // AU12
-  s.au_intensity[4] = 0.25f;  // AU15
-  s.au_intensity[5] = 0.5f;   // AU18
-  s.au_intensity[6] = 0.125f; // AU20
+  s.au_intensity[0] = 0.5f;    // AU1
+  s.au_intensity[2] = 0.25f;   // AU4
+  s.au_intensity[3] = 0.75f;   // AU12
+  s.au_intensity[4] = 0.25f;   // AU15
+  s.au_intensity[5] = 0.5f;    // AU18
+  s.au_intensity[6] = 0.125f;  // AU20
   Landmarks lm = MakeLandmarks(1, true);
   float pts[68 * 3];
   for (int k = 0; k < 68; ++k) {
@@ -87,8 +89,8 @@ TEST(OpenSeeFace, PacketFieldsMatchTheStateSent) {
   EXPECT_EQ(I32(p, kId), 0);
   EXPECT_EQ(F32(p, kWidth), 640.0f);
   EXPECT_EQ(F32(p, kHeight), 480.0f);
-  EXPECT_FLOAT_EQ(F32(p, kRightEye), 0.5f);   // 1 - closure right (0.5)
-  EXPECT_FLOAT_EQ(F32(p, kLeftEye), 0.75f);   // 1 - closure left (0.25)
+  EXPECT_FLOAT_EQ(F32(p, kRightEye), 0.5f);  // 1 - closure right (0.5)
+  EXPECT_FLOAT_EQ(F32(p, kLeftEye), 0.75f);  // 1 - closure left (0.25)
   EXPECT_EQ(p[kSuccess], 1);
   EXPECT_FLOAT_EQ(F32(p, kPnp), 1.75f);
   // A unit quaternion (its frame is checked against OpenSee.cs in openseeface_receiver_test).
@@ -105,7 +107,8 @@ TEST(OpenSeeFace, PacketFieldsMatchTheStateSent) {
     const int i = k < 66 ? osf_to_ibug[k] : -1;
     const bool missing = i == 5 || i < 0;
     EXPECT_FLOAT_EQ(F32(p, kConf + 4 * k), missing ? 0.0f : lm.confidence[i]) << k;
-    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k), missing ? 0.0f : lm.x_px[i]) << "column first, point " << k;
+    EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k), missing ? 0.0f : lm.x_px[i])
+        << "column first, point " << k;
     EXPECT_FLOAT_EQ(F32(p, kLms + 8 * k + 4), missing ? 0.0f : lm.y_px[i]) << k;
   }
   // These points have no face's shape (the nose bridge does not descend): no 3D points.
@@ -113,13 +116,12 @@ TEST(OpenSeeFace, PacketFieldsMatchTheStateSent) {
   // Features from the AUs (this rig has no muscle ranges), OpenSeeFace's conventions:
   // eyes 0 usual .. -1 closed; steepness inner-up minus outer-up minus AU4.
   const float expected_features[14] = {
-      -0.25f, -0.5f,         // eye_l, eye_r: open - 1
-      0.25f,  0.25f, 0.0f,   // steepness AU1-AU2-AU4, updown max(AU1,AU2)-AU4, quirk
-      0.25f,  0.25f, 0.0f,
-      0.5f,   -0.375f,       // corner updown AU12-AU15, inout max(AU20,AU14)-AU18
+      -0.25f, -0.5f,          // eye_l, eye_r: open - 1
+      0.25f,  0.25f,   0.0f,  // steepness AU1-AU2-AU4, updown max(AU1,AU2)-AU4, quirk
+      0.25f,  0.25f,   0.0f, 0.5f, -0.375f,  // corner updown AU12-AU15, inout max(AU20,AU14)-AU18
       0.5f,   -0.375f,
-      0.375f,                // mouth_open = jaw
-      0.25f};                // mouth_wide = max(AU20, AU12) - AU18
+      0.375f,  // mouth_open = jaw
+      0.25f};  // mouth_wide = max(AU20, AU12) - AU18
   for (int i = 0; i < 14; ++i) {
     EXPECT_FLOAT_EQ(F32(p, kFeatures + 4 * i), expected_features[i]) << kOpenSeeFaceFeatureNames[i];
   }
@@ -147,8 +149,9 @@ TEST(OpenSeeFace, OwnDecoderAgreesAndRejectsBadSizes) {
   uint8_t copy[1785];
   std::memcpy(copy, batch->data[0], 1785);
   copy[kSuccess] = 2;
-  EXPECT_NE(std::string(DecodeOpenSeeFace(copy, 1785, faces.get(), 8, &n).message()).find("success"),
-            std::string::npos);
+  EXPECT_NE(
+      std::string(DecodeOpenSeeFace(copy, 1785, faces.get(), 8, &n).message()).find("success"),
+      std::string::npos);
   std::memcpy(copy, batch->data[0], 1785);
   const float nan = NAN;
   std::memcpy(copy + kFeatures + 4 * 3, &nan, 4);

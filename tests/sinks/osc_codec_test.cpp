@@ -56,8 +56,12 @@ void WriteAllTypes(OscWriter& w) {
 }
 
 const Bytes kAllTypes = [] {
-  Bytes b = B("/ab\0" ",ifdssit\0\0\0", 16);
-  for (uint8_t c : {0x01, 0x02, 0x03, 0x04, 0x3f, 0x80, 0x00, 0x00, 0x3f, 0xe0, 0, 0, 0, 0, 0, 0}) b.push_back(c);
+  Bytes b =
+      B("/ab\0"
+        ",ifdssit\0\0\0",
+        16);
+  for (uint8_t c : {0x01, 0x02, 0x03, 0x04, 0x3f, 0x80, 0x00, 0x00, 0x3f, 0xe0, 0, 0, 0, 0, 0, 0})
+    b.push_back(c);
   for (char c : std::string("abc\0wxyz\0\0\0\0", 12)) b.push_back(static_cast<uint8_t>(c));
   for (uint8_t c : {0xff, 0xff, 0xff, 0xfe, 1, 2, 3, 4, 5, 6, 7, 8}) b.push_back(c);
   return b;
@@ -84,9 +88,11 @@ TEST(OscWriter, StringsAndAddressesPadToFourWithAtLeastOneNul) {
     const std::size_t padded_s = (s.size() + 4) & ~std::size_t{3};
     ASSERT_TRUE(w.complete());
     ASSERT_EQ(w.size(), padded_addr + 4 + padded_s) << len;
-    for (std::size_t i = addr.size(); i < padded_addr; ++i) EXPECT_EQ(buf[i], 0) << "address pad " << i;
+    for (std::size_t i = addr.size(); i < padded_addr; ++i)
+      EXPECT_EQ(buf[i], 0) << "address pad " << i;
     EXPECT_EQ(0, std::memcmp(buf + padded_addr, ",s\0\0", 4));
-    for (std::size_t i = padded_addr + 4 + s.size(); i < w.size(); ++i) EXPECT_EQ(buf[i], 0) << "string pad " << i;
+    for (std::size_t i = padded_addr + 4 + s.size(); i < w.size(); ++i)
+      EXPECT_EQ(buf[i], 0) << "string pad " << i;
   }
 }
 
@@ -116,7 +122,8 @@ TEST(OscWriter, TagStringGrowsAcrossFourByteBoundaries) {
     EXPECT_EQ(buf[4], ',');
     for (int i = 0; i < n; ++i) EXPECT_EQ(buf[5 + i], 'i');
     for (std::size_t i = 5 + n; i < 4 + tag_bytes; ++i) EXPECT_EQ(buf[i], 0);
-    for (int i = 0; i < n; ++i) EXPECT_EQ(OscLoad32(buf + 4 + tag_bytes + 4 * i), static_cast<uint32_t>(i + 1));
+    for (int i = 0; i < n; ++i)
+      EXPECT_EQ(OscLoad32(buf + 4 + tag_bytes + 4 * i), static_cast<uint32_t>(i + 1));
   }
 }
 
@@ -163,7 +170,8 @@ TEST(OscWriter, OverflowIsRefusedAtEveryCapacityBelowTheExactSize) {
       std::memset(buf, 0xAA, sizeof buf);
       OscWriter w(buf, cap);
       write(w);
-      for (std::size_t i = cap; i < sizeof buf; ++i) ASSERT_EQ(buf[i], 0xAA) << "wrote past capacity " << cap;
+      for (std::size_t i = cap; i < sizeof buf; ++i)
+        ASSERT_EQ(buf[i], 0xAA) << "wrote past capacity " << cap;
       if (cap < want.size()) {
         EXPECT_FALSE(w.ok()) << cap;
         EXPECT_FALSE(w.complete()) << cap;
@@ -183,21 +191,34 @@ TEST(OscWriter, CallsOutOfOrderFailWithAReason) {
     EXPECT_FALSE(w.complete());
     return std::string(w.ok() ? "" : w.error());
   };
-  EXPECT_NE(error_of([](OscWriter& w) { w.Int32(1); }).find("outside a message"), std::string::npos);
-  EXPECT_NE(error_of([](OscWriter& w) { w.EndBundle(); }).find("without BeginBundle"), std::string::npos);
-  EXPECT_NE(error_of([](OscWriter& w) { w.EndMessage(); }).find("without BeginMessage"), std::string::npos);
-  EXPECT_NE(error_of([](OscWriter& w) { w.BeginMessage("noslash"); }).find("'/'"), std::string::npos);
-  EXPECT_NE(error_of([](OscWriter& w) { w.BeginMessage("/a"); w.BeginMessage("/b"); }).find("inside a message"),
+  EXPECT_NE(error_of([](OscWriter& w) { w.Int32(1); }).find("outside a message"),
             std::string::npos);
-  EXPECT_NE(error_of([](OscWriter& w) { w.BeginMessage("/a"); w.String(nullptr); }).find("null"), std::string::npos);
+  EXPECT_NE(error_of([](OscWriter& w) { w.EndBundle(); }).find("without BeginBundle"),
+            std::string::npos);
+  EXPECT_NE(error_of([](OscWriter& w) { w.EndMessage(); }).find("without BeginMessage"),
+            std::string::npos);
+  EXPECT_NE(error_of([](OscWriter& w) { w.BeginMessage("noslash"); }).find("'/'"),
+            std::string::npos);
+  EXPECT_NE(error_of([](OscWriter& w) {
+              w.BeginMessage("/a");
+              w.BeginMessage("/b");
+            }).find("inside a message"),
+            std::string::npos);
+  EXPECT_NE(error_of([](OscWriter& w) {
+              w.BeginMessage("/a");
+              w.String(nullptr);
+            }).find("null"),
+            std::string::npos);
   EXPECT_NE(error_of([](OscWriter& w) {
               w.BeginMessage("/a");
               w.EndMessage();
               w.BeginMessage("/b");
-            }).find("already complete"), std::string::npos);
+            }).find("already complete"),
+            std::string::npos);
   EXPECT_NE(error_of([](OscWriter& w) {
               for (int i = 0; i <= OscWriter::kMaxDepth; ++i) w.BeginBundle(1);
-            }).find("nested too deep"), std::string::npos);
+            }).find("nested too deep"),
+            std::string::npos);
   // Unfinished is not complete, though nothing failed.
   OscWriter w(buf, sizeof buf);
   w.BeginBundle(1);
@@ -332,7 +353,8 @@ TEST(OscReader, MalformedMessagesAreRejectedWithAReason) {
   }
 }
 
-Bytes BundleOf(std::initializer_list<Bytes> elements, std::initializer_list<uint32_t> size_words = {}) {
+Bytes BundleOf(std::initializer_list<Bytes> elements,
+               std::initializer_list<uint32_t> size_words = {}) {
   Bytes b = B("#bundle\0\0\0\0\0\0\0\0\1", 16);
   auto sw = size_words.begin();
   for (const Bytes& e : elements) {
@@ -352,7 +374,8 @@ TEST(OscReader, MalformedBundlesAreRejectedWithAReason) {
   EXPECT_NE(CheckError(BundleOf({msg}, {6})).find("multiple of 4"), std::string::npos);
   EXPECT_NE(CheckError(BundleOf({msg}, {12})).find("longer than its bundle"), std::string::npos);
   EXPECT_NE(CheckError(BundleOf({Bytes{}})).find("empty OSC message"), std::string::npos);
-  EXPECT_NE(CheckError(BundleOf({B("/a\0\0,q\0\0", 8)})).find("unknown OSC type tag"), std::string::npos);
+  EXPECT_NE(CheckError(BundleOf({B("/a\0\0,q\0\0", 8)})).find("unknown OSC type tag"),
+            std::string::npos);
   // Every truncation of a valid bundle that does not end on an element boundary fails.
   uint8_t buf[256];
   OscWriter w(buf, sizeof buf);
@@ -361,7 +384,9 @@ TEST(OscReader, MalformedBundlesAreRejectedWithAReason) {
   const Bytes full(buf, buf + w.size());
   for (std::size_t n = 0; n < full.size(); ++n) {
     const bool boundary = n == 16 || n == 32 || n == 68;  // after each top-level element
-    EXPECT_EQ(CheckError(Bytes(full.begin(), full.begin() + static_cast<long>(n))).empty(), boundary) << n;
+    EXPECT_EQ(CheckError(Bytes(full.begin(), full.begin() + static_cast<long>(n))).empty(),
+              boundary)
+        << n;
   }
 }
 
@@ -386,7 +411,8 @@ TEST(OscReader, NothingIsReadOutsideTheDatagram) {
   for (std::size_t n = 1; n <= full.size(); ++n) {
     std::vector<uint8_t> exact(full.begin(), full.begin() + static_cast<long>(n));
     const std::string err = CheckError(exact);
-    EXPECT_EQ(err.empty(), n == full.size() || n == 4) << n << ": " << err;  // "/ab\0" alone is a message
+    EXPECT_EQ(err.empty(), n == full.size() || n == 4)
+        << n << ": " << err;  // "/ab\0" alone is a message
   }
 }
 
@@ -394,30 +420,34 @@ TEST(OscReader, NothingIsReadOutsideTheDatagram) {
 bool OscpackUsable() { return sizeof(osc::int32) == 4; }
 
 TEST(OscCodecVsOscpack, WriterBytesEqualOscpacks) {
-  if (!OscpackUsable()) GTEST_SKIP() << "this oscpack build has an 8-byte osc::int32 (Debian arm64)";
+  if (!OscpackUsable())
+    GTEST_SKIP() << "this oscpack build has an 8-byte osc::int32 (Debian arm64)";
   char obuf[256];
   osc::OutboundPacketStream p(obuf, sizeof obuf);
   p << osc::BeginBundle(osc::TimeTag(0x0000000100000002ull)) << osc::BeginMessage("/x") << 2.0f
-    << osc::EndMessage << osc::BeginBundleImmediate << osc::BeginMessage("/yy") << "s" << osc::EndMessage
-    << osc::EndBundle << osc::BeginMessage("/z") << osc::EndMessage << osc::EndBundle;
+    << osc::EndMessage << osc::BeginBundleImmediate << osc::BeginMessage("/yy") << "s"
+    << osc::EndMessage << osc::EndBundle << osc::BeginMessage("/z") << osc::EndMessage
+    << osc::EndBundle;
   uint8_t buf[256];
   OscWriter w(buf, sizeof buf);
   WriteNested(w);
   EXPECT_EQ(Hex(Written(w, buf)), Hex(Bytes(obuf, obuf + p.Size())));
 
   osc::OutboundPacketStream q(obuf, sizeof obuf);
-  q << osc::BeginMessage("/ab") << osc::int32(0x01020304) << 1.0f << 0.5 << "abc" << "wxyz" << osc::int32(-2)
-    << osc::TimeTag(0x0102030405060708ull) << osc::EndMessage;
+  q << osc::BeginMessage("/ab") << osc::int32(0x01020304) << 1.0f << 0.5 << "abc"
+    << "wxyz" << osc::int32(-2) << osc::TimeTag(0x0102030405060708ull) << osc::EndMessage;
   EXPECT_EQ(Hex(kAllTypes), Hex(Bytes(obuf, obuf + q.Size())));
 }
 
 TEST(OscCodecVsOscpack, OscpackParsesWhatTheWriterWrote) {
-  if (!OscpackUsable()) GTEST_SKIP() << "this oscpack build has an 8-byte osc::int32 (Debian arm64)";
+  if (!OscpackUsable())
+    GTEST_SKIP() << "this oscpack build has an 8-byte osc::int32 (Debian arm64)";
   uint8_t buf[256];
   OscWriter w(buf, sizeof buf);
   WriteAllTypes(w);
   ASSERT_TRUE(w.complete());
-  osc::ReceivedPacket packet(reinterpret_cast<const char*>(buf), static_cast<osc::osc_bundle_element_size_t>(w.size()));
+  osc::ReceivedPacket packet(reinterpret_cast<const char*>(buf),
+                             static_cast<osc::osc_bundle_element_size_t>(w.size()));
   ASSERT_FALSE(packet.IsBundle());
   osc::ReceivedMessage m(packet);
   EXPECT_STREQ(m.AddressPattern(), "/ab");

@@ -43,7 +43,8 @@ double Num(const std::string& s) { return std::strtod(s.c_str(), nullptr); }
 
 /// oscdump prints floats with %f (6 decimals): compare to that resolution.
 void ExpectFloatArg(const std::string& arg, double expected, const std::string& what) {
-  EXPECT_NEAR(Num(arg), expected, 1e-6 + 1e-6 * std::fabs(expected)) << what << " printed as " << arg;
+  EXPECT_NEAR(Num(arg), expected, 1e-6 + 1e-6 * std::fabs(expected))
+      << what << " printed as " << arg;
 }
 
 std::string OscdumpOrSkip() {
@@ -61,7 +62,8 @@ class OscdumpTest : public ::testing::Test {
     if (exe_.empty()) GTEST_SKIP() << "oscdump (liblo-tools) not installed";
     port_ = test::FreeUdpPort();
     ASSERT_TRUE(dump_.Start({exe_, "-L", std::to_string(port_)}));
-    ASSERT_TRUE(test::WaitUntilUdpBound(port_, 10.0)) << "oscdump did not bind port " << port_ << ": " << dump_.err();
+    ASSERT_TRUE(test::WaitUntilUdpBound(port_, 10.0))
+        << "oscdump did not bind port " << port_ << ": " << dump_.err();
   }
   std::string exe_;
   uint16_t port_ = 0;
@@ -159,17 +161,20 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
     const FaceState& s = sent[frame];
     if (d.address == "/myoface/pose") {
       ASSERT_EQ(d.tags, std::string(11, 'f')) << line;
-      const double pose[11] = {s.pose.yaw_deg, s.pose.pitch_deg, s.pose.roll_deg, s.pose.tx_px, s.pose.ty_px,
-                               s.pose.scale, s.pose.quat_wxyz[0], s.pose.quat_wxyz[1], s.pose.quat_wxyz[2],
+      const double pose[11] = {s.pose.yaw_deg,      s.pose.pitch_deg,    s.pose.roll_deg,
+                               s.pose.tx_px,        s.pose.ty_px,        s.pose.scale,
+                               s.pose.quat_wxyz[0], s.pose.quat_wxyz[1], s.pose.quat_wxyz[2],
                                s.pose.quat_wxyz[3], s.residual_px};
       for (int i = 0; i < 11; ++i) ExpectFloatArg(d.args[i], pose[i], "pose " + std::to_string(i));
       ++main_bundles;
     } else if (d.address == "/myoface/muscles") {
       ASSERT_EQ(d.tags, "fffff") << line;
-      for (int i = 0; i < 5; ++i) ExpectFloatArg(d.args[i], s.contraction[i], "muscle " + std::to_string(i));
+      for (int i = 0; i < 5; ++i)
+        ExpectFloatArg(d.args[i], s.contraction[i], "muscle " + std::to_string(i));
     } else if (d.address == "/myoface/expression") {
       ASSERT_EQ(d.tags, "fffffffffsf") << line;
-      for (int i = 0; i < 9; ++i) ExpectFloatArg(d.args[i], s.expression_weight[i], "expression weight");
+      for (int i = 0; i < 9; ++i)
+        ExpectFloatArg(d.args[i], s.expression_weight[i], "expression weight");
       EXPECT_EQ(d.args[9], "\"happiness\"");
       ExpectFloatArg(d.args[10], 0.75, "top confidence");
     } else if (d.address == "/myoface/au") {
@@ -189,8 +194,10 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
       for (int e = 0; e < 2; ++e) {
         ExpectFloatArg(d.args[4 * e], eyes[e]->openness, "eye openness");
         EXPECT_EQ(std::atoi(d.args[4 * e + 1].c_str()), eyes[e]->gaze_valid ? 1 : 0) << line;
-        ExpectFloatArg(d.args[4 * e + 2], eyes[e]->gaze_valid ? eyes[e]->gaze_yaw_deg : 0.0, "gaze yaw");
-        ExpectFloatArg(d.args[4 * e + 3], eyes[e]->gaze_valid ? eyes[e]->gaze_pitch_deg : 0.0, "gaze pitch");
+        ExpectFloatArg(d.args[4 * e + 2], eyes[e]->gaze_valid ? eyes[e]->gaze_yaw_deg : 0.0,
+                       "gaze yaw");
+        ExpectFloatArg(d.args[4 * e + 3], eyes[e]->gaze_valid ? eyes[e]->gaze_pitch_deg : 0.0,
+                       "gaze pitch");
       }
     } else if (d.address == "/myoface/arkit") {
       ASSERT_EQ(d.tags, std::string(52, 'f')) << line;
@@ -203,7 +210,8 @@ TEST_F(OscdumpTest, MyofaceStreamMatchesTheFramesSent) {
       ASSERT_EQ(d.tags, "iisssss") << line;
       EXPECT_EQ(d.args[0], "0");
       EXPECT_EQ(d.args[1], "5");
-      for (int i = 0; i < 5; ++i) EXPECT_EQ(d.args[2 + i], std::string("\"") + rig.muscles[i] + "\"");
+      for (int i = 0; i < 5; ++i)
+        EXPECT_EQ(d.args[2 + i], std::string("\"") + rig.muscles[i] + "\"");
     } else if (d.address == "/myoface/expression_names") {
       ASSERT_EQ(d.tags, "ii" + std::string(9, 's')) << line;
       EXPECT_EQ(d.args[2 + 8], "\"jaw_open\"");
@@ -261,21 +269,23 @@ TEST_F(OscdumpTest, VmcStreamMatchesTheFramesSent) {
   std::vector<std::string> lines = dump_.ReadLines(2 * per_frame, 10.0);
   ASSERT_EQ(lines.size(), 2 * per_frame) << dump_.err();
   const std::map<std::string, double> blend = {
-      {"Joy", 0.625}, {"Angry", 0}, {"Sorrow", 0}, {"Fun", 0},  {"A", 0.2},       {"I", 0.3},
-      {"U", 0},       {"E", 0.2},   {"O", 0},      {"Blink", 0.25}, {"Blink_L", 0}, {"Blink_R", 0.25},
+      {"Joy", 0.625}, {"Angry", 0},    {"Sorrow", 0},   {"Fun", 0},
+      {"A", 0.2},     {"I", 0.3},      {"U", 0},        {"E", 0.2},
+      {"O", 0},       {"Blink", 0.25}, {"Blink_L", 0},  {"Blink_R", 0.25},
       {"LookUp", 0},  {"LookDown", 0}, {"LookLeft", 0}, {"LookRight", 0}};
   for (int f = 0; f < 2; ++f) {
     std::vector<DumpLine> d;
     for (size_t i = 0; i < per_frame; ++i) d.push_back(ParseLine(lines[f * per_frame + i]));
     // Timetag 1.7e9 + 0.5 s Unix: NTP seconds in hex, fraction 0x80000000.
     char tt[32];
-    std::snprintf(tt, sizeof tt, "%08x.80000000", static_cast<unsigned>(1700000000ull + 2208988800ull));
+    std::snprintf(tt, sizeof tt, "%08x.80000000",
+                  static_cast<unsigned>(1700000000ull + 2208988800ull));
     EXPECT_EQ(d[0].timetag, tt);
     ASSERT_EQ(d[0].address, "/VMC/Ext/OK");
     ASSERT_EQ(d[0].tags, "iiii");
     EXPECT_EQ(d[0].args[0], "1");
-    EXPECT_EQ(d[0].args[1], "3");                   // calibrated
-    EXPECT_EQ(d[0].args[3], f == 0 ? "1" : "0");    // tracking status follows valid
+    EXPECT_EQ(d[0].args[1], "3");                 // calibrated
+    EXPECT_EQ(d[0].args[3], f == 0 ? "1" : "0");  // tracking status follows valid
     ASSERT_EQ(d[1].address, "/VMC/Ext/T");
     ASSERT_EQ(d[1].tags, "f");
     ExpectFloatArg(d[1].args[0], 0.5, "time");

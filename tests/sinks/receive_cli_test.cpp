@@ -46,8 +46,8 @@ class ReceiveCliTest : public ::testing::Test {
   void Run(Protocol protocol, std::vector<FaceState>* sent) {
 #ifdef MYOFACE_CLI
     ASSERT_TRUE(rx_.Start({MYOFACE_CLI, "receive", "--port", std::to_string(port_), "--protocol",
-                           ProtocolName(protocol), "--csv", csv_, "--count", std::to_string(kFrames),
-                           "--timeout", "10", "--quiet"}));
+                           ProtocolName(protocol), "--csv", csv_, "--count",
+                           std::to_string(kFrames), "--timeout", "10", "--quiet"}));
     ASSERT_TRUE(test::WaitUntilUdpBound(port_, 10.0)) << rx_.err();
     const std::string dest = "127.0.0.1:" + std::to_string(port_);
     UdpSender raw;
@@ -83,7 +83,8 @@ class ReceiveCliTest : public ::testing::Test {
     EXPECT_EQ(sink.stats().total_errors(), 0u);
     EXPECT_EQ(rx_.Wait(20.0), 0) << rx_.err();
     EXPECT_NE(rx_.err().find("rejected datagram 1 (12 bytes)"), std::string::npos) << rx_.err();
-    EXPECT_NE(rx_.err().find(std::to_string(kFrames) + " frames, 1 rejected"), std::string::npos) << rx_.err();
+    EXPECT_NE(rx_.err().find(std::to_string(kFrames) + " frames, 1 rejected"), std::string::npos)
+        << rx_.err();
 #else
     (void)protocol;
     (void)sent;
@@ -108,7 +109,8 @@ TEST_F(ReceiveCliTest, MyofaceCsvEqualsTheSendersRecord) {
   Run(Protocol::kMyoface, &sent);
   const std::string received = test::ReadFile(csv_);
   ASSERT_FALSE(received.empty());
-  EXPECT_EQ(received, test::ReadFile(record_)) << "the received CSV must equal `run --record` byte for byte";
+  EXPECT_EQ(received, test::ReadFile(record_))
+      << "the received CSV must equal `run --record` byte for byte";
 }
 
 TEST_F(ReceiveCliTest, VmcCsvCarriesTheBlendShapesAndTracking) {
@@ -128,12 +130,12 @@ TEST_F(ReceiveCliTest, VmcCsvCarriesTheBlendShapesAndTracking) {
     ASSERT_EQ(r.size(), h.size());
     EXPECT_NEAR(std::stod(r[0]), sent[n].time_s, 1e-5);
     EXPECT_EQ(r[3], sent[n].valid ? "1" : "0") << "frame " << n;
-    EXPECT_NEAR(std::stod(r[4]), 0.625, 1e-6);   // Joy <- happiness
+    EXPECT_NEAR(std::stod(r[4]), 0.625, 1e-6);  // Joy <- happiness
     // Eye closures 0.25 (left) and 0.5 (right): Blink closes both by the common 0.25,
     // Blink_L / Blink_R add what each eye closes beyond it.
-    EXPECT_NEAR(std::stod(r[13]), 0.25, 1e-6);   // Blink
-    EXPECT_NEAR(std::stod(r[14]), 0.0, 1e-6);    // Blink_L
-    EXPECT_NEAR(std::stod(r[15]), 0.25, 1e-6);   // Blink_R
+    EXPECT_NEAR(std::stod(r[13]), 0.25, 1e-6);  // Blink
+    EXPECT_NEAR(std::stod(r[14]), 0.0, 1e-6);   // Blink_L
+    EXPECT_NEAR(std::stod(r[15]), 0.25, 1e-6);  // Blink_R
   }
 }
 
@@ -152,9 +154,9 @@ TEST_F(ReceiveCliTest, OpenSeeFaceCsvCarriesThePoseAndFeatures) {
     ASSERT_EQ(r.size(), h.size());
     EXPECT_NEAR(std::stod(r[0]), sent[n].time_s, 1e-6);
     EXPECT_EQ(r[2], "1") << "solved or held";
-    EXPECT_NEAR(std::stod(r[3]), 640, 1e-6);  // width from the landmarks' image
-    EXPECT_NEAR(std::stod(r[5]), 0.5, 1e-6);  // right eye open = 1 - 0.5
-    EXPECT_NEAR(std::stod(r[6]), 0.75, 1e-6); // left eye open = 1 - 0.25
+    EXPECT_NEAR(std::stod(r[3]), 640, 1e-6);     // width from the landmarks' image
+    EXPECT_NEAR(std::stod(r[5]), 0.5, 1e-6);     // right eye open = 1 - 0.5
+    EXPECT_NEAR(std::stod(r[6]), 0.75, 1e-6);    // left eye open = 1 - 0.25
     EXPECT_NEAR(std::stod(r[30]), 0.375, 1e-6);  // mouth_open = jaw_open
   }
 }

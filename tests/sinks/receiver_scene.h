@@ -10,10 +10,10 @@
 
 #include <gtest/gtest.h>
 
-#include "myoface/runtime/stream_frame.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/deformer.h"
+#include "myoface/runtime/stream_frame.h"
 
 namespace myoface::sinks::test {
 

@@ -39,7 +39,9 @@ std::vector<std::string> Lines(const std::string& text) {
 
 struct Captured {
   std::vector<std::string> lines;
-  static void Log(void* ctx, const char* line) { static_cast<Captured*>(ctx)->lines.push_back(line); }
+  static void Log(void* ctx, const char* line) {
+    static_cast<Captured*>(ctx)->lines.push_back(line);
+  }
 };
 
 class RecordsTest : public ::testing::Test {
@@ -79,8 +81,10 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
   std::vector<std::string> lines = Lines(test::ReadFile(path));
   ASSERT_EQ(lines.size(), 5u);
   const std::string fixed =
-      "frame,time,success,yaw,pitch,roll,tx,ty,scale,zygomatic_major_L,zygomatic_major_R,frontalis_inner_L,"
-      "orbicularis_oris,jaw_rotation,expr_neutral,expr_happiness,expr_anger,expr_surprise,expr_sadness,"
+      "frame,time,success,yaw,pitch,roll,tx,ty,scale,zygomatic_major_L,zygomatic_major_R,frontalis_"
+      "inner_L,"
+      "orbicularis_oris,jaw_rotation,expr_neutral,expr_happiness,expr_anger,expr_surprise,expr_"
+      "sadness,"
       "expr_fear,expr_disgust,expr_blink,expr_jaw_open,AU01,AU02,AU04,AU12,AU15,AU18,AU20,AU26,";
   EXPECT_EQ(lines[0].substr(0, fixed.size()), fixed);
   const std::vector<std::string> h = Split(lines[0], ',');
@@ -98,8 +102,10 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
     if (h[i] == "arkit_jawOpen") jaw_open = static_cast<int>(i);
   }
   ASSERT_GT(jaw_open, 0);
-  EXPECT_NEAR(std::stod(Split(lines[2], ',')[static_cast<size_t>(jaw_open)]), 0.17, 1e-6) << "ARKit index 17";
-  EXPECT_EQ(Split(lines[1], ',')[static_cast<size_t>(jaw_open)], "") << "no values given: empty cells";
+  EXPECT_NEAR(std::stod(Split(lines[2], ',')[static_cast<size_t>(jaw_open)]), 0.17, 1e-6)
+      << "ARKit index 17";
+  EXPECT_EQ(Split(lines[1], ',')[static_cast<size_t>(jaw_open)], "")
+      << "no values given: empty cells";
   for (int n = 0; n < 3; ++n) {
     std::vector<std::string> c = Split(lines[1 + n], ',');
     ASSERT_EQ(c.size(), columns) << lines[1 + n];
@@ -107,9 +113,10 @@ TEST_F(RecordsTest, CsvRecordHeaderAndRows) {
     EXPECT_EQ(std::stoi(c[0]), n);
     EXPECT_NEAR(std::stod(c[1]), s.time_s, 1e-6);
     EXPECT_EQ(c[2], s.valid ? "1" : "0");
-    const double expect[6] = {s.pose.yaw_deg, s.pose.pitch_deg, s.pose.roll_deg, s.pose.tx_px, s.pose.ty_px,
-                              s.pose.scale};
-    for (int i = 0; i < 6; ++i) EXPECT_NEAR(std::stod(c[3 + i]), expect[i], 1e-5 * (1 + std::fabs(expect[i])));
+    const double expect[6] = {s.pose.yaw_deg, s.pose.pitch_deg, s.pose.roll_deg,
+                              s.pose.tx_px,   s.pose.ty_px,     s.pose.scale};
+    for (int i = 0; i < 6; ++i)
+      EXPECT_NEAR(std::stod(c[3 + i]), expect[i], 1e-5 * (1 + std::fabs(expect[i])));
     for (int i = 0; i < 5; ++i) EXPECT_NEAR(std::stod(c[9 + i]), s.contraction[i], 1e-6);
     EXPECT_NEAR(std::stod(c[14 + 1]), 0.625, 1e-7);  // expr_happiness
     for (int i = 0; i < 8; ++i) EXPECT_NEAR(std::stod(c[23 + i]), s.au_intensity[i], 1e-6);
@@ -136,8 +143,10 @@ TEST_F(RecordsTest, UnwritablePathsGiveAClearError) {
   CsvRecordWriter w;
   Status st = w.Open("/nonexistent-dir/out.csv", rig.names());
   EXPECT_EQ(st.code(), StatusCode::kIoError);
-  EXPECT_NE(std::string(st.message()).find("/nonexistent-dir/out.csv"), std::string::npos) << st.message();
-  EXPECT_FALSE(w.Write(MakeState(rig, 0)).ok()) << "writing to a writer that never opened fails, no crash";
+  EXPECT_NE(std::string(st.message()).find("/nonexistent-dir/out.csv"), std::string::npos)
+      << st.message();
+  EXPECT_FALSE(w.Write(MakeState(rig, 0)).ok())
+      << "writing to a writer that never opened fails, no crash";
   LandmarkCsvWriter lw;
   EXPECT_FALSE(lw.Open(dir_.c_str()).ok()) << "a directory is not a file";
   lw.Write(MakeLandmarks(0));  // harmless
@@ -357,10 +366,10 @@ TEST_F(RecordsTest, FapFileFormatAndValues) {
   ASSERT_TRUE(w.Open(path.c_str(), cfg).ok());
   // Frame 0: the deformed rig with known displacements (model units):
   //   chin (8) down 10        -> FAP 3  = 10 / (20/1024) = 512
-  //   left outer corner (54) up 2 and out 5 -> FAP 59 = 102.4 -> 102, FAP 53 = 5/(50/1024) = 102.4 -> 102
-  //   left inner brow (22) up 4 -> FAP 31 = 4 / (40/1024) = 102.4 -> 102
-  //   left upper lid (43, 44) down 5 -> FAP 19 = 5 / (10/1024) = 512
-  //   yaw 10 deg -> FAP 49 = 10 * pi/180 * 1e5 = 17453.29 -> 17453
+  //   left outer corner (54) up 2 and out 5 -> FAP 59 = 102.4 -> 102, FAP 53 = 5/(50/1024) = 102.4
+  //   -> 102 left inner brow (22) up 4 -> FAP 31 = 4 / (40/1024) = 102.4 -> 102 left upper lid (43,
+  //   44) down 5 -> FAP 19 = 5 / (10/1024) = 512 yaw 10 deg -> FAP 49 = 10 * pi/180 * 1e5 =
+  //   17453.29 -> 17453
   float deformed[68 * 3] = {};
   deformed[8 * 3 + 1] = -10;
   deformed[54 * 3 + 0] = 5;
@@ -424,9 +433,9 @@ TEST_F(RecordsTest, FapFileFormatAndValues) {
   EXPECT_EQ(val.at(49), 17453);
   EXPECT_EQ(val.at(50), -8727);  // -5 deg
   EXPECT_EQ(val.at(48), 0);
-  EXPECT_EQ(val.at(32), 0);      // right brow did not move
-  EXPECT_EQ(mask[0], 0);         // viseme
-  EXPECT_EQ(mask[1], 0);         // expression
+  EXPECT_EQ(val.at(32), 0);  // right brow did not move
+  EXPECT_EQ(mask[0], 0);     // viseme
+  EXPECT_EQ(mask[1], 0);     // expression
   parse(1, &mask, &val);
   EXPECT_TRUE(val.empty()) << "an invalid frame has an all-zero mask";
   parse(2, &mask, &val);

@@ -52,7 +52,8 @@ FaceState MakeState(const TestRig& rig, int n) {
   s.pose.scale = 2.5f;
   s.residual_px = 1.75f;
   s.num_muscles = rig.kMuscles;
-  for (int i = 0; i < rig.kMuscles; ++i) s.contraction[i] = 0.01f * static_cast<float>((i * 37 + n * 11) % 100);
+  for (int i = 0; i < rig.kMuscles; ++i)
+    s.contraction[i] = 0.01f * static_cast<float>((i * 37 + n * 11) % 100);
   s.num_expressions = rig.kExpressions;
   for (int i = 0; i < rig.kExpressions; ++i) s.expression_weight[i] = 0.0f;
   s.expression_weight[1] = 0.625f;  // happiness
@@ -167,7 +168,9 @@ std::vector<std::string> Child::ReadLines(size_t lines, double timeout_s) {
       out_buf_.erase(0, nl + 1);
     }
     if (result.size() >= lines || out_fd_ < 0) break;
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now()).count();
+    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                    until - std::chrono::steady_clock::now())
+                    .count();
     if (left <= 0) break;
     pollfd p{out_fd_, POLLIN, 0};
     if (::poll(&p, 1, static_cast<int>(left)) <= 0) break;

@@ -20,7 +20,7 @@ struct TestRig {
   const char* muscles[kMuscles] = {"zygomatic_major_L", "zygomatic_major_R", "frontalis_inner_L",
                                    "orbicularis_oris", "jaw_rotation"};
   const char* expressions[kExpressions] = {"neutral", "happiness", "anger", "surprise", "sadness",
-                                           "fear", "disgust", "blink", "jaw_open"};
+                                           "fear",    "disgust",   "blink", "jaw_open"};
   int aus[kAus] = {1, 2, 4, 12, 15, 18, 20, 26};
   StreamNames names() const;
 };

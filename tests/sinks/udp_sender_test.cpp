@@ -38,8 +38,8 @@ TEST(ParseHostPort, AcceptsHostsAndBracketedIpv6) {
   EXPECT_STREQ(host, "::1");
   EXPECT_EQ(port, 39539);
   ASSERT_TRUE(ParseHostPort("localhost:1", host, sizeof host, &port).ok());
-  for (const char* bad : {"", "localhost", "host:", "host:0", "host:65536", "host:12x", ":9000", "::1:9000",
-                          "[::1]9000", "[::1"}) {
+  for (const char* bad : {"", "localhost", "host:", "host:0", "host:65536", "host:12x", ":9000",
+                          "::1:9000", "[::1]9000", "[::1"}) {
     Status st = ParseHostPort(bad, host, sizeof host, &port);
     EXPECT_EQ(st.code(), StatusCode::kInvalidArgument) << "\"" << bad << "\"";
   }
@@ -50,9 +50,11 @@ TEST(UdpSender, DeliversOnIpv4AndIpv6Loopback) {
   for (const char* addr : {"127.0.0.1", "::1"}) {
     UdpReceiver rx;
     Status st = rx.Bind(addr, 0);
-    if (!st.ok() && std::strcmp(addr, "::1") == 0) GTEST_SKIP() << "no IPv6 loopback: " << st.message();
+    if (!st.ok() && std::strcmp(addr, "::1") == 0)
+      GTEST_SKIP() << "no IPv6 loopback: " << st.message();
     ASSERT_TRUE(st.ok()) << st.message();
-    std::string dest = std::strchr(addr, ':') ? "[" + std::string(addr) + "]:" : std::string(addr) + ":";
+    std::string dest =
+        std::strchr(addr, ':') ? "[" + std::string(addr) + "]:" : std::string(addr) + ":";
     dest += std::to_string(rx.port());
     UdpSender tx;
     ASSERT_TRUE(tx.Open(dest.c_str(), nullptr).ok()) << dest;
@@ -90,8 +92,11 @@ TEST(UdpSender, ReceiverVanishingMidRunIsCountedAndTheSinkKeepsGoing) {
   cfg.protocol = Protocol::kVmc;
   cfg.destination = dest.c_str();
   std::vector<std::string> logged;
-  SendErrorLog log([](void* ctx, const char* line) { static_cast<std::vector<std::string>*>(ctx)->push_back(line); },
-                   &logged, 1000.0);
+  SendErrorLog log(
+      [](void* ctx, const char* line) {
+        static_cast<std::vector<std::string>*>(ctx)->push_back(line);
+      },
+      &logged, 1000.0);
   UdpStreamSink sink;
   ASSERT_TRUE(sink.Init(cfg, rig.names(), &log).ok());
   uint8_t buf[2048];
@@ -117,13 +122,13 @@ TEST(UdpSender, ReceiverVanishingMidRunIsCountedAndTheSinkKeepsGoing) {
 // What the child of UnroutableDestinationIsCountedNotFatal saw, sent back through a pipe
 // (plain bytes: the child must not run gtest assertions, the parent judges).
 struct NoRouteReport {
-  int unshare_errno = 0;        ///< 0: the child entered a fresh network namespace.
-  int probe_errno = 0;          ///< errno of a bare connect() to the destination there.
+  int unshare_errno = 0;  ///< 0: the child entered a fresh network namespace.
+  int probe_errno = 0;    ///< errno of a bare connect() to the destination there.
   bool open_ok = false;
   char open_message[160] = {};
-  uint64_t frames = 0;          ///< Frames handed to the sink.
-  uint64_t frames_failed = 0;   ///< Frames whose Send() returned an error (must stay 0).
-  uint64_t datagrams = 0;       ///< Datagrams the sink tried to send.
+  uint64_t frames = 0;         ///< Frames handed to the sink.
+  uint64_t frames_failed = 0;  ///< Frames whose Send() returned an error (must stay 0).
+  uint64_t datagrams = 0;      ///< Datagrams the sink tried to send.
   SendStats stats;
 };
 
@@ -180,8 +185,8 @@ void RunUnroutableChild(NoRouteReport* r) {
 TEST(UdpSender, UnroutableDestinationIsCountedNotFatal) {
   // A forked child enters a fresh network namespace (root or CAP_SYS_ADMIN: unshare -n),
   // which has no interface but a down loopback, so 203.0.113.1 has no route and nothing
-  // can leave the machine; a VMC sink streams a few hundred frames there. The parent waits with a deadline, so a
-  // send that blocked would fail this test instead of hanging it.
+  // can leave the machine; a VMC sink streams a few hundred frames there. The parent waits with a
+  // deadline, so a send that blocked would fail this test instead of hanging it.
   int fds[2];
   ASSERT_EQ(::pipe(fds), 0) << std::strerror(errno);
   const pid_t pid = ::fork();
@@ -223,12 +228,13 @@ TEST(UdpSender, UnroutableDestinationIsCountedNotFatal) {
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
   ASSERT_EQ(got, sizeof r);
   if (r.unshare_errno == EPERM) {
-    GTEST_SKIP() << "unshare(CLONE_NEWNET) not permitted (needs root or CAP_SYS_ADMIN); not sending "
-                    "to a non-loopback address from the host's namespace";
+    GTEST_SKIP()
+        << "unshare(CLONE_NEWNET) not permitted (needs root or CAP_SYS_ADMIN); not sending "
+           "to a non-loopback address from the host's namespace";
   }
   ASSERT_EQ(r.unshare_errno, 0) << "unshare(CLONE_NEWNET): " << std::strerror(r.unshare_errno);
-  ASSERT_EQ(r.probe_errno, ENETUNREACH) << "the new namespace should have no route to " << kNoRouteHost << ": "
-                                        << std::strerror(r.probe_errno);
+  ASSERT_EQ(r.probe_errno, ENETUNREACH) << "the new namespace should have no route to "
+                                        << kNoRouteHost << ": " << std::strerror(r.probe_errno);
   ASSERT_TRUE(r.open_ok) << "no route is not an Open error: " << r.open_message;
   EXPECT_EQ(r.frames, static_cast<uint64_t>(kNoRouteFrames));
   EXPECT_EQ(r.frames_failed, 0u) << "network errors never fail the frame";
@@ -256,8 +262,9 @@ double FakeClock() { return g_fake_now; }
 
 TEST(SendErrors, LogIsRateLimitedPerKind) {
   std::vector<std::string> lines;
-  SendErrorLog log([](void* ctx, const char* l) { static_cast<std::vector<std::string>*>(ctx)->push_back(l); },
-                   &lines, 5.0, FakeClock);
+  SendErrorLog log(
+      [](void* ctx, const char* l) { static_cast<std::vector<std::string>*>(ctx)->push_back(l); },
+      &lines, 5.0, FakeClock);
   g_fake_now = 100.0;
   for (int i = 0; i < 100; ++i) log.Report("h:1", SendErrorKind::kRefused, ECONNREFUSED);
   ASSERT_EQ(lines.size(), 1u);
@@ -320,7 +327,8 @@ TEST(UdpStreamSink, SeveralDestinationsInOneRun) {
   test::TestRig rig;
   UdpReceiver rx[3];
   UdpStreamSink sinks[4];
-  const Protocol protocols[4] = {Protocol::kMyoface, Protocol::kVmc, Protocol::kOpenSeeFace, Protocol::kVmc};
+  const Protocol protocols[4] = {Protocol::kMyoface, Protocol::kVmc, Protocol::kOpenSeeFace,
+                                 Protocol::kVmc};
   std::string dests[4];
   SendErrorLog log(nullptr);
   for (int i = 0; i < 4; ++i) {

@@ -65,7 +65,8 @@ bool AllFinite(const float* v, int n) {
 
 bool StateFinite(const FaceState& s) {
   return std::isfinite(s.residual_px) && std::isfinite(s.top_confidence) &&
-         AllFinite(s.contraction, s.num_muscles) && AllFinite(s.expression_weight, s.num_expressions) &&
+         AllFinite(s.contraction, s.num_muscles) &&
+         AllFinite(s.expression_weight, s.num_expressions) &&
          AllFinite(s.au_intensity, s.num_action_units) && std::isfinite(s.eye_closure_left) &&
          std::isfinite(s.eye_closure_right) && std::isfinite(s.jaw_open) &&
          AllFinite(reinterpret_cast<const float*>(&s.pose), sizeof(s.pose) / sizeof(float));
@@ -143,7 +144,8 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
     for (int m = 0; m < M; ++m) c[m] = model.lo[m] + 0.6f * unit(rng) * (model.hi[m] - model.lo[m]);
     p->binding.Evaluate(c.data(), xyz.data(), nullptr);
     float r[9];
-    Rotation((unit(rng) - 0.5f) * 40 * kDeg, (unit(rng) - 0.5f) * 30 * kDeg, (unit(rng) - 0.5f) * 20 * kDeg, r);
+    Rotation((unit(rng) - 0.5f) * 40 * kDeg, (unit(rng) - 0.5f) * 30 * kDeg,
+             (unit(rng) - 0.5f) * 20 * kDeg, r);
     const float s = 1.2f + 0.4f * unit(rng), tx = 300 + 40 * unit(rng), ty = 220 + 40 * unit(rng);
     Landmarks& lm = frames[f];
     lm.count = 68;
@@ -165,13 +167,15 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   }
   int first_mapped = -1;
   for (int k = 0; k < L && first_mapped < 0; ++k) {
-    if (model.landmark_index[k] >= 0 && model.landmark_index[k] < 68) first_mapped = model.landmark_index[k];
+    if (model.landmark_index[k] >= 0 && model.landmark_index[k] < 68)
+      first_mapped = model.landmark_index[k];
   }
   ASSERT_GE(first_mapped, 0) << "the default rig maps no feature point to an iBUG landmark";
 
   // ---- sinks: the three encoders to loopback receivers, and one to a closed port ----
   for (int i = 0; i < rig.num_muscles(); ++i) p->muscle_names.push_back(rig.muscle(i).name);
-  for (int e = 0; e < rig.num_expressions(); ++e) p->expression_names.push_back(rig.expression(e).name);
+  for (int e = 0; e < rig.num_expressions(); ++e)
+    p->expression_names.push_back(rig.expression(e).name);
   p->names.rig_name = rig.name();
   p->names.num_muscles = rig.num_muscles();
   p->names.muscle_names = p->muscle_names.data();
@@ -209,13 +213,15 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   auto lm = std::make_unique<Landmarks>();
 
   uint64_t nonfinite_states = 0, nonfinite_vertices = 0, deform_errors = 0, send_errors = 0;
-  uint64_t bad_expected_invalid_but_valid = 0, unrecovered = 0, received[3] = {}, decode_errors[3] = {};
+  uint64_t bad_expected_invalid_but_valid = 0, unrecovered = 0, received[3] = {},
+           decode_errors[3] = {};
   uint64_t nonfinite_decoded = 0, truncated = 0;
   uint32_t noise = 12345u;
   long rss_after_warmup = -1;
   long rss_mid = -1;  // halfway: a leak grows RSS in the second half too
   uint64_t allocations = 0;
-  constexpr uint64_t kWarmup = 2 * kBadPeriod;  // every code path (bad frames too) runs once before counting
+  constexpr uint64_t kWarmup =
+      2 * kBadPeriod;  // every code path (bad frames too) runs once before counting
   const uint64_t mid_frame = std::max<uint64_t>(kWarmup, total_frames / 2);
 
   auto drain = [&]() {
@@ -225,24 +231,36 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
         ++received[i];
         bool finite = true;
         if (i == 0) {
-          if (!myo_decoder->Decode(rx.data(), n, myo_datagram.get()).ok()) { ++decode_errors[i]; continue; }
+          if (!myo_decoder->Decode(rx.data(), n, myo_datagram.get()).ok()) {
+            ++decode_errors[i];
+            continue;
+          }
           const sinks::MyofaceDatagram& d = *myo_datagram;
           finite = std::isfinite(d.time_s) && AllFinite(d.pose, sinks::schema::kPoseFloats) &&
-                   AllFinite(d.muscles, d.num_muscles) && AllFinite(d.expression_weights, d.num_expressions) &&
+                   AllFinite(d.muscles, d.num_muscles) &&
+                   AllFinite(d.expression_weights, d.num_expressions) &&
                    AllFinite(d.au_intensity, d.num_action_units) && AllFinite(d.eyes_jaw, 3) &&
-                   AllFinite(d.landmark_x, d.landmark_total) && AllFinite(d.landmark_y, d.landmark_total);
+                   AllFinite(d.landmark_x, d.landmark_total) &&
+                   AllFinite(d.landmark_y, d.landmark_total);
         } else if (i == 1) {
-          if (!sinks::DecodeVmc(rx.data(), n, vmc_datagram.get()).ok()) { ++decode_errors[i]; continue; }
+          if (!sinks::DecodeVmc(rx.data(), n, vmc_datagram.get()).ok()) {
+            ++decode_errors[i];
+            continue;
+          }
           const sinks::VmcDatagram& d = *vmc_datagram;
-          finite = AllFinite(d.head_position, 3) && AllFinite(d.head_quat_xyzw, 4) && AllFinite(d.blend_value, d.num_blend);
+          finite = AllFinite(d.head_position, 3) && AllFinite(d.head_quat_xyzw, 4) &&
+                   AllFinite(d.blend_value, d.num_blend);
         } else {
           int faces = 0;
-          if (!sinks::DecodeOpenSeeFace(rx.data(), n, osf_faces.get(), sinks::kOpenSeeFaceMaxFaces, &faces).ok()) {
+          if (!sinks::DecodeOpenSeeFace(rx.data(), n, osf_faces.get(), sinks::kOpenSeeFaceMaxFaces,
+                                        &faces)
+                   .ok()) {
             ++decode_errors[i];
             continue;
           }
           finite = AllFinite(osf_faces[0].features, sinks::kOpenSeeFaceFeatures) &&
-                   AllFinite(osf_faces[0].quaternion_xyzw, 4) && AllFinite(osf_faces[0].landmark_x, 68);
+                   AllFinite(osf_faces[0].quaternion_xyzw, 4) &&
+                   AllFinite(osf_faces[0].landmark_x, 68);
         }
         if (!finite) ++nonfinite_decoded;
       }
@@ -278,7 +296,10 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
       for (int k = 0; k < 68; ++k) lm->x_px[k] += 150.0f;
     } else if (phase == kBadZeroSize) {
       for (int k = 0; k < 68; ++k) {
-        if (!std::isnan(lm->x_px[k])) { lm->x_px[k] = 320.0f; lm->y_px[k] = 240.0f; }
+        if (!std::isnan(lm->x_px[k])) {
+          lm->x_px[k] = 320.0f;
+          lm->y_px[k] = 240.0f;
+        }
       }
       expect_invalid = true;
     }
@@ -286,7 +307,8 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
     if (!StateFinite(*state)) ++nonfinite_states;
     if (expect_invalid && state->valid) ++bad_expected_invalid_but_valid;
     const bool settled = !(phase >= kBadNan && phase < kBadZeroSize + kRecoveryFrames &&
-                           (phase - kBadNan) % 100 < kRecoveryFrames) && i >= kRecoveryFrames;
+                           (phase - kBadNan) % 100 < kRecoveryFrames) &&
+                         i >= kRecoveryFrames;
     if (settled && !state->valid) ++unrecovered;
     if (!p->deformer.Deform(state->contraction, vertices.data()).ok()) ++deform_errors;
     if (!AllFinite(vertices.data(), static_cast<int>(vertices.size()))) ++nonfinite_vertices;
@@ -311,7 +333,8 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   EXPECT_EQ(deform_errors, 0u);
   EXPECT_EQ(send_errors, 0u) << "Solve/Send returned an error (misuse)";
   EXPECT_EQ(bad_expected_invalid_but_valid, 0u) << "no-face / zero-size frames reported valid";
-  EXPECT_EQ(unrecovered, 0u) << "clean frames with an invalid state (not recovered after a bad frame)";
+  EXPECT_EQ(unrecovered, 0u)
+      << "clean frames with an invalid state (not recovered after a bad frame)";
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(decode_errors[i], 0u) << sinks::ProtocolName(protocols[i]);
     EXPECT_EQ(received[i], udp[i].stats().datagrams_sent) << sinks::ProtocolName(protocols[i]);
@@ -336,16 +359,17 @@ TEST(Soak, MillionFramesThroughSolverDeformerEncodersAndUdp) {
   constexpr long kSecondHalfSlack = 16, kTotalSlack = 64;
 #endif
   ASSERT_GT(rss_mid, 0);
-  EXPECT_LE(rss_end - rss_mid, kSecondHalfSlack)
-      << "RSS grew in the second half of the run, from " << rss_mid << " to " << rss_end << " pages";
+  EXPECT_LE(rss_end - rss_mid, kSecondHalfSlack) << "RSS grew in the second half of the run, from "
+                                                 << rss_mid << " to " << rss_end << " pages";
   EXPECT_LE(rss_end - rss_after_warmup, kTotalSlack)
       << "RSS grew from " << rss_after_warmup << " to " << rss_end << " pages";
-  std::printf("soak: %llu frames, received myoface %llu / vmc %llu / osf %llu datagrams, "
-              "closed port refused %llu, RSS %ld -> %ld pages\n",
-              static_cast<unsigned long long>(total_frames), static_cast<unsigned long long>(received[0]),
-              static_cast<unsigned long long>(received[1]), static_cast<unsigned long long>(received[2]),
-              static_cast<unsigned long long>(udp[3].stats().count(sinks::SendErrorKind::kRefused)),
-              rss_after_warmup, rss_end);
+  std::printf(
+      "soak: %llu frames, received myoface %llu / vmc %llu / osf %llu datagrams, "
+      "closed port refused %llu, RSS %ld -> %ld pages\n",
+      static_cast<unsigned long long>(total_frames), static_cast<unsigned long long>(received[0]),
+      static_cast<unsigned long long>(received[1]), static_cast<unsigned long long>(received[2]),
+      static_cast<unsigned long long>(udp[3].stats().count(sinks::SendErrorKind::kRefused)),
+      rss_after_warmup, rss_end);
   std::printf("soak: RSS %ld pages at the warmup, %ld halfway, %ld at the end\n", rss_after_warmup,
               rss_mid, rss_end);
   (void)truncated;

@@ -1,14 +1,15 @@
 // bench_solver: per-frame cost of the solver on the synthetic face (68 landmarks, 31
-// muscles incl. one rotation kind) and on the default rig (when the runtime is built), and the contraction step alone done two ways: the
-// fixed-size normal equations + exact active-set QP used by the solver, and a generic
-// Eigen::MatrixXf + ColPivHouseholderQR + clamp. Allocations per iteration are counted.
+// muscles incl. one rotation kind) and on the default rig (when the runtime is built), and the
+// contraction step alone done two ways: the fixed-size normal equations + exact active-set QP used
+// by the solver, and a generic Eigen::MatrixXf + ColPivHouseholderQR + clamp. Allocations per
+// iteration are counted.
 #include <algorithm>
 #include <memory>
 #include <random>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <benchmark/benchmark.h>
+#include <Eigen/Dense>
 
 #include "alloc_counter.h"
 #ifdef MYOFACE_BENCH_DEFAULT_RIG
@@ -143,7 +144,8 @@ std::unique_ptr<Landmarks[]> MakeDefaultRigSequence(const SolverModel& model, co
       c[m] = happy >= 0 ? phase * rig.expression_contractions(happy)[m] : 0.0f;
       c[m] = std::max(model.lo[m], std::min(model.hi[m], c[m]));
     }
-    if (model.jaw_open_muscle >= 0) c[model.jaw_open_muscle] = 0.3f * phase * model.hi[model.jaw_open_muscle];
+    if (model.jaw_open_muscle >= 0)
+      c[model.jaw_open_muscle] = 0.3f * phase * model.hi[model.jaw_open_muscle];
     model.evaluate(model.evaluate_ctx, c.data(), xyz.data(), nullptr);
     test::TruePose pose;
     pose.yaw_deg = -15.0f + 30.0f * phase;
@@ -184,8 +186,12 @@ void BM_SolveFrame_DefaultRig_Smoothed(benchmark::State& state) {
 BENCHMARK(BM_SolveFrame_DefaultRig_Smoothed);
 #endif
 
-void BM_SolveFrame_Lsq_Smoothed(benchmark::State& s) { SolveFrames(s, SolverMethod::kBoundedLeastSquares, true); }
-void BM_SolveFrame_Lsq_Raw(benchmark::State& s) { SolveFrames(s, SolverMethod::kBoundedLeastSquares, false); }
+void BM_SolveFrame_Lsq_Smoothed(benchmark::State& s) {
+  SolveFrames(s, SolverMethod::kBoundedLeastSquares, true);
+}
+void BM_SolveFrame_Lsq_Raw(benchmark::State& s) {
+  SolveFrames(s, SolverMethod::kBoundedLeastSquares, false);
+}
 void BM_SolveFrame_Eq4(benchmark::State& s) { SolveFrames(s, SolverMethod::kPaperEq4, true); }
 BENCHMARK(BM_SolveFrame_Lsq_Smoothed);
 BENCHMARK(BM_SolveFrame_Lsq_Raw);

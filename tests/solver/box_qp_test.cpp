@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
+#include <Eigen/Dense>
 
 namespace myoface::solver_detail {
 namespace {
@@ -16,8 +16,8 @@ double Objective(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen
   return 0.5 * x.dot(H * x) - g.dot(x);
 }
 
-Eigen::VectorXd BruteForce(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, const Eigen::VectorXd& lo,
-                           const Eigen::VectorXd& hi) {
+Eigen::VectorXd BruteForce(const Eigen::MatrixXd& H, const Eigen::VectorXd& g,
+                           const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
   const int n = static_cast<int>(g.size());
   int combos = 1;
   for (int i = 0; i < n; ++i) combos *= 3;
@@ -28,9 +28,12 @@ Eigen::VectorXd BruteForce(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, c
     std::vector<int> free;
     int c = code;
     for (int i = 0; i < n; ++i, c /= 3) {
-      if (c % 3 == 0) x[i] = lo[i];
-      else if (c % 3 == 1) x[i] = hi[i];
-      else free.push_back(i);
+      if (c % 3 == 0)
+        x[i] = lo[i];
+      else if (c % 3 == 1)
+        x[i] = hi[i];
+      else
+        free.push_back(i);
     }
     if (!free.empty()) {
       const int nf = static_cast<int>(free.size());
@@ -89,7 +92,8 @@ TEST(BoxQp, MatchesExhaustiveActiveSetEnumeration) {
     const BoxQp::Result r = qp.Solve(Hf, gf, lof, hif, &x, 100);
     ASSERT_TRUE(r.converged) << "trial " << trial;
     for (int i = 0; i < n; ++i) {
-      EXPECT_NEAR(x[i], expected[i], 2e-4 * (1.0 + std::fabs(expected[i]))) << "trial " << trial << " i " << i;
+      EXPECT_NEAR(x[i], expected[i], 2e-4 * (1.0 + std::fabs(expected[i])))
+          << "trial " << trial << " i " << i;
       EXPECT_GE(x[i], lof[i]);
       EXPECT_LE(x[i], hif[i]);
     }

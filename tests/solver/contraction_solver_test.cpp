@@ -10,8 +10,8 @@
 #include <random>
 #include <vector>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "solver_test_frames.h"
 #include "synthetic_face.h"
@@ -89,7 +89,7 @@ TEST_F(SolverTest, RecoversSparseContractionsAndTurnedPoseExactly) {
   InitSolver(NoSmoothing());
   c_[0] = 0.7f;
   c_[5] = 0.3f;
-  c_[4] = -0.6f;  // two-sided muscle, negative side
+  c_[4] = -0.6f;                   // two-sided muscle, negative side
   c_[SyntheticFace::kJaw] = 0.5f;  // rotation kind
   TruePose pose;
   pose.yaw_deg = 25.0f;
@@ -151,8 +151,9 @@ TEST_F(SolverTest, SparsityPriorKeepsRestingMusclesAtRestAndTwoSidedMusclesNegat
       ++rest_count;
     }
   }
-  std::printf("resting muscles: mean |c| %.4f with the prior, %.4f without; %d of %d exactly at rest\n",
-              rest_err_prior / rest_count, rest_err_plain / rest_count, rest_exact, rest_count);
+  std::printf(
+      "resting muscles: mean |c| %.4f with the prior, %.4f without; %d of %d exactly at rest\n",
+      rest_err_prior / rest_count, rest_err_plain / rest_count, rest_exact, rest_count);
   EXPECT_LT(rest_err_prior, 0.5 * rest_err_plain);
   EXPECT_GT(rest_exact, rest_count / 2);
 }
@@ -199,7 +200,8 @@ TEST_F(SolverTest, BoundsHoldExactlyUnderNoiseAndBeyondRangeMotion) {
 }
 
 // RMS distance between the landmarks and the face at c seen with a solved pose.
-float ReprojectionRms(const SyntheticFace& face, const float* c, const HeadPose& pose, const Landmarks& lm) {
+float ReprojectionRms(const SyntheticFace& face, const float* c, const HeadPose& pose,
+                      const Landmarks& lm) {
   float xyz[SyntheticFace::kPoints * 3];
   face.Evaluate(c, xyz, nullptr);
   const Eigen::Matrix3f R =
@@ -241,7 +243,8 @@ TEST_F(SolverTest, BoundedSolveFitsBetterThanClampingTheUnboundedSolution) {
   EXPECT_NEAR(st2->contraction[0], 1.5f, 5e-3f);  // unbounded: exact
   float clamped[kM];
   for (int m = 0; m < kM; ++m) {
-    clamped[m] = std::fmin(std::fmax(st2->contraction[m], face_.model().lo[m]), face_.model().hi[m]);
+    clamped[m] =
+        std::fmin(std::fmax(st2->contraction[m], face_.model().lo[m]), face_.model().hi[m]);
   }
   EXPECT_EQ(st_->contraction[0], 1.0f);
   const float bounded_rms = ReprojectionRms(face_, st_->contraction, st_->pose, *lm_);
@@ -323,7 +326,8 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
     c[0] = 0.7f * wave * hi[0];
     c[3] = 0.4f * wave * hi[3];
     c[SyntheticFace::kJaw] = 0.5f * wave * hi[SyntheticFace::kJaw];
-    c[two_sided] = 0.6f * std::sin(t * 2.3f) * (std::sin(t * 2.3f) > 0 ? hi[two_sided] : -lo[two_sided]);
+    c[two_sided] =
+        0.6f * std::sin(t * 2.3f) * (std::sin(t * 2.3f) > 0 ? hi[two_sided] : -lo[two_sided]);
     TruePose pose;
     pose.yaw_deg = 20.0f * std::sin(t * 0.9f);
     pose.pitch_deg = 8.0f * std::sin(t * 1.3f);
@@ -340,13 +344,19 @@ TEST_F(SolverTest, WarmStepAcceptanceGivesTheConvergedAnswerOnAMovingFace) {
     cold_resolves += a.last_stats().cold_resolve ? 1 : 0;
     EXPECT_TRUE(a.last_stats().converged) << "frame " << f;
     for (int m = 0; m < kM; ++m) {
-      worst_c = std::max(worst_c, std::fabs(static_cast<double>(st_->contraction[m] - sb->contraction[m])) / (hi[m] - lo[m]));
+      worst_c = std::max(worst_c,
+                         std::fabs(static_cast<double>(st_->contraction[m] - sb->contraction[m])) /
+                             (hi[m] - lo[m]));
     }
-    const Eigen::Quaternionf qa(st_->pose.quat_wxyz[0], st_->pose.quat_wxyz[1], st_->pose.quat_wxyz[2], st_->pose.quat_wxyz[3]);
-    worst_deg = std::max(worst_deg, test::AngleBetweenDeg(qa.toRotationMatrix(), sb->pose.quat_wxyz) + 0.0);
+    const Eigen::Quaternionf qa(st_->pose.quat_wxyz[0], st_->pose.quat_wxyz[1],
+                                st_->pose.quat_wxyz[2], st_->pose.quat_wxyz[3]);
+    worst_deg =
+        std::max(worst_deg, test::AngleBetweenDeg(qa.toRotationMatrix(), sb->pose.quat_wxyz) + 0.0);
   }
-  std::printf("largest difference: contraction %.5f of range, pose %.4f deg; iterations per frame %.2f vs %.2f\n",
-              worst_c, worst_deg, iters_a / (kFrames - 1), iters_b / (kFrames - 1));
+  std::printf(
+      "largest difference: contraction %.5f of range, pose %.4f deg; iterations per frame %.2f vs "
+      "%.2f\n",
+      worst_c, worst_deg, iters_a / (kFrames - 1), iters_b / (kFrames - 1));
   EXPECT_LT(worst_c, 0.003);  // 0.3 % of the range, at 0.5 px noise
   EXPECT_LT(worst_deg, 0.02);
   // And the shortcut is really taken: close to one iteration per frame, where iterating
@@ -398,7 +408,8 @@ TEST_F(SolverTest, CalibratedNeutralRemovesIdentityShape) {
   std::mt19937 rng(Seed());
   std::normal_distribution<float> gauss(0.0f, 1.0f);
   std::vector<float> identity(3 * SyntheticFace::kPoints, 0.0f);
-  for (int k = 48; k < 68; ++k) identity[3 * k] = (face_.model().neutral_xyz[3 * k] > 0 ? 3.0f : -3.0f);
+  for (int k = 48; k < 68; ++k)
+    identity[3 * k] = (face_.model().neutral_xyz[3 * k] > 0 ? 3.0f : -3.0f);
   for (int k = 17; k < 27; ++k) identity[3 * k + 1] = 3.0f;
   for (int k = 0; k < SyntheticFace::kPoints; ++k) {
     identity[3 * k] += 0.5f * gauss(rng);
@@ -453,7 +464,8 @@ TEST_F(SolverTest, GainCalibrationMapsAWeakSmileOntoTheRigExpression) {
   float weak[kM];
   for (int m = 0; m < kM; ++m) weak[m] = 0.5f * happy[m];
   std::vector<Landmarks> posed(3);
-  const int labels[3] = {SyntheticFace::kHappiness, SyntheticFace::kHappiness, SyntheticFace::kHappiness};
+  const int labels[3] = {SyntheticFace::kHappiness, SyntheticFace::kHappiness,
+                         SyntheticFace::kHappiness};
   for (int f = 0; f < 3; ++f) {
     TruePose p;
     p.yaw_deg = 10.0f * (f - 1);
@@ -535,7 +547,8 @@ TEST_F(SolverTest, ActionUnitsEyeClosureAndJawOpenFollowTheirMuscles) {
       expected += model.au_from_muscle[a * kM + m] * (c_[m] - rest) / (model.hi[m] - rest);
     }
     EXPECT_EQ(st_->au_number[a], model.au_number[a]);
-    EXPECT_NEAR(st_->au_intensity[a], std::fmin(expected, 1.0f), 5e-3f) << "AU " << model.au_number[a];
+    EXPECT_NEAR(st_->au_intensity[a], std::fmin(expected, 1.0f), 5e-3f)
+        << "AU " << model.au_number[a];
   }
 }
 

@@ -23,7 +23,9 @@ std::unique_ptr<PersonCalibration> Sample() {
   return c;
 }
 
-Status ParseString(const std::string& s, PersonCalibration* out) { return ParseCalibration(s.data(), s.size(), out); }
+Status ParseString(const std::string& s, PersonCalibration* out) {
+  return ParseCalibration(s.data(), s.size(), out);
+}
 
 TEST(PersonCalibration, RoundTripsExactly) {
   auto in = Sample();
@@ -31,7 +33,8 @@ TEST(PersonCalibration, RoundTripsExactly) {
   size_t len = 0;
   ASSERT_TRUE(SerializeCalibration(*in, buf.data(), buf.size(), &len).ok());
   const std::string text = buf.substr(0, len);
-  EXPECT_EQ(text.rfind("myoface-calibration 1\npoints 3\nmuscles 2\nneutral_frames 30\n", 0), 0u) << text;
+  EXPECT_EQ(text.rfind("myoface-calibration 1\npoints 3\nmuscles 2\nneutral_frames 30\n", 0), 0u)
+      << text;
   auto out = std::make_unique<PersonCalibration>();
   const Status s = ParseString(text, out.get());
   ASSERT_TRUE(s.ok()) << s.message();
@@ -62,7 +65,11 @@ TEST(PersonCalibration, FullSizeCalibrationFitsTheDocumentedBuffer) {
 
 TEST(PersonCalibration, WithoutGainsParsesAsUnitGains) {
   auto out = std::make_unique<PersonCalibration>();
-  ASSERT_TRUE(ParseString("myoface-calibration 1\npoints 1\nmuscles 2\nneutral_frames 2\noffset 0 1 2 3\nend\n", out.get()).ok());
+  ASSERT_TRUE(
+      ParseString(
+          "myoface-calibration 1\npoints 1\nmuscles 2\nneutral_frames 2\noffset 0 1 2 3\nend\n",
+          out.get())
+          .ok());
   EXPECT_FALSE(out->has_gains);
   EXPECT_EQ(out->gain[0], 1.0f);
   EXPECT_EQ(out->gain[1], 1.0f);
@@ -80,13 +87,19 @@ TEST(PersonCalibration, RejectsMalformedTextNamingLineAndField) {
       {"calibration 1\n", "line 1: expected header"},
       {"myoface-calibration 2\n", "line 1: expected header"},
       {"myoface-calibration 1\npoints 999\n", "line 2: points '999'"},
-      {"myoface-calibration 1\npoints 2\nmuscles 1\nneutral_frames 1\noffset 2 0 0 0\n", "line 5: offset index '2'"},
-      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 nan 0 0\n", "offset 0 value 'nan'"},
-      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 1 1\n", "wrong field count"},
-      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 0 0 0\noffset 0 0 0 0\n", "offset 0 repeated"},
+      {"myoface-calibration 1\npoints 2\nmuscles 1\nneutral_frames 1\noffset 2 0 0 0\n",
+       "line 5: offset index '2'"},
+      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 nan 0 0\n",
+       "offset 0 value 'nan'"},
+      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 1 1\n",
+       "wrong field count"},
+      {"myoface-calibration 1\npoints 1\nmuscles 1\nneutral_frames 1\noffset 0 0 0 0\noffset 0 0 0 "
+       "0\n",
+       "offset 0 repeated"},
       {"myoface-calibration 1\npoints 1\nmuscles 1\ngain 0 -2\nend\n", "gain 0 value '-2'"},
       {"myoface-calibration 1\npoints 1\nmuscles 2\ngain 0 2\nend\n", "1 gain lines for 2 muscles"},
-      {"myoface-calibration 1\npoints 2\nmuscles 1\nneutral_frames 1\noffset 0 0 0 0\nend\n", "1 offset lines for 2 points"},
+      {"myoface-calibration 1\npoints 2\nmuscles 1\nneutral_frames 1\noffset 0 0 0 0\nend\n",
+       "1 offset lines for 2 points"},
       {"myoface-calibration 1\npoints 1\nmuscles 1\n", "missing 'end'"},
       {"myoface-calibration 1\npoints 1\nmuscles 1\nfrobnicate 3\n", "unknown record 'frobnicate'"},
       {"myoface-calibration 1\npoints 1x\n", "points '1x'"},

@@ -22,10 +22,12 @@ AccuracyResult RunEval(SolverMethod method, float noise, bool frontal, int draws
   AccuracyResult r;
   const Status st = EvaluateSolverAccuracy(face.model(), config, eval, &r);
   EXPECT_TRUE(st.ok()) << st.message();
-  std::printf("%-4s sigma=%.1f %-8s MAE %.4f (max %.3f) pose %.3f deg (max %.3f) reproj %.3f px, residual %.3f px, invalid %d\n",
-              SolverMethodName(method), noise, frontal ? "frontal" : "posed", r.contraction_mae,
-              r.contraction_max, r.pose_error_deg, r.pose_error_max_deg, r.reprojection_px,
-              r.residual_px, r.invalid);
+  std::printf(
+      "%-4s sigma=%.1f %-8s MAE %.4f (max %.3f) pose %.3f deg (max %.3f) reproj %.3f px, residual "
+      "%.3f px, invalid %d\n",
+      SolverMethodName(method), noise, frontal ? "frontal" : "posed", r.contraction_mae,
+      r.contraction_max, r.pose_error_deg, r.pose_error_max_deg, r.reprojection_px, r.residual_px,
+      r.invalid);
   return r;
 }
 

@@ -20,14 +20,18 @@ constexpr int kM = SyntheticFace::kMuscles;
 void ExpectAllFinite(const FaceState& st) {
   const float* q = st.pose.quat_wxyz;
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::isfinite(q[i]));
-  EXPECT_TRUE(std::isfinite(st.pose.yaw_deg) && std::isfinite(st.pose.pitch_deg) && std::isfinite(st.pose.roll_deg));
-  EXPECT_TRUE(std::isfinite(st.pose.tx_px) && std::isfinite(st.pose.ty_px) && std::isfinite(st.pose.scale));
+  EXPECT_TRUE(std::isfinite(st.pose.yaw_deg) && std::isfinite(st.pose.pitch_deg) &&
+              std::isfinite(st.pose.roll_deg));
+  EXPECT_TRUE(std::isfinite(st.pose.tx_px) && std::isfinite(st.pose.ty_px) &&
+              std::isfinite(st.pose.scale));
   EXPECT_TRUE(std::isfinite(st.residual_px));
   for (int m = 0; m < st.num_muscles; ++m) EXPECT_TRUE(std::isfinite(st.contraction[m])) << m;
-  for (int e = 0; e < st.num_expressions; ++e) EXPECT_TRUE(std::isfinite(st.expression_weight[e])) << e;
+  for (int e = 0; e < st.num_expressions; ++e)
+    EXPECT_TRUE(std::isfinite(st.expression_weight[e])) << e;
   for (int a = 0; a < st.num_action_units; ++a) EXPECT_TRUE(std::isfinite(st.au_intensity[a])) << a;
   EXPECT_TRUE(std::isfinite(st.top_confidence));
-  EXPECT_TRUE(std::isfinite(st.eye_closure_left) && std::isfinite(st.eye_closure_right) && std::isfinite(st.jaw_open));
+  EXPECT_TRUE(std::isfinite(st.eye_closure_left) && std::isfinite(st.eye_closure_right) &&
+              std::isfinite(st.jaw_open));
 }
 
 class BadInputTest : public ::testing::Test {

@@ -119,8 +119,8 @@ TEST_F(DefaultRigAccuracy, OnePixelNoiseWithACalibratedNeutral) {
   EXPECT_EQ(r.invalid, 0);
   EXPECT_LT(r.contraction_mae, 0.033);
   EXPECT_LT(r.pose_error_deg, 1.0);
-  const AccuracyResult low_cap = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100,
-                                      false, SolverConfig().jump_tol, true, true, 0.5f);
+  const AccuracyResult low_cap = Eval(SolverMethod::kBoundedLeastSquares, 1.0f, false, 100, false,
+                                      SolverConfig().jump_tol, true, true, 0.5f);
   EXPECT_GT(low_cap.contraction_mae, r.contraction_mae + 0.005);
 }
 

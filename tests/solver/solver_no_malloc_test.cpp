@@ -4,8 +4,8 @@
 #include <memory>
 #include <random>
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include "alloc_counter.h"
 #include "myoface/solver/contraction_solver.h"
@@ -24,7 +24,12 @@ using test::SyntheticFace;
 TEST(SolverNoMalloc, EigenGuardIsLive) {
   // The guard works in this build: a dynamic allocation aborts while forbidden.
   Eigen::internal::set_is_malloc_allowed(false);
-  EXPECT_DEATH({ Eigen::MatrixXf m(50, 50); m.setZero(); }, "");
+  EXPECT_DEATH(
+      {
+        Eigen::MatrixXf m(50, 50);
+        m.setZero();
+      },
+      "");
   Eigen::internal::set_is_malloc_allowed(true);
 }
 
@@ -69,8 +74,12 @@ void RunFrames(SolverMethod method, bool smoothing) {
   EXPECT_TRUE(state->valid);
 }
 
-TEST(SolverNoMalloc, LeastSquaresWithSmoothing) { RunFrames(SolverMethod::kBoundedLeastSquares, true); }
-TEST(SolverNoMalloc, LeastSquaresWithoutSmoothing) { RunFrames(SolverMethod::kBoundedLeastSquares, false); }
+TEST(SolverNoMalloc, LeastSquaresWithSmoothing) {
+  RunFrames(SolverMethod::kBoundedLeastSquares, true);
+}
+TEST(SolverNoMalloc, LeastSquaresWithoutSmoothing) {
+  RunFrames(SolverMethod::kBoundedLeastSquares, false);
+}
 TEST(SolverNoMalloc, PaperEq4) { RunFrames(SolverMethod::kPaperEq4, true); }
 
 }  // namespace

@@ -14,7 +14,7 @@ namespace myoface::test {
 /// A known head pose (degrees, pixels).
 struct TruePose {
   float yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
-  float scale = 1.4f;                  ///< px per mm: the 140 mm face spans ~200 px.
+  float scale = 1.4f;  ///< px per mm: the 140 mm face spans ~200 px.
   float tx = 320.0f, ty = 240.0f;
 };
 

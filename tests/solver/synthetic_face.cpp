@@ -27,15 +27,47 @@ void FacePoints(float* p) {
     set(17 + i, brow_x[i], brow_y[i], brow_z[i]);
     set(26 - i, -brow_x[i], brow_y[i], brow_z[i]);
   }
-  set(27, 0, 35, 15); set(28, 0, 22, 22); set(29, 0, 10, 28); set(30, 0, 0, 34);
-  set(31, -15, -8, 18); set(32, -8, -10, 22); set(33, 0, -12, 25); set(34, 8, -10, 22); set(35, 15, -8, 18);
-  set(36, -45, 30, 0); set(37, -37, 34, 5); set(38, -27, 34, 5); set(39, -19, 30, 3); set(40, -27, 27, 5); set(41, -37, 27, 5);
-  set(42, 19, 30, 3); set(43, 27, 34, 5); set(44, 37, 34, 5); set(45, 45, 30, 0); set(46, 37, 27, 5); set(47, 27, 27, 5);
-  set(48, -25, -40, 10); set(49, -15, -34, 16); set(50, -6, -31, 19); set(51, 0, -32, 20); set(52, 6, -31, 19);
-  set(53, 15, -34, 16); set(54, 25, -40, 10); set(55, 15, -47, 15); set(56, 6, -50, 17); set(57, 0, -51, 18);
-  set(58, -6, -50, 17); set(59, -15, -47, 15);
-  set(60, -21, -40, 12); set(61, -8, -37, 17); set(62, 0, -37, 18); set(63, 8, -37, 17); set(64, 21, -40, 12);
-  set(65, 8, -43, 17); set(66, 0, -43, 18); set(67, -8, -43, 17);
+  set(27, 0, 35, 15);
+  set(28, 0, 22, 22);
+  set(29, 0, 10, 28);
+  set(30, 0, 0, 34);
+  set(31, -15, -8, 18);
+  set(32, -8, -10, 22);
+  set(33, 0, -12, 25);
+  set(34, 8, -10, 22);
+  set(35, 15, -8, 18);
+  set(36, -45, 30, 0);
+  set(37, -37, 34, 5);
+  set(38, -27, 34, 5);
+  set(39, -19, 30, 3);
+  set(40, -27, 27, 5);
+  set(41, -37, 27, 5);
+  set(42, 19, 30, 3);
+  set(43, 27, 34, 5);
+  set(44, 37, 34, 5);
+  set(45, 45, 30, 0);
+  set(46, 37, 27, 5);
+  set(47, 27, 27, 5);
+  set(48, -25, -40, 10);
+  set(49, -15, -34, 16);
+  set(50, -6, -31, 19);
+  set(51, 0, -32, 20);
+  set(52, 6, -31, 19);
+  set(53, 15, -34, 16);
+  set(54, 25, -40, 10);
+  set(55, 15, -47, 15);
+  set(56, 6, -50, 17);
+  set(57, 0, -51, 18);
+  set(58, -6, -50, 17);
+  set(59, -15, -47, 15);
+  set(60, -21, -40, 12);
+  set(61, -8, -37, 17);
+  set(62, 0, -37, 18);
+  set(63, 8, -37, 17);
+  set(64, 21, -40, 12);
+  set(65, 8, -43, 17);
+  set(66, 0, -43, 18);
+  set(67, -8, -43, 17);
 }
 
 bool IsRigid(int k) {
@@ -46,8 +78,12 @@ bool IsRigid(int k) {
 }  // namespace
 
 SyntheticFace::SyntheticFace(uint32_t seed)
-    : landmark_index_(kPoints), rigid_weight_(kPoints), neutral_(3 * kPoints), lo_(kMuscles),
-      hi_(kMuscles), basis_(static_cast<size_t>(kLinearMuscles) * 3 * kPoints, 0.0f),
+    : landmark_index_(kPoints),
+      rigid_weight_(kPoints),
+      neutral_(3 * kPoints),
+      lo_(kMuscles),
+      hi_(kMuscles),
+      basis_(static_cast<size_t>(kLinearMuscles) * 3 * kPoints, 0.0f),
       jaw_weight_(kPoints, 0.0f) {
   FacePoints(neutral_.data());
   for (int k = 0; k < kPoints; ++k) {
@@ -69,7 +105,7 @@ SyntheticFace::SyntheticFace(uint32_t seed)
     const float n = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     const float radius = 12.0f + 14.0f * unit(rng);
     const float amplitude = 8.0f + 6.0f * unit(rng);  // mm per unit contraction (a full smile
-                                                       // moves a mouth corner ~10-15 mm)
+                                                      // moves a mouth corner ~10-15 mm)
     const float* c = &neutral_[3 * centre];
     for (int k = 0; k < kPoints; ++k) {
       if (IsRigid(k)) continue;
@@ -103,7 +139,8 @@ SyntheticFace::SyntheticFace(uint32_t seed)
   // Expressions: neutral, then 6 "basic" ones as sparse fixed combinations, and a blink.
   const int kExpr = 8;
   expression_c_.assign(kExpr * kMuscles, 0.0f);
-  const int members[7][3] = {{0, 1, 2}, {3, 5, 6}, {7, 8, kJaw}, {10, 11, 12}, {13, 14, 15}, {16, 17, 18}, {20, 21, 22}};
+  const int members[7][3] = {{0, 1, 2},    {3, 5, 6},    {7, 8, kJaw}, {10, 11, 12},
+                             {13, 14, 15}, {16, 17, 18}, {20, 21, 22}};
   const float values[3] = {0.8f, 0.6f, 0.4f};
   for (int e = 1; e < kExpr; ++e) {
     for (int j = 0; j < 3; ++j) expression_c_[e * kMuscles + members[e - 1][j]] = values[j];

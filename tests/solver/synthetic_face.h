@@ -42,8 +42,8 @@ class SyntheticFace {
 
   std::vector<int> landmark_index_;
   std::vector<float> rigid_weight_, neutral_, lo_, hi_;
-  std::vector<float> basis_;      // [m][k*3 + a]
-  std::vector<float> jaw_weight_;  // [k]
+  std::vector<float> basis_;               // [m][k*3 + a]
+  std::vector<float> jaw_weight_;          // [k]
   std::vector<std::vector<int>> nonzero_;  // [k] muscles with a non-zero basis at point k
   std::vector<float> expression_c_;
   std::vector<int> au_number_;

@@ -47,7 +47,8 @@ float AngleDeg(const Eigen::Matrix3f& a, const Eigen::Matrix3f& b) {
 }
 
 TEST(WeakPerspectivePose, AffineInitIsExactOnNoiseFreePoints) {
-  const Eigen::Matrix3f R = Eigen::AngleAxisf(0.4f, Eigen::Vector3f(0.3f, 1.0f, 0.2f).normalized()).toRotationMatrix();
+  const Eigen::Matrix3f R =
+      Eigen::AngleAxisf(0.4f, Eigen::Vector3f(0.3f, 1.0f, 0.2f).normalized()).toRotationMatrix();
   const Cloud c = MakeCloud(R, 1.7f, Eigen::Vector2f(300, 200), 30, false);
   WeakPose pose;
   ASSERT_TRUE(FitAffinePose(c.input(), &pose));
@@ -58,10 +59,12 @@ TEST(WeakPerspectivePose, AffineInitIsExactOnNoiseFreePoints) {
 }
 
 TEST(WeakPerspectivePose, GaussNewtonConvergesFromAPerturbedStart) {
-  const Eigen::Matrix3f R = Eigen::AngleAxisf(0.5f, Eigen::Vector3f(1.0f, 0.5f, -0.3f).normalized()).toRotationMatrix();
+  const Eigen::Matrix3f R =
+      Eigen::AngleAxisf(0.5f, Eigen::Vector3f(1.0f, 0.5f, -0.3f).normalized()).toRotationMatrix();
   const Cloud c = MakeCloud(R, 1.2f, Eigen::Vector2f(100, 50), 40, false);
   WeakPose pose;
-  pose.R = Eigen::AngleAxisf(0.15f, Eigen::Vector3f::UnitY()).toRotationMatrix() * R;  // 8.6 deg off
+  pose.R =
+      Eigen::AngleAxisf(0.15f, Eigen::Vector3f::UnitY()).toRotationMatrix() * R;  // 8.6 deg off
   pose.s = 1.0f;
   pose.t = Eigen::Vector2f(90, 60);
   const float rms = RefinePose(c.input(), 8, &pose);

@@ -129,7 +129,8 @@ TEST_F(Cli, ImportWatersWritesALoadableRig) {
   EXPECT_EQ(rig.muscles.size(), 18u);
   EXPECT_EQ(rig.expressions.size(), 6u);
 
-  r = Myoface({"import-waters", MYOFACE_WATERS_DIR, "-o", Path("w2.json"), "--obj", Path("w2.obj")});
+  r = Myoface(
+      {"import-waters", MYOFACE_WATERS_DIR, "-o", Path("w2.json"), "--obj", Path("w2.obj")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(ReadObj(Path("w2.obj")).v.size(), 478u);
   RigSource rig2;
@@ -182,8 +183,8 @@ TEST_F(Cli, DeformTestRigWithContractions) {
   LoadedRig loaded;
   ASSERT_TRUE(LoadRigFile(kTestRig, &loaded).ok());
   const Rig& rig = *loaded.rig();
-  CliRun r = Myoface({"deform", "--rig", kTestRig, "--contractions", "zygomatic_major_L=0.7",
-                   "-o", Path("zyg.obj")});
+  CliRun r = Myoface({"deform", "--rig", kTestRig, "--contractions", "zygomatic_major_L=0.7", "-o",
+                      Path("zyg.obj")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Mesh m = ReadObj(Path("zyg.obj"));
   ASSERT_EQ(m.v.size(), rig.num_vertices());
@@ -206,8 +207,8 @@ TEST_F(Cli, DeformTestRigWithContractions) {
 
   // The same from a compiled .myo.
   ASSERT_EQ(Myoface({"compile", kTestRig, "-o", Path("rig.myo")}).exit_code, 0);
-  r = Myoface({"deform", "--rig", Path("rig.myo"), "--contractions", "zygomatic_major_L=0.7",
-               "-o", Path("zyg2.obj")});
+  r = Myoface({"deform", "--rig", Path("rig.myo"), "--contractions", "zygomatic_major_L=0.7", "-o",
+               Path("zyg2.obj")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(ReadObj(Path("zyg2.obj")).v, m.v);
 }
@@ -215,11 +216,11 @@ TEST_F(Cli, DeformTestRigWithContractions) {
 TEST_F(Cli, DeformWatersSequentialDiffersFromLinear) {
   if (!HaveWaters()) GTEST_SKIP() << "Parke-Waters data not found in " MYOFACE_WATERS_DIR;
   ASSERT_EQ(Myoface({"import-waters", MYOFACE_WATERS_DIR, "-o", Path("waters.json")}).exit_code, 0);
-  CliRun lin = Myoface({"deform", "--rig", Path("waters.json"), "--expression", "Sadness", "-o",
-                     Path("lin.obj")});
+  CliRun lin = Myoface(
+      {"deform", "--rig", Path("waters.json"), "--expression", "Sadness", "-o", Path("lin.obj")});
   ASSERT_EQ(lin.exit_code, 0) << lin.output;
   CliRun seq = Myoface({"deform", "--rig", Path("waters.json"), "--expression", "Sadness",
-                     "--sequential", "-o", Path("seq.obj")});
+                        "--sequential", "-o", Path("seq.obj")});
   ASSERT_EQ(seq.exit_code, 0) << seq.output;
   const Mesh a = ReadObj(Path("lin.obj")), b = ReadObj(Path("seq.obj"));
   ASSERT_EQ(a.v.size(), 478u);
@@ -257,7 +258,6 @@ TEST_F(Cli, DeformUsageErrors) {
   EXPECT_FALSE(fs::exists(Path("x.obj")));
 }
 
-
 // `compile-landmarks` and `bench` exist when the build has dlib (a core-only build has
 // neither).
 bool HaveLandmarkCommands() { return Myoface({"compile-landmarks", "--help"}).exit_code == 0; }
@@ -270,10 +270,13 @@ TEST_F(Cli, CompileLandmarksRefusesAFileThatIsNotADlibModelAndWritesNothing) {
   }
   const CliRun r = Myoface({"compile-landmarks", Path("bad.dat"), "-o", Path("out.myl")});
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("dlib shape predictor " + Path("bad.dat")), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("dlib shape predictor " + Path("bad.dat")), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(Path("out.myl")));
-  EXPECT_EQ(Myoface({"compile-landmarks", Path("bad.dat"), "-o", Path("out.myl"), "--leaf-bits", "12"}).exit_code,
-            2);
+  EXPECT_EQ(
+      Myoface({"compile-landmarks", Path("bad.dat"), "-o", Path("out.myl"), "--leaf-bits", "12"})
+          .exit_code,
+      2);
 }
 
 // Debian's model compiled by the command, then `bench --json` runs the whole chain on it:
@@ -298,8 +301,8 @@ TEST_F(Cli, CompileLandmarksThenBenchRunsTheChainOnTheCompactModel) {
     f.read(magic, 4);
     EXPECT_EQ(std::string(magic, 4), "MYLM");
   }
-  r = Myoface({"bench", "--json", "--frames", "20", "--threads", "1", "--photo", photo, "--landmark-model",
-               Path("face68.myl")});
+  r = Myoface({"bench", "--json", "--frames", "20", "--threads", "1", "--photo", photo,
+               "--landmark-model", Path("face68.myl")});
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json j = nlohmann::json::parse(r.output.substr(r.output.find('[')));
   ASSERT_EQ(j.size(), 1u) << r.output;
@@ -311,7 +314,8 @@ TEST_F(Cli, CompileLandmarksThenBenchRunsTheChainOnTheCompactModel) {
   EXPECT_GT(j[0]["peak_rss_mb"].get<double>(), 0.0);
   for (const char* stage : {"read", "landmarks", "solve", "deform", "sinks", "total"}) {
     ASSERT_TRUE(j[0]["stages_ms"].contains(stage)) << stage;
-    EXPECT_GE(j[0]["stages_ms"][stage]["p99"].get<double>(), j[0]["stages_ms"][stage]["median"].get<double>());
+    EXPECT_GE(j[0]["stages_ms"][stage]["p99"].get<double>(),
+              j[0]["stages_ms"][stage]["median"].get<double>());
   }
   EXPECT_GT(j[0]["stages_ms"]["landmarks"]["median"].get<double>(), 0.0);
 }

@@ -52,9 +52,10 @@ Json ValidRig() {
 class RigJsonTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("myoface_rig_json_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() /
+        ("myoface_rig_json_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -142,16 +143,12 @@ TEST_P(RigJsonBadField, MessageNamesFileFieldAndValue) {
 INSTANTIATE_TEST_SUITE_P(
     Fields, RigJsonBadField,
     ::testing::Values(
-        BadField{"/format", "\"other\"", "\"other\""},
-        BadField{"/format", nullptr, "missing"},
-        BadField{"/version", "2", "2"},
-        BadField{"/version", "\"1\"", "unsupported version"},
-        BadField{"/name", "7", "expected a string"},
-        BadField{"/name", "\"\"", "empty"},
+        BadField{"/format", "\"other\"", "\"other\""}, BadField{"/format", nullptr, "missing"},
+        BadField{"/version", "2", "2"}, BadField{"/version", "\"1\"", "unsupported version"},
+        BadField{"/name", "7", "expected a string"}, BadField{"/name", "\"\"", "empty"},
         BadField{"/name", "\"a-name-that-is-much-longer-than-forty-seven-bytes-long\"", "limit"},
         BadField{"/units", "[]", "expected a string"},
-        BadField{"/colour", "\"red\"", "unknown field"},
-        BadField{"/mesh", nullptr, "missing"},
+        BadField{"/colour", "\"red\"", "unknown field"}, BadField{"/mesh", nullptr, "missing"},
         BadField{"/mesh/vertices/2", "[1, 2]", "[x, y, z]"},
         BadField{"/mesh/vertices/2/1", "\"y\"", "\"y\""},
         BadField{"/mesh/triangles/1/2", "5", "out of range"},
@@ -208,7 +205,8 @@ TEST(RigJsonValidation, ZeroLengthMuscleIsRejectedWithFileAndMuscle) {
 
 TEST_F(RigJsonTest, InvalidJsonSyntaxNamesFileAndLine) {
   RigSource rig;
-  Status st = ParseRigJson("{\n  \"format\": \"myoface-rig\",\n  \"version\": 1,,\n}", "syntax.json", &rig);
+  Status st =
+      ParseRigJson("{\n  \"format\": \"myoface-rig\",\n  \"version\": 1,,\n}", "syntax.json", &rig);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.code(), StatusCode::kParseError);
   const std::string msg = st.message();
@@ -240,7 +238,8 @@ TEST_F(RigJsonTest, ObjMeshIsReadRelativeToTheJsonAndFanTriangulated) {
   ASSERT_EQ(rig.vertices.size(), 6u);
   EXPECT_FLOAT_EQ(rig.vertices[2][0], 2.0f);
   EXPECT_FLOAT_EQ(rig.vertices[5][2], 2.0f);
-  const std::vector<std::array<uint32_t, 3>> expected = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 1, 5}};
+  const std::vector<std::array<uint32_t, 3>> expected = {
+      {0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 1, 5}};
   EXPECT_EQ(rig.triangles, expected);
   ASSERT_EQ(files.size(), 2u);
   EXPECT_EQ(files[1], (dir_ / "sub" / "face.obj").string());

@@ -104,8 +104,10 @@ TEST_F(RigRoundTrip, TestRigExercisesEveryMuscleKind) {
     const MuscleKind kind = rig.muscle(i).params.kind;
     seen[static_cast<int>(kind)] = true;
     uint32_t n = 0;
-    if (kind == MuscleKind::kRotation) rig.rotation_weights(i, &n);
-    else rig.influence(i, &n);
+    if (kind == MuscleKind::kRotation)
+      rig.rotation_weights(i, &n);
+    else
+      rig.influence(i, &n);
     EXPECT_GT(n, 0u) << rig.muscle(i).name << " moves no vertex of the test mesh";
   }
   for (int k = 0; k < 5; ++k) EXPECT_TRUE(seen[k]) << "kind " << MuscleKindName(MuscleKind(k));

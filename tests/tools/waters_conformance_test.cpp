@@ -35,8 +35,8 @@ bool HaveGolden() {
   return true;
 }
 
-#define REQUIRE_GOLDEN()                                                                    \
-  if (!HaveGolden())                                                                        \
+#define REQUIRE_GOLDEN()                                                                        \
+  if (!HaveGolden())                                                                            \
   GTEST_SKIP() << "Parke-Waters reference data (with golden/) not found in " MYOFACE_WATERS_DIR \
                   " (configure with -DMYOFACE_WATERS_DIR=...)"
 
@@ -199,9 +199,10 @@ TEST_F(WatersConformance, ExpressionsMatchGoldenInBothModes) {
       mode_gap = std::max(mode_gap, std::sqrt(gap2));
       largest_move = std::max(largest_move, std::sqrt(move2));
     }
-    std::printf("%-9s vs golden: linear %.2e, sequential %.2e | max |linear - sequential| "
-                "%.4f, max linear displacement %.4f\n",
-                name.c_str(), worst_linear, worst_sequential, mode_gap, largest_move);
+    std::printf(
+        "%-9s vs golden: linear %.2e, sequential %.2e | max |linear - sequential| "
+        "%.4f, max linear displacement %.4f\n",
+        name.c_str(), worst_linear, worst_sequential, mode_gap, largest_move);
   }
 }
 

@@ -26,9 +26,9 @@ bool HaveWaters() {
   return true;
 }
 
-#define REQUIRE_WATERS()                                                                   \
-  if (!HaveWaters())                                                                       \
-  GTEST_SKIP() << "Parke-Waters reference data not found in " MYOFACE_WATERS_DIR           \
+#define REQUIRE_WATERS()                                                         \
+  if (!HaveWaters())                                                             \
+  GTEST_SKIP() << "Parke-Waters reference data not found in " MYOFACE_WATERS_DIR \
                   " (configure with -DMYOFACE_WATERS_DIR=...)"
 
 std::vector<std::string> ReadLines(const fs::path& p) {
@@ -54,8 +54,7 @@ class WatersCopy : public ::testing::Test {
             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
-    for (const char* f : kFiles)
-      fs::copy_file(fs::path(MYOFACE_WATERS_DIR) / f, dir_ / f);
+    for (const char* f : kFiles) fs::copy_file(fs::path(MYOFACE_WATERS_DIR) / f, dir_ / f);
   }
   void TearDown() override {
     if (!dir_.empty()) fs::remove_all(dir_);
@@ -94,7 +93,7 @@ TEST(WatersImport, MeshCountsAndNames) {
   EXPECT_EQ(rig.muscles[1].name, "Right_Zygomatic_Major");
   EXPECT_EQ(rig.muscles[0].mirror_of, "Right_Zygomatic_Major");
   const std::vector<std::string> names = {"Happiness", "Anger", "Surprise",
-                                          "Sadness", "Fear", "Disgust"};
+                                          "Sadness",   "Fear",  "Disgust"};
   ASSERT_EQ(rig.expressions.size(), names.size());
   for (size_t i = 0; i < names.size(); ++i) {
     EXPECT_EQ(rig.expressions[i].name, names[i]);

@@ -15,13 +15,13 @@
 #include <nlohmann/json.hpp>
 
 #include "command.h"
+#include "myoface/pipeline/stage_times.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/image_source.h"
 #include "new_counter.h"
 #include "rig_loading.h"
 #include "run_loop.h"
 #include "run_options.h"
-#include "myoface/pipeline/stage_times.h"
 
 namespace {
 

@@ -17,13 +17,13 @@
 #include <vector>
 
 #include "command.h"
-#include "output_paths.h"
-#include "myoface/runtime/whole_file.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/runtime/rig_solver_binding.h"
+#include "myoface/runtime/whole_file.h"
 #include "myoface/solver/contraction_solver.h"
+#include "output_paths.h"
 #include "rig_loading.h"
 
 namespace {
@@ -43,8 +43,7 @@ struct CalibrateArgs {
   bool neutral_only = false;
 };
 
-const char* const kExpressions[] = {"happiness", "anger", "surprise", "sadness", "fear",
-                                    "disgust"};
+const char* const kExpressions[] = {"happiness", "anger", "surprise", "sadness", "fear", "disgust"};
 
 /// Frames with a face, from a landmark CSV or from images through dlib.
 class FaceFeed {
@@ -101,8 +100,8 @@ int Execute(const CalibrateArgs& a) {
     std::fprintf(stderr, "myoface calibrate: give exactly one of --input SPEC, --landmarks FILE\n");
     return kExitUsage;
   }
-  Status st = CheckOutputPaths({{"--input", a.input}, {"--landmarks", a.landmarks}, {"--rig", a.rig}},
-                               {{"-o", a.output}});
+  Status st = CheckOutputPaths(
+      {{"--input", a.input}, {"--landmarks", a.landmarks}, {"--rig", a.rig}}, {{"-o", a.output}});
   if (!st.ok()) {
     std::fprintf(stderr, "myoface calibrate: %s\n", st.message());
     return kExitUsage;
@@ -224,7 +223,8 @@ void Setup(CLI::App& app, int* exit_code) {
       "calibrate",
       "Record the person's neutral face and the six expressions; save a calibration file");
   cmd->add_option("--input", a->input, "camera | camera:N | images | clip.y4m (as myoface run)");
-  cmd->add_option("--landmarks", a->landmarks, "Landmark CSV: N neutral rows, then N per expression");
+  cmd->add_option("--landmarks", a->landmarks,
+                  "Landmark CSV: N neutral rows, then N per expression");
   myoface::cli::AddRigOption(cmd, &a->rig);
   cmd->add_option("-o,--output", a->output, "Calibration file to write")->capture_default_str();
   cmd->add_option("--frames", a->frames, "Frames per expression")

@@ -19,15 +19,17 @@ void Setup(CLI::App& app, int* exit_code) {
       return;
     }
     if (cameras.empty()) {
-      std::printf("libcamera sees no cameras (check the cable or USB port, `cam -l`, and that "
-                  "this user may open /dev/video* and /dev/media*)\n");
+      std::printf(
+          "libcamera sees no cameras (check the cable or USB port, `cam -l`, and that "
+          "this user may open /dev/video* and /dev/media*)\n");
     }
     for (const auto& c : cameras) {
-      std::printf("camera:%d  id %s%s%s\n", c.index, c.id.c_str(), c.model.empty() ? "" : "  model ",
-                  c.model.c_str());
+      std::printf("camera:%d  id %s%s%s\n", c.index, c.id.c_str(),
+                  c.model.empty() ? "" : "  model ", c.model.c_str());
       for (const auto& f : c.formats) {
         std::printf("    %-10s %s", f.pixel_format.c_str(), f.usable ? "" : "(not usable) ");
-        for (size_t i = 0; i < f.sizes.size(); ++i) std::printf("%s%s", i ? " " : "", f.sizes[i].c_str());
+        for (size_t i = 0; i < f.sizes.size(); ++i)
+          std::printf("%s%s", i ? " " : "", f.sizes[i].c_str());
         std::printf("\n");
       }
     }

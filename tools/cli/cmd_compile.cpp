@@ -4,11 +4,11 @@
 #include <string>
 #include <vector>
 
-#include "output_paths.h"
 #include "command.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/rigc/rig_json.h"
 #include "myoface/runtime/rig_compiler.h"
+#include "output_paths.h"
 
 namespace {
 
@@ -53,9 +53,10 @@ int Run(const Options& o) {
 
 void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand(
-      "compile", "Compile a rig JSON (source form) into a .myo blob (compiled form with "
-                 "the precomputed influence tables)");
+  auto* cmd =
+      app.add_subcommand("compile",
+                         "Compile a rig JSON (source form) into a .myo blob (compiled form with "
+                         "the precomputed influence tables)");
   cmd->add_option("rig", opts->input, "Rig JSON file (see docs/model-format.md)")
       ->required()
       ->check(CLI::ExistingFile);

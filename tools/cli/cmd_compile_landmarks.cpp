@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "output_paths.h"
 #include "command.h"
 #include "myoface/platform/input/shape_model_compiler.h"
+#include "output_paths.h"
 
 namespace {
 
@@ -20,7 +20,8 @@ struct Options {
 
 int Run(const Options& o) {
   using namespace myoface;
-  if (!cli::OutputPathsOk("myoface compile-landmarks", {{"model", o.input}}, {{"--output", o.output}}))
+  if (!cli::OutputPathsOk("myoface compile-landmarks", {{"model", o.input}},
+                          {{"--output", o.output}}))
     return cli::kExitUsage;
   platform::ShapeModelCompileOptions copt;
   copt.leaf_bits = o.leaf_bits;

@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "output_paths.h"
 #include "command.h"
 #include "contraction_args.h"
 #include "myoface/rigc/obj_mesh.h"
 #include "myoface/runtime/deformer.h"
+#include "output_paths.h"
 #include "rig_loading.h"
 
 namespace {
@@ -25,8 +25,8 @@ struct Options {
 };
 
 void List(const myoface::Rig& rig, const std::string& origin) {
-  std::printf("rig \"%s\" (%s): %u vertices, %u triangles\nmuscles:\n", rig.name(),
-              origin.c_str(), rig.num_vertices(), rig.num_triangles());
+  std::printf("rig \"%s\" (%s): %u vertices, %u triangles\nmuscles:\n", rig.name(), origin.c_str(),
+              rig.num_vertices(), rig.num_triangles());
   for (int i = 0; i < rig.num_muscles(); ++i) {
     const auto& m = rig.muscle(i);
     std::printf("  %-28s %-10s range [%g, %g]\n", m.name, myoface::MuscleKindName(m.params.kind),
@@ -93,7 +93,8 @@ int Run(const Options& o) {
   comment += o.sequential ? ", sequential" : ", tables";
   comment += ", contractions";
   for (int i = 0; i < rig.num_muscles(); ++i)
-    if (c[i] != 0.0f) comment += " " + std::string(rig.muscle(i).name) + "=" + rigc::FloatToText(c[i]);
+    if (c[i] != 0.0f)
+      comment += " " + std::string(rig.muscle(i).name) + "=" + rigc::FloatToText(c[i]);
   st = rigc::WriteObjMesh(o.output, xyz.data(), rig.num_vertices(), tris, comment);
   if (!st.ok()) {
     std::fprintf(stderr, "myoface deform: %s\n", st.message());
@@ -104,9 +105,9 @@ int Run(const Options& o) {
 
 void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand(
-      "deform", "Pose a rig with muscle contractions and write the mesh as OBJ "
-                "(vertex order = the rig's)");
+  auto* cmd = app.add_subcommand("deform",
+                                 "Pose a rig with muscle contractions and write the mesh as OBJ "
+                                 "(vertex order = the rig's)");
   myoface::cli::AddRigOption(cmd, &opts->rig);
   cmd->add_option("--expression", opts->expression,
                   "Start from this named expression's contractions (see --list)")

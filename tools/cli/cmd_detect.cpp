@@ -6,11 +6,11 @@
 #include <string>
 
 #include "command.h"
-#include "output_paths.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_pts.h"
 #include "myoface/platform/sinks/landmark_csv_writer.h"
+#include "output_paths.h"
 
 namespace {
 
@@ -93,10 +93,11 @@ int Run(const Options& o) {
     }
     const auto t0 = std::chrono::steady_clock::now();
     st = detector.Detect(view, &lm);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!st.ok()) {
-      std::fprintf(stderr, "myoface detect: frame %llu: %s\n", static_cast<unsigned long long>(view.frame),
-                   st.message());
+      std::fprintf(stderr, "myoface detect: frame %llu: %s\n",
+                   static_cast<unsigned long long>(view.frame), st.message());
       ++skipped;
       continue;
     }
@@ -108,10 +109,12 @@ int Run(const Options& o) {
     if (!o.quiet) {
       if (lm.success) {
         std::fprintf(lines, "frame %llu: face %.0f,%.0f %.0fx%.0f %s score %.2f  %.2f ms\n",
-                    static_cast<unsigned long long>(view.frame), lm.box.left, lm.box.top, lm.box.width,
-                    lm.box.height, lm.tracked ? "tracked " : "detected", lm.detection_score, ms);
+                     static_cast<unsigned long long>(view.frame), lm.box.left, lm.box.top,
+                     lm.box.width, lm.box.height, lm.tracked ? "tracked " : "detected",
+                     lm.detection_score, ms);
       } else {
-        std::fprintf(lines, "frame %llu: no face  %.2f ms\n", static_cast<unsigned long long>(view.frame), ms);
+        std::fprintf(lines, "frame %llu: no face  %.2f ms\n",
+                     static_cast<unsigned long long>(view.frame), ms);
       }
     }
     if (!o.csv.empty()) csv.Write(lm);  // a failed write is logged once; Close() reports it
@@ -141,7 +144,8 @@ int Run(const Options& o) {
                "image, %llu without a face; %llu dropped by the source\n",
                frames, skipped, static_cast<unsigned long long>(s.detections),
                static_cast<unsigned long long>(s.tracked), static_cast<unsigned long long>(s.lost),
-               static_cast<unsigned long long>(s.left_frame), static_cast<unsigned long long>(s.no_face),
+               static_cast<unsigned long long>(s.left_frame),
+               static_cast<unsigned long long>(s.no_face),
                static_cast<unsigned long long>(source->dropped_frames()));
   if (frames == 0) {  // the job was not done: say so in the status too
     std::fprintf(stderr, "myoface detect: no frame of %s could be read\n", o.input.c_str());
@@ -152,14 +156,16 @@ int Run(const Options& o) {
 
 void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("detect", "Detect and track 68 facial landmarks (dlib) in "
-                                           "images, a Y4M clip or a camera");
+  auto* cmd = app.add_subcommand("detect",
+                                 "Detect and track 68 facial landmarks (dlib) in "
+                                 "images, a Y4M clip or a camera");
   cmd->add_option("input", opts->input,
                   "camera[:N|:ID], a .y4m file (- = stdin), an image, a directory or a glob")
       ->required();
-  cmd->add_option("--csv", opts->csv,
-                  "Write landmarks per frame as CSV (frame,x0,y0,...; - = stdout, the frame lines then "
-                  "go to stderr)");
+  cmd->add_option(
+      "--csv", opts->csv,
+      "Write landmarks per frame as CSV (frame,x0,y0,...; - = stdout, the frame lines then "
+      "go to stderr)");
   cmd->add_option("--pts", opts->pts, "Write the last frame's landmarks as an iBUG .pts file");
   cmd->add_option("--model,--landmark-model", opts->model,
                   "68-point landmark model: compact .myl or dlib .dat")

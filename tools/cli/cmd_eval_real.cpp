@@ -530,7 +530,7 @@ ReadingChoice ReadingChoiceFor(const std::string& reading_model, const std::stri
   const std::string name = !reading_model.empty() ? reading_model
                            : mode == "calibrated" ? "any"
                                                   : "lda";
-  return name == "lda" ? ReadingChoice::kLda
+  return name == "lda"        ? ReadingChoice::kLda
          : name == "logistic" ? ReadingChoice::kLogistic
                               : ReadingChoice::kAny;
 }
@@ -653,9 +653,8 @@ struct TemperatureFloors {
   float neutral = 0.0f, expression = 0.0f;
 };
 Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-                       const std::set<std::string>& people,
-                       const myoface::ReadingFitOptions& fit, const TemperatureFloors& floors,
-                       float* temperature) {
+                       const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                       const TemperatureFloors& floors, float* temperature) {
   std::vector<float> all;
   std::vector<bool> scored;
   MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
@@ -667,8 +666,8 @@ Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<Photo
              all.begin() + (i + 1) * myoface::kReadingClasses);
     y.push_back(ClassIndex(photos[i].expression));
   }
-  return myoface::FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()),
-                                        temperature, floors.neutral, floors.expression);
+  return myoface::FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()), temperature,
+                                        floors.neutral, floors.expression);
 }
 
 /// Photos read right when each person of `people` is read by a fit on the others of it
@@ -677,12 +676,12 @@ Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResu
                    const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
                    int* correct) {
   *correct = 0;
-  return ForEachLopoRead(photos, results, people, fit,
-                         [&](const myoface::ExpressionReadingTable& t, size_t i) {
-                           float w;
-                           *correct += Read(t, results[i].features, ClassIndex(photos[i].expression),
-                                            &w) == ClassIndex(photos[i].expression);
-                         });
+  return ForEachLopoRead(
+      photos, results, people, fit, [&](const myoface::ExpressionReadingTable& t, size_t i) {
+        float w;
+        *correct += Read(t, results[i].features, ClassIndex(photos[i].expression), &w) ==
+                    ClassIndex(photos[i].expression);
+      });
 }
 
 /// The grid's regularisation with the most right readings, leave-one-person-out within
@@ -738,8 +737,8 @@ Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice mod
     for (size_t i = 0; i < photos.size(); ++i) {
       PhotoResult& r = (*results)[i];
       if (photos[i].subject != held || !r.solved) continue;
-      r.predicted = Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight,
-                         &r.top_weight);
+      r.predicted =
+          Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight, &r.top_weight);
     }
   }
   return Status::Ok();
@@ -754,8 +753,8 @@ void PrintFloats(std::FILE* f, const float* v, int n) {
 
 /// Writes the compiled-in reading (solver/src/default_expression_reading.cpp): per mode
 /// the fit on every person at the regularisation chosen leave-one-person-out over them.
-Status WriteReading(const Options& o, const Evaluator& ev,
-                    const std::vector<std::string>& modes, const std::vector<Photo>& photos,
+Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std::string>& modes,
+                    const std::vector<Photo>& photos,
                     const std::vector<std::vector<PhotoResult>>& results) {
   auto set = std::make_unique<myoface::ExpressionReadingSet>();
   int class_expression[myoface::kReadingClasses];
@@ -978,8 +977,8 @@ int Execute(const Options& o) {
       models[modes[k]] = ReadingChoiceName(reading_model);
       std::map<std::string, std::string> used;
       const TemperatureFloors floors{o.neutral_floor, o.expression_floor};
-      if (!(st = ReadLeaveOnePersonOut(photos, reading_model,
-                                       o.no_temperature ? nullptr : &floors, &chosen[k], &used))
+      if (!(st = ReadLeaveOnePersonOut(photos, reading_model, o.no_temperature ? nullptr : &floors,
+                                       &chosen[k], &used))
                .ok()) {
         std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
         return kExitError;

@@ -53,7 +53,8 @@ int Run(const Options& o) {
   using namespace myoface;
   std::vector<float> noise;
   if (!ParseNoise(o.noise, &noise)) {
-    std::fprintf(stderr, "myoface eval-solver: --noise wants comma-separated sigmas >= 0, got \"%s\"\n",
+    std::fprintf(stderr,
+                 "myoface eval-solver: --noise wants comma-separated sigmas >= 0, got \"%s\"\n",
                  o.noise.c_str());
     return cli::kExitUsage;
   }
@@ -82,11 +83,11 @@ int Run(const Options& o) {
   for (int k = 0; k < model.num_points; ++k) mapped += model.landmark_index[k] >= 0;
   std::printf("rig \"%s\" (%s): %d muscles, %d feature points (%d mapped to landmarks)\n",
               rig.name(), loaded.origin().c_str(), model.num_muscles, model.num_points, mapped);
-  std::printf("%d draws per row, seed %u, face %.0f px wide, muscle active with p = %.2f, "
-              "poses: frontal, or yaw +-30 pitch +-20 roll +-15 deg; %s\n\n",
-              o.draws, o.seed, static_cast<double>(o.face_width), static_cast<double>(o.active),
-              o.video ? "video: each draw warm-started from the one before"
-                      : "each draw solved cold");
+  std::printf(
+      "%d draws per row, seed %u, face %.0f px wide, muscle active with p = %.2f, "
+      "poses: frontal, or yaw +-30 pitch +-20 roll +-15 deg; %s\n\n",
+      o.draws, o.seed, static_cast<double>(o.face_width), static_cast<double>(o.active),
+      o.video ? "video: each draw warm-started from the one before" : "each draw solved cold");
   std::printf("%-6s %-5s %-8s %10s %10s %10s %10s %10s %8s\n", "method", "sigma", "pose",
               "MAE %rng", "max %rng", "pose deg", "pose max", "reproj px", "invalid");
   const SolverMethod methods[2] = {SolverMethod::kBoundedLeastSquares, SolverMethod::kPaperEq4};
@@ -126,22 +127,25 @@ int Run(const Options& o) {
         if (o.per_muscle) {
           std::printf("    %-42s %8s %10s %10s\n", "muscle", "active", "MAE act %", "MAE rest %");
           for (int m = 0; m < model.num_muscles; ++m) {
-            std::printf("    %-42s %8d %10.2f %10.2f\n", rig.muscle(m).name, r.muscle_active_draws[m],
-                        100.0 * r.muscle_mae_active[m], 100.0 * r.muscle_mae_rest[m]);
+            std::printf("    %-42s %8d %10.2f %10.2f\n", rig.muscle(m).name,
+                        r.muscle_active_draws[m], 100.0 * r.muscle_mae_active[m],
+                        100.0 * r.muscle_mae_rest[m]);
           }
         }
       }
     }
   }
-  std::printf("\nMAE: mean |c - c_true| / range over muscles and draws; pose: angle of "
-              "R_est R_true^T; reproj: RMS distance of the fitted feature points to the "
-              "noise-free landmarks.\n");
+  std::printf(
+      "\nMAE: mean |c - c_true| / range over muscles and draws; pose: angle of "
+      "R_est R_true^T; reproj: RMS distance of the fitted feature points to the "
+      "noise-free landmarks.\n");
   return cli::kExitOk;
 }
 
 void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("eval-solver", "Solver accuracy on synthetic frames made from the rig");
+  auto* cmd =
+      app.add_subcommand("eval-solver", "Solver accuracy on synthetic frames made from the rig");
   myoface::cli::AddRigOption(cmd, &opts->rig);
   cmd->add_option("--draws", opts->draws, "Frames per table row")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", opts->seed, "Random seed (same seed, same frames)");
@@ -152,11 +156,13 @@ void Setup(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--method", opts->method, "lsq, eq4 or both");
   cmd->add_option("--lambda", opts->lambda, "Override the ridge weight (SolverConfig::lambda)");
-  cmd->add_option("--sparsity", opts->sparsity, "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
+  cmd->add_option("--sparsity", opts->sparsity,
+                  "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
   cmd->add_option("--noise-cap", opts->noise_cap,
                   "Override the priors' noise cap from the person's own neutral, px "
                   "(SolverConfig::prior_noise_cap_px)");
-  cmd->add_option("--eps", opts->eps, "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
+  cmd->add_option("--eps", opts->eps,
+                  "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
   cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
   cmd->add_flag("--calibrated", opts->calibrated,
                 "Calibrate the solver on the rig's own neutral (frontal, noise-free) first");

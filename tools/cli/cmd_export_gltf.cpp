@@ -6,9 +6,9 @@
 #include <memory>
 #include <string>
 
-#include "output_paths.h"
 #include "command.h"
 #include "myoface/render/gltf_export.h"
+#include "output_paths.h"
 #include "rig_loading.h"
 
 namespace {

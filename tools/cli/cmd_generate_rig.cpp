@@ -10,8 +10,8 @@
 namespace {
 
 void Setup(CLI::App& app, int* exit_code) {
-  auto* cmd = app.add_subcommand("generate-rig",
-                                 "Generate the default face rig (face.obj + rig.json) into a folder");
+  auto* cmd = app.add_subcommand(
+      "generate-rig", "Generate the default face rig (face.obj + rig.json) into a folder");
   auto dir = std::make_shared<std::string>("models/default");
   cmd->add_option("-o,--output", *dir, "Output folder (created if missing)")->capture_default_str();
   cmd->callback([exit_code, dir] {

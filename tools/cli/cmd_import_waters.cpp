@@ -3,10 +3,10 @@
 #include <cstdio>
 #include <string>
 
-#include "output_paths.h"
 #include "command.h"
 #include "myoface/rigc/rig_json.h"
 #include "myoface/rigc/waters_import.h"
+#include "output_paths.h"
 
 namespace {
 
@@ -19,7 +19,8 @@ struct Options {
 int Run(const Options& o) {
   using namespace myoface;
   if (!cli::OutputPathsOk("myoface import-waters",
-                          {{"faceline.dat", o.dir + "/faceline.dat"}, {"index.dat", o.dir + "/index.dat"},
+                          {{"faceline.dat", o.dir + "/faceline.dat"},
+                           {"index.dat", o.dir + "/index.dat"},
                            {"muscle.dat", o.dir + "/muscle.dat"},
                            {"expression-macros.dat", o.dir + "/expression-macros.dat"}},
                           {{"--output", o.output}, {"--obj", o.obj}}))
@@ -35,11 +36,11 @@ int Run(const Options& o) {
     std::fprintf(stderr, "myoface import-waters: %s\n", st.message());
     return cli::kExitError;
   }
-  std::printf("%s -> %s%s%s: %zu vertices, %zu triangles, %zu muscles (geoface), %zu "
-              "expressions\n",
-              o.dir.c_str(), o.output.c_str(), o.obj.empty() ? "" : " + ", o.obj.c_str(),
-              rig.vertices.size(), rig.triangles.size(), rig.muscles.size(),
-              rig.expressions.size());
+  std::printf(
+      "%s -> %s%s%s: %zu vertices, %zu triangles, %zu muscles (geoface), %zu "
+      "expressions\n",
+      o.dir.c_str(), o.output.c_str(), o.obj.empty() ? "" : " + ", o.obj.c_str(),
+      rig.vertices.size(), rig.triangles.size(), rig.muscles.size(), rig.expressions.size());
   return cli::kExitOk;
 }
 

@@ -35,9 +35,11 @@ int Run(const Options& o) {
     fdp += rig.feature_point(k).fdp[0] != '\0';
   }
   std::printf("rig \"%s\" (%s), units %s\n", rig.name(), loaded.origin().c_str(), rig.units());
-  std::printf("  %u vertices, %u triangles, %d muscles, %d feature points (%d iBUG, %d FDP, %d rigid), %d expressions\n",
-              rig.num_vertices(), rig.num_triangles(), rig.num_muscles(), rig.num_feature_points(),
-              ibug, fdp, rigid, rig.num_expressions());
+  std::printf(
+      "  %u vertices, %u triangles, %d muscles, %d feature points (%d iBUG, %d FDP, %d rigid), %d "
+      "expressions\n",
+      rig.num_vertices(), rig.num_triangles(), rig.num_muscles(), rig.num_feature_points(), ibug,
+      fdp, rigid, rig.num_expressions());
   if (ibug == 0) {
     std::printf("no iBUG-68 feature points: the landmark observability does not apply\n");
     return cli::kExitOk;
@@ -48,8 +50,9 @@ int Run(const Options& o) {
     std::fprintf(stderr, "inspect: %s\n", st.message());
     return cli::kExitError;
   }
-  std::printf("feature matrix: %d x %d (x, y of each iBUG landmark per unit contraction, frontal view)\n",
-              rep.rows, rep.muscles);
+  std::printf(
+      "feature matrix: %d x %d (x, y of each iBUG landmark per unit contraction, frontal view)\n",
+      rep.rows, rep.muscles);
   std::printf("  rank %d of %d%s\n", rep.rank, rep.muscles,
               rep.rank == rep.muscles ? " (full column rank)" : "  ** RANK DEFICIENT **");
   std::printf("  singular values:");
@@ -58,8 +61,10 @@ int Run(const Options& o) {
               rep.condition_range);
   std::printf("  range-scaled singular values (mm over the full range):");
   for (double s : rep.singular_range) std::printf(" %.3g", s);
-  std::printf("\nper muscle (error: std of the contraction from 1 px landmark noise at %.2g px/mm, least squares):\n",
-              o.px_per_mm);
+  std::printf(
+      "\nper muscle (error: std of the contraction from 1 px landmark noise at %.2g px/mm, least "
+      "squares):\n",
+      o.px_per_mm);
   std::printf("  %-42s %8s %10s %10s %9s %10s\n", "muscle", "range", "|A_i| mm", "unique mm",
               "error %", "rigid mm");
   for (const auto& m : rep.per_muscle) {

@@ -3,8 +3,8 @@
 // reason (counted, never fatal). The test tool for `myoface run --udp`.
 #include <cerrno>
 #include <chrono>
-#include <cstdarg>
 #include <csignal>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -51,7 +51,8 @@ void PrintCsvFloat(FILE* f, float v) { std::fprintf(f, ",%.7g", static_cast<doub
 /// Bytes >= 0x80 pass (UTF-8 names). The result is cut at `cap` - 1 bytes.
 const char* Printable(const char* name, char* out, std::size_t cap) {
   std::size_t n = 0;
-  for (const unsigned char* p = reinterpret_cast<const unsigned char*>(name); *p && n + 5 < cap; ++p) {
+  for (const unsigned char* p = reinterpret_cast<const unsigned char*>(name); *p && n + 5 < cap;
+       ++p) {
     if (*p < 0x20 || *p == 0x7f) {
       n += static_cast<std::size_t>(std::snprintf(out + n, cap - n, "\\x%02x", *p));
     } else {
@@ -82,8 +83,8 @@ class RejectLog {
     va_end(ap);
     char safe[600];
     if (suppressed_ > 0) {
-      std::fprintf(stderr, "receive: %s (%llu similar lines left out)\n", Printable(line, safe, sizeof safe),
-                   suppressed_);
+      std::fprintf(stderr, "receive: %s (%llu similar lines left out)\n",
+                   Printable(line, safe, sizeof safe), suppressed_);
       suppressed_ = 0;
     } else {
       std::fprintf(stderr, "receive: %s\n", Printable(line, safe, sizeof safe));
@@ -91,7 +92,8 @@ class RejectLog {
   }
   /// Says how many lines were left out since the last one printed (at the end).
   void Finish() {
-    if (suppressed_ > 0) std::fprintf(stderr, "receive: (%llu similar lines left out)\n", suppressed_);
+    if (suppressed_ > 0)
+      std::fprintf(stderr, "receive: (%llu similar lines left out)\n", suppressed_);
     suppressed_ = 0;
   }
 
@@ -143,8 +145,10 @@ class MyofaceSink {
         for (int i = 0; i < decoder_.num_expression_names(); ++i)
           names_.push_back(Printable(decoder_.expression_name(i), safe_, sizeof safe_));
         raw_names_.clear();
-        for (int i = 0; i < decoder_.num_muscle_names(); ++i) raw_names_.push_back(decoder_.muscle_name(i));
-        for (int i = 0; i < decoder_.num_expression_names(); ++i) raw_names_.push_back(decoder_.expression_name(i));
+        for (int i = 0; i < decoder_.num_muscle_names(); ++i)
+          raw_names_.push_back(decoder_.muscle_name(i));
+        for (int i = 0; i < decoder_.num_expression_names(); ++i)
+          raw_names_.push_back(decoder_.expression_name(i));
         const int m = decoder_.num_muscle_names();
         for (int i = 0; i < m; ++i) muscle_ptrs_[i] = names_[static_cast<std::size_t>(i)].c_str();
         for (int i = 0; i < decoder_.num_expression_names(); ++i)
@@ -157,7 +161,8 @@ class MyofaceSink {
         ++part_;
         const std::string path = PartPath(o.csv, part_);
         MYOFACE_RETURN_IF_ERROR(csv_.Open(path.c_str(), names));
-        if (part_ > 1) std::fprintf(stderr, "receive: the names changed: rows go on in %s\n", path.c_str());
+        if (part_ > 1)
+          std::fprintf(stderr, "receive: the names changed: rows go on in %s\n", path.c_str());
         csv_open_ = true;
       }
       d_.ToFaceState(&state_, decoder_.expression_names(), decoder_.num_expression_names());
@@ -166,11 +171,12 @@ class MyofaceSink {
       return Status::Ok();
     }
     if (!o.quiet) {
-      std::printf("frame %d seq %d t=%.6f %s yaw=%.2f pitch=%.2f roll=%.2f top=%s (%.2f) muscles=%d", d_.frame,
-                  d_.sequence, d_.time_s, d_.success ? "ok" : "lost", static_cast<double>(d_.pose[0]),
-                  static_cast<double>(d_.pose[1]), static_cast<double>(d_.pose[2]),
-                  Printable(d_.top_label, safe_, sizeof safe_),
-                  static_cast<double>(d_.top_confidence), d_.num_muscles);
+      std::printf(
+          "frame %d seq %d t=%.6f %s yaw=%.2f pitch=%.2f roll=%.2f top=%s (%.2f) muscles=%d",
+          d_.frame, d_.sequence, d_.time_s, d_.success ? "ok" : "lost",
+          static_cast<double>(d_.pose[0]), static_cast<double>(d_.pose[1]),
+          static_cast<double>(d_.pose[2]), Printable(d_.top_label, safe_, sizeof safe_),
+          static_cast<double>(d_.top_confidence), d_.num_muscles);
       // The three strongest contractions, named when the names are known.
       bool used[kMaxMuscles] = {};
       for (int r = 0; r < 3 && r < d_.num_muscles; ++r) {
@@ -179,9 +185,12 @@ class MyofaceSink {
           if (!used[i] && (best < 0 || d_.muscles[i] > d_.muscles[best])) best = i;
         }
         used[best] = true;
-        const char* name = best < decoder_.num_muscle_names() && decoder_.muscle_name(best)[0] != '\0'
-                               ? decoder_.muscle_name(best) : "?";
-        std::printf(" %s=%.3f", Printable(name, safe_, sizeof safe_), static_cast<double>(d_.muscles[best]));
+        const char* name =
+            best < decoder_.num_muscle_names() && decoder_.muscle_name(best)[0] != '\0'
+                ? decoder_.muscle_name(best)
+                : "?";
+        std::printf(" %s=%.3f", Printable(name, safe_, sizeof safe_),
+                    static_cast<double>(d_.muscles[best]));
       }
       std::printf("\n");
     }
@@ -211,7 +220,8 @@ class MyofaceSink {
   const char* expr_ptrs_[kMaxExpressions] = {};
 };
 
-Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o, bool* header, bool* frame) {
+Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o, bool* header,
+                 bool* frame) {
   static VmcDatagram d;  // large; one receiver per process
   MYOFACE_RETURN_IF_ERROR(DecodeVmc(data, n, &d));
   *frame = d.num_blend > 0 || d.has_head;
@@ -226,8 +236,10 @@ Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
     std::fprintf(csv, "%.7g,%d,%d,%d", static_cast<double>(d.time_s), d.ok[0], d.ok[1], d.ok[3]);
     for (const char* name : kVrm0ShapeNames) {
       float v = d.Blend(name, -1.0f);
-      if (v < 0) std::fprintf(csv, ",");
-      else PrintCsvFloat(csv, v);
+      if (v < 0)
+        std::fprintf(csv, ",");
+      else
+        PrintCsvFloat(csv, v);
     }
     for (float v : d.head_position) PrintCsvFloat(csv, v);
     for (float v : d.head_quat_xyzw) PrintCsvFloat(csv, v);
@@ -236,16 +248,19 @@ Status HandleVmc(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
     std::printf("t=%.3f tracking=%d", static_cast<double>(d.time_s), d.ok[3]);
     char safe[4 * kMaxNameBytes + 8];
     for (int i = 0; i < d.num_blend; ++i)
-      std::printf(" %s=%.3f", Printable(d.blend_name[i], safe, sizeof safe), static_cast<double>(d.blend_value[i]));
-    std::printf(" head=(%.3f %.3f %.3f | %.3f %.3f %.3f %.3f)\n", static_cast<double>(d.head_position[0]),
-                static_cast<double>(d.head_position[1]), static_cast<double>(d.head_position[2]),
-                static_cast<double>(d.head_quat_xyzw[0]), static_cast<double>(d.head_quat_xyzw[1]),
-                static_cast<double>(d.head_quat_xyzw[2]), static_cast<double>(d.head_quat_xyzw[3]));
+      std::printf(" %s=%.3f", Printable(d.blend_name[i], safe, sizeof safe),
+                  static_cast<double>(d.blend_value[i]));
+    std::printf(" head=(%.3f %.3f %.3f | %.3f %.3f %.3f %.3f)\n",
+                static_cast<double>(d.head_position[0]), static_cast<double>(d.head_position[1]),
+                static_cast<double>(d.head_position[2]), static_cast<double>(d.head_quat_xyzw[0]),
+                static_cast<double>(d.head_quat_xyzw[1]), static_cast<double>(d.head_quat_xyzw[2]),
+                static_cast<double>(d.head_quat_xyzw[3]));
   }
   return Status::Ok();
 }
 
-Status HandleOsf(const uint8_t* data, std::size_t n, FILE* csv, const Options& o, bool* header, bool* frame) {
+Status HandleOsf(const uint8_t* data, std::size_t n, FILE* csv, const Options& o, bool* header,
+                 bool* frame) {
   static OpenSeeFaceFace faces[kOpenSeeFaceMaxFaces];
   int num = 0;
   MYOFACE_RETURN_IF_ERROR(DecodeOpenSeeFace(data, n, faces, kOpenSeeFaceMaxFaces, &num));
@@ -254,8 +269,10 @@ Status HandleOsf(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
     const OpenSeeFaceFace& f = faces[i];
     if (csv != nullptr) {
       if (!*header) {
-        std::fprintf(csv, "time,id,success,width,height,right_eye_open,left_eye_open,pnp_error,qx,qy,qz,qw,"
-                          "pitch,yaw,roll,tx,ty,tz");
+        std::fprintf(
+            csv,
+            "time,id,success,width,height,right_eye_open,left_eye_open,pnp_error,qx,qy,qz,qw,"
+            "pitch,yaw,roll,tx,ty,tz");
         for (const char* name : kOpenSeeFaceFeatureNames) std::fprintf(csv, ",%s", name);
         std::fprintf(csv, "\n");
         *header = true;
@@ -269,11 +286,14 @@ Status HandleOsf(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
       for (float v : f.features) PrintCsvFloat(csv, v);
       std::fprintf(csv, "\n");
     } else if (!o.quiet) {
-      std::printf("t=%.3f id=%d success=%u euler=(%.2f %.2f %.2f) eyes=(%.2f %.2f) mouth_open=%.2f mouth_wide=%.2f\n",
-                  f.time, f.id, static_cast<unsigned>(f.success), static_cast<double>(f.euler_deg[0]),
-                  static_cast<double>(f.euler_deg[1]), static_cast<double>(f.euler_deg[2]),
-                  static_cast<double>(f.left_eye_open), static_cast<double>(f.right_eye_open),
-                  static_cast<double>(f.features[kOsfMouthOpen]), static_cast<double>(f.features[kOsfMouthWide]));
+      std::printf(
+          "t=%.3f id=%d success=%u euler=(%.2f %.2f %.2f) eyes=(%.2f %.2f) mouth_open=%.2f "
+          "mouth_wide=%.2f\n",
+          f.time, f.id, static_cast<unsigned>(f.success), static_cast<double>(f.euler_deg[0]),
+          static_cast<double>(f.euler_deg[1]), static_cast<double>(f.euler_deg[2]),
+          static_cast<double>(f.left_eye_open), static_cast<double>(f.right_eye_open),
+          static_cast<double>(f.features[kOsfMouthOpen]),
+          static_cast<double>(f.features[kOsfMouthWide]));
     }
   }
   return Status::Ok();
@@ -282,7 +302,8 @@ Status HandleOsf(const uint8_t* data, std::size_t n, FILE* csv, const Options& o
 int Run(const Options& o) {
   Protocol protocol;
   if (!ParseProtocol(o.protocol.c_str(), &protocol)) {
-    std::fprintf(stderr, "receive: unknown protocol \"%s\" (myoface, vmc or openseeface)\n", o.protocol.c_str());
+    std::fprintf(stderr, "receive: unknown protocol \"%s\" (myoface, vmc or openseeface)\n",
+                 o.protocol.c_str());
     return cli::kExitUsage;
   }
   if (o.port < 0 || o.port > 65535) {
@@ -299,12 +320,13 @@ int Run(const Options& o) {
   if (!o.csv.empty() && protocol != Protocol::kMyoface) {
     csv = std::fopen(o.csv.c_str(), "w");
     if (csv == nullptr) {
-      std::fprintf(stderr, "receive: cannot create \"%s\": %s\n", o.csv.c_str(), std::strerror(errno));
+      std::fprintf(stderr, "receive: cannot create \"%s\": %s\n", o.csv.c_str(),
+                   std::strerror(errno));
       return cli::kExitError;
     }
   }
-  std::fprintf(stderr, "receive: listening on %s port %u for %s\n", o.bind.c_str(), static_cast<unsigned>(rx.port()),
-               ProtocolName(protocol));
+  std::fprintf(stderr, "receive: listening on %s port %u for %s\n", o.bind.c_str(),
+               static_cast<unsigned>(rx.port()), ProtocolName(protocol));
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
 
@@ -333,19 +355,26 @@ int Run(const Options& o) {
     if (r == ReceiveResult::kTruncated) {
       ++c.truncated;
       ++c.rejected;
-      rejects.Print("rejected datagram %llu: %zu bytes, larger than the %zu-byte buffer", c.datagrams, n,
-                    sizeof buf);
+      rejects.Print("rejected datagram %llu: %zu bytes, larger than the %zu-byte buffer",
+                    c.datagrams, n, sizeof buf);
       continue;
     }
     bool frame = false;
     switch (protocol) {
-      case Protocol::kMyoface: st = myoface_sink->Handle(buf, n, o, &c, &frame); break;
-      case Protocol::kVmc: st = HandleVmc(buf, n, csv, o, &header, &frame); break;
-      case Protocol::kOpenSeeFace: st = HandleOsf(buf, n, csv, o, &header, &frame); break;
+      case Protocol::kMyoface:
+        st = myoface_sink->Handle(buf, n, o, &c, &frame);
+        break;
+      case Protocol::kVmc:
+        st = HandleVmc(buf, n, csv, o, &header, &frame);
+        break;
+      case Protocol::kOpenSeeFace:
+        st = HandleOsf(buf, n, csv, o, &header, &frame);
+        break;
       case Protocol::kIFacialMocap:
         // Text: shown as received (the reference readers are the receivers' own).
         frame = true;
-        if (!o.quiet) std::printf("%.*s\n", static_cast<int>(n), reinterpret_cast<const char*>(buf));
+        if (!o.quiet)
+          std::printf("%.*s\n", static_cast<int>(n), reinterpret_cast<const char*>(buf));
         break;
     }
     if (!st.ok()) {
@@ -363,24 +392,32 @@ int Run(const Options& o) {
     rc = cli::kExitError;
   }
   if (csv != nullptr && std::fclose(csv) != 0) {
-    std::fprintf(stderr, "receive: writing \"%s\" failed: %s\n", o.csv.c_str(), std::strerror(errno));
+    std::fprintf(stderr, "receive: writing \"%s\" failed: %s\n", o.csv.c_str(),
+                 std::strerror(errno));
     rc = cli::kExitError;
   }
-  std::fprintf(stderr, "receive: %llu datagrams, %llu frames, %llu rejected, %llu not written (names unknown)\n",
-               c.datagrams, c.frames, c.rejected, c.skipped);
+  std::fprintf(
+      stderr,
+      "receive: %llu datagrams, %llu frames, %llu rejected, %llu not written (names unknown)\n",
+      c.datagrams, c.frames, c.rejected, c.skipped);
   if (g_stop) return cli::kExitInterrupted;
   return rc;
 }
 
 void Setup(CLI::App& app, int* exit_code) {
   auto opts = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("receive", "Receive, decode and validate a myoface/vmc/openseeface UDP stream");
+  auto* cmd = app.add_subcommand(
+      "receive", "Receive, decode and validate a myoface/vmc/openseeface UDP stream");
   cmd->add_option("--port,-p", opts->port, "UDP port to listen on")->required();
-  cmd->add_option("--protocol", opts->protocol, "myoface | vmc | openseeface | ifacialmocap")->capture_default_str();
-  cmd->add_option("--bind", opts->bind, "Local address to bind (numeric IPv4/IPv6)")->capture_default_str();
-  cmd->add_option("--csv", opts->csv, "Write the decoded frames as CSV here instead of printing them");
+  cmd->add_option("--protocol", opts->protocol, "myoface | vmc | openseeface | ifacialmocap")
+      ->capture_default_str();
+  cmd->add_option("--bind", opts->bind, "Local address to bind (numeric IPv4/IPv6)")
+      ->capture_default_str();
+  cmd->add_option("--csv", opts->csv,
+                  "Write the decoded frames as CSV here instead of printing them");
   cmd->add_option("--count,-n", opts->count, "Stop after this many frames (0: no limit)");
-  cmd->add_option("--timeout", opts->timeout_s, "Stop after this many seconds without a datagram (0: wait forever)");
+  cmd->add_option("--timeout", opts->timeout_s,
+                  "Stop after this many seconds without a datagram (0: wait forever)");
   cmd->add_flag("--quiet,-q", opts->quiet, "Print only the summary");
   cmd->callback([opts, exit_code] { *exit_code = Run(*opts); });
 }

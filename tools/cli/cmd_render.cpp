@@ -1,5 +1,6 @@
 // `myoface render [--rig R] [--expression NAME] [--contractions name=value,...]
-//  [--yaw DEG] [--pitch DEG] [--gaze-yaw DEG] [--gaze-pitch DEG] [--wireframe] [--muscles] [--landmarks] [--size PX]
+//  [--yaw DEG] [--pitch DEG] [--gaze-yaw DEG] [--gaze-pitch DEG] [--wireframe] [--muscles]
+//  [--landmarks] [--size PX]
 //  [--contact-sheet [--expressions a,b,...]] -o out.png`: draws a rig (the built-in
 // default rig unless --rig) with the software rasteriser in tools/render.
 #include <cmath>
@@ -8,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "output_paths.h"
 #include "command.h"
 #include "contraction_args.h"
 #include "myoface/render/rig_render.h"
+#include "output_paths.h"
 #include "rig_loading.h"
 
 namespace {
@@ -63,10 +64,12 @@ int Run(const Options& o) {
       for (int e = 0; e < rig.num_expressions(); ++e) names.push_back(rig.expression(e).name);
     }
     if (names.empty()) {
-      std::fprintf(stderr, "render: rig \"%s\" has no expressions for a contact sheet\n", rig.name());
+      std::fprintf(stderr, "render: rig \"%s\" has no expressions for a contact sheet\n",
+                   rig.name());
       return cli::kExitUsage;
     }
-    const int columns = names.size() > 4 ? static_cast<int>(std::ceil(std::sqrt(names.size()))) : static_cast<int>(names.size());
+    const int columns = names.size() > 4 ? static_cast<int>(std::ceil(std::sqrt(names.size())))
+                                         : static_cast<int>(names.size());
     st = render::RenderContactSheet(rig, names, columns, o.size, ro, &image);
   } else {
     std::vector<float> c;

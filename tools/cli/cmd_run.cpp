@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "command.h"
-#include "output_paths.h"
 #include "myoface/platform/input/camera_source.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/sinks/protocol.h"
 #include "myoface/platform/sinks/record_file.h"
 #include "myoface/platform/sinks/retarget.h"
+#include "output_paths.h"
 #include "rig_loading.h"
 #include "run_loop.h"
 #include "run_option_schema.h"
@@ -52,9 +52,11 @@ int PrintCheckedConfig(const RunOptions& o) {
   std::printf("myoface run: configuration OK\n  input: %s\n  rig: %s\n", input.c_str(),
               o.rig.empty() ? "default (compiled in)" : o.rig.c_str());
   for (const auto& t : o.udp)
-    std::printf("  udp: %s:%d (%s%s%s)\n", t.host.c_str(), t.port, myoface::sinks::ProtocolName(t.protocol),
-                t.protocol == myoface::sinks::Protocol::kVmc ? ", names " : "",
-                t.protocol == myoface::sinks::Protocol::kVmc ? myoface::sinks::VmcNamesName(o.vmc_names) : "");
+    std::printf(
+        "  udp: %s:%d (%s%s%s)\n", t.host.c_str(), t.port, myoface::sinks::ProtocolName(t.protocol),
+        t.protocol == myoface::sinks::Protocol::kVmc ? ", names " : "",
+        t.protocol == myoface::sinks::Protocol::kVmc ? myoface::sinks::VmcNamesName(o.vmc_names)
+                                                     : "");
   if (!o.record_csv.empty()) std::printf("  record: %s\n", o.record_csv.c_str());
   if (!o.fap.empty()) std::printf("  fap: %s\n", o.fap.c_str());
   if (!o.preview_dir.empty()) std::printf("  preview: %s\n", o.preview_dir.c_str());
@@ -123,15 +125,17 @@ int Execute(RunArgs& a, CLI::App* cmd) {
       return kExitUsage;
     }
     const std::string* name = i < a.protocols.size() ? &a.protocols[i]
-                              : !a.protocols.empty() ? &a.protocols.back() : nullptr;
-    if (name != nullptr) (void)myoface::sinks::ParseProtocol(name->c_str(), &t.protocol);  // CLI11 checked it
+                              : !a.protocols.empty() ? &a.protocols.back()
+                                                     : nullptr;
+    if (name != nullptr)
+      (void)myoface::sinks::ParseProtocol(name->c_str(), &t.protocol);  // CLI11 checked it
     o.udp.push_back(t);
   }
   // --protocol only says what an --udp sends: without one it would do nothing.
   if (a.protocols.size() > a.udp.size()) {
-    std::fprintf(stderr,
-                 a.udp.empty() ? "myoface run: --protocol needs an --udp HOST:PORT to apply to\n"
-                               : "myoface run: more --protocol than --udp options\n");
+    std::fprintf(stderr, a.udp.empty()
+                             ? "myoface run: --protocol needs an --udp HOST:PORT to apply to\n"
+                             : "myoface run: more --protocol than --udp options\n");
     return kExitUsage;
   }
   Status st = myoface::run::ValidateRunOptions(o);
@@ -142,7 +146,8 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   // No input named: camera 0 if there is one, else say how to give an input.
   if (!a.check_config && !o.camera_given && o.input.empty() && o.landmarks.empty()) {
     std::vector<myoface::platform::CameraInfo> cams;
-    if (myoface::platform::CameraSupportBuiltIn() && myoface::platform::ListCameras(&cams).ok() && !cams.empty()) {
+    if (myoface::platform::CameraSupportBuiltIn() && myoface::platform::ListCameras(&cams).ok() &&
+        !cams.empty()) {
       o.camera = "0";
       o.camera_given = true;
     } else {
@@ -155,10 +160,13 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   }
 
   // Before any output is opened (a truncating open destroyed an input named again).
-  st = CheckOutputPaths({{"--input", o.input}, {"--landmarks", o.landmarks}, {"--config", a.config},
-                         {"--rig", o.rig}, {"--calibration", o.calibration}},
-                        {{"--record", o.record_csv}, {"--record-landmarks", o.record_landmarks},
-                         {"--fap", o.fap}});
+  st = CheckOutputPaths(
+      {{"--input", o.input},
+       {"--landmarks", o.landmarks},
+       {"--config", a.config},
+       {"--rig", o.rig},
+       {"--calibration", o.calibration}},
+      {{"--record", o.record_csv}, {"--record-landmarks", o.record_landmarks}, {"--fap", o.fap}});
   if (!st.ok()) {
     std::fprintf(stderr, "myoface run: %s\n", st.message());
     return kExitUsage;
@@ -193,8 +201,10 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   // Every requested output whole: one that never opened or lost rows fails the run.
   const bool outputs_ok = loop.OutputErrors() == 0;
   if (!outputs_ok)
-    std::fprintf(stderr, "myoface run: %llu output error(s): a requested output is missing or "
-                 "lost data (see above)\n", static_cast<unsigned long long>(loop.OutputErrors()));
+    std::fprintf(stderr,
+                 "myoface run: %llu output error(s): a requested output is missing or "
+                 "lost data (see above)\n",
+                 static_cast<unsigned long long>(loop.OutputErrors()));
   switch (end) {
     case myoface::run::RunEnd::kInputEnded:
       if (loop.counters().frames == 0) {  // the job was not done
@@ -203,8 +213,10 @@ int Execute(RunArgs& a, CLI::App* cmd) {
         return kExitError;
       }
       return outputs_ok ? kExitOk : kExitError;
-    case myoface::run::RunEnd::kMaxFrames: return outputs_ok ? kExitOk : kExitError;
-    case myoface::run::RunEnd::kSignal: return kExitInterrupted;
+    case myoface::run::RunEnd::kMaxFrames:
+      return outputs_ok ? kExitOk : kExitError;
+    case myoface::run::RunEnd::kSignal:
+      return kExitInterrupted;
     case myoface::run::RunEnd::kSourceLost:
     case myoface::run::RunEnd::kError:
       std::fprintf(stderr, "myoface run: %s\n", loop.end_status().message());
@@ -253,20 +265,16 @@ void AddSchemaOptions(CLI::App* cmd, RunOptions* o) {
         opt = where->add_option(name, *static_cast<std::string*>(s.field(*o)), help);
         break;
       case OptionKind::kInt:
-        opt = where->add_option(name, *static_cast<int*>(s.field(*o)), help)
-                  ->check(RangeOf(s));
+        opt = where->add_option(name, *static_cast<int*>(s.field(*o)), help)->check(RangeOf(s));
         break;
       case OptionKind::kLong:
-        opt = where->add_option(name, *static_cast<long*>(s.field(*o)), help)
-                  ->check(RangeOf(s));
+        opt = where->add_option(name, *static_cast<long*>(s.field(*o)), help)->check(RangeOf(s));
         break;
       case OptionKind::kFloat:
-        opt = where->add_option(name, *static_cast<float*>(s.field(*o)), help)
-                  ->check(RangeOf(s));
+        opt = where->add_option(name, *static_cast<float*>(s.field(*o)), help)->check(RangeOf(s));
         break;
       case OptionKind::kDouble:
-        opt = where->add_option(name, *static_cast<double*>(s.field(*o)), help)
-                  ->check(RangeOf(s));
+        opt = where->add_option(name, *static_cast<double*>(s.field(*o)), help)->check(RangeOf(s));
         break;
       case OptionKind::kFlag:
         where->add_flag(name, *static_cast<bool*>(s.field(*o)), help);
@@ -313,8 +321,9 @@ void Setup(CLI::App& app, int* exit_code) {
   cmd->add_option("--config", args->config, "TOML config file (command line overrides it)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--udp", args->udp, "Stream to HOST:PORT (repeatable)");
-  cmd->add_option("--protocol", args->protocols,
-                  "Protocol of the --udp at the same position: myoface | vmc | openseeface | ifacialmocap")
+  cmd->add_option(
+         "--protocol", args->protocols,
+         "Protocol of the --udp at the same position: myoface | vmc | openseeface | ifacialmocap")
       ->check(CLI::IsMember({"myoface", "vmc", "openseeface", "ifacialmocap"}));
   AddSchemaOptions(cmd, &o);
   cmd->add_flag("--check-config", args->check_config,

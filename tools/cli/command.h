@@ -23,10 +23,10 @@ std::vector<std::pair<const char*, CommandSetup>>& Commands();
 /// Documented exit codes of every subcommand.
 enum ExitCode : int {
   kExitOk = 0,
-  kExitError = 1,        ///< Runtime failure (I/O, corrupt file, device error).
-  kExitUsage = 2,        ///< Bad command line or configuration; nothing ran.
-  kExitInterrupted = 130 ///< Stopped by SIGINT after a clean shutdown (128 + 2); `run` returns
-                         ///< 128 + the signal for each stop signal (run_signals.h).
+  kExitError = 1,         ///< Runtime failure (I/O, corrupt file, device error).
+  kExitUsage = 2,         ///< Bad command line or configuration; nothing ran.
+  kExitInterrupted = 130  ///< Stopped by SIGINT after a clean shutdown (128 + 2); `run` returns
+                          ///< 128 + the signal for each stop signal (run_signals.h).
 };
 
 }  // namespace myoface::cli
@@ -34,5 +34,6 @@ enum ExitCode : int {
 #define MYOFACE_CONCAT_(a, b) a##b
 #define MYOFACE_CONCAT(a, b) MYOFACE_CONCAT_(a, b)
 /// MYOFACE_COMMAND("name", SetupFunction);
-#define MYOFACE_COMMAND(name, fn) \
-  static const bool MYOFACE_CONCAT(kRegistered_, __LINE__) = ::myoface::cli::RegisterCommand(name, fn)
+#define MYOFACE_COMMAND(name, fn)                            \
+  static const bool MYOFACE_CONCAT(kRegistered_, __LINE__) = \
+      ::myoface::cli::RegisterCommand(name, fn)

@@ -10,13 +10,15 @@ namespace {
 
 std::string MuscleNames(const Rig& rig) {
   std::string s;
-  for (int i = 0; i < rig.num_muscles(); ++i) s += (i ? ", " : "") + std::string(rig.muscle(i).name);
+  for (int i = 0; i < rig.num_muscles(); ++i)
+    s += (i ? ", " : "") + std::string(rig.muscle(i).name);
   return s;
 }
 
 std::string ExpressionNames(const Rig& rig) {
   std::string s;
-  for (int e = 0; e < rig.num_expressions(); ++e) s += (e ? ", " : "") + std::string(rig.expression(e).name);
+  for (int e = 0; e < rig.num_expressions(); ++e)
+    s += (e ? ", " : "") + std::string(rig.expression(e).name);
   return s.empty() ? "none" : s;
 }
 
@@ -62,7 +64,8 @@ bool PoseContractions(const Rig& rig, const std::string& expression, const std::
     errno = 0;
     const float v = std::strtof(value.c_str(), &end);
     if (value.empty() || *end != '\0' || errno != 0 || !std::isfinite(v)) {
-      *error = "bad contraction value \"" + value + "\" for " + name + " (--contractions: a finite number)";
+      *error = "bad contraction value \"" + value + "\" for " + name +
+               " (--contractions: a finite number)";
       return false;
     }
     (*c)[static_cast<size_t>(m)] = v;

@@ -15,7 +15,7 @@ namespace myoface::cli {
 /// ("name=value,..."; empty: none; a trailing comma is allowed). Values are not clamped to
 /// the muscles' ranges. On an unknown name, a malformed item or a non-finite value,
 /// returns false with `*error` saying which; `c` is then unspecified.
-bool PoseContractions(const Rig& rig, const std::string& expression, const std::string& contractions,
-                      std::vector<float>* c, std::string* error);
+bool PoseContractions(const Rig& rig, const std::string& expression,
+                      const std::string& contractions, std::vector<float>* c, std::string* error);
 
 }  // namespace myoface::cli

@@ -1,9 +1,9 @@
 // The `myoface` command line: one executable, one subcommand per file (see command.h).
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <new>
-#include <cstring>
 #include <string>
 
 #include "command.h"

@@ -12,7 +12,8 @@ CLI::Option* AddRigOption(CLI::App* cmd, std::string* path) {
   return cmd
       ->add_option("--rig", *path,
                    "Rig file: rig JSON (compiled in memory) or compiled .myo. Default: the "
-                   "built-in rig (" + std::string(DefaultRigSourceName()) + ")")
+                   "built-in rig (" +
+                       std::string(DefaultRigSourceName()) + ")")
       ->type_name("FILE");
 }
 

@@ -6,8 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "myoface/rigc/rig_file.h"
 #include "myoface/core/status.h"
+#include "myoface/rigc/rig_file.h"
 
 namespace myoface::cli {
 

@@ -35,10 +35,14 @@ std::string Escaped(const std::string& path) {
 int main(int argc, char** argv) {
   std::string input, output, depfile;
   for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "-o") == 0 && i + 1 < argc) output = argv[++i];
-    else if (std::strcmp(argv[i], "--depfile") == 0 && i + 1 < argc) depfile = argv[++i];
-    else if (argv[i][0] != '-' && input.empty()) input = argv[i];
-    else return Usage();
+    if (std::strcmp(argv[i], "-o") == 0 && i + 1 < argc)
+      output = argv[++i];
+    else if (std::strcmp(argv[i], "--depfile") == 0 && i + 1 < argc)
+      depfile = argv[++i];
+    else if (argv[i][0] != '-' && input.empty())
+      input = argv[i];
+    else
+      return Usage();
   }
   if (input.empty() || output.empty()) return Usage();
 

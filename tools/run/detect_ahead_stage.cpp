@@ -117,7 +117,8 @@ void DetectAheadStage::Loop() {
       finished_ = true;
       end_status_ = r == FrameResult::kEnd ? Status::Ok() : why;
       if (end_status_.ok() && r != FrameResult::kEnd)
-        end_status_ = Status::Error(StatusCode::kUnavailable, "detect-ahead: the second reader stalls");
+        end_status_ =
+            Status::Error(StatusCode::kUnavailable, "detect-ahead: the second reader stalls");
       lock.unlock();
       cv_.notify_all();
       return;
@@ -160,12 +161,12 @@ Status DetectAheadStage::end_status() {
 
 void DetectAheadStage::PrintSummary(std::FILE* out) {
   const DetectAheadStats a = stats();
-  std::fprintf(out, "(the stage detected %llu, passed %llu frames, decoded %llu; the tracker "
-               "waited for it %llu times)",
-               static_cast<unsigned long long>(a.detections),
-               static_cast<unsigned long long>(a.frames_read),
-               static_cast<unsigned long long>(a.frames_decoded),
-               static_cast<unsigned long long>(a.waits));
+  std::fprintf(
+      out,
+      "(the stage detected %llu, passed %llu frames, decoded %llu; the tracker "
+      "waited for it %llu times)",
+      static_cast<unsigned long long>(a.detections), static_cast<unsigned long long>(a.frames_read),
+      static_cast<unsigned long long>(a.frames_decoded), static_cast<unsigned long long>(a.waits));
   const Status why = end_status();
   if (!why.ok()) std::fprintf(out, "; detect-ahead stopped: %s", why.message());
 }

@@ -80,14 +80,14 @@ class DetectAheadStage final : public platform::DetectionAhead {
   std::mutex mu_;
   std::condition_variable cv_;
   // Shared state, under mu_.
-  uint64_t target_ = 0;          // frame number to detect next
-  uint64_t next_read_ = 0;       // frames below this number are gone from the reader
-  bool busy_ = false;            // detecting frame `busy_frame_`
+  uint64_t target_ = 0;     // frame number to detect next
+  uint64_t next_read_ = 0;  // frames below this number are gone from the reader
+  bool busy_ = false;       // detecting frame `busy_frame_`
   uint64_t busy_frame_ = 0;
   bool have_result_ = false;
   platform::FaceDetection result_;
   bool stop_ = false;
-  bool finished_ = false;        // reader ended or failed: nothing more is coming
+  bool finished_ = false;  // reader ended or failed: nothing more is coming
   bool running_ = false;
   Status end_status_;
   DetectAheadStats stats_;

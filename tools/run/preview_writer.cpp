@@ -5,10 +5,10 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <initializer_list>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 
 #include "myoface/render/rig_render.h"
 
@@ -20,7 +20,8 @@ constexpr int kPanel = 480;  // each panel is kPanel x kPanel pixels
 void Dot(uint8_t* rgb, int w, int h, int cx, int cy, int r, uint8_t cr, uint8_t cg, uint8_t cb) {
   for (int y = cy - r; y <= cy + r; ++y)
     for (int x = cx - r; x <= cx + r; ++x)
-      if (x >= 0 && y >= 0 && x < w && y < h && (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+      if (x >= 0 && y >= 0 && x < w && y < h &&
+          (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
         uint8_t* p = rgb + (static_cast<std::size_t>(y) * w + x) * 3;
         p[0] = cr;
         p[1] = cg;
@@ -33,7 +34,8 @@ void Dot(uint8_t* rgb, int w, int h, int cx, int cy, int r, uint8_t cr, uint8_t 
 Status PreviewWriter::Init(const std::string& dir, const Rig& rig, int max_width, int max_height,
                            int every) {
   if (every < 1)
-    return Status::Error(StatusCode::kInvalidArgument, "preview every %d frames: must be >= 1", every);
+    return Status::Error(StatusCode::kInvalidArgument, "preview every %d frames: must be >= 1",
+                         every);
   every_ = every;
   struct stat st;
   if (stat(dir.c_str(), &st) != 0) {

@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "myoface/core/face_state.h"
+#include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 #include "myoface/render/rasterizer.h"
 #include "myoface/runtime/frame_sink.h"
 #include "myoface/runtime/gray_view.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/core/face_state.h"
-#include "myoface/core/landmarks.h"
-#include "myoface/core/status.h"
 
 namespace myoface::run {
 
@@ -24,8 +24,7 @@ class PreviewWriter final : public FrameSink {
   /// Checks that `dir` exists (creating it if needed) and is writable; sizes the canvas
   /// for frames up to max_width x max_height. `every`: a preview per that many frames
   /// consumed (the first frame, then every N-th).
-  Status Init(const std::string& dir, const Rig& rig, int max_width, int max_height,
-              int every = 1);
+  Status Init(const std::string& dir, const Rig& rig, int max_width, int max_height, int every = 1);
   /// Composes and writes `<dir>/preview_<frame>.png`. `image` may be null (landmark
   /// input): the left panel then shows the landmarks on black.
   Status Write(const GrayView* image, const Landmarks& landmarks, const FaceState& state,
@@ -45,8 +44,8 @@ class PreviewWriter final : public FrameSink {
   std::string dir_;
   const Rig* rig_ = nullptr;
   int max_w_ = 0, max_h_ = 0;
-  render::RgbImage canvas_;      // (2*panel) x panel
-  render::RgbImage render_;      // the rig panel
+  render::RgbImage canvas_;  // (2*panel) x panel
+  render::RgbImage render_;  // the rig panel
   std::string last_path_;
   int every_ = 1;
   uint64_t consumed_ = 0;

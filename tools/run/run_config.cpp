@@ -20,13 +20,20 @@ namespace {
 
 std::string NodeTypeName(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "string";
-    case toml::node_type::integer: return "integer";
-    case toml::node_type::floating_point: return "float";
-    case toml::node_type::boolean: return "boolean";
-    case toml::node_type::table: return "table";
-    case toml::node_type::array: return "array";
-    default: return "other";
+    case toml::node_type::string:
+      return "string";
+    case toml::node_type::integer:
+      return "integer";
+    case toml::node_type::floating_point:
+      return "float";
+    case toml::node_type::boolean:
+      return "boolean";
+    case toml::node_type::table:
+      return "table";
+    case toml::node_type::array:
+      return "array";
+    default:
+      return "other";
   }
 }
 
@@ -58,8 +65,10 @@ Status SetKey(const std::string& file, const OptionSpec& k, const toml::node& n,
       if (!n.is_integer()) return wrong("an integer");
       const int64_t v = *n.value<int64_t>();
       MYOFACE_RETURN_IF_ERROR(range(static_cast<double>(v)));
-      if (k.kind == OptionKind::kInt) *static_cast<int*>(k.field(*o)) = static_cast<int>(v);
-      else *static_cast<long*>(k.field(*o)) = static_cast<long>(v);
+      if (k.kind == OptionKind::kInt)
+        *static_cast<int*>(k.field(*o)) = static_cast<int>(v);
+      else
+        *static_cast<long*>(k.field(*o)) = static_cast<long>(v);
       return Status::Ok();
     }
     case OptionKind::kFloat:
@@ -67,8 +76,10 @@ Status SetKey(const std::string& file, const OptionSpec& k, const toml::node& n,
       if (!n.is_number()) return wrong("a number");
       const double v = *n.value<double>();
       MYOFACE_RETURN_IF_ERROR(range(v));
-      if (k.kind == OptionKind::kFloat) *static_cast<float*>(k.field(*o)) = static_cast<float>(v);
-      else *static_cast<double*>(k.field(*o)) = v;
+      if (k.kind == OptionKind::kFloat)
+        *static_cast<float*>(k.field(*o)) = static_cast<float>(v);
+      else
+        *static_cast<double*>(k.field(*o)) = v;
       return Status::Ok();
     }
     case OptionKind::kChoice: {
@@ -96,15 +107,14 @@ Status ParseHostPort(const std::string& text, std::string* host, int* port, bool
   if (!text.empty() && text[0] == '[') {
     auto close = text.find(']');
     if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "'%s': expected [IPv6]:PORT", text.c_str());
+      return Status::Error(StatusCode::kInvalidArgument, "'%s': expected [IPv6]:PORT",
+                           text.c_str());
     h = text.substr(1, close - 1);
     p = text.substr(close + 2);
   } else {
     auto colon = text.rfind(':');
     if (colon == std::string::npos || colon == 0)
-      return Status::Error(StatusCode::kInvalidArgument, "'%s': expected HOST:PORT",
-                           text.c_str());
+      return Status::Error(StatusCode::kInvalidArgument, "'%s': expected HOST:PORT", text.c_str());
     h = text.substr(0, colon);
     p = text.substr(colon + 1);
   }
@@ -151,8 +161,8 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
   for (auto&& [sec, node] : root) {
     std::string s(sec.str());
     if (!known_sections.count(s))
-      return Status::Error(StatusCode::kInvalidArgument, "%s: unknown section '%s'",
-                           path.c_str(), s.c_str());
+      return Status::Error(StatusCode::kInvalidArgument, "%s: unknown section '%s'", path.c_str(),
+                           s.c_str());
     if (s == "udp") continue;
     const toml::table* t = node.as_table();
     if (!t)
@@ -187,7 +197,8 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
       UdpTarget target;
       for (auto&& [key, val] : *t) {
         std::string k(key.str());
-        if (k == "host" && val.is_string()) target.host = *val.value<std::string>();
+        if (k == "host" && val.is_string())
+          target.host = *val.value<std::string>();
         else if (k == "port" && val.is_integer()) {
           int64_t p = *val.value<int64_t>();
           if (p < 1 || p > 65535)
@@ -235,7 +246,8 @@ Status ValidateRunOptions(const RunOptions& o) {
   // but RunOptions filled by a program, a test or a future front end comes through here).
   std::size_t num_specs = 0;
   const OptionSpec* specs = RunOptionSchema(&num_specs);
-  for (std::size_t i = 0; i < num_specs; ++i) MYOFACE_RETURN_IF_ERROR(CheckOptionRange(specs[i], o));
+  for (std::size_t i = 0; i < num_specs; ++i)
+    MYOFACE_RETURN_IF_ERROR(CheckOptionRange(specs[i], o));
   if (!o.http_listen.empty()) {
     std::string host;
     int port = 0;

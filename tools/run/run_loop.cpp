@@ -12,13 +12,13 @@
 
 #include "detect_ahead_stage.h"
 #include "file_sinks.h"
+#include "myoface/platform/http/live_page_sink.h"
 #include "myoface/platform/input/dlib_landmark_detector.h"
 #include "myoface/platform/input/frame_source_factory.h"
 #include "myoface/platform/input/landmark_csv.h"
 #include "myoface/platform/input/landmark_pts.h"
 #include "myoface/platform/sinks/udp_stream_sink.h"
 #include "myoface/runtime/whole_file.h"
-#include "myoface/platform/http/live_page_sink.h"
 #include "preview_writer.h"
 
 namespace myoface::run {
@@ -84,7 +84,8 @@ class RunLoop::LandmarkFeed final : public pipeline::LandmarkFeed {
     // solver's clock (they were renumbered 0..N-1, so a 33 000 s gap became 33 ms and
     // hold/decay never happened); a gap in the numbering is time that passed without a
     // face. A .pts file is frame 0.
-    if (r == FrameResult::kFrame) out->time_s = static_cast<double>(out->frame) / std::max(1.0, fps_);
+    if (r == FrameResult::kFrame)
+      out->time_s = static_cast<double>(out->frame) / std::max(1.0, fps_);
     return r;
   }
   const char* Describe() const override { return path_.c_str(); }
@@ -109,14 +110,15 @@ void RunLoop::LogAlways(const char* line) {
   std::fprintf(stderr, "myoface: %s\n", line);
 }
 
-void RunLoop::LogThunk(void* self, const char* line) { static_cast<RunLoop*>(self)->LogAlways(line); }
+void RunLoop::LogThunk(void* self, const char* line) {
+  static_cast<RunLoop*>(self)->LogAlways(line);
+}
 
 void RunLoop::StatusThunk(void* self, bool final_line) {
   static_cast<RunLoop*>(self)->StatusLine(final_line);
 }
 
-Status RunLoop::Init(const RunOptions& options, const Rig& rig,
-                     std::unique_ptr<FrameSource> source,
+Status RunLoop::Init(const RunOptions& options, const Rig& rig, std::unique_ptr<FrameSource> source,
                      std::unique_ptr<LandmarkDetector> detector) {
   opts_ = options;
   rig_ = &rig;
@@ -217,8 +219,8 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig,
     cfg.encoder.vmc_root_position = opts_.vmc_root_position;
     Status st = sink->Init(cfg, names, send_log_.get());
     if (!st.ok())
-      return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(), sinks::ProtocolName(t.protocol),
-                           st.message());
+      return Status::Error(st.code(), "--udp %s (%s): %s", dest.c_str(),
+                           sinks::ProtocolName(t.protocol), st.message());
     sinks_.push_back(std::move(sink));
   }
   // Each output's first failure is always printed (through the rate limiter, the second
@@ -309,15 +311,14 @@ void RunLoop::StatusLine(bool final_line) {
   StageTimes& times = pipeline_.times();
   const Landmarks& lm = pipeline_.landmarks();
   char line[400];
-  std::snprintf(line, sizeof(line),
-                "frame %llu  %.1f fps  read %.2f  lmk %.2f  solve %.3f  deform %.3f  send %.3f ms"
-                "  face %s  packets %llu  send errors %llu",
-                static_cast<unsigned long long>(c.frames), c.frames / elapsed,
-                times.ema(kRead) * 1e3, times.ema(kLandmarks) * 1e3, times.ema(kSolve) * 1e3,
-                times.ema(kDeform) * 1e3, times.ema(kSinks) * 1e3,
-                !lm.success ? "none" : (lm.tracked ? "tracked" : "detected"),
-                static_cast<unsigned long long>(c.packets),
-                static_cast<unsigned long long>(c.send_errors));
+  std::snprintf(
+      line, sizeof(line),
+      "frame %llu  %.1f fps  read %.2f  lmk %.2f  solve %.3f  deform %.3f  send %.3f ms"
+      "  face %s  packets %llu  send errors %llu",
+      static_cast<unsigned long long>(c.frames), c.frames / elapsed, times.ema(kRead) * 1e3,
+      times.ema(kLandmarks) * 1e3, times.ema(kSolve) * 1e3, times.ema(kDeform) * 1e3,
+      times.ema(kSinks) * 1e3, !lm.success ? "none" : (lm.tracked ? "tracked" : "detected"),
+      static_cast<unsigned long long>(c.packets), static_cast<unsigned long long>(c.send_errors));
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s", line);
     if (final_line) std::fputc('\n', stderr);
@@ -333,11 +334,11 @@ void RunLoop::PrintSummary(std::FILE* out) {
   const RunCounters& c = pipeline_.counters();
   StageTimes& times = pipeline_.times();
   double elapsed = std::max(1e-9, NowSeconds() - start_s_);
-  std::fprintf(out, "summary: %llu frames in %.2f s (%.1f fps), face found on %llu (%llu tracked), "
+  std::fprintf(out,
+               "summary: %llu frames in %.2f s (%.1f fps), face found on %llu (%llu tracked), "
                "solved %llu, rejected %llu, skipped %llu\n",
-               static_cast<unsigned long long>(c.frames), elapsed,
-               c.frames / elapsed, static_cast<unsigned long long>(c.faces),
-               static_cast<unsigned long long>(c.tracked),
+               static_cast<unsigned long long>(c.frames), elapsed, c.frames / elapsed,
+               static_cast<unsigned long long>(c.faces), static_cast<unsigned long long>(c.tracked),
                static_cast<unsigned long long>(c.solved),
                static_cast<unsigned long long>(c.invalid),
                static_cast<unsigned long long>(c.skipped));
@@ -348,7 +349,8 @@ void RunLoop::PrintSummary(std::FILE* out) {
   std::fprintf(out, "\n");
   // "total" runs from the start of the frame read to the last datagram handed to the
   // kernel; in the pipelined mode it includes the wait in the ring.
-  std::fprintf(out, "latency capture -> packet sent (ms): median %.3f, p99 %.3f, max %.3f; threads %d",
+  std::fprintf(out,
+               "latency capture -> packet sent (ms): median %.3f, p99 %.3f, max %.3f; threads %d",
                times.Quantile(kTotal, 0.5) * 1e3, times.Quantile(kTotal, 0.99) * 1e3,
                times.max(kTotal) * 1e3, opts_.threads >= 2 ? 2 : 1);
   if (opts_.threads >= 2)
@@ -363,7 +365,8 @@ void RunLoop::PrintSummary(std::FILE* out) {
     std::fprintf(out, "no face was solved\n");
     return;
   }
-  std::fprintf(out, "last face (frame %llu): yaw %.1f pitch %.1f roll %.1f deg, scale %.2f px/unit, "
+  std::fprintf(out,
+               "last face (frame %llu): yaw %.1f pitch %.1f roll %.1f deg, scale %.2f px/unit, "
                "fit residual %.2f px%s\n",
                static_cast<unsigned long long>(s.frame), s.pose.yaw_deg, s.pose.pitch_deg,
                s.pose.roll_deg, s.pose.scale, s.residual_px,

@@ -33,20 +33,29 @@ const char* const kVmcNames[] = {"vrm0", "vrm1", "arkit", nullptr};
 constexpr double kNoRange = 0;
 constexpr double kBig = 1e9;
 
-#define MYOFACE_OPT(cli, key, kind, lo, hi, help, member) \
-  {cli, key, OptionKind::kind, lo, hi, nullptr, help, nullptr, &Field<&RunOptions::member>, nullptr, nullptr}
-#define MYOFACE_INPUT(cli, key, help, member) \
-  {cli, key, OptionKind::kString, kNoRange, kNoRange, nullptr, help, "input", &Field<&RunOptions::member>, nullptr, nullptr}
-#define MYOFACE_CHOICE(cli, key, names, help, member)                                    \
-  {cli, key, OptionKind::kChoice, kNoRange, kNoRange, names, help, nullptr, nullptr, \
-   &GetChoice<&RunOptions::member>, &SetChoice<&RunOptions::member>}
+#define MYOFACE_OPT(cli, key, kind, lo, hi, help, member)                                    \
+  {                                                                                          \
+    cli, key, OptionKind::kind, lo, hi, nullptr, help, nullptr, &Field<&RunOptions::member>, \
+        nullptr, nullptr                                                                     \
+  }
+#define MYOFACE_INPUT(cli, key, help, member)                                  \
+  {                                                                            \
+    cli, key, OptionKind::kString, kNoRange, kNoRange, nullptr, help, "input", \
+        &Field<&RunOptions::member>, nullptr, nullptr                          \
+  }
+#define MYOFACE_CHOICE(cli, key, names, help, member)                                 \
+  {                                                                                   \
+    cli, key, OptionKind::kChoice, kNoRange, kNoRange, names, help, nullptr, nullptr, \
+        &GetChoice<&RunOptions::member>, &SetChoice<&RunOptions::member>              \
+  }
 
 const OptionSpec kSchema[] = {
     // input (one of camera / file / landmarks)
-    MYOFACE_INPUT("--camera", "input.camera", "Camera index or libcamera id (default: camera 0)", camera),
+    MYOFACE_INPUT("--camera", "input.camera", "Camera index or libcamera id (default: camera 0)",
+                  camera),
     MYOFACE_INPUT("--input", "input.file", "Image file, directory, glob, or .y4m video", input),
-    MYOFACE_INPUT("--landmarks", "input.landmarks", "Landmark file (.csv sequence or .pts), no detection",
-                  landmarks),
+    MYOFACE_INPUT("--landmarks", "input.landmarks",
+                  "Landmark file (.csv sequence or .pts), no detection", landmarks),
     MYOFACE_OPT("--width", "input.width", kInt, 16, 8192, "Camera width", camera_width),
     MYOFACE_OPT("--height", "input.height", kInt, 16, 8192, "Camera height", camera_height),
     MYOFACE_OPT("--fps", "input.fps", kDouble, 1, 240,
@@ -55,15 +64,17 @@ const OptionSpec kSchema[] = {
                 "Largest frame width accepted (buffers are sized for it)", max_width),
     MYOFACE_OPT("--max-height", "input.max_height", kInt, 16, 8192,
                 "Largest frame height accepted (buffers are sized for it)", max_height),
-    MYOFACE_OPT("--realtime", "input.realtime", kFlag, kNoRange, kNoRange,
-                "Pace a file input at its frame times (Y4M rate; --fps for images), as a camera would",
-                realtime),
+    MYOFACE_OPT(
+        "--realtime", "input.realtime", kFlag, kNoRange, kNoRange,
+        "Pace a file input at its frame times (Y4M rate; --fps for images), as a camera would",
+        realtime),
     MYOFACE_OPT("--rig", "rig.file", kString, kNoRange, kNoRange,
                 "Rig file: rig JSON (compiled in memory) or compiled .myo. Default: the built-in "
                 "rig (models/default/rig.json)",
                 rig),
     // calibration
-    MYOFACE_OPT("--calibrate-neutral", "calibration.neutral_frames", kInt, 0, kMaxCalibrateNeutralFrames,
+    MYOFACE_OPT("--calibrate-neutral", "calibration.neutral_frames", kInt, 0,
+                kMaxCalibrateNeutralFrames,
                 "Take the first N frames with a face as the person's neutral", calibrate_neutral),
     MYOFACE_OPT("--calibration", "calibration.file", kString, kNoRange, kNoRange,
                 "Load a saved calibration (myoface calibrate)", calibration),
@@ -82,11 +93,12 @@ const OptionSpec kSchema[] = {
     MYOFACE_OPT("--vmc-root-position", "stream.vmc_root_position", kFlag, kNoRange, kNoRange,
                 "VMC: also send the face's image offset as /VMC/Ext/Root/Pos (moves the avatar)",
                 vmc_root_position),
-    MYOFACE_OPT("--record", "record.csv", kString, kNoRange, kNoRange, "Write one CSV row per frame",
-                record_csv),
+    MYOFACE_OPT("--record", "record.csv", kString, kNoRange, kNoRange,
+                "Write one CSV row per frame", record_csv),
     MYOFACE_OPT("--record-landmarks", "record.landmarks", kString, kNoRange, kNoRange,
                 "Write the landmarks as CSV", record_landmarks),
-    MYOFACE_OPT("--fap", "record.fap", kString, kNoRange, kNoRange, "Write an MPEG-4 FAP file", fap),
+    MYOFACE_OPT("--fap", "record.fap", kString, kNoRange, kNoRange, "Write an MPEG-4 FAP file",
+                fap),
     MYOFACE_OPT("--http", "http.listen", kString, kNoRange, kNoRange,
                 "Serve the live page on HOST:PORT (e.g. 127.0.0.1:8080; docs/live-page.md)",
                 http_listen),
@@ -131,8 +143,8 @@ const OptionSpec kSchema[] = {
                 "With --threads 2 on a file: detect scheduled re-detection frames ahead on "
                 "another thread, on|off",
                 detect_ahead),
-    MYOFACE_OPT("--max-frames", "run.max_frames", kLong, 0, kBig, "Stop after N frames (0 = no limit)",
-                max_frames),
+    MYOFACE_OPT("--max-frames", "run.max_frames", kLong, 0, kBig,
+                "Stop after N frames (0 = no limit)", max_frames),
     MYOFACE_OPT("--quiet,-q", "run.quiet", kFlag, kNoRange, kNoRange, "No status line", quiet),
     MYOFACE_OPT("--status-every", "run.status_every", kDouble, 0.05, 3600,
                 "Log line interval when not on a TTY, s", status_every_s),
@@ -198,20 +210,29 @@ void CopyOption(const OptionSpec& s, const RunOptions& from, RunOptions* to) {
     case OptionKind::kOnOff:
       *static_cast<bool*>(s.field(*to)) = *static_cast<bool*>(s.field(src));
       return;
-    case OptionKind::kChoice: s.set_choice(*to, s.get_choice(from)); return;
+    case OptionKind::kChoice:
+      s.set_choice(*to, s.get_choice(from));
+      return;
   }
 }
 
 std::string FormatOption(const OptionSpec& s, const RunOptions& o) {
   RunOptions& src = const_cast<RunOptions&>(o);  // field() only takes the address
   switch (s.kind) {
-    case OptionKind::kString: return *static_cast<std::string*>(s.field(src));
-    case OptionKind::kInt: return std::to_string(*static_cast<int*>(s.field(src)));
-    case OptionKind::kLong: return std::to_string(*static_cast<long*>(s.field(src)));
-    case OptionKind::kFloat: return FormatNumber(*static_cast<float*>(s.field(src)), true);
-    case OptionKind::kDouble: return FormatNumber(*static_cast<double*>(s.field(src)));
-    case OptionKind::kFlag: return *static_cast<bool*>(s.field(src)) ? "true" : "false";
-    case OptionKind::kOnOff: return *static_cast<bool*>(s.field(src)) ? "on" : "off";
+    case OptionKind::kString:
+      return *static_cast<std::string*>(s.field(src));
+    case OptionKind::kInt:
+      return std::to_string(*static_cast<int*>(s.field(src)));
+    case OptionKind::kLong:
+      return std::to_string(*static_cast<long*>(s.field(src)));
+    case OptionKind::kFloat:
+      return FormatNumber(*static_cast<float*>(s.field(src)), true);
+    case OptionKind::kDouble:
+      return FormatNumber(*static_cast<double*>(s.field(src)));
+    case OptionKind::kFlag:
+      return *static_cast<bool*>(s.field(src)) ? "true" : "false";
+    case OptionKind::kOnOff:
+      return *static_cast<bool*>(s.field(src)) ? "on" : "off";
     case OptionKind::kChoice: {
       const int v = s.get_choice(o);
       for (int i = 0; s.choices[i] != nullptr; ++i)
@@ -226,20 +247,29 @@ Status CheckOptionRange(const OptionSpec& s, const RunOptions& o) {
   RunOptions& src = const_cast<RunOptions&>(o);  // field() only takes the address
   double v = 0;
   switch (s.kind) {
-    case OptionKind::kInt: v = *static_cast<int*>(s.field(src)); break;
-    case OptionKind::kLong: v = static_cast<double>(*static_cast<long*>(s.field(src))); break;
-    case OptionKind::kFloat: v = *static_cast<float*>(s.field(src)); break;
-    case OptionKind::kDouble: v = *static_cast<double*>(s.field(src)); break;
+    case OptionKind::kInt:
+      v = *static_cast<int*>(s.field(src));
+      break;
+    case OptionKind::kLong:
+      v = static_cast<double>(*static_cast<long*>(s.field(src)));
+      break;
+    case OptionKind::kFloat:
+      v = *static_cast<float*>(s.field(src));
+      break;
+    case OptionKind::kDouble:
+      v = *static_cast<double*>(s.field(src));
+      break;
     case OptionKind::kChoice: {
       const int c = s.get_choice(o);
       int n = 0;
       while (s.choices[n] != nullptr) ++n;
       if (c < 0 || c >= n)
-        return Status::Error(StatusCode::kInvalidArgument, "%s: choice %d is not one of the %d names",
-                             s.key, c, n);
+        return Status::Error(StatusCode::kInvalidArgument,
+                             "%s: choice %d is not one of the %d names", s.key, c, n);
       return Status::Ok();
     }
-    default: return Status::Ok();
+    default:
+      return Status::Ok();
   }
   if (!(v >= s.lo && v <= s.hi)) {
     const std::string cli = PrimaryCliName(s);

@@ -28,10 +28,11 @@ enum class OptionKind {
 };
 
 struct OptionSpec {
-  const char* cli;   ///< "--width" (with aliases: "--landmark-model,--dlib-model"); null = file only.
-  const char* key;   ///< "input.width"; null = command line only.
+  const char*
+      cli;  ///< "--width" (with aliases: "--landmark-model,--dlib-model"); null = file only.
+  const char* key;  ///< "input.width"; null = command line only.
   OptionKind kind;
-  double lo, hi;     ///< Numeric range, inclusive (kInt, kLong, kFloat, kDouble).
+  double lo, hi;  ///< Numeric range, inclusive (kInt, kLong, kFloat, kDouble).
   /// kChoice: the names, null-terminated; the enum's value is the name's index.
   const char* const* choices;
   const char* help;

@@ -17,8 +17,8 @@ namespace myoface::run {
 
 /// One UDP destination.
 struct UdpTarget {
-  std::string host;          ///< Name or address.
-  int port = 0;              ///< 1..65535.
+  std::string host;  ///< Name or address.
+  int port = 0;      ///< 1..65535.
   sinks::Protocol protocol = sinks::Protocol::kMyoface;
 };
 
@@ -38,21 +38,21 @@ constexpr int kMaxRunThreads = 2;
 /// struct has the setting, so a library default and `myoface run` cannot disagree.
 struct RunOptions {
   // input (exactly one of camera / input / landmarks; none = camera 0 if present)
-  std::string camera;        ///< Index ("0") or libcamera id; "" = not chosen.
+  std::string camera;  ///< Index ("0") or libcamera id; "" = not chosen.
   bool camera_given = false;
-  std::string input;         ///< Image file, directory, glob or .y4m clip.
-  std::string landmarks;     ///< .csv or .pts landmark file (skips detection).
+  std::string input;      ///< Image file, directory, glob or .y4m clip.
+  std::string landmarks;  ///< .csv or .pts landmark file (skips detection).
   int camera_width = platform::FrameSourceOptions{}.width;
   int camera_height = platform::FrameSourceOptions{}.height;
   double camera_fps = platform::FrameSourceOptions{}.fps;
   int max_width = platform::FrameSourceOptions{}.max_width;  ///< Largest accepted frame.
   int max_height = platform::FrameSourceOptions{}.max_height;
 
-  std::string rig;           ///< .myo or rig JSON; "" = the compiled-in default rig.
+  std::string rig;  ///< .myo or rig JSON; "" = the compiled-in default rig.
 
   // calibration
-  int calibrate_neutral = 0; ///< First N valid frames are the person's neutral.
-  std::string calibration;   ///< Saved calibration file to load.
+  int calibrate_neutral = 0;  ///< First N valid frames are the person's neutral.
+  std::string calibration;    ///< Saved calibration file to load.
 
   // sinks
   std::vector<UdpTarget> udp;
@@ -65,7 +65,7 @@ struct RunOptions {
   /// The myoface stream's /myoface/muscles as c / far bound (1 = far bound).
   bool normalised_contractions = false;
   // live page (docs/live-page.md)
-  std::string http_listen;   ///< "HOST:PORT"; empty = no page.
+  std::string http_listen;  ///< "HOST:PORT"; empty = no page.
   bool http_allow_remote = http::LivePageOptions{}.allow_remote;
   std::string http_token;
   double http_fps = http::LivePageOptions{}.max_fps;
@@ -89,17 +89,18 @@ struct RunOptions {
   int redetect_every = platform::kDefaultRedetectEvery;
 
   // run loop
-  int threads = 1;           ///< 1 = single-threaded; 2 = pipelined (kMaxRunThreads).
+  int threads = 1;  ///< 1 = single-threaded; 2 = pipelined (kMaxRunThreads).
   /// Pipelined runs on a file input: detect scheduled re-detection frames ahead on
   /// another thread from a second reader of the file (detect_ahead_stage.h).
   bool detect_ahead = true;
-  long max_frames = 0;       ///< 0 = until the input ends / a signal.
+  long max_frames = 0;  ///< 0 = until the input ends / a signal.
   bool quiet = false;
   double status_every_s = 1.0;
   SourceLossPolicy on_source_loss = SourceLossPolicy::kRetry;
-  int retry_max = 10;        ///< Reopen attempts before giving up (kRetry).
+  int retry_max = 10;            ///< Reopen attempts before giving up (kRetry).
   double retry_backoff_s = 0.5;  ///< First back-off; doubles per attempt, capped at 8 s.
-  bool realtime = false;     ///< Pace file inputs at their frame times (as a camera would deliver them).
+  bool realtime =
+      false;  ///< Pace file inputs at their frame times (as a camera would deliver them).
 };
 
 /// Reads a TOML config file into `opts` (keys absent from the file keep their values).

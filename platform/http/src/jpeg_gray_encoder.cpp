@@ -50,8 +50,7 @@ void JpegGrayEncoder::Init(int max_width, int max_height, int quality) {
   quality_ = quality;
 }
 
-std::size_t JpegGrayEncoder::Encode(const uint8_t* pixels, int width, int height,
-                                    int stride) {
+std::size_t JpegGrayEncoder::Encode(const uint8_t* pixels, int width, int height, int stride) {
   jpeg_compress_struct cinfo;
   ErrorManager err;
   FixedDestination dest;
@@ -77,7 +76,8 @@ std::size_t JpegGrayEncoder::Encode(const uint8_t* pixels, int width, int height
   jpeg_set_quality(&cinfo, quality_, TRUE);
   jpeg_start_compress(&cinfo, TRUE);
   while (cinfo.next_scanline < cinfo.image_height) {
-    JSAMPROW row = const_cast<JSAMPROW>(pixels + static_cast<std::size_t>(cinfo.next_scanline) * stride);
+    JSAMPROW row =
+        const_cast<JSAMPROW>(pixels + static_cast<std::size_t>(cinfo.next_scanline) * stride);
     jpeg_write_scanlines(&cinfo, &row, 1);
   }
   jpeg_finish_compress(&cinfo);

@@ -29,9 +29,12 @@ constexpr int kHalveAbovePx = 960;
 
 const char* NeutralName(NeutralSource n) {
   switch (n) {
-    case NeutralSource::kAutomatic: return "automatic";
-    case NeutralSource::kCalibrated: return "calibrated";
-    case NeutralSource::kModel: break;
+    case NeutralSource::kAutomatic:
+      return "automatic";
+    case NeutralSource::kCalibrated:
+      return "calibrated";
+    case NeutralSource::kModel:
+      break;
   }
   return "model";
 }
@@ -66,8 +69,7 @@ bool SameToken(const char* given, const std::string& token) {
   const std::size_t n = std::strlen(given);
   unsigned diff = static_cast<unsigned>(n ^ token.size());
   for (std::size_t i = 0; i < token.size(); ++i) {
-    diff |= static_cast<unsigned char>(token[i]) ^
-            static_cast<unsigned char>(i < n ? given[i] : 0);
+    diff |= static_cast<unsigned char>(token[i]) ^ static_cast<unsigned char>(i < n ? given[i] : 0);
   }
   return diff == 0;
 }
@@ -88,11 +90,11 @@ struct LivePageServer::Impl {
 
   // --- the slot: written by Publish() under try_lock, read by the service thread ---
   std::mutex slot_mutex;
-  uint64_t slot_seq = 0;          // bumped per published frame
+  uint64_t slot_seq = 0;  // bumped per published frame
   LiveSnapshot slot_snap;
   std::vector<uint8_t> slot_image;  // max_width * max_height
   int slot_w = 0, slot_h = 0;
-  std::vector<float> slot_xyz;      // num_vertices * 3
+  std::vector<float> slot_xyz;  // num_vertices * 3
   bool slot_has_xyz = false;
   std::chrono::steady_clock::time_point last_publish{};
 
@@ -100,17 +102,17 @@ struct LivePageServer::Impl {
   uint64_t taken_seq = 0;
   LiveSnapshot snap;
   std::vector<uint8_t> image;
-  std::vector<uint8_t> half;        // the halved image for large frames
+  std::vector<uint8_t> half;  // the halved image for large frames
   int img_w = 0, img_h = 0;
   JpegGrayEncoder jpeg;
-  std::size_t jpeg_size = 0;        // 0 = no image this generation
-  std::vector<uint8_t> state_msg;   // LWS_PRE + JSON
+  std::size_t jpeg_size = 0;       // 0 = no image this generation
+  std::vector<uint8_t> state_msg;  // LWS_PRE + JSON
   std::size_t state_size = 0;
-  std::vector<uint8_t> xyz_msg;     // LWS_PRE + 'V' + frame + xyz
+  std::vector<uint8_t> xyz_msg;  // LWS_PRE + 'V' + frame + xyz
   bool has_xyz = false;
-  std::vector<uint8_t> mesh_msg;    // LWS_PRE + 'M' + counts + xyz + indices
-  std::vector<uint8_t> ack_msg;     // LWS_PRE + {"type":"ack",...}
-  uint64_t generation = 0;          // bumped when the service thread takes a new slot
+  std::vector<uint8_t> mesh_msg;  // LWS_PRE + 'M' + counts + xyz + indices
+  std::vector<uint8_t> ack_msg;   // LWS_PRE + {"type":"ack",...}
+  uint64_t generation = 0;        // bumped when the service thread takes a new slot
   int clients = 0;
   std::atomic<uint64_t> sent{0};
   std::atomic<uint64_t> refused{0};
@@ -127,7 +129,7 @@ struct Session {
   bool counted = false;  // ESTABLISHED ran (lws also reports CLOSED for refused upgrades)
   bool mesh_sent = false;
   uint64_t state_gen = 0, jpeg_gen = 0, xyz_gen = 0;  // last generation sent of each
-  int ack_pending = 0;  // 0 none, else the command's result to report
+  int ack_pending = 0;                                // 0 none, else the command's result to report
   char ack_cmd[16] = {0};
 };
 
@@ -187,13 +189,16 @@ int HttpCallback(lws* wsi, lws_callback_reasons reason, void* user, void* in, st
       static const char kCsp[] =
           "default-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' blob: data:; "
           "connect-src 'self' ws: wss:";
-      if (lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("content-security-policy:"),
-                                      reinterpret_cast<const unsigned char*>(kCsp),
-                                      static_cast<int>(sizeof(kCsp) - 1), &p, end) ||
+      if (lws_add_http_header_by_name(
+              wsi, reinterpret_cast<const unsigned char*>("content-security-policy:"),
+              reinterpret_cast<const unsigned char*>(kCsp), static_cast<int>(sizeof(kCsp) - 1), &p,
+              end) ||
           lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("cache-control:"),
-                                      reinterpret_cast<const unsigned char*>("no-store"), 8, &p, end) ||
-          lws_add_http_header_by_name(wsi, reinterpret_cast<const unsigned char*>("x-content-type-options:"),
-                                      reinterpret_cast<const unsigned char*>("nosniff"), 7, &p, end)) {
+                                      reinterpret_cast<const unsigned char*>("no-store"), 8, &p,
+                                      end) ||
+          lws_add_http_header_by_name(
+              wsi, reinterpret_cast<const unsigned char*>("x-content-type-options:"),
+              reinterpret_cast<const unsigned char*>("nosniff"), 7, &p, end)) {
         return 1;
       }
       if (lws_finalize_write_http_header(wsi, start, &p, end)) return 1;
@@ -227,8 +232,7 @@ int HttpCallback(lws* wsi, lws_callback_reasons reason, void* user, void* in, st
       // Publish() rang: take the new frame, then wake every client that wants it.
       if (impl && !impl->stop.load(std::memory_order_acquire)) {
         impl->TakeSlot();
-        lws_callback_on_writable_all_protocol(lws_get_context(wsi),
-                                              &lws_get_protocol(wsi)[1]);
+        lws_callback_on_writable_all_protocol(lws_get_context(wsi), &lws_get_protocol(wsi)[1]);
       }
       return 0;
     default:
@@ -288,8 +292,8 @@ int LiveCallback(lws* wsi, lws_callback_reasons reason, void* user, void* in, st
       return 0;
     case LWS_CALLBACK_RECEIVE: {
       // Controls are short text messages; anything else closes the connection.
-      if (!lws_is_first_fragment(wsi) || !lws_is_final_fragment(wsi) ||
-          lws_frame_is_binary(wsi) || len > kMaxCommandBytes) {
+      if (!lws_is_first_fragment(wsi) || !lws_is_final_fragment(wsi) || lws_frame_is_binary(wsi) ||
+          len > kMaxCommandBytes) {
         lws_close_reason(wsi, LWS_CLOSE_STATUS_POLICY_VIOLATION, nullptr, 0);
         return -1;
       }
@@ -323,9 +327,9 @@ int LiveCallback(lws* wsi, lws_callback_reasons reason, void* user, void* in, st
                           impl->mesh_msg.size() - LWS_PRE, LWS_WRITE_BINARY);
         s->mesh_sent = true;
       } else if (s->ack_pending) {
-        const int n = std::snprintf(reinterpret_cast<char*>(impl->ack_msg.data() + LWS_PRE), 96,
-                                    "{\"type\":\"ack\",\"cmd\":\"%s\",\"result\":\"started\"}",
-                                    s->ack_cmd);
+        const int n =
+            std::snprintf(reinterpret_cast<char*>(impl->ack_msg.data() + LWS_PRE), 96,
+                          "{\"type\":\"ack\",\"cmd\":\"%s\",\"result\":\"started\"}", s->ack_cmd);
         rc = WriteMessage(impl, wsi, impl->ack_msg.data() + LWS_PRE, static_cast<std::size_t>(n),
                           LWS_WRITE_TEXT);
         s->ack_pending = 0;
@@ -338,8 +342,8 @@ int LiveCallback(lws* wsi, lws_callback_reasons reason, void* user, void* in, st
         rc = WriteMessage(impl, wsi, msg, impl->jpeg_size + 5, LWS_WRITE_BINARY);
         s->jpeg_gen = impl->generation;
       } else if (s->xyz_gen < impl->generation && impl->has_xyz) {
-        rc = WriteMessage(impl, wsi, impl->xyz_msg.data() + LWS_PRE,
-                          impl->xyz_msg.size() - LWS_PRE, LWS_WRITE_BINARY);
+        rc = WriteMessage(impl, wsi, impl->xyz_msg.data() + LWS_PRE, impl->xyz_msg.size() - LWS_PRE,
+                          LWS_WRITE_BINARY);
         s->xyz_gen = impl->generation;
       } else {
         return 0;  // up to date
@@ -382,7 +386,8 @@ void LivePageServer::Impl::TakeSlot() {
     snap = slot_snap;
     img_w = slot_w;
     img_h = slot_h;
-    if (img_w > 0) std::memcpy(image.data(), slot_image.data(), static_cast<std::size_t>(img_w) * img_h);
+    if (img_w > 0)
+      std::memcpy(image.data(), slot_image.data(), static_cast<std::size_t>(img_w) * img_h);
     has_xyz = slot_has_xyz;
     if (has_xyz) {
       std::memcpy(xyz_msg.data() + LWS_PRE + 5, slot_xyz.data(), slot_xyz.size() * sizeof(float));
@@ -400,7 +405,9 @@ void LivePageServer::Impl::TakeSlot() {
         const uint8_t* r0 = image.data() + static_cast<std::size_t>(2 * y) * img_w;
         const uint8_t* r1 = r0 + img_w;
         uint8_t* o = half.data() + static_cast<std::size_t>(y) * w;
-        for (int x = 0; x < w; ++x) o[x] = static_cast<uint8_t>((r0[2 * x] + r0[2 * x + 1] + r1[2 * x] + r1[2 * x + 1] + 2) / 4);
+        for (int x = 0; x < w; ++x)
+          o[x] =
+              static_cast<uint8_t>((r0[2 * x] + r0[2 * x + 1] + r1[2 * x] + r1[2 * x + 1] + 2) / 4);
       }
       px = half.data();
     }
@@ -444,8 +451,8 @@ void LivePageServer::Impl::BuildStateJson() {
   put("{\"type\":\"state\",\"frame\":%llu,\"fps\":%.2f,\"latency_ms\":%.2f,",
       static_cast<unsigned long long>(snap.frame), num(snap.fps), num(snap.latency_ms));
   put("\"face\":%s,\"tracked\":%s,\"valid\":%s,\"top\":\"%s\",\"top_conf\":%.3f,",
-      snap.face ? "true" : "false", snap.tracked ? "true" : "false",
-      snap.valid ? "true" : "false", top, num(snap.top_confidence));
+      snap.face ? "true" : "false", snap.tracked ? "true" : "false", snap.valid ? "true" : "false",
+      top, num(snap.top_confidence));
   put("\"neutral\":\"%s\",\"neutral_conf\":%.3f,\"calibrating\":%d,", NeutralName(snap.neutral),
       num(snap.neutral_confidence), snap.calibrating);
   put("\"pose\":[%.2f,%.2f,%.2f],\"img_scale\":%.2f,\"lm\":[", num(snap.yaw_deg),
@@ -481,19 +488,24 @@ void LivePageServer::Impl::BuildStateJson() {
         num(snap.contraction[i]), num(rig.muscle_hi[i]));
   }
   put("]}");
-  state_size = full ? 0 : n;  // a frame that does not fit is not sent (cannot happen: sized for kMaxLandmarks)
+  state_size =
+      full ? 0
+           : n;  // a frame that does not fit is not sent (cannot happen: sized for kMaxLandmarks)
 }
 
 LivePageServer::LivePageServer() = default;
 LivePageServer::~LivePageServer() { Stop(); }
 
 Status LivePageServer::Start(const LivePageOptions& options, const LivePageRig& rig) {
-  if (impl_) return Status::Error(StatusCode::kInternal, "http: the page server is already started");
+  if (impl_)
+    return Status::Error(StatusCode::kInternal, "http: the page server is already started");
   if (options.port < 0 || options.port > 65535) {
-    return Status::Error(StatusCode::kInvalidArgument, "http: port %d is not in 0..65535", options.port);
+    return Status::Error(StatusCode::kInvalidArgument, "http: port %d is not in 0..65535",
+                         options.port);
   }
   if (!(options.max_fps >= 0.5 && options.max_fps <= 60)) {
-    return Status::Error(StatusCode::kInvalidArgument, "http: fps %g is not in 0.5..60", options.max_fps);
+    return Status::Error(StatusCode::kInvalidArgument, "http: fps %g is not in 0.5..60",
+                         options.max_fps);
   }
   if (options.max_clients < 1 || options.max_clients > 16) {
     return Status::Error(StatusCode::kInvalidArgument, "http: max clients %d is not in 1..16",
@@ -501,8 +513,9 @@ Status LivePageServer::Start(const LivePageOptions& options, const LivePageRig& 
   }
   if (options.max_width < 1 || options.max_height < 1 || options.max_width > 8192 ||
       options.max_height > 8192) {
-    return Status::Error(StatusCode::kInvalidArgument, "http: image size %dx%d is not within 8192x8192",
-                         options.max_width, options.max_height);
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "http: image size %dx%d is not within 8192x8192", options.max_width,
+                         options.max_height);
   }
   if (!IsLoopback(options.host) && !options.allow_remote) {
     return Status::Error(StatusCode::kInvalidArgument,
@@ -514,14 +527,16 @@ Status LivePageServer::Start(const LivePageOptions& options, const LivePageRig& 
   if (rig.num_muscles < 0 || rig.num_muscles > kMaxMuscles || rig.num_vertices < 0 ||
       rig.num_triangles < 0 || (rig.num_muscles > 0 && (!rig.muscle_names || !rig.muscle_hi)) ||
       (rig.num_vertices > 0 && !rig.neutral_xyz) || (rig.num_triangles > 0 && !rig.triangles)) {
-    return Status::Error(StatusCode::kInvalidArgument, "http: the rig given to the page is incomplete");
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "http: the rig given to the page is incomplete");
   }
   auto impl = std::make_unique<Impl>();
   impl->opts = options;
   impl->rig = rig;
   impl->requests = &requests_;
   if (impl->opts.token.empty() && !RandomToken(&impl->opts.token)) {
-    return Status::Error(StatusCode::kIoError, "http: cannot read /dev/urandom for the page's token");
+    return Status::Error(StatusCode::kIoError,
+                         "http: cannot read /dev/urandom for the page's token");
   }
   for (char c : impl->opts.token) {
     const bool ok = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
@@ -559,7 +574,8 @@ Status LivePageServer::Start(const LivePageOptions& options, const LivePageRig& 
   }
   impl->context = lws_create_context(&info);
   if (!impl->context) {
-    return Status::Error(StatusCode::kUnavailable, "http: cannot listen on %s:%d (in use, or not an address of this machine)",
+    return Status::Error(StatusCode::kUnavailable,
+                         "http: cannot listen on %s:%d (in use, or not an address of this machine)",
                          options.host.c_str(), options.port);
   }
   impl->bound_port = options.port;
@@ -576,8 +592,8 @@ Status LivePageServer::Start(const LivePageOptions& options, const LivePageRig& 
   impl_ = std::move(impl);
   const bool v6 = options.host.find(':') != std::string::npos;
   char url[256];
-  std::snprintf(url, sizeof(url), "http://%s%s%s:%d/?token=%s", v6 ? "[" : "",
-                options.host.c_str(), v6 ? "]" : "", impl_->bound_port, impl_->opts.token.c_str());
+  std::snprintf(url, sizeof(url), "http://%s%s%s:%d/?token=%s", v6 ? "[" : "", options.host.c_str(),
+                v6 ? "]" : "", impl_->bound_port, impl_->opts.token.c_str());
   url_ = url;
   return Status::Ok();
 }

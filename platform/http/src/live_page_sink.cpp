@@ -32,8 +32,9 @@ Status LivePageSink::Consume(const StreamFrame& frame) {
   }
   last_s_ = now;
   p.fps = static_cast<float>(fps_);
-  p.latency_ms = frame.capture_time_s > 0 ? static_cast<float>((now - frame.capture_time_s) * 1000.0)
-                                          : -1.0f;  // capture to this sink
+  p.latency_ms = frame.capture_time_s > 0
+                     ? static_cast<float>((now - frame.capture_time_s) * 1000.0)
+                     : -1.0f;  // capture to this sink
   const Landmarks* lm = frame.landmarks;
   p.face = lm != nullptr && lm->success;
   p.tracked = lm != nullptr && lm->tracked;

@@ -12,15 +12,24 @@ inline uint8_t Luma(unsigned r, unsigned g, unsigned b) {
 
 const char* CameraPixelLayoutName(CameraPixelLayout layout) {
   switch (layout) {
-    case CameraPixelLayout::kUnsupported: return "unsupported";
-    case CameraPixelLayout::kY8: return "Y8";
-    case CameraPixelLayout::kYuvPlanar: return "Y plane of YUV";
-    case CameraPixelLayout::kYuyv: return "YUYV";
-    case CameraPixelLayout::kUyvy: return "UYVY";
-    case CameraPixelLayout::kBgr24: return "BGR24";
-    case CameraPixelLayout::kRgb24: return "RGB24";
-    case CameraPixelLayout::kBgrx32: return "BGRX32";
-    case CameraPixelLayout::kRgbx32: return "RGBX32";
+    case CameraPixelLayout::kUnsupported:
+      return "unsupported";
+    case CameraPixelLayout::kY8:
+      return "Y8";
+    case CameraPixelLayout::kYuvPlanar:
+      return "Y plane of YUV";
+    case CameraPixelLayout::kYuyv:
+      return "YUYV";
+    case CameraPixelLayout::kUyvy:
+      return "UYVY";
+    case CameraPixelLayout::kBgr24:
+      return "BGR24";
+    case CameraPixelLayout::kRgb24:
+      return "RGB24";
+    case CameraPixelLayout::kBgrx32:
+      return "BGRX32";
+    case CameraPixelLayout::kRgbx32:
+      return "RGBX32";
   }
   return "unknown";
 }
@@ -32,14 +41,19 @@ bool IsZeroCopy(CameraPixelLayout layout) {
 int BytesPerPixel(CameraPixelLayout layout) {
   switch (layout) {
     case CameraPixelLayout::kY8:
-    case CameraPixelLayout::kYuvPlanar: return 1;
+    case CameraPixelLayout::kYuvPlanar:
+      return 1;
     case CameraPixelLayout::kYuyv:
-    case CameraPixelLayout::kUyvy: return 2;
+    case CameraPixelLayout::kUyvy:
+      return 2;
     case CameraPixelLayout::kBgr24:
-    case CameraPixelLayout::kRgb24: return 3;
+    case CameraPixelLayout::kRgb24:
+      return 3;
     case CameraPixelLayout::kBgrx32:
-    case CameraPixelLayout::kRgbx32: return 4;
-    case CameraPixelLayout::kUnsupported: return 0;
+    case CameraPixelLayout::kRgbx32:
+      return 4;
+    case CameraPixelLayout::kUnsupported:
+      return 0;
   }
   return 0;
 }

@@ -28,9 +28,9 @@ namespace formats = libcamera::formats;
 CameraPixelLayout LayoutOf(const PixelFormat& f) {
   if (f == formats::R8) return CameraPixelLayout::kY8;
   if (f == formats::NV12 || f == formats::NV21 || f == formats::NV16 || f == formats::NV61 ||
-      f == formats::NV24 || f == formats::NV42 || f == formats::YUV420 ||
-      f == formats::YVU420 || f == formats::YUV422 || f == formats::YVU422 ||
-      f == formats::YUV444 || f == formats::YVU444) {
+      f == formats::NV24 || f == formats::NV42 || f == formats::YUV420 || f == formats::YVU420 ||
+      f == formats::YUV422 || f == formats::YVU422 || f == formats::YUV444 ||
+      f == formats::YVU444) {
     return CameraPixelLayout::kYuvPlanar;
   }
   if (f == formats::YUYV || f == formats::YVYU) return CameraPixelLayout::kYuyv;
@@ -44,9 +44,9 @@ CameraPixelLayout LayoutOf(const PixelFormat& f) {
 
 // Formats in order of preference: Y planes first (zero copy), then packed YUV (cheap), RGB.
 const PixelFormat kPreferred[] = {
-    formats::NV12,   formats::YUV420, formats::NV21,   formats::YVU420, formats::R8,
-    formats::NV16,   formats::YUV422, formats::YUYV,   formats::UYVY,   formats::YVYU,
-    formats::VYUY,   formats::XRGB8888, formats::XBGR8888, formats::RGB888, formats::BGR888,
+    formats::NV12, formats::YUV420,   formats::NV21,     formats::YVU420, formats::R8,
+    formats::NV16, formats::YUV422,   formats::YUYV,     formats::UYVY,   formats::YVYU,
+    formats::VYUY, formats::XRGB8888, formats::XBGR8888, formats::RGB888, formats::BGR888,
 };
 
 std::string CameraList(const std::vector<std::shared_ptr<libcamera::Camera>>& cameras) {
@@ -215,8 +215,10 @@ Status LibcameraSource::Configure() {
   layout_.width = static_cast<int>(cfg.size.width);
   layout_.height = static_cast<int>(cfg.size.height);
   layout_.stride_bytes = static_cast<int>(cfg.stride);
-  if (layout_.stride_bytes == 0) layout_.stride_bytes = layout_.width * BytesPerPixel(layout_.layout);
-  if (Status st = ValidateCameraLayout(layout_, options_.max_width, options_.max_height); !st.ok()) {
+  if (layout_.stride_bytes == 0)
+    layout_.stride_bytes = layout_.width * BytesPerPixel(layout_.layout);
+  if (Status st = ValidateCameraLayout(layout_, options_.max_width, options_.max_height);
+      !st.ok()) {
     return Status::Error(st.code(), "camera %s (%s): %s", camera_->id().c_str(),
                          cfg.toString().c_str(), st.message());
   }
@@ -270,8 +272,8 @@ void LibcameraSource::OnRequestCompleted(libcamera::Request* request) {
   const int slot = static_cast<int>(request->cookie());
   if (slot < 0 || slot >= kMaxCameraBuffers) return;
   const libcamera::FrameBuffer* buffer = request->findBuffer(stream_);
-  const bool ok = buffer != nullptr &&
-                  buffer->metadata().status == libcamera::FrameMetadata::FrameSuccess;
+  const bool ok =
+      buffer != nullptr && buffer->metadata().status == libcamera::FrameMetadata::FrameSuccess;
   if (buffer != nullptr) {
     slot_timestamp_ns_[slot] = buffer->metadata().timestamp;
     slot_sequence_[slot] = buffer->metadata().sequence;

@@ -36,8 +36,8 @@ struct DlibFaceDetector::Impl {
       for (int c = 0; c < w; ++c) {
         unsigned sum = 0;
         for (int dr = 0; dr < f; ++dr) {
-          const uint8_t* src = frame.data +
-                               static_cast<size_t>(y0 + r * f + dr) * frame.stride_bytes + x0 + c * f;
+          const uint8_t* src =
+              frame.data + static_cast<size_t>(y0 + r * f + dr) * frame.stride_bytes + x0 + c * f;
           for (int dc = 0; dc < f; ++dc) sum += src[dc];
         }
         dst[c] = static_cast<unsigned char>(sum / static_cast<unsigned>(f * f));
@@ -76,12 +76,13 @@ struct DlibFaceDetector::Impl {
 DlibFaceDetector::DlibFaceDetector() : impl_(std::make_unique<Impl>()) {}
 DlibFaceDetector::~DlibFaceDetector() = default;
 
-Status DlibFaceDetector::Init(int max_width, int max_height, int detect_max_width, double threshold) {
+Status DlibFaceDetector::Init(int max_width, int max_height, int detect_max_width,
+                              double threshold) {
   Impl& m = *impl_;
   m.ready = false;
   if (max_width <= 0 || max_height <= 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d",
-                         max_width, max_height);
+    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d", max_width,
+                         max_height);
   }
   m.detector = dlib::get_frontal_face_detector();
   m.max_width = max_width;
@@ -98,7 +99,8 @@ Status DlibFaceDetector::Init(int max_width, int max_height, int detect_max_widt
 
 Status DlibFaceDetector::CheckFrame(const GrayView& frame) const {
   const Impl& m = *impl_;
-  if (!m.ready) return Status::Error(StatusCode::kInvalidArgument, "dlib face detector: Init() first");
+  if (!m.ready)
+    return Status::Error(StatusCode::kInvalidArgument, "dlib face detector: Init() first");
   if (frame.empty() || frame.stride_bytes < frame.width) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "dlib detector: frame %llu is empty or has stride %d < width %d",
@@ -106,10 +108,11 @@ Status DlibFaceDetector::CheckFrame(const GrayView& frame) const {
                          frame.width);
   }
   if (frame.width > m.max_width || frame.height > m.max_height) {
-    return Status::Error(StatusCode::kOutOfMemory,
-                         "dlib detector: frame %llu is %dx%d, larger than the %dx%d given to Init()",
-                         static_cast<unsigned long long>(frame.frame), frame.width, frame.height,
-                         m.max_width, m.max_height);
+    return Status::Error(
+        StatusCode::kOutOfMemory,
+        "dlib detector: frame %llu is %dx%d, larger than the %dx%d given to Init()",
+        static_cast<unsigned long long>(frame.frame), frame.width, frame.height, m.max_width,
+        m.max_height);
   }
   return Status::Ok();
 }
@@ -145,7 +148,8 @@ Status DlibFaceDetector::DetectFacesNear(const GrayView& frame, const FaceBox& l
   MYOFACE_RETURN_IF_ERROR(CheckFrame(frame));
   const float side = std::max(last.width, last.height);
   if (!(side > 0) || !std::isfinite(last.left) || !std::isfinite(last.top)) {
-    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: no last face to search near");
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "dlib detector: no last face to search near");
   }
   // The neighbourhood: kNeighbourhoodSides face sides around the last face's centre,
   // clipped to the frame, at one scale (the HOG pyramid inside dlib covers faces from the
@@ -157,7 +161,8 @@ Status DlibFaceDetector::DetectFacesNear(const GrayView& frame, const FaceBox& l
   const int x1 = std::min(frame.width, static_cast<int>(std::ceil(cx + half)));
   const int y1 = std::min(frame.height, static_cast<int>(std::ceil(cy + half)));
   const int f = std::max(1, static_cast<int>(side / kNeighbourhoodFacePx));
-  if ((x1 - x0) / f < kHogWindowPx || (y1 - y0) / f < kHogWindowPx) return Status::Ok();  // off the frame
+  if ((x1 - x0) / f < kHogWindowPx || (y1 - y0) / f < kHogWindowPx)
+    return Status::Ok();  // off the frame
   *count = m.Report(m.Detections(frame, x0, y0, x1 - x0, y1 - y0, f), x0, y0, f, boxes, scores,
                     capacity);
   return Status::Ok();

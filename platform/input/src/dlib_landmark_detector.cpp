@@ -12,9 +12,9 @@
 #include <dlib/serialize.h>
 
 #include "dlib_gray_view_image.h"
-#include "myoface/platform/input/shape_model.h"
-#include "myoface/core/ibug68.h"
 #include "face_search_worker.h"
+#include "myoface/core/ibug68.h"
+#include "myoface/platform/input/shape_model.h"
 
 namespace myoface::platform {
 namespace {
@@ -76,13 +76,16 @@ class CascadePredictor {
  public:
   Status Load(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) return Status::Error(StatusCode::kNotFound, "dlib shape predictor %s: cannot open", path.c_str());
+    if (!in)
+      return Status::Error(StatusCode::kNotFound, "dlib shape predictor %s: cannot open",
+                           path.c_str());
     try {
       int version = 0;
       dlib::deserialize(version, in);
       if (version != 1) {
-        return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: version %d, expected 1",
-                             path.c_str(), version);
+        return Status::Error(StatusCode::kCorrupt,
+                             "dlib shape predictor %s: version %d, expected 1", path.c_str(),
+                             version);
       }
       dlib::deserialize(initial_shape_, in);
       dlib::deserialize(forests_, in);
@@ -103,20 +106,20 @@ class CascadePredictor {
     size_t features = 0;
     for (size_t i = 0; i < deltas_.size(); ++i) {
       if (anchor_idx_[i].size() != deltas_[i].size()) {
-        return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: level %zu is inconsistent",
-                             path.c_str(), i);
+        return Status::Error(StatusCode::kCorrupt,
+                             "dlib shape predictor %s: level %zu is inconsistent", path.c_str(), i);
       }
       for (unsigned long a : anchor_idx_[i]) {
         if (a >= static_cast<unsigned long>(kPoints)) {
-          return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: anchor %lu out of range",
-                               path.c_str(), a);
+          return Status::Error(StatusCode::kCorrupt,
+                               "dlib shape predictor %s: anchor %lu out of range", path.c_str(), a);
         }
       }
       for (const auto& tree : forests_[i]) {
         for (const auto& split : tree.splits) {
           if (split.idx1 >= deltas_[i].size() || split.idx2 >= deltas_[i].size()) {
-            return Status::Error(StatusCode::kCorrupt, "dlib shape predictor %s: split index out of range",
-                                 path.c_str());
+            return Status::Error(StatusCode::kCorrupt,
+                                 "dlib shape predictor %s: split index out of range", path.c_str());
           }
         }
         for (const auto& leaf : tree.leaf_values) {
@@ -170,7 +173,7 @@ class CascadePredictor {
     }
   }
 
- /// Pixel intensities sampled by the last cascade level of the last Predict(), at points
+  /// Pixel intensities sampled by the last cascade level of the last Predict(), at points
   /// anchored to the landmarks: an appearance signature of the face, used by the fit check.
   const std::vector<float>& last_features() const { return features_; }
   size_t last_feature_count() const { return deltas_.empty() ? 0 : deltas_.back().size(); }
@@ -239,9 +242,9 @@ float Iou(const FaceBox& a, const FaceBox& b) {
 
 struct DlibLandmarkDetector::Impl {
   DlibDetectorOptions options;
-  DlibFaceDetector face;                 // HOG detection
-  DetectionAhead* ahead = nullptr;       // detections computed ahead, or none
-  DetectionAhead* attached = nullptr;    // the pipelined run's stage (ahead while it runs)
+  DlibFaceDetector face;               // HOG detection
+  DetectionAhead* ahead = nullptr;     // detections computed ahead, or none
+  DetectionAhead* attached = nullptr;  // the pipelined run's stage (ahead while it runs)
   CascadePredictor predictor;          // allocation-free, from a dlib .dat
   // The compact model (.myl) instead, when options.model_path is one: file and scratch in
   // one arena sized at Init().
@@ -249,7 +252,7 @@ struct DlibLandmarkDetector::Impl {
   std::unique_ptr<unsigned char[]> compact_buffer;
   std::unique_ptr<Arena> compact_arena;
   ShapePredictor compact_predictor;
-  double model_load_s = 0;  // the landmark model's read and check at the last Init()
+  double model_load_s = 0;               // the landmark model's read and check at the last Init()
   dlib::shape_predictor dlib_predictor;  // dlib's own, when options.use_dlib_shape_predictor
   bool ready = false;
   DlibDetectorStats stats;
@@ -270,18 +273,18 @@ struct DlibLandmarkDetector::Impl {
 
   // background_detection: the search thread and what the track was when it was asked.
   FaceSearchWorker worker;
-  uint32_t ticket = 0;           // of the search in flight; Reset() and restarts move it on
-  uint32_t track_id = 0;         // counts track (re)starts
-  bool search_for_track = false; // the search in flight was asked by track `search_track`
+  uint32_t ticket = 0;            // of the search in flight; Reset() and restarts move it on
+  uint32_t track_id = 0;          // counts track (re)starts
+  bool search_for_track = false;  // the search in flight was asked by track `search_track`
   uint32_t search_track = 0;
   float search_x[kPoints] = {}, search_y[kPoints] = {};  // landmarks of the searched frame
   FaceBox search_box;  // the track's box on the searched frame (what its detection must match)
   std::vector<float> search_features;  // their normalised appearance (sized at Init())
   bool search_have_features = false;
   int frames_since_search = 0;
-  bool have_last_box = false;    // where the face was last (neighbourhood of the next search)
+  bool have_last_box = false;  // where the face was last (neighbourhood of the next search)
   FaceBox last_box;
-  float last_error = 0;             // this frame's aligned shape error
+  float last_error = 0;  // this frame's aligned shape error
 
   // The model must be loaded; the frame checks are the face detector's (it was sized for
   // the same frames at Init()).
@@ -309,8 +312,8 @@ struct DlibLandmarkDetector::Impl {
     }
     out->count = kPoints;
     for (int i = 0; i < kPoints; ++i) {
-      const bool inside = out->x_px[i] >= 0 && out->y_px[i] >= 0 && out->x_px[i] <= frame.width - 1 &&
-                          out->y_px[i] <= frame.height - 1;
+      const bool inside = out->x_px[i] >= 0 && out->y_px[i] >= 0 &&
+                          out->x_px[i] <= frame.width - 1 && out->y_px[i] <= frame.height - 1;
       out->confidence[i] = inside ? 1.0f : 0.0f;
     }
     out->box = box;
@@ -324,7 +327,8 @@ struct DlibLandmarkDetector::Impl {
     return compact ? compact_predictor.last_features() : predictor.last_features().data();
   }
   size_t LastFeatureCount() const {
-    return compact ? static_cast<size_t>(compact_predictor.last_feature_count()) : predictor.last_feature_count();
+    return compact ? static_cast<size_t>(compact_predictor.last_feature_count())
+                   : predictor.last_feature_count();
   }
 
   // Either model format, told apart by the file's first bytes.
@@ -333,8 +337,9 @@ struct DlibLandmarkDetector::Impl {
     compact = IsShapeModelFile(path);
     if (!compact) return predictor.Load(options.model_path);
     if (options.use_dlib_shape_predictor) {
-      return Status::Error(StatusCode::kInvalidArgument,
-                           "landmark model %s is a compact .myl; dlib's own predictor needs a dlib .dat", path);
+      return Status::Error(
+          StatusCode::kInvalidArgument,
+          "landmark model %s is a compact .myl; dlib's own predictor needs a dlib .dat", path);
     }
     size_t bytes = 0;
     MYOFACE_RETURN_IF_ERROR(ShapeModelFileArenaBytes(path, &bytes));
@@ -343,7 +348,8 @@ struct DlibLandmarkDetector::Impl {
     const ShapeModel* model = nullptr;
     MYOFACE_RETURN_IF_ERROR(LoadShapeModelFile(path, compact_arena.get(), &model));
     if (model->num_points != kPoints) {
-      return Status::Error(StatusCode::kCorrupt, "landmark model %s has %d points; the iBUG-68 model is needed", path,
+      return Status::Error(StatusCode::kCorrupt,
+                           "landmark model %s has %d points; the iBUG-68 model is needed", path,
                            model->num_points);
     }
     return compact_predictor.Init(model, compact_arena.get());
@@ -369,8 +375,7 @@ struct DlibLandmarkDetector::Impl {
     prev_scale = f.scale;
     if (detected) {
       have_ref_features = !options.use_dlib_shape_predictor && !ref_features.empty() &&
-                          Normalise(LastFeatures(), ref_features.size(),
-                                    ref_features.data());
+                          Normalise(LastFeatures(), ref_features.size(), ref_features.data());
       std::copy(prev_x, prev_x + kPoints, ref_x);
       std::copy(prev_y, prev_y + kPoints, ref_y);
       box_w = lm.box.width / f.scale;
@@ -405,10 +410,12 @@ struct DlibLandmarkDetector::Impl {
   // less than half of it is inside.
   static bool Inside(const FaceBox& box, const GrayView& frame) {
     const float cx = box.left + 0.5f * box.width, cy = box.top + 0.5f * box.height;
-    const float ix = std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
-                                        std::max(box.left, 0.0f));
-    const float iy = std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
-                                        std::max(box.top, 0.0f));
+    const float ix =
+        std::max(0.0f, std::min(box.left + box.width, static_cast<float>(frame.width)) -
+                           std::max(box.left, 0.0f));
+    const float iy =
+        std::max(0.0f, std::min(box.top + box.height, static_cast<float>(frame.height)) -
+                           std::max(box.top, 0.0f));
     return cx >= 0 && cy >= 0 && cx < frame.width && cy < frame.height &&
            ix * iy >= 0.5f * box.width * box.height;
   }
@@ -465,9 +472,9 @@ struct DlibLandmarkDetector::Impl {
       std::copy(out.x_px, out.x_px + kPoints, search_x);
       std::copy(out.y_px, out.y_px + kPoints, search_y);
       search_box = BoxOf(search_x, search_y);
-      search_have_features = !options.use_dlib_shape_predictor && !search_features.empty() &&
-                             Normalise(LastFeatures(), search_features.size(),
-                                       search_features.data());
+      search_have_features =
+          !options.use_dlib_shape_predictor && !search_features.empty() &&
+          Normalise(LastFeatures(), search_features.size(), search_features.data());
     }
   }
 
@@ -477,7 +484,8 @@ struct DlibLandmarkDetector::Impl {
   void Refresh(const FaceSearch& s) {
     std::copy(search_x, search_x + kPoints, ref_x);
     std::copy(search_y, search_y + kPoints, ref_y);
-    if (search_have_features) std::copy(search_features.begin(), search_features.end(), ref_features.begin());
+    if (search_have_features)
+      std::copy(search_features.begin(), search_features.end(), ref_features.begin());
     have_ref_features = search_have_features;
     const ShapeFrame f = FrameOf(search_x, search_y, kPoints);
     if (f.scale > 0) {
@@ -537,7 +545,8 @@ struct DlibLandmarkDetector::Impl {
             (have_ref_features && last_correlation < options.doubtful_appearance_correlation) ||
             last_error > options.doubtful_shape_error;
         if (doubtful) ++stats.doubtful;
-        const bool due = options.redetect_every > 0 && frames_since_detection >= options.redetect_every;
+        const bool due =
+            options.redetect_every > 0 && frames_since_detection >= options.redetect_every;
         if (due || (doubtful && frames_since_search >= options.min_search_interval)) {
           AskSearch(frame, *out, true);
         }
@@ -599,12 +608,13 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
   Impl& m = *impl_;
   m.ready = false;
   if (max_width <= 0 || max_height <= 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d",
-                         max_width, max_height);
+    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: max size %dx%d", max_width,
+                         max_height);
   }
   const auto load_start = std::chrono::steady_clock::now();
   MYOFACE_RETURN_IF_ERROR(m.LoadModel());
-  m.model_load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
+  m.model_load_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - load_start).count();
   if (m.options.use_dlib_shape_predictor) {
     // dlib reports failures by exception; they stop here, as Status.
     try {
@@ -633,7 +643,8 @@ Status DlibLandmarkDetector::Init(int max_width, int max_height) {
 Status DlibLandmarkDetector::DetectFaces(const GrayView& frame, FaceBox* boxes, float* scores,
                                          int capacity, int* count) {
   *count = 0;
-  if (!impl_->ready) return Status::Error(StatusCode::kInvalidArgument, "dlib detector: Init() first");
+  if (!impl_->ready)
+    return Status::Error(StatusCode::kInvalidArgument, "dlib detector: Init() first");
   return impl_->face.DetectFaces(frame, boxes, scores, capacity, count);  // checks the frame
 }
 
@@ -663,7 +674,8 @@ Status DlibLandmarkDetector::Detect(const GrayView& frame, Landmarks* out) {
     // frame) reaches redetect_every. Without a track, every frame detects.
     const int every = m.options.redetect_every;
     uint64_t next = frame.frame + 1;
-    if (m.tracking && every > 0) next += static_cast<uint64_t>(std::max(0, every - m.frames_since_detection));
+    if (m.tracking && every > 0)
+      next += static_cast<uint64_t>(std::max(0, every - m.frames_since_detection));
     m.ahead->Schedule(next);
   }
   return Status::Ok();
@@ -688,7 +700,9 @@ bool DlibLandmarkDetector::background_detection() const {
 
 float DlibLandmarkDetector::last_appearance_correlation() const { return impl_->last_correlation; }
 
-void DlibLandmarkDetector::set_redetect_every(int frames) { impl_->options.redetect_every = frames; }
+void DlibLandmarkDetector::set_redetect_every(int frames) {
+  impl_->options.redetect_every = frames;
+}
 
 void DlibLandmarkDetector::set_detect_threshold(double threshold) {
   impl_->options.detect_threshold = threshold;
@@ -698,7 +712,9 @@ void DlibLandmarkDetector::set_detect_threshold(double threshold) {
 
 void DlibLandmarkDetector::set_detection_ahead(DetectionAhead* ahead) { impl_->ahead = ahead; }
 
-void DlibLandmarkDetector::attach_detection_ahead(DetectionAhead* stage) { impl_->attached = stage; }
+void DlibLandmarkDetector::attach_detection_ahead(DetectionAhead* stage) {
+  impl_->attached = stage;
+}
 
 void DlibLandmarkDetector::BeginPipelinedRun(uint64_t next_frame) {
   if (!impl_->attached) return;
@@ -719,21 +735,22 @@ void DlibLandmarkDetector::PrintSummary(std::FILE* out) const {
   const DlibDetectorStats& d = impl_->stats;
   if (impl_->options.background_detection) {
     // Live source: every detection ran on the detector's own thread.
-    std::fprintf(out, "face detections: %llu, all on the detector's thread (asked %llu: "
-                 "%llu found near the last face, %llu found nothing; %llu agreed with the track "
-                 "and refreshed it, %llu restarted it; %llu doubtful tracked frames)\n",
-                 static_cast<unsigned long long>(d.detections),
-                 static_cast<unsigned long long>(d.searches),
-                 static_cast<unsigned long long>(d.found_near),
-                 static_cast<unsigned long long>(d.search_misses),
-                 static_cast<unsigned long long>(d.refreshed),
-                 static_cast<unsigned long long>(d.restarts),
-                 static_cast<unsigned long long>(d.doubtful));
+    std::fprintf(
+        out,
+        "face detections: %llu, all on the detector's thread (asked %llu: "
+        "%llu found near the last face, %llu found nothing; %llu agreed with the track "
+        "and refreshed it, %llu restarted it; %llu doubtful tracked frames)\n",
+        static_cast<unsigned long long>(d.detections), static_cast<unsigned long long>(d.searches),
+        static_cast<unsigned long long>(d.found_near),
+        static_cast<unsigned long long>(d.search_misses),
+        static_cast<unsigned long long>(d.refreshed), static_cast<unsigned long long>(d.restarts),
+        static_cast<unsigned long long>(d.doubtful));
     return;
   }
   std::fprintf(out, "face detections: %llu", static_cast<unsigned long long>(d.detections));
   if (impl_->attached) {
-    std::fprintf(out, ", %llu computed ahead ", static_cast<unsigned long long>(d.detections_ahead));
+    std::fprintf(out, ", %llu computed ahead ",
+                 static_cast<unsigned long long>(d.detections_ahead));
     impl_->attached->PrintSummary(out);
   }
   std::fprintf(out, "\n");

@@ -1,5 +1,6 @@
-// DlibLandmarkDetector and DlibFaceDetector stand-ins for builds without dlib (MYOFACE_WITH_DLIB=OFF): the class
-// exists so callers need no #ifdef; Init() explains what is missing.
+// DlibLandmarkDetector and DlibFaceDetector stand-ins for builds without dlib
+// (MYOFACE_WITH_DLIB=OFF): the class exists so callers need no #ifdef; Init() explains what is
+// missing.
 #include "myoface/platform/input/dlib_landmark_detector.h"
 
 namespace myoface::platform {

@@ -46,8 +46,8 @@ bool IsImageFileName(const std::string& path) {
   if (dot == std::string::npos) return false;
   std::string ext = path.substr(dot + 1);
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  static const char* const kExtensions[] = {"png", "jpg", "jpeg", "bmp", "pgm",
-                                            "ppm", "pnm", "tga"};
+  static const char* const kExtensions[] = {"png", "jpg", "jpeg", "bmp",
+                                            "pgm", "ppm", "pnm",  "tga"};
   for (const char* e : kExtensions) {
     if (ext == e) return true;
   }
@@ -105,13 +105,11 @@ Status ImageSource::Open() {
     ::globfree(&matches);
     std::sort(files_.begin(), files_.end());  // glob sorts too; be explicit about the order
     if (files_.empty()) {
-      return Status::Error(StatusCode::kNotFound, "image source: no files match %s",
-                           path_.c_str());
+      return Status::Error(StatusCode::kNotFound, "image source: no files match %s", path_.c_str());
     }
   } else {
     if (!IsRegularFile(path_)) {
-      return Status::Error(StatusCode::kNotFound, "image source: no such file: %s",
-                           path_.c_str());
+      return Status::Error(StatusCode::kNotFound, "image source: no such file: %s", path_.c_str());
     }
     files_.push_back(path_);
   }
@@ -120,8 +118,8 @@ Status ImageSource::Open() {
   next_index_ = 0;
   frame_ = 0;
   open_ = true;
-  describe_ = files_.size() == 1 ? files_[0]
-                                 : path_ + " (" + std::to_string(files_.size()) + " images)";
+  describe_ =
+      files_.size() == 1 ? files_[0] : path_ + " (" + std::to_string(files_.size()) + " images)";
   return Status::Ok();
 }
 
@@ -160,8 +158,9 @@ Status ImageSource::ReadFile(const std::string& file, uint64_t frame) {
 
 FrameResult ImageSource::NextFile(size_t* index, uint64_t* frame, Status* why) {
   if (!open_) {
-    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "image source %s is not open",
-                                  path_.c_str());
+    if (why)
+      *why =
+          Status::Error(StatusCode::kInvalidArgument, "image source %s is not open", path_.c_str());
     return FrameResult::kFatal;
   }
   if (next_index_ >= files_.size()) {
@@ -214,7 +213,8 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
   const char* unsafe = nullptr;
   if (!PixelDataIsPresent(format, bytes, file_size_, &unsafe) ||
       !JpegHuffmanTablesAreSafe(bytes, file_size_, &unsafe) ||
-      !PngChunksFitTheFile(bytes, file_size_, &unsafe) || !PnmHeaderIsSafe(bytes, file_size_, &unsafe)) {
+      !PngChunksFitTheFile(bytes, file_size_, &unsafe) ||
+      !PnmHeaderIsSafe(bytes, file_size_, &unsafe)) {
     if (why) {
       *why = Status::Error(StatusCode::kParseError, "image %s (frame %llu): %s", file.c_str(),
                            static_cast<unsigned long long>(frame), unsafe);
@@ -265,8 +265,9 @@ FrameResult ImageSource::Next(GrayView* view, Status* why) {
   if (dw != w || dh != h) {  // info and load disagree (a decoder bug): do not trust either
     stbi_image_free(decoded);
     if (why) {
-      *why = Status::Error(StatusCode::kCorrupt, "image %s (frame %llu): size changed while decoding",
-                           file.c_str(), static_cast<unsigned long long>(frame));
+      *why =
+          Status::Error(StatusCode::kCorrupt, "image %s (frame %llu): size changed while decoding",
+                        file.c_str(), static_cast<unsigned long long>(frame));
     }
     return FrameResult::kSkipped;
   }

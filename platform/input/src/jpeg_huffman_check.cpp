@@ -43,8 +43,8 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
     if (c < 0) break;
     if (c != 0xFF) continue;  // entropy-coded data (or garbage stb will reject)
     int m = r.Byte();
-    while (m == 0xFF) m = r.Byte();  // fill bytes
-    if (m < 0 || m == 0xD9) break;  // end of file / EOI
+    while (m == 0xFF) m = r.Byte();                                    // fill bytes
+    if (m < 0 || m == 0xD9) break;                                     // end of file / EOI
     if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD8)) continue;  // no length field
     int hi = r.Byte(), lo = r.Byte();
     if (hi < 0 || lo < 0) break;
@@ -63,7 +63,7 @@ bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char*
       r.pos = end < r.size ? end : r.size;
       continue;
     }
-    if (m == 0xDA) {                    // SOS: Ns, Ns x {component, Td/Ta}, Ss, Se, Ah/Al
+    if (m == 0xDA) {  // SOS: Ns, Ns x {component, Td/Ta}, Ss, Se, Ah/Al
       const std::size_t end = r.pos + static_cast<std::size_t>(length);
       const int ns = r.Byte();
       int tables[4] = {};

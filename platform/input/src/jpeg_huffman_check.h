@@ -11,7 +11,8 @@
 namespace myoface::platform {
 
 /// False (with a reason) if the file bytes are a JPEG with a Huffman table stb_image would
-/// overflow on or read uninitialised, or a frame component no scan decodes; true otherwise (including non-JPEG data, which the decoder then judges).
+/// overflow on or read uninitialised, or a frame component no scan decodes; true otherwise
+/// (including non-JPEG data, which the decoder then judges).
 bool JpegHuffmanTablesAreSafe(const uint8_t* data, std::size_t size, const char** reason);
 
 }  // namespace myoface::platform

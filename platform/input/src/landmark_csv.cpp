@@ -75,8 +75,10 @@ Status LandmarkCsvSource::Open() {
   last_frame_ = -1;
   if (std::fgets(line_buffer_, sizeof line_buffer_, file_) == nullptr) {
     Close();
-    return Status::Error(StatusCode::kParseError, "%s:1: empty file, expected the header "
-                         "frame,x0,y0,...", path_.c_str());
+    return Status::Error(StatusCode::kParseError,
+                         "%s:1: empty file, expected the header "
+                         "frame,x0,y0,...",
+                         path_.c_str());
   }
   line_ = 1;
   if (!TrimLine(line_buffer_, file_)) {

@@ -63,17 +63,16 @@ Status ReadPts(const char* path, Landmarks* out, float coordinate_offset) {
         char* end = nullptr;
         const long v = std::strtol(buf + 9, &end, 10);
         if (end == buf + 9 || !IsBlank(end) || v < 1 || v > kMaxLandmarks) {
-          return Status::Error(StatusCode::kParseError,
-                               "%s:%d: n_points must be 1..%d, got '%s'", path, line,
-                               kMaxLandmarks, buf + 9);
+          return Status::Error(StatusCode::kParseError, "%s:%d: n_points must be 1..%d, got '%s'",
+                               path, line, kMaxLandmarks, buf + 9);
         }
         n_points = static_cast<int>(v);
         continue;
       }
       if (buf[0] == '{') {
         if (n_points < 0) {
-          return Status::Error(StatusCode::kParseError, "%s:%d: '{' before the n_points line",
-                               path, line);
+          return Status::Error(StatusCode::kParseError, "%s:%d: '{' before the n_points line", path,
+                               line);
         }
         in_points = true;
         continue;
@@ -92,8 +91,8 @@ Status ReadPts(const char* path, Landmarks* out, float coordinate_offset) {
       return Status::Ok();
     }
     if (count >= n_points) {
-      return Status::Error(StatusCode::kParseError, "%s:%d: more points than n_points = %d",
-                           path, line, n_points);
+      return Status::Error(StatusCode::kParseError, "%s:%d: more points than n_points = %d", path,
+                           line, n_points);
     }
     char* end = nullptr;
     const float x = std::strtof(buf, &end);

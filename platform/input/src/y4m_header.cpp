@@ -34,10 +34,14 @@ bool TagIs(const char* begin, const char* end, const char* text) {
 size_t Y4mHeader::frame_bytes() const {
   const size_t w = static_cast<size_t>(width), h = static_cast<size_t>(height);
   switch (chroma) {
-    case Y4mChroma::kMono: return w * h;
-    case Y4mChroma::k420: return w * h + 2 * (((w + 1) / 2) * ((h + 1) / 2));
-    case Y4mChroma::k422: return w * h + 2 * (((w + 1) / 2) * h);
-    case Y4mChroma::k444: return 3 * w * h;
+    case Y4mChroma::kMono:
+      return w * h;
+    case Y4mChroma::k420:
+      return w * h + 2 * (((w + 1) / 2) * ((h + 1) / 2));
+    case Y4mChroma::k422:
+      return w * h + 2 * (((w + 1) / 2) * h);
+    case Y4mChroma::k444:
+      return 3 * w * h;
   }
   return 0;
 }
@@ -77,8 +81,8 @@ Status ParseY4mHeader(const char* line, size_t length, const char* name, Y4mHead
         const char* colon = static_cast<const char*>(std::memchr(value, ':', field_end - value));
         if (colon == nullptr || !ParsePositive(value, colon, &header.fps_num) ||
             !ParsePositive(colon + 1, field_end, &header.fps_den)) {
-          return Status::Error(StatusCode::kParseError, "%s: bad Y4M frame rate field '%.*s'",
-                               name, static_cast<int>(field_end - p), p);
+          return Status::Error(StatusCode::kParseError, "%s: bad Y4M frame rate field '%.*s'", name,
+                               static_cast<int>(field_end - p), p);
         }
         break;
       }

@@ -92,7 +92,8 @@ Status Y4mSource::Open() {
 
 FrameResult Y4mSource::Next(GrayView* view, Status* why) {
   if (file_ == nullptr) {
-    if (why) *why = Status::Error(StatusCode::kInvalidArgument, "Y4M %s is not open", path_.c_str());
+    if (why)
+      *why = Status::Error(StatusCode::kInvalidArgument, "Y4M %s is not open", path_.c_str());
     return FrameResult::kFatal;
   }
   if (ended_) return FrameResult::kEnd;
@@ -129,9 +130,9 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
   if (got != want) {
     ended_ = true;  // a short read only happens at the end of the stream
     if (why) {
-      *why = Status::Error(StatusCode::kCorrupt,
-                           "Y4M %s: frame %llu is truncated (%zu of %zu bytes)", path_.c_str(),
-                           frame, got, want);
+      *why =
+          Status::Error(StatusCode::kCorrupt, "Y4M %s: frame %llu is truncated (%zu of %zu bytes)",
+                        path_.c_str(), frame, got, want);
     }
     return FrameResult::kSkipped;
   }
@@ -141,9 +142,8 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
   view->height = header_.height;
   view->stride_bytes = header_.width;
   view->frame = frame;
-  view->time_s = header_.fps_num > 0
-                     ? static_cast<double>(frame) * header_.fps_den / header_.fps_num
-                     : 0.0;
+  view->time_s =
+      header_.fps_num > 0 ? static_cast<double>(frame) * header_.fps_den / header_.fps_num : 0.0;
   return FrameResult::kFrame;
 }
 

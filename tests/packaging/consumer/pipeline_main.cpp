@@ -48,7 +48,9 @@ class KeepSink final : public myoface::FrameSink {
     c.frames = c.units = static_cast<uint64_t>(frames_);
     return c;
   }
-  void PrintSummary(std::FILE* out) const override { std::fprintf(out, "consumer sink: %d frames\n", frames_); }
+  void PrintSummary(std::FILE* out) const override {
+    std::fprintf(out, "consumer sink: %d frames\n", frames_);
+  }
 
   static constexpr int kKept = 8;
   struct Row {
@@ -72,7 +74,9 @@ int RunOnce(const myoface::Rig& rig, const char* clip, int threads, KeepSink* si
   so.max_width = 1024;
   so.max_height = 1024;
   std::unique_ptr<myoface::FrameSource> source = myoface::platform::MakeFrameSource(clip, so);
-  if (!source) return Fail("frame source", myoface::Status::Error(myoface::StatusCode::kUnavailable, "%s", clip));
+  if (!source)
+    return Fail("frame source",
+                myoface::Status::Error(myoface::StatusCode::kUnavailable, "%s", clip));
   myoface::platform::DlibLandmarkDetector detector;
   myoface::pipeline::PipelineConfig config;
   config.threads = threads;
@@ -96,7 +100,8 @@ int RunOnce(const myoface::Rig& rig, const char* clip, int threads, KeepSink* si
               static_cast<unsigned long long>(c.frames), static_cast<unsigned long long>(c.faces),
               static_cast<unsigned long long>(c.solved));
   if (c.frames == 0 || c.solved != c.frames || static_cast<uint64_t>(sink->frames_) != c.frames) {
-    std::fprintf(stderr, "consumer_pipeline: threads %d: not every frame was solved and delivered\n",
+    std::fprintf(stderr,
+                 "consumer_pipeline: threads %d: not every frame was solved and delivered\n",
                  threads);
     return 1;
   }
@@ -137,8 +142,9 @@ int main(int argc, char** argv) {
     }
     for (int m = 0; m < a.muscles && m < KeepSink::kKept; ++m) {
       if (!std::isfinite(a.c[m]) || std::memcmp(&a.c[m], &b.c[m], sizeof(float)) != 0) {
-        std::fprintf(stderr, "consumer_pipeline: frame %d muscle %d: %g single-threaded, %g pipelined\n",
-                     f, m, a.c[m], b.c[m]);
+        std::fprintf(stderr,
+                     "consumer_pipeline: frame %d muscle %d: %g single-threaded, %g pipelined\n", f,
+                     m, a.c[m], b.c[m]);
         return 1;
       }
     }

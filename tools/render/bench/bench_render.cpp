@@ -4,7 +4,8 @@
 // and the per-frame pupil search of both eyes (PupilLocator) on such a rendered face.
 //
 //   cmake --build build-perf2 -j2 --target bench_render
-//   build-perf2/tools/render/bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build-perf2/tools/render/bench_render --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -57,8 +58,8 @@ void Draw(benchmark::State& state, bool shading, bool wireframe) {
   opt.wireframe = wireframe;
   Rasterizer r;
   for (auto _ : state) {
-    const Status st = r.DrawMesh(rig.neutral_xyz(), rig.num_vertices(), rig.triangles(), rig.num_triangles(),
-                                 d.colors.data(), view, opt, &image);
+    const Status st = r.DrawMesh(rig.neutral_xyz(), rig.num_vertices(), rig.triangles(),
+                                 rig.num_triangles(), d.colors.data(), view, opt, &image);
     if (!st.ok()) return state.SkipWithError(st.message());
     benchmark::DoNotOptimize(image.rgb.data());
     benchmark::ClobberMemory();
@@ -112,7 +113,8 @@ void BM_PupilLocator_BothEyes(benchmark::State& state) {
   view.width = image.width;
   view.height = image.height;
   view.stride_bytes = image.width;
-  const View v = FitView(rig.neutral_xyz(), rig.num_vertices(), opt.width, opt.height, opt.yaw_deg, 0, opt.fill);
+  const View v = FitView(rig.neutral_xyz(), rig.num_vertices(), opt.width, opt.height, opt.yaw_deg,
+                         0, opt.fill);
   auto lm = std::make_unique<Landmarks>();
   lm->count = 68;
   lm->success = true;
@@ -130,7 +132,8 @@ void BM_PupilLocator_BothEyes(benchmark::State& state) {
     benchmark::DoNotOptimize(lm->pupil_x_px);
   }
   state.counters["found"] = lm->pupil_found[0] + lm->pupil_found[1];
-  state.counters["eye_width_px"] = std::hypot(lm->x_px[45] - lm->x_px[42], lm->y_px[45] - lm->y_px[42]);
+  state.counters["eye_width_px"] =
+      std::hypot(lm->x_px[45] - lm->x_px[42], lm->y_px[45] - lm->y_px[42]);
 }
 
 BENCHMARK(BM_DrawMesh_Shaded)->Arg(512)->Unit(benchmark::kMicrosecond);

@@ -47,8 +47,8 @@ Status WritePng(const RgbImage& image, const std::string& path) {
         if (sink->ok && std::fwrite(data, 1, n, stdout) != n) sink->ok = false;
       }
     } sink;
-    if (!stbi_write_png_to_func(&Sink::Write, &sink, image.width, image.height, 3,
-                                image.rgb.data(), image.width * 3) ||
+    if (!stbi_write_png_to_func(&Sink::Write, &sink, image.width, image.height, 3, image.rgb.data(),
+                                image.width * 3) ||
         !sink.ok || std::fflush(stdout) != 0) {
       return Status::Error(StatusCode::kIoError, "png: cannot write to standard output");
     }

@@ -52,8 +52,8 @@ std::array<double, 3> View::Project(const float p[3]) const {
   return {cx + scale * c[0], cy - scale * c[1], c[2]};
 }
 
-View FitView(const float* xyz, size_t n, int width, int height, double yaw_deg,
-             double pitch_deg, double fill) {
+View FitView(const float* xyz, size_t n, int width, int height, double yaw_deg, double pitch_deg,
+             double fill) {
   View v;
   v.yaw_deg = yaw_deg;
   v.pitch_deg = pitch_deg;
@@ -77,13 +77,12 @@ Status Rasterizer::DrawMesh(const float* xyz, size_t nv, const uint32_t* tris, s
                             const float* vertex_rgb, const View& view, const ShadeOptions& opt,
                             RgbImage* image) {
   if (image->width <= 0 || image->height <= 0) {
-    return Status::Error(StatusCode::kInvalidArgument, "render: image size %dx%d",
-                         image->width, image->height);
+    return Status::Error(StatusCode::kInvalidArgument, "render: image size %dx%d", image->width,
+                         image->height);
   }
   for (size_t i = 0; i < nv * 3; ++i) {
     if (!std::isfinite(xyz[i])) {
-      return Status::Error(StatusCode::kInvalidArgument, "render: vertex %zu is not finite",
-                           i / 3);
+      return Status::Error(StatusCode::kInvalidArgument, "render: vertex %zu is not finite", i / 3);
     }
   }
   for (size_t i = 0; i < nt * 3; ++i) {
@@ -126,9 +125,10 @@ Status Rasterizer::DrawMesh(const float* xyz, size_t nv, const uint32_t* tris, s
     if (opt.shading) {
       const auto& n = nrm[i];
       const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      const double ndl = len > 0 ? (n[0] * opt.light_dir[0] + n[1] * opt.light_dir[1] +
-                                    n[2] * opt.light_dir[2]) / (len * ll)
-                                 : 0.0;
+      const double ndl =
+          len > 0 ? (n[0] * opt.light_dir[0] + n[1] * opt.light_dir[1] + n[2] * opt.light_dir[2]) /
+                        (len * ll)
+                  : 0.0;
       inten = opt.ambient + opt.diffuse * std::fabs(ndl);
     }
     for (int d = 0; d < 3; ++d) col[i][d] = std::min(1.0, base[d] * inten);
@@ -184,15 +184,17 @@ Status Rasterizer::DrawMesh(const float* xyz, size_t nv, const uint32_t* tris, s
       for (int k = 0; k < 3; ++k) {
         const auto& a = scr[tris[3 * t + k]];
         const auto& b = scr[tris[3 * t + (k + 1) % 3]];
-        const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::fabs(b[0] - a[0]),
-                                                                          std::fabs(b[1] - a[1])))));
+        const int steps = std::max(
+            1,
+            static_cast<int>(std::ceil(std::max(std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1])))));
         for (int s = 0; s <= steps; ++s) {
           const double f = static_cast<double>(s) / steps;
           const int x = static_cast<int>(std::floor(a[0] + f * (b[0] - a[0])));
           const int y = static_cast<int>(std::floor(a[1] + f * (b[1] - a[1])));
           if (x < 0 || y < 0 || x >= w || y >= h) continue;
           const double z = a[2] + f * (b[2] - a[2]);
-          if (z + tol >= depth_[static_cast<size_t>(y) * w + x]) Blend(image->At(x, y), opt.wire_color);
+          if (z + tol >= depth_[static_cast<size_t>(y) * w + x])
+            Blend(image->At(x, y), opt.wire_color);
         }
       }
     }
@@ -202,7 +204,8 @@ Status Rasterizer::DrawMesh(const float* xyz, size_t nv, const uint32_t* tris, s
 
 void DrawLine2D(double x0, double y0, double x1, double y1, std::array<uint8_t, 3> color,
                 RgbImage* image) {
-  const int steps = std::max(1, static_cast<int>(std::ceil(std::max(std::fabs(x1 - x0), std::fabs(y1 - y0)))));
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(std::max(std::fabs(x1 - x0), std::fabs(y1 - y0)))));
   for (int s = 0; s <= steps; ++s) {
     const double f = static_cast<double>(s) / steps;
     const int x = static_cast<int>(std::floor(x0 + f * (x1 - x0)));
@@ -224,7 +227,8 @@ void Rasterizer::DrawDot(const float p[3], double radius_px, const View& view,
   const int r = static_cast<int>(std::ceil(radius_px));
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
-      const int x = static_cast<int>(std::floor(c[0])) + dx, y = static_cast<int>(std::floor(c[1])) + dy;
+      const int x = static_cast<int>(std::floor(c[0])) + dx,
+                y = static_cast<int>(std::floor(c[1])) + dy;
       if (x < 0 || y < 0 || x >= image->width || y >= image->height) continue;
       if (dx * dx + dy * dy <= radius_px * radius_px) Blend(image->At(x, y), color);
     }

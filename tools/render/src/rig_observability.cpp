@@ -18,7 +18,8 @@ Status ComputeObservability(const Rig& rig, ObservabilityReport* out) {
   MYOFACE_RETURN_IF_ERROR(binding.Init(rig, &arena));
   const SolverModel& sm = binding.model();
   const int L = sm.num_points, M = sm.num_muscles;
-  std::vector<float> c(M, 0.0f), xyz(static_cast<size_t>(L) * 3), jac(static_cast<size_t>(L) * 3 * M);
+  std::vector<float> c(M, 0.0f), xyz(static_cast<size_t>(L) * 3),
+      jac(static_cast<size_t>(L) * 3 * M);
   binding.Evaluate(c.data(), xyz.data(), jac.data());
   std::vector<int> used;
   for (int k = 0; k < L; ++k) {
@@ -26,7 +27,8 @@ Status ComputeObservability(const Rig& rig, ObservabilityReport* out) {
   }
   if (used.empty() || M == 0) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "observability: rig %s has no iBUG feature points or no muscles", rig.name());
+                         "observability: rig %s has no iBUG feature points or no muscles",
+                         rig.name());
   }
   const int rows = static_cast<int>(used.size()) * 2;
   Eigen::MatrixXd A(rows, M);
@@ -67,7 +69,8 @@ Status ComputeObservability(const Rig& rig, ObservabilityReport* out) {
       if (sm.rigid_weight[k] < 1.0f) continue;
       double d2 = 0;
       for (int a = 0; a < 3; ++a) {
-        const double d = jac[(static_cast<size_t>(k) * 3 + a) * M + m] * std::max(std::fabs(sm.lo[m]), std::fabs(sm.hi[m]));
+        const double d = jac[(static_cast<size_t>(k) * 3 + a) * M + m] *
+                         std::max(std::fabs(sm.lo[m]), std::fabs(sm.hi[m]));
         d2 += d * d;
       }
       mo.max_rigid_motion = std::max(mo.max_rigid_motion, std::sqrt(d2));

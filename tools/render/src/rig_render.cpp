@@ -88,7 +88,8 @@ void TurnEyes(const Rig& rig, double yaw_deg, double pitch_deg, std::vector<floa
       float* q = &(*xyz)[3 * v];
       const double d[3] = {q[0] - c[0], q[1] - c[1], q[2] - c[2]};
       for (int r = 0; r < 3; ++r) {
-        q[r] = static_cast<float>(c[r] + R[3 * r] * d[0] + R[3 * r + 1] * d[1] + R[3 * r + 2] * d[2]);
+        q[r] =
+            static_cast<float>(c[r] + R[3 * r] * d[0] + R[3 * r + 1] * d[1] + R[3 * r + 2] * d[2]);
       }
     }
   }
@@ -193,7 +194,8 @@ Status RenderRig(const Rig& rig, const float* c, const RigRenderOptions& opt, Rg
           const float nl = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
           const float nn[3] = {n[0] / nl, n[1] / nl, n[2] / nl};
           const float an = m.axis_x[0] * nn[0] + m.axis_x[1] * nn[1] + m.axis_x[2] * nn[2];
-          float u[3] = {m.axis_x[0] - an * nn[0], m.axis_x[1] - an * nn[1], m.axis_x[2] - an * nn[2]};
+          float u[3] = {m.axis_x[0] - an * nn[0], m.axis_x[1] - an * nn[1],
+                        m.axis_x[2] - an * nn[2]};
           const float ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
           for (float& e : u) e /= ul;
           const float v[3] = {nn[1] * u[2] - nn[2] * u[1], nn[2] * u[0] - nn[0] * u[2],
@@ -220,9 +222,9 @@ Status RenderRig(const Rig& rig, const float* c, const RigRenderOptions& opt, Rg
   if (opt.feature_points) {
     for (int k = 0; k < rig.num_feature_points(); ++k) {
       const RigFeaturePoint& f = rig.feature_point(k);
-      raster.DrawDot(&xyz[3 * f.vertex], 2.0, view,
-                     f.rigid ? std::array<uint8_t, 3>{30, 60, 230} : std::array<uint8_t, 3>{20, 170, 40},
-                     out);
+      raster.DrawDot(
+          &xyz[3 * f.vertex], 2.0, view,
+          f.rigid ? std::array<uint8_t, 3>{30, 60, 230} : std::array<uint8_t, 3>{20, 170, 40}, out);
     }
   }
   return Status::Ok();
@@ -232,8 +234,8 @@ Status RenderContactSheet(const Rig& rig, const std::vector<std::string>& names,
                           int tile, const RigRenderOptions& opt, RgbImage* out) {
   if (names.empty() || columns <= 0 || tile < 32) {
     return Status::Error(StatusCode::kInvalidArgument,
-                         "contact sheet: %zu names, %d columns, tile %d px", names.size(),
-                         columns, tile);
+                         "contact sheet: %zu names, %d columns, tile %d px", names.size(), columns,
+                         tile);
   }
   // Everything is checked before the sheet is allocated: every name, and the sheet's size
   // (`--expressions` with thousands of names allocated gigabytes first).

@@ -60,8 +60,8 @@ Status CheckObjNumbers(const std::string& path, const std::string& text) {
         const double v = std::strtod(token.c_str(), &stop);
         if (*stop != '\0' || !std::isfinite(v) || std::fabs(v) > 3.4e38)
           return Status::Error(StatusCode::kParseError,
-                               "%s:%d: vertex coordinate '%s' is not a finite number",
-                               path.c_str(), line, token.c_str());
+                               "%s:%d: vertex coordinate '%s' is not a finite number", path.c_str(),
+                               line, token.c_str());
       }
     } else if (tag == "f") {
       while (in >> token) {
@@ -69,8 +69,9 @@ Status CheckObjNumbers(const std::string& path, const std::string& text) {
         errno = 0;
         const long long v = std::strtoll(token.c_str(), &stop, 10);
         if (stop == token.c_str() || errno == ERANGE || v > INT_MAX || v < -INT_MAX)
-          return Status::Error(StatusCode::kParseError, "%s:%d: face index '%s' is not a vertex number",
-                               path.c_str(), line, token.c_str());
+          return Status::Error(StatusCode::kParseError,
+                               "%s:%d: face index '%s' is not a vertex number", path.c_str(), line,
+                               token.c_str());
       }
     }
   }
@@ -108,8 +109,8 @@ Status ReadObjMesh(const std::string& path, std::vector<Vec3f>* vertices,
   vertices->clear();
   vertices->reserve(vertex_count);
   for (size_t i = 0; i < vertex_count; ++i)
-    vertices->push_back({attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
-                         attrib.vertices[3 * i + 2]});
+    vertices->push_back(
+        {attrib.vertices[3 * i], attrib.vertices[3 * i + 1], attrib.vertices[3 * i + 2]});
   triangles->clear();
   size_t face_number = 0;
   for (const auto& shape : shapes) {

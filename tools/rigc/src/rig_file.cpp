@@ -86,8 +86,8 @@ Status LoadRigFile(const std::string& path, LoadedRig* out) {
   if (!json && !EndsWith(path, ".myo")) {
     MYOFACE_RETURN_IF_ERROR(ReadFileBytes(path, &bytes));
     size_t i = 0;
-    while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\n' || bytes[i] == '\r' ||
-                                bytes[i] == '\t'))
+    while (i < bytes.size() &&
+           (bytes[i] == ' ' || bytes[i] == '\n' || bytes[i] == '\r' || bytes[i] == '\t'))
       ++i;
     json = i < bytes.size() && bytes[i] == '{';
   }

@@ -1,10 +1,10 @@
 // Rig JSON reader: JSON text -> RigSource, with messages that name file, JSON pointer
 // and value. nlohmann-json's exceptions stay inside this file; callers get a Status.
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <cstdarg>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -12,13 +12,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "myoface/core/limits.h"
 #include "myoface/rigc/obj_mesh.h"
 #include "myoface/rigc/rig_file.h"
 #include "myoface/rigc/rig_json.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_validate.h"
 #include "myoface/runtime/whole_file.h"
-#include "myoface/core/limits.h"
 
 namespace myoface::rigc {
 namespace {
@@ -33,10 +33,15 @@ constexpr int kMaxFeaturePoints = 128;  // docs/model-format.md: 0..128 feature 
 std::string Describe(const Json& j) {
   std::string text;
   switch (j.type()) {
-    case Json::value_t::array: return "an array of " + std::to_string(j.size());
-    case Json::value_t::object: return "an object";
-    case Json::value_t::null: return "null";
-    default: text = j.dump(); break;
+    case Json::value_t::array:
+      return "an array of " + std::to_string(j.size());
+    case Json::value_t::object:
+      return "an object";
+    case Json::value_t::null:
+      return "null";
+    default:
+      text = j.dump();
+      break;
   }
   if (text.size() > 40) text = text.substr(0, 37) + "...";
   return std::string(j.type_name()) + " " + text;
@@ -46,9 +51,12 @@ std::string Describe(const Json& j) {
 std::string PointerToken(const std::string& key) {
   std::string out;
   for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
   }
   return out;
 }
@@ -90,8 +98,8 @@ class Reader {
       bool known = false;
       for (const char* a : allowed) known = known || key == a;
       if (!known)
-        return Fail(Child(ptr, key), "unknown field \"%s\"%s%s", key.c_str(),
-                    context ? " " : "", context ? context : "");
+        return Fail(Child(ptr, key), "unknown field \"%s\"%s%s", key.c_str(), context ? " " : "",
+                    context ? context : "");
     }
     return Status::Ok();
   }
@@ -123,8 +131,7 @@ class Reader {
     if (!j.is_number_integer())
       return Fail(ptr, "expected an integer, got %s", Describe(j).c_str());
     // Unsigned values above LLONG_MAX are out of every range we accept.
-    if (j.is_number_unsigned() && j.get<unsigned long long>() >
-                                      static_cast<unsigned long long>(hi))
+    if (j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(hi))
       return Fail(ptr, "value %s out of range %lld..%lld", j.dump().c_str(), lo, hi);
     long long v = j.get<long long>();
     if (v < lo || v > hi) return Fail(ptr, "value %lld out of range %lld..%lld", v, lo, hi);
@@ -154,8 +161,7 @@ class Reader {
 
   Status Array(const Json& j, const std::string& ptr, size_t max_size) const {
     if (!j.is_array()) return Fail(ptr, "expected an array, got %s", Describe(j).c_str());
-    if (j.size() > max_size)
-      return Fail(ptr, "has %zu entries, limit is %zu", j.size(), max_size);
+    if (j.size() > max_size) return Fail(ptr, "has %zu entries, limit is %zu", j.size(), max_size);
     return Status::Ok();
   }
 
@@ -184,8 +190,9 @@ Status ReadMesh(const Reader& r, const Json& mesh, const std::string& ptr, RigSo
   const Json* obj = nullptr;
   MYOFACE_RETURN_IF_ERROR(r.Find(mesh, ptr, "obj", false, &obj));
   if (obj) {
-    MYOFACE_RETURN_IF_ERROR(r.CheckKeys(mesh, ptr, {"obj"}, "(a mesh is either {\"obj\"} or "
-                                                          "{\"vertices\", \"triangles\"})"));
+    MYOFACE_RETURN_IF_ERROR(r.CheckKeys(mesh, ptr, {"obj"},
+                                        "(a mesh is either {\"obj\"} or "
+                                        "{\"vertices\", \"triangles\"})"));
     std::string file;
     MYOFACE_RETURN_IF_ERROR(r.String(*obj, Child(ptr, "obj"), &file));
     if (file.empty()) return r.Fail(Child(ptr, "obj"), "OBJ path is empty");
@@ -193,8 +200,8 @@ Status ReadMesh(const Reader& r, const Json& mesh, const std::string& ptr, RigSo
     r.NoteFileRead(full);
     Status st = ReadObjMesh(full, &out->vertices, &out->triangles);
     if (!st.ok())
-      return Status::Error(st.code(), "%s: %s: %s", r.origin().c_str(),
-                           Child(ptr, "obj").c_str(), st.message());
+      return Status::Error(st.code(), "%s: %s: %s", r.origin().c_str(), Child(ptr, "obj").c_str(),
+                           st.message());
     return Status::Ok();
   }
   MYOFACE_RETURN_IF_ERROR(r.CheckKeys(mesh, ptr, {"vertices", "triangles"}));
@@ -226,8 +233,8 @@ Status ReadMesh(const Reader& r, const Json& mesh, const std::string& ptr, RigSo
   return Status::Ok();
 }
 
-Status ReadGroups(const Reader& r, const Json& groups, const std::string& ptr,
-                  size_t vertex_count, RigSource* out) {
+Status ReadGroups(const Reader& r, const Json& groups, const std::string& ptr, size_t vertex_count,
+                  RigSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.Object(groups, ptr));
   for (auto it = groups.begin(); it != groups.end(); ++it) {
     const std::string gptr = Child(ptr, it.key());
@@ -263,8 +270,8 @@ struct KindInfo {
   MuscleKind kind;
 };
 constexpr KindInfo kKinds[] = {
-    {"linear", MuscleKind::kLinear},       {"radial", MuscleKind::kRadial},
-    {"geoface", MuscleKind::kGeoface},     {"sphincter", MuscleKind::kSphincter},
+    {"linear", MuscleKind::kLinear},     {"radial", MuscleKind::kRadial},
+    {"geoface", MuscleKind::kGeoface},   {"sphincter", MuscleKind::kSphincter},
     {"rotation", MuscleKind::kRotation},
 };
 
@@ -282,35 +289,37 @@ Status ReadMuscle(const Reader& r, const Json& m, const std::string& ptr, Muscle
   if (!known)
     return r.Fail(Child(ptr, "kind"),
                   "unknown muscle kind \"%.40s\" (expected linear, radial, geoface, sphincter "
-                  "or rotation)", kind.c_str());
+                  "or rotation)",
+                  kind.c_str());
 
   // Common fields, then the kind's own; anything else is reported as not used by the kind.
   const std::string context = "(not a field of kind \"" + kind + "\")";
   switch (out->kind) {
     case MuscleKind::kLinear:
     case MuscleKind::kGeoface:
-      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(
-          m, ptr, {"name", "kind", "range", "au", "mirror_of", "group", "group_mode",
-                   "attachment", "insertion", "zone_deg", "fall_start", "fall_end"},
-          context.c_str()));
+      MYOFACE_RETURN_IF_ERROR(
+          r.CheckKeys(m, ptr,
+                      {"name", "kind", "range", "au", "mirror_of", "group", "group_mode",
+                       "attachment", "insertion", "zone_deg", "fall_start", "fall_end"},
+                      context.c_str()));
       break;
     case MuscleKind::kRadial:
-      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(
-          m, ptr, {"name", "kind", "range", "au", "mirror_of", "group", "group_mode",
-                   "attachment", "insertion", "radius"},
-          context.c_str()));
+      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(m, ptr,
+                                          {"name", "kind", "range", "au", "mirror_of", "group",
+                                           "group_mode", "attachment", "insertion", "radius"},
+                                          context.c_str()));
       break;
     case MuscleKind::kSphincter:
-      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(
-          m, ptr, {"name", "kind", "range", "au", "mirror_of", "group", "group_mode",
-                   "center", "axis_x", "normal", "semi_axes"},
-          context.c_str()));
+      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(m, ptr,
+                                          {"name", "kind", "range", "au", "mirror_of", "group",
+                                           "group_mode", "center", "axis_x", "normal", "semi_axes"},
+                                          context.c_str()));
       break;
     case MuscleKind::kRotation:
-      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(
-          m, ptr, {"name", "kind", "range", "au", "mirror_of", "group", "group_mode",
-                   "pivot", "axis", "degrees_per_unit"},
-          context.c_str()));
+      MYOFACE_RETURN_IF_ERROR(r.CheckKeys(m, ptr,
+                                          {"name", "kind", "range", "au", "mirror_of", "group",
+                                           "group_mode", "pivot", "axis", "degrees_per_unit"},
+                                          context.c_str()));
       break;
   }
 
@@ -322,8 +331,8 @@ Status ReadMuscle(const Reader& r, const Json& m, const std::string& ptr, Muscle
     MYOFACE_RETURN_IF_ERROR(r.Number((*f)[0], Child(p, 0), &out->range_lo));
     MYOFACE_RETURN_IF_ERROR(r.Number((*f)[1], Child(p, 1), &out->range_hi));
     if (!(out->range_lo < out->range_hi))
-      return r.Fail(p, "range [%g, %g] is empty (need lo < hi)",
-                    static_cast<double>(out->range_lo), static_cast<double>(out->range_hi));
+      return r.Fail(p, "range [%g, %g] is empty (need lo < hi)", static_cast<double>(out->range_lo),
+                    static_cast<double>(out->range_hi));
   }
   MYOFACE_RETURN_IF_ERROR(r.Find(m, ptr, "au", false, &f));
   if (f) {
@@ -348,9 +357,12 @@ Status ReadMuscle(const Reader& r, const Json& m, const std::string& ptr, Muscle
     std::string mode;
     MYOFACE_RETURN_IF_ERROR(r.String(*f, p, &mode));
     if (out->group.empty()) return r.Fail(p, "group_mode given without \"group\"");
-    if (mode == "weight") out->group_mode = GroupMode::kWeight;
-    else if (mode == "exclude") out->group_mode = GroupMode::kExclude;
-    else return r.Fail(p, "unknown group_mode \"%.40s\" (expected weight or exclude)", mode.c_str());
+    if (mode == "weight")
+      out->group_mode = GroupMode::kWeight;
+    else if (mode == "exclude")
+      out->group_mode = GroupMode::kExclude;
+    else
+      return r.Fail(p, "unknown group_mode \"%.40s\" (expected weight or exclude)", mode.c_str());
     if (out->kind == MuscleKind::kRotation && out->group_mode != GroupMode::kWeight)
       return r.Fail(p, "a rotation muscle needs group_mode \"weight\"");
   }
@@ -400,8 +412,8 @@ Status ReadMuscle(const Reader& r, const Json& m, const std::string& ptr, Muscle
   return Status::Ok();
 }
 
-Status ReadFeaturePoint(const Reader& r, const Json& j, const std::string& ptr,
-                        size_t vertex_count, FeaturePointSource* out) {
+Status ReadFeaturePoint(const Reader& r, const Json& j, const std::string& ptr, size_t vertex_count,
+                        FeaturePointSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.Object(j, ptr));
   MYOFACE_RETURN_IF_ERROR(r.CheckKeys(j, ptr, {"name", "vertex", "ibug", "fdp", "rigid"}));
   const Json* f = nullptr;
@@ -431,8 +443,8 @@ Status ReadFeaturePoint(const Reader& r, const Json& j, const std::string& ptr,
   return Status::Ok();
 }
 
-Status ReadExpression(const Reader& r, const Json& j, const std::string& ptr,
-                      const RigSource& rig, ExpressionSource* out) {
+Status ReadExpression(const Reader& r, const Json& j, const std::string& ptr, const RigSource& rig,
+                      ExpressionSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.Object(j, ptr));
   MYOFACE_RETURN_IF_ERROR(r.CheckKeys(j, ptr, {"name", "contractions"}));
   const Json* f = nullptr;
@@ -469,9 +481,10 @@ Status CheckUniqueNames(const Reader& r, const std::vector<T>& items, const std:
 
 Status ReadDocument(const Reader& r, const Json& doc, RigSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.Object(doc, ""));
-  MYOFACE_RETURN_IF_ERROR(r.CheckKeys(doc, "", {"format", "version", "name", "units", "mesh",
-                                               "vertex_groups", "muscles", "feature_points",
-                                               "expressions"}));
+  MYOFACE_RETURN_IF_ERROR(
+      r.CheckKeys(doc, "",
+                  {"format", "version", "name", "units", "mesh", "vertex_groups", "muscles",
+                   "feature_points", "expressions"}));
   const Json* f = nullptr;
   MYOFACE_RETURN_IF_ERROR(r.Find(doc, "", "format", true, &f));
   std::string format;
@@ -508,8 +521,7 @@ Status ReadDocument(const Reader& r, const Json& doc, RigSource* out) {
     if (!group.empty()) {
       bool exists = false;
       for (const auto& g : out->groups) exists = exists || g.name == group;
-      if (!exists)
-        return r.Fail(Child(p, "group"), "no vertex group named \"%s\"", group.c_str());
+      if (!exists) return r.Fail(Child(p, "group"), "no vertex group named \"%s\"", group.c_str());
     }
   }
   MYOFACE_RETURN_IF_ERROR(CheckUniqueNames(r, out->muscles, "/muscles"));
@@ -527,8 +539,8 @@ Status ReadDocument(const Reader& r, const Json& doc, RigSource* out) {
   MYOFACE_RETURN_IF_ERROR(r.Array(*f, "/feature_points", kMaxFeaturePoints));
   out->feature_points.resize(f->size());
   for (size_t i = 0; i < f->size(); ++i)
-    MYOFACE_RETURN_IF_ERROR(ReadFeaturePoint(r, (*f)[i], Child("/feature_points", i),
-                                             vertex_count, &out->feature_points[i]));
+    MYOFACE_RETURN_IF_ERROR(ReadFeaturePoint(r, (*f)[i], Child("/feature_points", i), vertex_count,
+                                             &out->feature_points[i]));
   MYOFACE_RETURN_IF_ERROR(CheckUniqueNames(r, out->feature_points, "/feature_points"));
 
   MYOFACE_RETURN_IF_ERROR(r.Find(doc, "", "expressions", false, &f));
@@ -579,8 +591,7 @@ Status ParseRigJson(const std::string& text, const std::string& origin, RigSourc
   return Status::Ok();
 }
 
-Status LoadRigJson(const std::string& path, RigSource* out,
-                   std::vector<std::string>* files_read) {
+Status LoadRigJson(const std::string& path, RigSource* out, std::vector<std::string>* files_read) {
   // Checked before reading: a regular file, no larger than kMaxRigFileBytes (a 1 GB
   // JSON or a link to /dev/zero was a std::bad_alloc).
   std::string text;

@@ -26,7 +26,10 @@ Json Vec(const Vec3f& v) { return Json::array({Num(v[0]), Num(v[1]), Num(v[2])})
 void Print(const Json& j, int indent, std::string* out) {
   auto pad = [&](int n) { out->append(static_cast<size_t>(n), ' '); };
   if (j.is_object()) {
-    if (j.empty()) { *out += "{}"; return; }
+    if (j.empty()) {
+      *out += "{}";
+      return;
+    }
     *out += "{\n";
     size_t i = 0;
     for (auto it = j.begin(); it != j.end(); ++it, ++i) {
@@ -40,7 +43,10 @@ void Print(const Json& j, int indent, std::string* out) {
   } else if (j.is_array()) {
     bool flat = true;
     for (const auto& e : j) flat = flat && !e.is_structured();
-    if (flat) { *out += j.dump(-1, ' ', false); return; }
+    if (flat) {
+      *out += j.dump(-1, ' ', false);
+      return;
+    }
     *out += "[\n";
     for (size_t i = 0; i < j.size(); ++i) {
       pad(indent + 2);
@@ -96,8 +102,7 @@ Json MuscleJson(const MuscleSource& m) {
 
 }  // namespace
 
-Status WriteRigJson(const RigSource& rig, const std::string& json_path,
-                    const RigJsonMesh& mesh) {
+Status WriteRigJson(const RigSource& rig, const std::string& json_path, const RigJsonMesh& mesh) {
   Json doc;
   doc["format"] = "myoface-rig";
   doc["version"] = 1;
@@ -117,8 +122,10 @@ Status WriteRigJson(const RigSource& rig, const std::string& json_path,
     // Refer to the OBJ relative to the JSON's folder, so the pair can be moved together.
     namespace fs = std::filesystem;
     const fs::path json_dir = fs::absolute(fs::path(json_path)).parent_path();
-    const std::string ref =
-        fs::absolute(fs::path(mesh.obj_path)).lexically_normal().lexically_relative(json_dir).string();
+    const std::string ref = fs::absolute(fs::path(mesh.obj_path))
+                                .lexically_normal()
+                                .lexically_relative(json_dir)
+                                .string();
     doc["mesh"] = {{"obj", ref}};
   }
   if (!rig.groups.empty()) {
@@ -153,7 +160,8 @@ Status WriteRigJson(const RigSource& rig, const std::string& json_path,
   doc["expressions"] = std::move(expressions);
 
   std::ofstream out(json_path, std::ios::binary | std::ios::trunc);
-  if (!out) return Status::Error(StatusCode::kIoError, "%s: cannot open for writing", json_path.c_str());
+  if (!out)
+    return Status::Error(StatusCode::kIoError, "%s: cannot open for writing", json_path.c_str());
   std::string text;
   Print(doc, 0, &text);
   out << text << "\n";

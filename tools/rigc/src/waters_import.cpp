@@ -12,8 +12,8 @@
 #include <sstream>
 #include <vector>
 
-#include "myoface/runtime/rig_validate.h"
 #include "myoface/core/limits.h"
+#include "myoface/runtime/rig_validate.h"
 
 namespace myoface::rigc {
 namespace {
@@ -100,8 +100,8 @@ class TokenFile {
     MYOFACE_RETURN_IF_ERROR(Int(what, count, &line));
     if (*count < lo || *count > hi)
       return Fail(line, "count out of range: ",
-                  std::to_string(*count) + " " + what + " (expected " + std::to_string(lo) +
-                      ".." + std::to_string(hi) + ")");
+                  std::to_string(*count) + " " + what + " (expected " + std::to_string(lo) + ".." +
+                      std::to_string(hi) + ")");
     return Status::Ok();
   }
 
@@ -147,7 +147,8 @@ Status ReadMesh(const std::string& dir, RigSource* out) {
     long v[4] = {0, 0, 0, 0};
     int line = 0;
     MYOFACE_RETURN_IF_ERROR(index.Int("polygon vertex index", &v[0], &line));
-    for (int k = 1; k < 4; ++k) MYOFACE_RETURN_IF_ERROR(index.Int("polygon vertex index", &v[k], nullptr));
+    for (int k = 1; k < 4; ++k)
+      MYOFACE_RETURN_IF_ERROR(index.Int("polygon vertex index", &v[k], nullptr));
     const bool triangle = v[0] == kPolygonTriangleMarker;
     for (int k = triangle ? 1 : 0; k < 4; ++k) {
       if (v[k] < 1 || v[k] > n)
@@ -202,8 +203,10 @@ Status ReadMuscles(const std::string& dir, RigSource* out) {
   // Left_X <-> Right_X twins, for symmetry checks downstream.
   for (auto& m : out->muscles) {
     std::string twin;
-    if (m.name.rfind("Left_", 0) == 0) twin = "Right_" + m.name.substr(5);
-    else if (m.name.rfind("Right_", 0) == 0) twin = "Left_" + m.name.substr(6);
+    if (m.name.rfind("Left_", 0) == 0)
+      twin = "Right_" + m.name.substr(5);
+    else if (m.name.rfind("Right_", 0) == 0)
+      twin = "Left_" + m.name.substr(6);
     for (const auto& other : out->muscles)
       if (!twin.empty() && other.name == twin) m.mirror_of = twin;
   }
@@ -223,8 +226,8 @@ Status ReadExpressions(const std::string& dir, RigSource* out) {
     MYOFACE_RETURN_IF_ERROR(f.Next("expression name", &name));
     for (const auto& m : out->muscles)
       if (m.name == name.text)
-        return f.Fail(name.line, "expected an expression name, got the muscle name ", name.text +
-                      " (does the previous expression list too many muscles?)");
+        return f.Fail(name.line, "expected an expression name, got the muscle name ",
+                      name.text + " (does the previous expression list too many muscles?)");
     if (name.text.size() >= static_cast<size_t>(kMaxNameBytes))
       return f.Fail(name.line, "expression name too long: ", name.text);
     x.name = name.text;
@@ -234,8 +237,8 @@ Status ReadExpressions(const std::string& dir, RigSource* out) {
       bool known = false;
       for (const auto& m : out->muscles) known = known || m.name == muscle.text;
       if (!known)
-        return f.Fail(muscle.line, "unknown muscle name ", "\"" + muscle.text +
-                      "\" (not in muscle.dat)");
+        return f.Fail(muscle.line, "unknown muscle name ",
+                      "\"" + muscle.text + "\" (not in muscle.dat)");
       for (const auto& [seen, v] : x.contractions)
         if (seen == muscle.text)
           return f.Fail(muscle.line, "muscle listed twice in expression: ", muscle.text);
@@ -266,8 +269,8 @@ Status ImportWaters(const std::string& dir, RigSource* out) {
       if (v < 0.0f)
         return Status::Error(StatusCode::kParseError,
                              "%s/expression-macros.dat: expression %s: negative contraction "
-                             "%g for %s", dir.c_str(), x.name.c_str(), static_cast<double>(v),
-                             name.c_str());
+                             "%g for %s",
+                             dir.c_str(), x.name.c_str(), static_cast<double>(v), name.c_str());
       hi = std::max(hi, std::ceil(v));
     }
   for (auto& m : rig.muscles) {
@@ -275,7 +278,8 @@ Status ImportWaters(const std::string& dir, RigSource* out) {
     m.range_hi = hi;
   }
   Status st = ValidateRigSource(rig);
-  if (!st.ok()) return Status::Error(st.code(), "%s: imported rig is invalid: %s", dir.c_str(), st.message());
+  if (!st.ok())
+    return Status::Error(st.code(), "%s: imported rig is invalid: %s", dir.c_str(), st.message());
   *out = std::move(rig);
   return Status::Ok();
 }

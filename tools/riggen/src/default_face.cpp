@@ -12,8 +12,8 @@
 #include <map>
 
 #include "face_shape.h"
-#include "myoface/rigc/rig_json.h"
 #include "myoface/core/math_constants.h"
+#include "myoface/rigc/rig_json.h"
 
 namespace myoface::riggen {
 namespace {
@@ -69,22 +69,22 @@ class Builder {
 
   int nc_ = 0, nr_ = 0, mid_ = 0;
   int row_mouth_ = 0, row_eye_ = 0;
-  std::vector<double> theta_;    // per column
-  std::vector<double> y0_;       // per grid vertex: height before the slits open
-  std::vector<int> dup_;         // per grid vertex: upper-edge duplicate or -1
-  std::vector<char> upper_side_; // per vertex: 1 if on the upper side of a slit (dups)
+  std::vector<double> theta_;     // per column
+  std::vector<double> y0_;        // per grid vertex: height before the slits open
+  std::vector<int> dup_;          // per grid vertex: upper-edge duplicate or -1
+  std::vector<char> upper_side_;  // per vertex: 1 if on the upper side of a slit (dups)
   // Slits on the subject's left (x > 0); the right side uses Mirror(col).
-  int eye_inner_ = -1, eye_outer_ = -1;   // corner columns (x > 0)
-  std::vector<int> eye_cols_;             // interior columns (x > 0), by ascending x
-  std::vector<double> eye_prof_;          // opening profile per interior column
-  int mouth_corner_ = -1;                 // corner column (x > 0)
-  std::vector<int> mouth_cols_;           // interior columns, all of them, ascending x
+  int eye_inner_ = -1, eye_outer_ = -1;  // corner columns (x > 0)
+  std::vector<int> eye_cols_;            // interior columns (x > 0), by ascending x
+  std::vector<double> eye_prof_;         // opening profile per interior column
+  int mouth_corner_ = -1;                // corner column (x > 0)
+  std::vector<int> mouth_cols_;          // interior columns, all of them, ascending x
   std::vector<double> mouth_prof_;
-  int eyeball_first_[2] = {0, 0};         // first vertex of the left / right eyeball
+  int eyeball_first_[2] = {0, 0};  // first vertex of the left / right eyeball
   int eyeball_count_ = 0;
   int cavity_first_ = 0, cavity_count_ = 0;
   double blink_degrees_ = 0;
-  std::map<uint32_t, double> upper_lid_[2], lower_lid_[2];  // [0] left (x>0), [1] right
+  std::map<uint32_t, double> upper_lid_[2], lower_lid_[2];       // [0] left (x>0), [1] right
   std::map<std::string, std::map<uint32_t, double>> exclusion_;  // vertex sets muscles skip
 };
 
@@ -169,7 +169,7 @@ void Builder::MakeGrid() {
     mouth_col[mouth_cols_[k]] = 1;
   }
   const double ru = p_.upper_lid_open + 6.0, rl = p_.lower_lid_open + 5.0;  // lid reach
-  const double rm = 5.0;                                                     // lip reach
+  const double rm = 5.0;                                                    // lip reach
   // `slit`: 0 = a grid vertex, 1 = an eye-slit duplicate, 2 = a mouth-slit duplicate.
   auto place = [&](int r, int j, int slit) {
     const double at = std::fabs(theta_[j]);
@@ -250,8 +250,10 @@ void Builder::MakeEyeballs() {
     for (int s = 0; s < segs; ++s) {
       tris.push_back({uint32_t(b), uint32_t(ring(1, s)), uint32_t(ring(1, s + 1))});
       for (int k = 1; k + 1 < rings; ++k) {
-        tris.push_back({uint32_t(ring(k, s)), uint32_t(ring(k + 1, s)), uint32_t(ring(k + 1, s + 1))});
-        tris.push_back({uint32_t(ring(k, s)), uint32_t(ring(k + 1, s + 1)), uint32_t(ring(k, s + 1))});
+        tris.push_back(
+            {uint32_t(ring(k, s)), uint32_t(ring(k + 1, s)), uint32_t(ring(k + 1, s + 1))});
+        tris.push_back(
+            {uint32_t(ring(k, s)), uint32_t(ring(k + 1, s + 1)), uint32_t(ring(k, s + 1))});
       }
       tris.push_back({uint32_t(ring(rings - 1, s)), uint32_t(b + eyeball_count_ - 1),
                       uint32_t(ring(rings - 1, s + 1))});
@@ -416,7 +418,8 @@ void Builder::MakeGroups() {
   AddGroup("lower_lid_L", lower_lid_[0]);
   AddGroup("lower_lid_R", lower_lid_[1]);
   for (int side = 0; side < 2; ++side) {
-    std::map<uint32_t, double>& g = exclusion_[side == 0 ? "fixed_and_upper_lid_L" : "fixed_and_upper_lid_R"];
+    std::map<uint32_t, double>& g =
+        exclusion_[side == 0 ? "fixed_and_upper_lid_L" : "fixed_and_upper_lid_R"];
     g = fixed;
     for (const auto& [v, w] : upper_lid_[side]) g[v] = 1.0;
     // The eye corners are rigid feature points (pose anchors): keep them still.
@@ -524,10 +527,12 @@ void Builder::MakeMuscles() {
     for (uint32_t v = 0; v < rig_.vertices.size(); ++v) {
       if (skip.count(v)) continue;
       const Vec3f& q = rig_.vertices[v];
-      const double px = q[0] - m.attachment[0], py = q[1] - m.attachment[1], pz = q[2] - m.attachment[2];
+      const double px = q[0] - m.attachment[0], py = q[1] - m.attachment[1],
+                   pz = q[2] - m.attachment[2];
       const double d = std::sqrt(px * px + py * py + pz * pz);
       if (!(d > 0) || d > m.fall_end) continue;
-      const double mu = std::acos(std::clamp((px * ox + py * oy + pz * oz) / (d * ol), -1.0, 1.0)) / kDegToRad;
+      const double mu =
+          std::acos(std::clamp((px * ox + py * oy + pz * oz) / (d * ol), -1.0, 1.0)) / kDegToRad;
       const double w = 1.0 - SmoothStep(0.45 * s.zone_deg, 0.95 * s.zone_deg, mu);
       if (w > 0) mask[v] = w;
     }
@@ -757,7 +762,8 @@ void Builder::MakeFeaturePoints() {
   for (int k = 0; k < 5; ++k) {
     int col = 0;
     for (int j = 0; j < nc_; ++j) {
-      if (std::fabs(theta_[j] - chin_theta[k] * kDegToRad) < std::fabs(theta_[col] - chin_theta[k] * kDegToRad))
+      if (std::fabs(theta_[j] - chin_theta[k] * kDegToRad) <
+          std::fabs(theta_[col] - chin_theta[k] * kDegToRad))
         col = j;
     }
     const int v = GridVertex(0, col);
@@ -788,7 +794,9 @@ void Builder::MakeFeaturePoints() {
   // Eyes. Left eye (x > 0): 42 inner corner, 43/44 upper lid, 45 outer corner, 46/47 lower.
   const double ax_in = shape_.HalfWidth(p_.eye_y) * std::sin(theta_[eye_inner_]);
   const double ax_out = shape_.HalfWidth(p_.eye_y) * std::sin(theta_[eye_outer_]);
-  auto lid_col = [&](double f) { return InteriorColumnNear(eye_cols_, ax_in + f * (ax_out - ax_in)); };
+  auto lid_col = [&](double f) {
+    return InteriorColumnNear(eye_cols_, ax_in + f * (ax_out - ax_in));
+  };
   const int c13 = lid_col(1.0 / 3.0), c23 = lid_col(2.0 / 3.0), cmid = lid_col(0.5);
   auto up = [&](int j) { return dup_[GridVertex(row_eye_, j)]; };
   auto lo = [&](int j) { return GridVertex(row_eye_, j); };
@@ -861,18 +869,19 @@ void Builder::MakeFeaturePoints() {
 
 void Builder::MakeExpressions() {
   using C = std::vector<std::pair<std::string, float>>;
-  auto both = [](const std::string& n, float v) {
-    return C{{n + "_L", v}, {n + "_R", v}};
-  };
+  auto both = [](const std::string& n, float v) { return C{{n + "_L", v}, {n + "_R", v}}; };
   auto join = [](std::initializer_list<C> parts) {
     C out;
     for (const C& p : parts) out.insert(out.end(), p.begin(), p.end());
     return out;
   };
-  auto expr = [&](const std::string& name, C c) { rig_.expressions.push_back({name, std::move(c)}); };
+  auto expr = [&](const std::string& name, C c) {
+    rig_.expressions.push_back({name, std::move(c)});
+  };
   expr("neutral", {});
   // AU6 + AU12
-  expr("happiness", join({both("orbicularis_oculi_orbital", 0.25f), both("zygomatic_major", 8.0f)}));
+  expr("happiness",
+       join({both("orbicularis_oculi_orbital", 0.25f), both("zygomatic_major", 8.0f)}));
   // AU4 + AU5 + AU7 + AU23
   expr("anger", join({both("corrugator", 9.0f), both("blink", -0.25f), both("lid_tightener", 0.8f),
                       C{{"orbicularis_oris", 0.3f}}}));
@@ -887,9 +896,9 @@ void Builder::MakeExpressions() {
                      both("corrugator", 3.5f), both("blink", -0.3f), both("risorius", 7.0f),
                      C{{"jaw", 0.3f}}}));
   // AU9 + AU15 + AU16
-  expr("disgust", join({both("levator_labii_superioris_alaeque_nasi", 7.5f),
-                        both("depressor_anguli_oris", 4.0f),
-                        both("depressor_labii_inferioris", 5.0f)}));
+  expr("disgust",
+       join({both("levator_labii_superioris_alaeque_nasi", 7.5f),
+             both("depressor_anguli_oris", 4.0f), both("depressor_labii_inferioris", 5.0f)}));
   expr("blink", both("blink", 1.0f));
   expr("jaw_open", C{{"jaw", 0.7f}});
 }
@@ -917,10 +926,12 @@ Status GenerateDefaultFace(const DefaultFaceParams& params, RigSource* out) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "riggen: columns must be odd and >= 21 (got %d)", params.columns);
   }
-  if (params.rows_chin_to_mouth < 6 || params.rows_mouth_to_eye < 12 || params.rows_eye_to_top < 8) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "riggen: too few rows (chin-mouth %d >= 6, mouth-eye %d >= 12, eye-top %d >= 8)",
-                         params.rows_chin_to_mouth, params.rows_mouth_to_eye, params.rows_eye_to_top);
+  if (params.rows_chin_to_mouth < 6 || params.rows_mouth_to_eye < 12 ||
+      params.rows_eye_to_top < 8) {
+    return Status::Error(
+        StatusCode::kInvalidArgument,
+        "riggen: too few rows (chin-mouth %d >= 6, mouth-eye %d >= 12, eye-top %d >= 8)",
+        params.rows_chin_to_mouth, params.rows_mouth_to_eye, params.rows_eye_to_top);
   }
   if (params.eyeball_rings < 3 || params.eyeball_segments < 6) {
     return Status::Error(StatusCode::kInvalidArgument,

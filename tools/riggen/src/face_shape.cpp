@@ -29,8 +29,7 @@ double SmoothTable::operator()(double t) const {
 // brows and the chin recedes below the lips.
 FaceShape::FaceShape(const DefaultFaceParams& p)
     : p_(p),
-      half_width_({-80, -50, -22, 0, 25, 45, 60, 80, 110},
-                  {54, 56, 62, 68, 71, 70, 67, 63, 55}),
+      half_width_({-80, -50, -22, 0, 25, 45, 60, 80, 110}, {54, 56, 62, 68, 71, 70, 67, 63, 55}),
       midline_z_({-80, -62, -45, -30, -22, 0, 20, 38, 55, 75, 95, 110},
                  {-16, -7, -6, -2, 0, 0, -4, -8, -5, -10, -20, -30}) {
   eye_cx_ = p.eye_x;

@@ -24,8 +24,10 @@ constexpr IbugRange kIbugNoseBridge{27, 31};  ///< nose bridge, top to tip
 constexpr IbugRange kIbugNoseBase{31, 36};    ///< nostrils, right to left
 constexpr IbugRange kIbugEyeRight{36, 42};    ///< right eye, from the outer corner (36; inner 39)
 constexpr IbugRange kIbugEyeLeft{42, 48};     ///< left eye, from the inner corner (42; outer 45)
-constexpr IbugRange kIbugMouthOuter{48, 60};  ///< outer lip contour from the right corner (48; left 54)
-constexpr IbugRange kIbugMouthInner{60, 68};  ///< inner lip contour from the right corner (60; left 64)
+constexpr IbugRange kIbugMouthOuter{48,
+                                    60};  ///< outer lip contour from the right corner (48; left 54)
+constexpr IbugRange kIbugMouthInner{60,
+                                    68};  ///< inner lip contour from the right corner (60; left 64)
 
 /// Both eyes, 36..47, and the whole mouth, 48..67.
 constexpr IbugRange kIbugEyes{kIbugEyeRight.first, kIbugEyeLeft.end};

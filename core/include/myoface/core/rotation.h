@@ -26,7 +26,8 @@ inline void RotationMatrix(const float k[3], float angle_rad, float r[9]) {
 
 /// out = pivot + R (p - pivot) for a row-major `r`, each row summed left to right and
 /// the pivot added last. `out` may alias `p`.
-inline void RotateAboutPivot(const float r[9], const float pivot[3], const float p[3], float out[3]) {
+inline void RotateAboutPivot(const float r[9], const float pivot[3], const float p[3],
+                             float out[3]) {
   const float v[3] = {p[0] - pivot[0], p[1] - pivot[1], p[2] - pivot[2]};
   float rv[3];
   for (int a = 0; a < 3; ++a) rv[a] = r[3 * a] * v[0] + r[3 * a + 1] * v[1] + r[3 * a + 2] * v[2];

@@ -10,7 +10,8 @@ template <typename T>
 class Span {
  public:
   constexpr Span() = default;
-  constexpr Span(T* data, std::size_t size) : data_(size ? data : nullptr), size_(data ? size : 0) {}
+  constexpr Span(T* data, std::size_t size)
+      : data_(size ? data : nullptr), size_(data ? size : 0) {}
   template <std::size_t N>
   constexpr Span(T (&array)[N]) : data_(array), size_(N) {}  // NOLINT: implicit, as std::span
   /// A Span<const T> from a Span<T>.

@@ -11,14 +11,14 @@ namespace myoface {
 /// What went wrong, coarse-grained; the message says the details (file, field, value).
 enum class StatusCode : int {
   kOk = 0,
-  kInvalidArgument,   ///< A caller-supplied value is out of range or malformed.
-  kParseError,        ///< An input file or packet is malformed.
-  kNotFound,          ///< A file, camera, name or face is absent.
-  kOutOfMemory,       ///< A fixed capacity or arena is too small.
-  kIoError,           ///< The OS refused a read/write/send.
-  kUnavailable,       ///< A device is busy, gone, or a component is not built in.
-  kCorrupt,           ///< A checksum or structural check failed.
-  kInternal,          ///< A bug: an invariant did not hold.
+  kInvalidArgument,  ///< A caller-supplied value is out of range or malformed.
+  kParseError,       ///< An input file or packet is malformed.
+  kNotFound,         ///< A file, camera, name or face is absent.
+  kOutOfMemory,      ///< A fixed capacity or arena is too small.
+  kIoError,          ///< The OS refused a read/write/send.
+  kUnavailable,      ///< A device is busy, gone, or a component is not built in.
+  kCorrupt,          ///< A checksum or structural check failed.
+  kInternal,         ///< A bug: an invariant did not hold.
 };
 
 /// Returns a short fixed name for a status code ("ok", "invalid argument", ...).
@@ -75,8 +75,8 @@ struct ErrorPrefix {
 }  // namespace myoface
 
 /// Propagate an error Status to the caller.
-#define MYOFACE_RETURN_IF_ERROR(expr)      \
-  do {                                     \
-    ::myoface::Status _st = (expr);        \
-    if (!_st.ok()) return _st;             \
+#define MYOFACE_RETURN_IF_ERROR(expr) \
+  do {                                \
+    ::myoface::Status _st = (expr);   \
+    if (!_st.ok()) return _st;        \
   } while (0)

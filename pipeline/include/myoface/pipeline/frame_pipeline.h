@@ -64,8 +64,8 @@ struct RunCounters {
   uint64_t packets = 0;         ///< Datagrams handed to the network (network sinks).
   uint64_t send_errors = 0;     ///< Datagrams the network refused.
   uint64_t file_errors = 0;     ///< Lost file data (file sinks) plus outputs that never opened.
-  uint64_t dropped = 0;         ///< Frames read but not emitted (pipelined, live source, slow consumer).
-  uint64_t detections = 0;      ///< Full face detections (the detector's; updated when Run() returns).
+  uint64_t dropped = 0;  ///< Frames read but not emitted (pipelined, live source, slow consumer).
+  uint64_t detections = 0;  ///< Full face detections (the detector's; updated when Run() returns).
   uint64_t detections_ahead = 0;  ///< ... of which computed ahead on another thread.
 };
 
@@ -161,8 +161,14 @@ class FramePipeline {
   /// for good (see PipelineConfig). `stop` may be null.
   RunEnd Run(volatile std::sig_atomic_t* stop);
 
-  void set_log(LogFn fn, void* user) { log_fn_ = fn; log_user_ = user; }
-  void set_frame_hook(FrameHook fn, void* user) { frame_hook_ = fn; frame_hook_user_ = user; }
+  void set_log(LogFn fn, void* user) {
+    log_fn_ = fn;
+    log_user_ = user;
+  }
+  void set_frame_hook(FrameHook fn, void* user) {
+    frame_hook_ = fn;
+    frame_hook_user_ = user;
+  }
   void set_thread_hook(ThreadHook hook) { thread_hook_ = hook; }
   /// Changes the frame limit (0 = none), e.g. to run on after a first Run() returned.
   void set_max_frames(long n) { config_.max_frames = n; }

@@ -32,7 +32,9 @@ class Arena {
   /// hands out null (nothing may be written through it), and used()/peak() advance exactly
   /// as in a real arena whose buffer starts `address_offset` bytes past a kMaxAlign
   /// boundary (taken modulo kMaxAlign).
-  static Arena Measuring(std::size_t address_offset = 0) { return Arena(address_offset & (kMaxAlign - 1)); }
+  static Arena Measuring(std::size_t address_offset = 0) {
+    return Arena(address_offset & (kMaxAlign - 1));
+  }
 
   /// The bytes `init(Arena*)` takes from an arena at worst, over every address the free
   /// space may start at: runs it against a measuring arena at each offset below the

@@ -5,9 +5,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 
@@ -82,8 +82,8 @@ class Deformer {
     uint32_t weight_index;
   };
   struct RotationPlan {
-    uint32_t entry_begin, entry_count;          // slice of rotation_entries_
-    uint32_t distinct_begin, distinct_count;    // slice of rotation_distinct_
+    uint32_t entry_begin, entry_count;        // slice of rotation_entries_
+    uint32_t distinct_begin, distinct_count;  // slice of rotation_distinct_
   };
   RotationEntry* rotation_entries_ = nullptr;  // [rotation entries]
   float* rotation_distinct_ = nullptr;         // distinct weights of each muscle, ascending

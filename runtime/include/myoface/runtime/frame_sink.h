@@ -34,7 +34,7 @@ struct SinkCounters {
 
 /// Requests a sink's user made (bits of TakeRequests(); the live page's buttons).
 enum SinkRequest : uint32_t {
-  kSinkRequestCalibrate = 1u << 0,  ///< Calibrate the neutral face from the next frames.
+  kSinkRequestCalibrate = 1u << 0,      ///< Calibrate the neutral face from the next frames.
   kSinkRequestResetTracking = 1u << 1,  ///< Forget the track, detect afresh.
 };
 

@@ -1,18 +1,18 @@
 #pragma once
 // FrameSource: where frames come from (camera, image files, Y4M video). Implementations
 // live in platform/; the run loop only sees this interface.
-#include "myoface/runtime/gray_view.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/gray_view.h"
 
 namespace myoface {
 
 /// Outcome of asking a source for the next frame.
 enum class FrameResult {
-  kFrame,        ///< `view` holds a new frame.
-  kEnd,          ///< The sequence is over (files); cameras never end by themselves.
-  kSkipped,      ///< This frame was bad (named in the status); the source can go on.
-  kRetry,        ///< Nothing yet (timeout, stall); try again.
-  kFatal,        ///< The source is gone (camera unplugged); Close() and reopen or stop.
+  kFrame,    ///< `view` holds a new frame.
+  kEnd,      ///< The sequence is over (files); cameras never end by themselves.
+  kSkipped,  ///< This frame was bad (named in the status); the source can go on.
+  kRetry,    ///< Nothing yet (timeout, stall); try again.
+  kFatal,    ///< The source is gone (camera unplugged); Close() and reopen or stop.
 };
 
 /// A source of grayscale frames: Open() -> Next()* -> Close(). Buffers are sized at Open()

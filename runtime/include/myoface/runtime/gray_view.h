@@ -12,8 +12,8 @@ struct GrayView {
   int width = 0;
   int height = 0;
   int stride_bytes = 0;
-  uint64_t frame = 0;   ///< Frame number from the source, from 0.
-  double time_s = 0;    ///< Capture time, seconds (source clock; monotonic for cameras).
+  uint64_t frame = 0;  ///< Frame number from the source, from 0.
+  double time_s = 0;   ///< Capture time, seconds (source clock; monotonic for cameras).
   bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
 };
 

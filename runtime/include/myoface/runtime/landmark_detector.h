@@ -3,9 +3,9 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "myoface/runtime/gray_view.h"
 #include "myoface/core/landmarks.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/gray_view.h"
 
 namespace myoface {
 

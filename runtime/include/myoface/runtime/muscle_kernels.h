@@ -37,8 +37,8 @@ struct MuscleParams {
 /// the kernels below never divide by zero. `has_group`: the muscle has a vertex group.
 /// kInvalidArgument with a message that names the field ("zone_deg = 90 must lie in (0,
 /// 90)"); the caller prefixes which muscle it is.
-Status CheckMuscleParams(const MuscleParams& p, float range_lo, float range_hi, GroupMode group_mode,
-                         bool has_group);
+Status CheckMuscleParams(const MuscleParams& p, float range_lo, float range_hi,
+                         GroupMode group_mode, bool has_group);
 
 /// Waters linear muscle, seed eq. (1)-(2), with the pi/2 and 1/Rs of the published model.
 void LinearMuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]);
@@ -55,7 +55,7 @@ void MuscleDisplacement(const MuscleParams& m, const float p[3], float d[3]);
 
 /// Rotates `p` about the axis `axis_unit` (unit length) through `pivot` by `angle_rad`
 /// (right-handed), exactly (Rodrigues' formula); `out` may alias `p`.
-void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad,
-                 const float p[3], float out[3]);
+void RotatePoint(const float pivot[3], const float axis_unit[3], float angle_rad, const float p[3],
+                 float out[3]);
 
 }  // namespace myoface

@@ -7,8 +7,8 @@
 // weighted by the darkness at c. Each eye's region is given by its six iBUG-68 points and
 // resampled to a small fixed patch, so the cost does not grow with the image and no
 // frame allocates (the buffers are members). docs/solver.md, "Eyes and gaze".
-#include "myoface/runtime/gray_view.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/runtime/gray_view.h"
 
 namespace myoface {
 

@@ -6,11 +6,11 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/muscle_kernels.h"
 #include "myoface/runtime/muscle_kind.h"
-#include "myoface/core/limits.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 
@@ -44,18 +44,18 @@ static_assert(sizeof(VertexWeight) == 8, "VertexWeight is a file record");
 
 /// A muscle of a compiled rig.
 struct RigMuscle {
-  char name[kMaxNameBytes];        ///< NUL-terminated.
-  MuscleParams params;             ///< Kind and geometry (the source definition).
-  float range_lo;                  ///< Lower bound of the contraction.
-  float range_hi;                  ///< Upper bound of the contraction.
-  int32_t mirror;                  ///< Index of the left/right twin, or -1.
-  uint32_t num_aus;                ///< Entries used in `aus`.
-  int32_t aus[kMaxAusPerMuscle];   ///< FACS action units this muscle produces.
-  GroupMode group_mode;            ///< How the group restricts the muscle.
-  uint32_t group_begin;            ///< First entry of its group list (Rig::group_weights).
-  uint32_t group_count;            ///< Entries in its group list (0 without a group).
-  uint32_t table_begin;            ///< First entry in the influence or rotation table.
-  uint32_t table_count;            ///< Entries of its table.
+  char name[kMaxNameBytes];       ///< NUL-terminated.
+  MuscleParams params;            ///< Kind and geometry (the source definition).
+  float range_lo;                 ///< Lower bound of the contraction.
+  float range_hi;                 ///< Upper bound of the contraction.
+  int32_t mirror;                 ///< Index of the left/right twin, or -1.
+  uint32_t num_aus;               ///< Entries used in `aus`.
+  int32_t aus[kMaxAusPerMuscle];  ///< FACS action units this muscle produces.
+  GroupMode group_mode;           ///< How the group restricts the muscle.
+  uint32_t group_begin;           ///< First entry of its group list (Rig::group_weights).
+  uint32_t group_count;           ///< Entries in its group list (0 without a group).
+  uint32_t table_begin;           ///< First entry in the influence or rotation table.
+  uint32_t table_count;           ///< Entries of its table.
 };
 
 /// The bound of a contraction range [lo, hi] with the larger magnitude (hi on ties), 1 if
@@ -66,7 +66,9 @@ inline float ContractionFarBound(float lo, float hi) {
   return far != 0.0f ? far : 1.0f;
 }
 /// ContractionFarBound of muscle `m`'s range.
-inline float MuscleFarBound(const RigMuscle& m) { return ContractionFarBound(m.range_lo, m.range_hi); }
+inline float MuscleFarBound(const RigMuscle& m) {
+  return ContractionFarBound(m.range_lo, m.range_hi);
+}
 
 /// A feature point of a compiled rig.
 struct RigFeaturePoint {

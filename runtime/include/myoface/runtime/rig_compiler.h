@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "myoface/runtime/rig_source.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig_source.h"
 
 namespace myoface {
 

@@ -6,9 +6,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 

@@ -5,10 +5,10 @@
 // points, not the mesh, and allocates nothing.
 #include <cstddef>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 
@@ -66,7 +66,7 @@ class RigSolverBinding {
   const int* rotation_start_ = nullptr;   // [L+1]
   const int* rotation_index_ = nullptr;   // [rotation entries]
   const int* rotation_muscle_ = nullptr;  // [R] muscle index of each rotation, rig order
-  const float* rotation_w_ = nullptr;  // [R*L] weight of point k in rotation r
+  const float* rotation_w_ = nullptr;     // [R*L] weight of point k in rotation r
   const float* rotation_axis_ = nullptr;  // [R*3] unit axes
 };
 

@@ -30,12 +30,12 @@ struct MuscleSource {
   std::string group;              ///< Vertex group name, or empty.
   GroupMode group_mode = GroupMode::kNone;
   // linear, geoface, radial
-  Vec3f attachment{};   ///< V1 / A: bone end (linear, geoface), start (radial).
-  Vec3f insertion{};    ///< V2 / I: skin end (linear, geoface), end (radial).
-  float zone_deg = 0;   ///< Omega (linear, geoface).
-  float fall_start = 0; ///< Rs / fs (linear, geoface).
-  float fall_end = 0;   ///< Rf / fe (linear, geoface).
-  float radius = 0;     ///< r_i (radial).
+  Vec3f attachment{};    ///< V1 / A: bone end (linear, geoface), start (radial).
+  Vec3f insertion{};     ///< V2 / I: skin end (linear, geoface), end (radial).
+  float zone_deg = 0;    ///< Omega (linear, geoface).
+  float fall_start = 0;  ///< Rs / fs (linear, geoface).
+  float fall_end = 0;    ///< Rf / fe (linear, geoface).
+  float radius = 0;      ///< r_i (radial).
   // sphincter
   Vec3f center{};
   Vec3f axis_x{};
@@ -66,7 +66,7 @@ struct ExpressionSource {
 struct RigSource {
   std::string name;
   std::string units;
-  std::vector<Vec3f> vertices;                  ///< Neutral positions.
+  std::vector<Vec3f> vertices;  ///< Neutral positions.
   std::vector<std::array<uint32_t, 3>> triangles;
   std::vector<VertexGroupSource> groups;
   std::vector<MuscleSource> muscles;

@@ -2,8 +2,8 @@
 // ValidateRigSource: the full semantic check of a rig in source form, shared by the JSON
 // loader, the Parke–Waters importer and the compiler, so every path into a .myo rejects
 // the same mistakes with the same message.
-#include "myoface/runtime/rig_source.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig_source.h"
 
 namespace myoface {
 

@@ -27,23 +27,23 @@ constexpr int kNum3dLandmarks = kIbugPoints;
 struct StreamNames {
   const char* rig_name = "";
   int num_muscles = 0;
-  const char* const* muscle_names = nullptr;      ///< [num_muscles], rig order.
+  const char* const* muscle_names = nullptr;  ///< [num_muscles], rig order.
   int num_expressions = 0;
   const char* const* expression_names = nullptr;  ///< [num_expressions], rig order.
   /// Optional: the FACS numbers of the rig's action units (CSV columns AU<nn>); when 0,
   /// the CSV writer takes them from the first frame's FaceState.
   int num_action_units = 0;
-  const int* au_numbers = nullptr;                ///< [num_action_units]
+  const int* au_numbers = nullptr;  ///< [num_action_units]
   /// Optional: each muscle's contraction range [lo, hi], rig order (the retargeting
   /// normalises by them; without them it falls back to the action-unit intensities).
-  const float* muscle_range_lo = nullptr;         ///< [num_muscles]
-  const float* muscle_range_hi = nullptr;         ///< [num_muscles]
+  const float* muscle_range_lo = nullptr;  ///< [num_muscles]
+  const float* muscle_range_hi = nullptr;  ///< [num_muscles]
 };
 
 /// One frame as the sinks see it.
 struct StreamFrame {
-  const FaceState* state = nullptr;         ///< Required.
-  const Landmarks* landmarks = nullptr;     ///< Optional (null: no landmark data sent).
+  const FaceState* state = nullptr;      ///< Required.
+  const Landmarks* landmarks = nullptr;  ///< Optional (null: no landmark data sent).
   /// Optional: the 68 iBUG points on the deformed rig, pose-free model coordinates
   /// (x right, y up, z towards the viewer, model units), xyz[k*3 + a]; null if unknown.
   const float* points3d_model = nullptr;

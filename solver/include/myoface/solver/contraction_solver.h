@@ -7,10 +7,10 @@
 
 #include "myoface/core/face_state.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 #include "myoface/solver/person_calibration.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 

@@ -12,8 +12,8 @@
 // The tables were fitted on one rig's geometry (model units, feature points); a rig they
 // do not match (ExpressionReadingMatches) keeps the prototype fit (expression_fit.h).
 #include "myoface/core/limits.h"
-#include "myoface/solver/solver_model.h"
 #include "myoface/core/status.h"
+#include "myoface/solver/solver_model.h"
 
 namespace myoface {
 

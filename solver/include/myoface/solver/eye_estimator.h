@@ -5,9 +5,9 @@
 // after the head pose is known and never allocates.
 #include "myoface/core/face_state.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/core/status.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 

@@ -7,19 +7,19 @@
 #include <cstdint>
 
 #include "myoface/core/limits.h"
+#include "myoface/core/status.h"
 #include "myoface/solver/solver_config.h"
 #include "myoface/solver/solver_model.h"
-#include "myoface/core/status.h"
 
 namespace myoface {
 
 /// What to draw.
 struct AccuracyEvalConfig {
-  int draws = 200;               ///< Independent synthetic frames.
-  uint32_t seed = 1;             ///< Seed of the draws (same seed, same frames).
-  float noise_px = 0.0f;         ///< Landmark noise sigma, pixels (each coordinate).
-  bool frontal = false;          ///< Pose is exactly frontal (else uniform in the ranges).
-  float yaw_max_deg = 30.0f;     ///< Yaw uniform in [-yaw_max, yaw_max].
+  int draws = 200;            ///< Independent synthetic frames.
+  uint32_t seed = 1;          ///< Seed of the draws (same seed, same frames).
+  float noise_px = 0.0f;      ///< Landmark noise sigma, pixels (each coordinate).
+  bool frontal = false;       ///< Pose is exactly frontal (else uniform in the ranges).
+  float yaw_max_deg = 30.0f;  ///< Yaw uniform in [-yaw_max, yaw_max].
   float pitch_max_deg = 20.0f;
   float roll_max_deg = 15.0f;
   float face_width_px = 200.0f;  ///< Width of the neutral face's landmarks in the image.
@@ -38,14 +38,14 @@ struct AccuracyEvalConfig {
 /// Averages over the draws.
 struct AccuracyResult {
   int draws = 0;
-  int invalid = 0;                   ///< Draws the solver rejected (not in the averages).
-  double contraction_mae = 0;        ///< Mean |c - c_true| / range over muscles and draws.
-  double contraction_max = 0;        ///< Largest |c - c_true| / range seen.
-  double pose_error_deg = 0;         ///< Mean angle of R_est * R_true^T, degrees.
+  int invalid = 0;             ///< Draws the solver rejected (not in the averages).
+  double contraction_mae = 0;  ///< Mean |c - c_true| / range over muscles and draws.
+  double contraction_max = 0;  ///< Largest |c - c_true| / range seen.
+  double pose_error_deg = 0;   ///< Mean angle of R_est * R_true^T, degrees.
   double pose_error_max_deg = 0;
-  double reprojection_px = 0;        ///< Mean RMS distance of the fitted points to the
-                                     ///< noise-free true landmarks, pixels.
-  double residual_px = 0;            ///< Mean FaceState::residual_px (to the noisy input).
+  double reprojection_px = 0;  ///< Mean RMS distance of the fitted points to the
+                               ///< noise-free true landmarks, pixels.
+  double residual_px = 0;      ///< Mean FaceState::residual_px (to the noisy input).
   /// Per muscle: mean |c - c_true| / range over the draws, split by whether the muscle
   /// was active (away from rest) in the draw or at rest, and how many draws each.
   double muscle_mae_active[kMaxMuscles] = {};

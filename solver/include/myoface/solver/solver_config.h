@@ -24,10 +24,10 @@ const char* SolverMethodName(SolverMethod method);
 /// The One Euro filter (Casiez, Roussel & Vogel, CHI 2012) applied to the solver's
 /// outputs: contractions, pose quaternion, translation and scale.
 struct SmoothingConfig {
-  bool enabled = true;          ///< false: outputs are the raw per-frame solution.
-  float min_cutoff_hz = 1.0f;   ///< Cutoff at rest; lower = less jitter, more lag.
-  float beta = 0.05f;           ///< Speed coefficient; higher = less lag on fast motion.
-  float d_cutoff_hz = 1.0f;     ///< Cutoff of the derivative estimate.
+  bool enabled = true;         ///< false: outputs are the raw per-frame solution.
+  float min_cutoff_hz = 1.0f;  ///< Cutoff at rest; lower = less jitter, more lag.
+  float beta = 0.05f;          ///< Speed coefficient; higher = less lag on fast motion.
+  float d_cutoff_hz = 1.0f;    ///< Cutoff of the derivative estimate.
 };
 
 /// Tunables of the eye estimate.

@@ -21,30 +21,30 @@ struct SolverModel {
   int num_muscles = 0;  ///< M contraction parameters (<= kMaxMuscles).
 
   /// For each feature point, which incoming landmark drives it (iBUG-68 number), or -1.
-  const int* landmark_index = nullptr;        // [L]
+  const int* landmark_index = nullptr;  // [L]
   /// Weight of each point in the rigid pose fit (1 for rigid points like the nose
   /// bridge and eye corners, small for points that move with expression).
-  const float* rigid_weight = nullptr;        // [L]
+  const float* rigid_weight = nullptr;  // [L]
   /// Neutral positions of the feature points, model units.
-  const float* neutral_xyz = nullptr;         // [L*3]
+  const float* neutral_xyz = nullptr;  // [L*3]
   /// Bounds of each contraction.
-  const float* lo = nullptr;                  // [M]
-  const float* hi = nullptr;                  // [M]
+  const float* lo = nullptr;  // [M]
+  const float* hi = nullptr;  // [M]
 
   const void* evaluate_ctx = nullptr;
   FeatureEvaluateFn evaluate = nullptr;
 
   /// Named expressions as contraction vectors (row e: expression_c[e*M + m]).
   int num_expressions = 0;
-  const float* expression_c = nullptr;        // [E*M]
+  const float* expression_c = nullptr;  // [E*M]
   /// Index of the neutral expression in the list, or -1 if the rig lists none.
   int neutral_expression = -1;
 
   /// FACS action units: au_number[a], and au_from_muscle[a*M + m] >= 0, the share of
   /// muscle m's normalised contraction that drives AU a.
   int num_action_units = 0;
-  const int* au_number = nullptr;             // [A]
-  const float* au_from_muscle = nullptr;      // [A*M]
+  const int* au_number = nullptr;         // [A]
+  const float* au_from_muscle = nullptr;  // [A*M]
 
   /// Muscles that close the eyes (left, right) and open the jaw, or -1 when absent;
   /// eye_closure / jaw_open are these contractions normalised to their range.

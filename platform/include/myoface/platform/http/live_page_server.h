@@ -26,8 +26,8 @@ struct LivePageOptions {
   bool allow_remote = false;
   /// Required as `?token=` by the page and the WebSocket; empty = generate 128 random bits.
   std::string token;
-  double max_fps = 10;   ///< Page frames per second at most (0.5..60).
-  int max_clients = 4;   ///< WebSocket clients at once (1..16); more are refused.
+  double max_fps = 10;  ///< Page frames per second at most (0.5..60).
+  int max_clients = 4;  ///< WebSocket clients at once (1..16); more are refused.
   int max_width = 1920, max_height = 1080;  ///< Largest image the run can hand over.
 };
 
@@ -36,7 +36,7 @@ struct LivePageRig {
   int num_vertices = 0;
   const float* neutral_xyz = nullptr;  ///< [num_vertices * 3], model frame.
   int num_triangles = 0;
-  const uint32_t* triangles = nullptr; ///< [num_triangles * 3].
+  const uint32_t* triangles = nullptr;  ///< [num_triangles * 3].
   int num_muscles = 0;
   const char* const* muscle_names = nullptr;  ///< [num_muscles]
   const float* muscle_hi = nullptr;           ///< [num_muscles] far bound of each range.
@@ -47,14 +47,14 @@ struct LivePageRig {
 /// One frame's numbers for the page (fixed size: copied on the frame thread).
 struct LiveSnapshot {
   uint64_t frame = 0;
-  float fps = 0;         ///< Frames per second reaching the page's sink.
-  float latency_ms = -1; ///< Capture to sink, or -1 when unknown.
+  float fps = 0;          ///< Frames per second reaching the page's sink.
+  float latency_ms = -1;  ///< Capture to sink, or -1 when unknown.
   bool face = false, tracked = false, valid = false;
   int top_expression = -1;  ///< -1 = neutral.
   float top_confidence = 0;
   NeutralSource neutral = NeutralSource::kModel;
   float neutral_confidence = 0;
-  int calibrating = 0;      ///< Frames still to collect for a requested calibration.
+  int calibrating = 0;  ///< Frames still to collect for a requested calibration.
   float yaw_deg = 0, pitch_deg = 0, roll_deg = 0;
   int num_landmarks = 0;
   float landmarks_px[kMaxLandmarks * 2] = {};

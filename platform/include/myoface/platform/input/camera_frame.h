@@ -9,22 +9,22 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "myoface/runtime/gray_view.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/gray_view.h"
 
 namespace myoface::platform {
 
 /// Memory layout of the first plane of a camera frame (names give byte order in memory).
 enum class CameraPixelLayout {
   kUnsupported,
-  kY8,          ///< R8 / GREY: the plane is the gray image.
-  kYuvPlanar,   ///< YUV420, YVU420, YUV422 planar, NV12, NV21, NV16: plane 0 is Y.
-  kYuyv,        ///< Packed Y0 U Y1 V.
-  kUyvy,        ///< Packed U Y0 V Y1.
-  kBgr24,       ///< libcamera RGB888 (DRM little-endian): bytes B, G, R.
-  kRgb24,       ///< libcamera BGR888: bytes R, G, B.
-  kBgrx32,      ///< libcamera XRGB8888/ARGB8888: bytes B, G, R, X.
-  kRgbx32,      ///< libcamera XBGR8888/ABGR8888: bytes R, G, B, X.
+  kY8,         ///< R8 / GREY: the plane is the gray image.
+  kYuvPlanar,  ///< YUV420, YVU420, YUV422 planar, NV12, NV21, NV16: plane 0 is Y.
+  kYuyv,       ///< Packed Y0 U Y1 V.
+  kUyvy,       ///< Packed U Y0 V Y1.
+  kBgr24,      ///< libcamera RGB888 (DRM little-endian): bytes B, G, R.
+  kRgb24,      ///< libcamera BGR888: bytes R, G, B.
+  kBgrx32,     ///< libcamera XRGB8888/ARGB8888: bytes B, G, R, X.
+  kRgbx32,     ///< libcamera XBGR8888/ABGR8888: bytes R, G, B, X.
 };
 
 /// Short name of a layout ("Y plane", "YUYV", ...), for messages.

@@ -7,22 +7,22 @@
 #include <string>
 #include <vector>
 
-#include "myoface/runtime/frame_source.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/frame_source.h"
 
 namespace myoface::platform {
 
 /// Which camera and how to configure it.
 struct CameraSourceOptions {
-  std::string camera_id;        ///< libcamera id; when empty, `camera_index` chooses.
-  int camera_index = 0;         ///< Position in libcamera's (sorted) camera list.
-  int width = 640;              ///< Requested size (the pipeline may adjust it; see Describe()).
+  std::string camera_id;  ///< libcamera id; when empty, `camera_index` chooses.
+  int camera_index = 0;   ///< Position in libcamera's (sorted) camera list.
+  int width = 640;        ///< Requested size (the pipeline may adjust it; see Describe()).
   int height = 480;
-  double fps = 30.0;            ///< Requested rate (FrameDurationLimits), 0 = camera default.
-  int buffer_count = 4;         ///< Buffers allocated once at Open().
-  int max_width = 1920;         ///< A configuration larger than this fails at Open().
+  double fps = 30.0;     ///< Requested rate (FrameDurationLimits), 0 = camera default.
+  int buffer_count = 4;  ///< Buffers allocated once at Open().
+  int max_width = 1920;  ///< A configuration larger than this fails at Open().
   int max_height = 1080;
-  int timeout_ms = 1000;        ///< Next() returns kRetry after waiting this long.
+  int timeout_ms = 1000;  ///< Next() returns kRetry after waiting this long.
 };
 
 /// Creates the libcamera source (nothing is opened until Open()).
@@ -30,8 +30,8 @@ std::unique_ptr<FrameSource> MakeCameraSource(const CameraSourceOptions& options
 
 /// One stream format a camera offers for the viewfinder role.
 struct CameraFormatInfo {
-  std::string pixel_format;     ///< libcamera name ("NV12", "YUYV", "MJPEG", ...).
-  bool usable = false;          ///< myoface can turn it into gray (see camera_frame.h).
+  std::string pixel_format;        ///< libcamera name ("NV12", "YUYV", "MJPEG", ...).
+  bool usable = false;             ///< myoface can turn it into gray (see camera_frame.h).
   std::vector<std::string> sizes;  ///< "640x480", ...
 };
 
@@ -39,7 +39,7 @@ struct CameraFormatInfo {
 struct CameraInfo {
   int index = 0;
   std::string id;
-  std::string model;            ///< properties::Model, or "" when unknown.
+  std::string model;  ///< properties::Model, or "" when unknown.
   std::vector<CameraFormatInfo> formats;
 };
 

@@ -6,8 +6,8 @@
 // state. dlib stays behind a pointer to an implementation.
 #include <memory>
 
-#include "myoface/platform/input/face_detection.h"
 #include "myoface/core/status.h"
+#include "myoface/platform/input/face_detection.h"
 
 namespace myoface::platform {
 

@@ -37,7 +37,8 @@
 namespace myoface::platform {
 
 /// Debian's 68-point model (libdlib-data), dlib format.
-constexpr const char* kDebianDlibLandmarkModel = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
+constexpr const char* kDebianDlibLandmarkModel =
+    "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
 
 /// The landmark model used when none is given: the compact model the package installs
 /// (built from Debian's at build time; <datadir>/myoface/face68.myl) when that file exists,
@@ -90,25 +91,26 @@ struct DlibDetectorOptions {
 /// Counters since Init().
 struct DlibDetectorStats {
   uint64_t frames = 0;
-  uint64_t detections = 0;       ///< Full HOG detections (here or ahead).
-  uint64_t detections_ahead = 0; ///< ... of which computed ahead by a DetectionAhead.
-  uint64_t ahead_rejected = 0;   ///< Detections ahead not for this frame (digest/size differ).
-  uint64_t tracked = 0;          ///< Frames served by tracking alone.
-  uint64_t lost = 0;             ///< Fit check failures (forced a re-detection).
-  uint64_t left_frame = 0;       ///< Tracked box left the image (forced a re-detection).
-  uint64_t no_face = 0;          ///< Frames without a face.
+  uint64_t detections = 0;        ///< Full HOG detections (here or ahead).
+  uint64_t detections_ahead = 0;  ///< ... of which computed ahead by a DetectionAhead.
+  uint64_t ahead_rejected = 0;    ///< Detections ahead not for this frame (digest/size differ).
+  uint64_t tracked = 0;           ///< Frames served by tracking alone.
+  uint64_t lost = 0;              ///< Fit check failures (forced a re-detection).
+  uint64_t left_frame = 0;        ///< Tracked box left the image (forced a re-detection).
+  uint64_t no_face = 0;           ///< Frames without a face.
   // background_detection only (detections then counts the searches that came back):
-  uint64_t searches = 0;         ///< Searches handed to the detector's thread.
-  uint64_t found_near = 0;       ///< ... that found the face near the last one.
-  uint64_t search_misses = 0;    ///< ... that found no face.
-  uint64_t refreshed = 0;        ///< ... whose box agreed with the track and refreshed it.
-  uint64_t restarts = 0;         ///< ... whose box restarted tracking.
-  uint64_t doubtful = 0;         ///< Tracked frames the fit check called doubtful.
+  uint64_t searches = 0;       ///< Searches handed to the detector's thread.
+  uint64_t found_near = 0;     ///< ... that found the face near the last one.
+  uint64_t search_misses = 0;  ///< ... that found no face.
+  uint64_t refreshed = 0;      ///< ... whose box agreed with the track and refreshed it.
+  uint64_t restarts = 0;       ///< ... whose box restarted tracking.
+  uint64_t doubtful = 0;       ///< Tracked frames the fit check called doubtful.
 };
 
 /// See the file comment. Landmarks::detection_score is the HOG score of the detection; on
-/// tracked frames, that of the detection the track started from. Per-point confidence: dlib gives none; a point inside the image
-/// gets 1.0 and a point the predictor placed outside it gets 0.0 (docs/platform.md).
+/// tracked frames, that of the detection the track started from. Per-point confidence: dlib gives
+/// none; a point inside the image gets 1.0 and a point the predictor placed outside it gets 0.0
+/// (docs/platform.md).
 class DlibLandmarkDetector final : public LandmarkDetector {
  public:
   explicit DlibLandmarkDetector(DlibDetectorOptions options = {});

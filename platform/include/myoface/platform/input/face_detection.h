@@ -10,19 +10,19 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "myoface/runtime/gray_view.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/runtime/gray_view.h"
 
 namespace myoface::platform {
 
 /// The primary face of one full HOG detection (what tracking restarts from).
 struct FaceDetection {
-  uint64_t frame = 0;       ///< GrayView::frame of the frame detected on.
+  uint64_t frame = 0;  ///< GrayView::frame of the frame detected on.
   int width = 0, height = 0;
-  uint64_t digest = 0;      ///< FrameDigest() of that frame.
-  bool found = false;       ///< False: no face above the threshold.
-  FaceBox box;              ///< Full-resolution pixels (when found).
-  float score = 0;          ///< HOG score (when found).
+  uint64_t digest = 0;  ///< FrameDigest() of that frame.
+  bool found = false;   ///< False: no face above the threshold.
+  FaceBox box;          ///< Full-resolution pixels (when found).
+  float score = 0;      ///< HOG score (when found).
 };
 
 /// A 64-bit digest of every pixel of `frame` (rows of `width` bytes; stride ignored), to

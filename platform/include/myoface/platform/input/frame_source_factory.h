@@ -16,12 +16,12 @@ namespace myoface::platform {
 
 /// Sizes and camera settings shared by all sources.
 struct FrameSourceOptions {
-  int max_width = 1920;     ///< Largest frame any source may produce (buffers sized for it).
+  int max_width = 1920;  ///< Largest frame any source may produce (buffers sized for it).
   int max_height = 1080;
-  int width = 640;          ///< Camera only: requested size and rate.
+  int width = 640;  ///< Camera only: requested size and rate.
   int height = 480;
   double fps = 30.0;
-  bool loop = false;        ///< Files only: start again at the end.
+  bool loop = false;  ///< Files only: start again at the end.
 };
 
 /// Creates (does not open) the source named by `spec`.

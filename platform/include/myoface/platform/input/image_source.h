@@ -13,10 +13,10 @@ namespace myoface::platform {
 
 /// Limits and timing of an image sequence.
 struct ImageSourceOptions {
-  int max_width = 1920;          ///< Larger images are skipped with an error naming the file.
+  int max_width = 1920;  ///< Larger images are skipped with an error naming the file.
   int max_height = 1080;
   double frame_interval_s = 1.0 / 30.0;  ///< GrayView::time_s = frame * this.
-  bool loop = false;             ///< Start again at the first file instead of kEnd.
+  bool loop = false;                     ///< Start again at the first file instead of kEnd.
 };
 
 /// Frame source over still image files. Next() reads and decodes one file per call.
@@ -48,7 +48,7 @@ class ImageSource final : public FrameSource {
   std::string path_;
   ImageSourceOptions options_;
   std::vector<std::string> files_;
-  std::vector<uint8_t> pixels_;  // max_width * max_height gray bytes, sized at Open()
+  std::vector<uint8_t> pixels_;      // max_width * max_height gray bytes, sized at Open()
   std::vector<uint8_t> file_bytes_;  // the current file, read whole; capacity kept
   size_t file_size_ = 0;
   size_t next_index_ = 0;

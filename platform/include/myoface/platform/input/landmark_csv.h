@@ -12,10 +12,10 @@
 #include <cstdio>
 #include <string>
 
-#include "myoface/runtime/frame_source.h"
-#include "myoface/runtime/landmark_detector.h"
 #include "myoface/core/landmarks.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/frame_source.h"
+#include "myoface/runtime/landmark_detector.h"
 
 namespace myoface::platform {
 
@@ -68,7 +68,7 @@ class LandmarkFileDetector final : public LandmarkDetector {
 
  private:
   LandmarkCsvSource source_;
-  Landmarks pending_;       // row read ahead (frame number greater than the last asked)
+  Landmarks pending_;  // row read ahead (frame number greater than the last asked)
   bool has_pending_ = false;
   bool at_end_ = false;
 };

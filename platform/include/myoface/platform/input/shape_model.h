@@ -12,9 +12,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/gray_view.h"
-#include "myoface/core/status.h"
 
 namespace myoface::platform {
 

@@ -21,7 +21,7 @@ enum class Y4mChroma {
 struct Y4mHeader {
   int width = 0;
   int height = 0;
-  int fps_num = 0;   ///< Frame rate numerator (0 when absent: treat as unknown).
+  int fps_num = 0;  ///< Frame rate numerator (0 when absent: treat as unknown).
   int fps_den = 0;
   Y4mChroma chroma = Y4mChroma::k420;
   /// Bytes of one frame's pixel data (luma + both chroma planes), after the FRAME line.

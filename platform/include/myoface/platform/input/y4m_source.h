@@ -13,9 +13,9 @@ namespace myoface::platform {
 
 /// Limits and behaviour of a Y4M reader.
 struct Y4mSourceOptions {
-  int max_width = 1920;   ///< A larger stream fails at Open() naming the file and size.
+  int max_width = 1920;  ///< A larger stream fails at Open() naming the file and size.
   int max_height = 1080;
-  bool loop = false;      ///< Rewind at the end instead of kEnd (regular files only).
+  bool loop = false;  ///< Rewind at the end instead of kEnd (regular files only).
 };
 
 /// Frame source over a .y4m file, or standard input when the path is "-".
@@ -42,7 +42,7 @@ class Y4mSource final : public FrameSource {
   Y4mHeader header_;
   std::FILE* file_ = nullptr;
   bool owns_file_ = false;
-  long data_start_ = 0;       // file offset of the first FRAME line (for loop)
+  long data_start_ = 0;                // file offset of the first FRAME line (for loop)
   std::vector<uint8_t> frame_buffer_;  // frame_bytes(), sized at Open()
   uint64_t frame_ = 0;
   bool ended_ = false;

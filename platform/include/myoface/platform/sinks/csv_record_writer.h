@@ -21,7 +21,8 @@ class CsvRecordWriter final : public FrameSink {
 
   /// Opens `path` (error naming it if it cannot be created) and checks the names.
   /// The header is written with the first frame, when the AU columns are known.
-  Status Open(const char* path, const StreamNames& names, LogFn log = LogToStderr, void* log_ctx = nullptr);
+  Status Open(const char* path, const StreamNames& names, LogFn log = LogToStderr,
+              void* log_ctx = nullptr);
   /// Appends one row. Fails only when the frame does not fit the names; write errors
   /// are counted in stats() and reported once.
   /// `arkit`: the frame's 52 ARKit values (ReceiverValues::arkit); null writes empty cells.
@@ -44,7 +45,8 @@ class CsvRecordWriter final : public FrameSink {
   /// Formats the header line (with '\n') into buf; returns its length (0 if it does not fit).
   std::size_t FormatHeader(char* buf, std::size_t capacity) const;
   /// Formats one row (with '\n'); returns its length (0 if it does not fit).
-  std::size_t FormatRow(const FaceState& state, const float* arkit, char* buf, std::size_t capacity) const;
+  std::size_t FormatRow(const FaceState& state, const float* arkit, char* buf,
+                        std::size_t capacity) const;
 
  private:
   StreamNames names_;

@@ -18,8 +18,8 @@ constexpr int kMaxDatagramsPerFrame = 8;
 
 /// One frame's worth of encoded datagrams.
 struct DatagramBatch {
-  int count = 0;                                   ///< Datagrams in use.
-  std::size_t size[kMaxDatagramsPerFrame] = {};    ///< Bytes of each.
+  int count = 0;                                 ///< Datagrams in use.
+  std::size_t size[kMaxDatagramsPerFrame] = {};  ///< Bytes of each.
   alignas(8) uint8_t data[kMaxDatagramsPerFrame][kDatagramSlotBytes];
   /// Non-finite values found in the input and replaced (by 0) on this frame.
   int nonfinite_replaced = 0;

@@ -46,7 +46,7 @@ Status FapUnitsFromFdp(const FdpPoints& fdp, FapUnits* out);
 
 /// Configuration of the FAP stream.
 struct FapConfig {
-  const char* name = "myoface";   ///< Sequence name in the header (no spaces).
+  const char* name = "myoface";  ///< Sequence name in the header (no spaces).
   float frame_rate = 30.0f;
   FdpPoints fdp;
   /// Optional: the neutral rig's 68 iBUG points (xyz[k*3+a], same frame as
@@ -59,7 +59,8 @@ struct FapConfig {
 /// Writer of the .fap file.
 class FapWriter final : public FrameSink {
  public:
-  Status Open(const char* path, const FapConfig& config, LogFn log = LogToStderr, void* log_ctx = nullptr);
+  Status Open(const char* path, const FapConfig& config, LogFn log = LogToStderr,
+              void* log_ctx = nullptr);
   /// Appends one frame (mask + values). Invalid frames get an all-zero mask.
   void Write(const StreamFrame& frame);
   Status Flush() override;

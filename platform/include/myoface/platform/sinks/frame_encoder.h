@@ -5,11 +5,11 @@
 #include <cstdint>
 #include <memory>
 
+#include "myoface/core/status.h"
 #include "myoface/platform/sinks/datagram_batch.h"
 #include "myoface/platform/sinks/protocol.h"
 #include "myoface/platform/sinks/retarget.h"
 #include "myoface/runtime/stream_frame.h"
-#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

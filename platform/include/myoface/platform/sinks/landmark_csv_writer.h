@@ -8,10 +8,10 @@
 // so every row written can be read. Rows go through a fixed buffer: no allocation.
 #include <cstddef>
 
-#include "myoface/platform/sinks/record_file.h"
-#include "myoface/runtime/frame_sink.h"
 #include "myoface/core/ibug68.h"
 #include "myoface/core/landmarks.h"
+#include "myoface/platform/sinks/record_file.h"
+#include "myoface/runtime/frame_sink.h"
 
 namespace myoface::sinks {
 
@@ -22,7 +22,8 @@ class LandmarkCsvWriter final : public FrameSink {
 
   /// Opens `path` ("-" = standard output) and writes the header for `num_points` points
   /// (1..kMaxLandmarks).
-  Status Open(const char* path, int num_points = kIbugPoints, LogFn log = LogToStderr, void* log_ctx = nullptr);
+  Status Open(const char* path, int num_points = kIbugPoints, LogFn log = LogToStderr,
+              void* log_ctx = nullptr);
   /// Appends one row (points beyond landmarks.count are empty). A failed write is logged
   /// once and counted; Close() reports it.
   void Write(const Landmarks& landmarks);

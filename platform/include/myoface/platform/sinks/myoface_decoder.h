@@ -1,15 +1,15 @@
 #pragma once
 // MyofaceDecoder: the receiving side of the `myoface` OSC schema. Input is hostile: every
 // datagram's OSC framing is bounds-checked by our own reader (broken framing is a
-// kParseError with the reason), type tags must match the schema exactly, counts must fit limits.h and no
-// float may be NaN/Inf. Names learnt from /myoface/*_names are kept across datagrams.
+// kParseError with the reason), type tags must match the schema exactly, counts must fit limits.h
+// and no float may be NaN/Inf. Names learnt from /myoface/*_names are kept across datagrams.
 #include <cstddef>
 #include <cstdint>
 
-#include "myoface/platform/sinks/myoface_schema.h"
 #include "myoface/core/face_state.h"
 #include "myoface/core/limits.h"
 #include "myoface/core/status.h"
+#include "myoface/platform/sinks/myoface_schema.h"
 
 namespace myoface::sinks {
 
@@ -48,13 +48,15 @@ struct MyofaceDatagram {
   /// A landmark chunk: points [landmark_first, landmark_first + landmark_n) of landmark_total.
   bool has_landmarks = false;
   int landmark_first = 0, landmark_n = 0, landmark_total = 0;
-  float landmark_x[kMaxLandmarks] = {}, landmark_y[kMaxLandmarks] = {}, landmark_conf[kMaxLandmarks] = {};
+  float landmark_x[kMaxLandmarks] = {}, landmark_y[kMaxLandmarks] = {},
+        landmark_conf[kMaxLandmarks] = {};
   /// Messages with an address this decoder does not know (skipped, for forward compatibility).
   int unknown_messages = 0;
 
   /// Fills a FaceState from the main bundle (pose, muscles, weights, AUs, eyes/jaw, top
   /// expression found by label among `expression_names`, -1 for "neutral").
-  void ToFaceState(FaceState* out, const char (*expression_names)[kMaxNameBytes], int num_names) const;
+  void ToFaceState(FaceState* out, const char (*expression_names)[kMaxNameBytes],
+                   int num_names) const;
 };
 
 /// Stateful decoder (keeps the names).

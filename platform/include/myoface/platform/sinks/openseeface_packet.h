@@ -26,9 +26,19 @@ constexpr int kOpenSeeFaceMaxFaces = 8;
 
 /// Feature order on the wire.
 enum OpenSeeFaceFeature : int {
-  kOsfEyeL = 0, kOsfEyeR, kOsfEyebrowSteepnessL, kOsfEyebrowUpDownL, kOsfEyebrowQuirkL,
-  kOsfEyebrowSteepnessR, kOsfEyebrowUpDownR, kOsfEyebrowQuirkR, kOsfMouthCornerUpDownL,
-  kOsfMouthCornerInOutL, kOsfMouthCornerUpDownR, kOsfMouthCornerInOutR, kOsfMouthOpen,
+  kOsfEyeL = 0,
+  kOsfEyeR,
+  kOsfEyebrowSteepnessL,
+  kOsfEyebrowUpDownL,
+  kOsfEyebrowQuirkL,
+  kOsfEyebrowSteepnessR,
+  kOsfEyebrowUpDownR,
+  kOsfEyebrowQuirkR,
+  kOsfMouthCornerUpDownL,
+  kOsfMouthCornerInOutL,
+  kOsfMouthCornerUpDownR,
+  kOsfMouthCornerInOutR,
+  kOsfMouthOpen,
   kOsfMouthWide,
 };
 /// Names of the 14 features, in wire order ("eye_l", ..., "mouth_wide").
@@ -46,8 +56,8 @@ struct OpenSeeFaceFace {
   float euler_deg[3] = {};  ///< cv2.RQDecomp3x3 angles of the rotation matrix (deg).
   float translation[3] = {};
   float confidence[kOpenSeeFaceLandmarks] = {};
-  float landmark_x[kOpenSeeFaceLandmarks] = {};  ///< Column, px (sent first).
-  float landmark_y[kOpenSeeFaceLandmarks] = {};  ///< Row, px.
+  float landmark_x[kOpenSeeFaceLandmarks] = {};       ///< Column, px (sent first).
+  float landmark_y[kOpenSeeFaceLandmarks] = {};       ///< Row, px.
   float points3d_wire[kOpenSeeFacePoints3d][3] = {};  ///< As on the wire: (x, -y, -z).
   float features[kOpenSeeFaceFeatures] = {};
 };

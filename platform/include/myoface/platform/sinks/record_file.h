@@ -8,13 +8,13 @@
 // once through the LogFn, later units are only counted as dropped (appending after a
 // freed disk spliced half rows), and Close() returns the error so the run's status says
 // data was lost. The run itself goes on.
-#include <cstddef>
 #include <csignal>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 
-#include "myoface/platform/sinks/send_stats.h"
 #include "myoface/core/status.h"
+#include "myoface/platform/sinks/send_stats.h"
 #include "myoface/runtime/frame_sink.h"
 
 namespace myoface::sinks {
@@ -103,7 +103,7 @@ class RecordFile {
   std::size_t count_offset_ = 0;
   int count_width_ = 0;
   uint64_t count_uncounted_ = 0;
-  void Register();    // into the table EmergencyFlushAll() walks
+  void Register();  // into the table EmergencyFlushAll() walks
   void Unregister();
   void EmergencyFlush();
   RecordStats stats_;

@@ -8,9 +8,9 @@
 // The mapping tables and their reasons are in docs/protocol.md ("Retargeting").
 #include <cstdint>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/frame_stage.h"
 #include "myoface/runtime/stream_frame.h"
-#include "myoface/core/status.h"
 
 namespace myoface::sinks {
 

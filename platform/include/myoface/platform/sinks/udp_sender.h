@@ -11,8 +11,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "myoface/platform/sinks/send_stats.h"
 #include "myoface/core/status.h"
+#include "myoface/platform/sinks/send_stats.h"
 
 namespace myoface::sinks {
 

@@ -16,7 +16,7 @@ constexpr int kMaxVmcBlendValues = 64;
 struct VmcDatagram {
   bool has_ok = false;
   int num_ok_args = 0;
-  int32_t ok[4] = {};           ///< loaded, calibration state, calibration mode, tracking status.
+  int32_t ok[4] = {};  ///< loaded, calibration state, calibration mode, tracking status.
   bool has_time = false;
   float time_s = 0;
   bool has_head = false;
@@ -25,8 +25,8 @@ struct VmcDatagram {
   int num_blend = 0;
   char blend_name[kMaxVmcBlendValues][kMaxNameBytes] = {};
   float blend_value[kMaxVmcBlendValues] = {};
-  bool applied = false;         ///< /VMC/Ext/Blend/Apply seen.
-  int other_messages = 0;       ///< Valid OSC messages with other addresses (other bones...).
+  bool applied = false;    ///< /VMC/Ext/Blend/Apply seen.
+  int other_messages = 0;  ///< Valid OSC messages with other addresses (other bones...).
 
   /// The value of blend shape `name`, or `fallback` when absent.
   float Blend(const char* name, float fallback = -1.0f) const;

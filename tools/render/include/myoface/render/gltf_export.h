@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "myoface/runtime/rig.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig.h"
 
 namespace myoface::render {
 

@@ -37,10 +37,10 @@ Status WritePng(const RgbImage& image, const std::string& path);
 /// scaled and centred: u = cx + scale * x_cam, v = cy - scale * y_cam; larger z_cam is
 /// nearer the viewer.
 struct View {
-  double yaw_deg = 0;    ///< Positive turns the face to its left (the viewer's right).
-  double pitch_deg = 0;  ///< Positive tilts the face up.
-  double scale = 1;      ///< Pixels per model unit.
-  double cx = 0, cy = 0; ///< Image position of the model origin, pixels.
+  double yaw_deg = 0;     ///< Positive turns the face to its left (the viewer's right).
+  double pitch_deg = 0;   ///< Positive tilts the face up.
+  double scale = 1;       ///< Pixels per model unit.
+  double cx = 0, cy = 0;  ///< Image position of the model origin, pixels.
 
   /// Camera-space coordinates of model point p.
   std::array<double, 3> ToCamera(const float p[3]) const;
@@ -50,14 +50,14 @@ struct View {
 
 /// A view of `xyz` [n*3] with the given angles, scaled so the mesh fills `fill` of the
 /// smaller image side and centred on its bounding box.
-View FitView(const float* xyz, size_t n, int width, int height, double yaw_deg,
-             double pitch_deg, double fill = 0.9);
+View FitView(const float* xyz, size_t n, int width, int height, double yaw_deg, double pitch_deg,
+             double fill = 0.9);
 
 /// What to draw and how.
 struct ShadeOptions {
   std::array<uint8_t, 3> background = {255, 255, 255};
   std::array<float, 3> light_dir = {0.0f, 0.0f, 1.0f};  ///< Towards the light, camera space.
-  float ambient = 0.25f;   ///< Intensity with no direct light.
+  float ambient = 0.25f;                                ///< Intensity with no direct light.
   float diffuse = 0.75f;   ///< Lambert weight; intensity = ambient + diffuse * |n . l|.
   bool shading = true;     ///< false: flat base colour, no lighting (exact-colour tests).
   bool wireframe = false;  ///< Draw visible triangle edges.
@@ -74,11 +74,11 @@ class Rasterizer {
                   const float* vertex_rgb, const View& view, const ShadeOptions& opt,
                   RgbImage* image);
   /// Draws a line between model points a and b on top of everything.
-  void DrawLine(const float a[3], const float b[3], const View& view,
-                std::array<uint8_t, 3> color, RgbImage* image) const;
+  void DrawLine(const float a[3], const float b[3], const View& view, std::array<uint8_t, 3> color,
+                RgbImage* image) const;
   /// Draws a filled disc of `radius_px` at model point p on top of everything.
-  void DrawDot(const float p[3], double radius_px, const View& view,
-               std::array<uint8_t, 3> color, RgbImage* image) const;
+  void DrawDot(const float p[3], double radius_px, const View& view, std::array<uint8_t, 3> color,
+               RgbImage* image) const;
   /// The depth buffer of the last DrawMesh (camera z, -inf where nothing was drawn).
   const std::vector<float>& depth() const { return depth_; }
 

@@ -7,30 +7,30 @@
 #include <string>
 #include <vector>
 
-#include "myoface/runtime/rig.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig.h"
 
 namespace myoface::render {
 
 /// Per-muscle figures (model units, e.g. mm).
 struct MuscleObservability {
   std::string name;
-  double column_norm = 0;     ///< |A_i|: landmark motion per unit contraction.
-  double unique_norm = 0;     ///< 1/sqrt((A^T A)^-1_ii): the part no other muscle explains.
-  double range = 0;           ///< hi - lo.
-  double noise_gain = 0;      ///< sqrt((A^T A)^-1_ii): std of c_i per unit landmark noise.
-  double max_rigid_motion = 0;///< Largest displacement of a rigid feature point over the range.
+  double column_norm = 0;       ///< |A_i|: landmark motion per unit contraction.
+  double unique_norm = 0;       ///< 1/sqrt((A^T A)^-1_ii): the part no other muscle explains.
+  double range = 0;             ///< hi - lo.
+  double noise_gain = 0;        ///< sqrt((A^T A)^-1_ii): std of c_i per unit landmark noise.
+  double max_rigid_motion = 0;  ///< Largest displacement of a rigid feature point over the range.
 };
 
 /// The whole report.
 struct ObservabilityReport {
-  int rows = 0;                       ///< 2 x landmarks used.
-  int muscles = 0;                    ///< Columns.
-  int rank = 0;                       ///< Numerical rank (sigma > 1e-6 sigma_max).
-  std::vector<double> singular;       ///< Singular values of A, descending.
-  double condition = 0;               ///< sigma_max / sigma_min of A (inf if rank-deficient).
-  std::vector<double> singular_range; ///< Singular values of A * diag(range).
-  double condition_range = 0;         ///< Its condition number.
+  int rows = 0;                        ///< 2 x landmarks used.
+  int muscles = 0;                     ///< Columns.
+  int rank = 0;                        ///< Numerical rank (sigma > 1e-6 sigma_max).
+  std::vector<double> singular;        ///< Singular values of A, descending.
+  double condition = 0;                ///< sigma_max / sigma_min of A (inf if rank-deficient).
+  std::vector<double> singular_range;  ///< Singular values of A * diag(range).
+  double condition_range = 0;          ///< Its condition number.
   std::vector<MuscleObservability> per_muscle;
 };
 

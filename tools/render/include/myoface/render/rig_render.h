@@ -8,26 +8,26 @@
 #include <string>
 #include <vector>
 
+#include "myoface/core/status.h"
 #include "myoface/render/rasterizer.h"
 #include "myoface/runtime/rig.h"
-#include "myoface/core/status.h"
 
 namespace myoface::render {
 
 /// How to draw one rig image.
 struct RigRenderOptions {
-  int width = 512;            ///< Image size in pixels.
+  int width = 512;  ///< Image size in pixels.
   int height = 512;
-  double yaw_deg = 0;         ///< Head turn (positive: the face turns to its left).
-  double pitch_deg = 0;       ///< Head tilt (positive: up).
-  double fill = 0.9;          ///< Fraction of the image the neutral mesh spans.
+  double yaw_deg = 0;    ///< Head turn (positive: the face turns to its left).
+  double pitch_deg = 0;  ///< Head tilt (positive: up).
+  double fill = 0.9;     ///< Fraction of the image the neutral mesh spans.
   /// Both eyeballs turned about their centres, relative to the head: yaw positive to the
   /// subject's left, pitch positive up (the FaceState gaze convention).
   double gaze_yaw_deg = 0;
   double gaze_pitch_deg = 0;
-  bool wireframe = false;     ///< Draw visible triangle edges.
-  bool muscles = false;       ///< Draw each muscle (linear: attachment -> insertion line).
-  bool feature_points = false;///< Draw the feature points (rigid ones blue, others green).
+  bool wireframe = false;       ///< Draw visible triangle edges.
+  bool muscles = false;         ///< Draw each muscle (linear: attachment -> insertion line).
+  bool feature_points = false;  ///< Draw the feature points (rigid ones blue, others green).
 };
 
 /// Base colour (0..1) of every vertex of `rig`, as described above.

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "myoface/core/status.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/rig.h"
 #include "myoface/runtime/rig_source.h"
-#include "myoface/core/status.h"
 
 namespace myoface::rigc {
 
@@ -32,8 +32,7 @@ class LoadedRig {
   const std::string& origin() const { return origin_; }
 
  private:
-  friend Status LoadRigBlob(std::vector<uint8_t> blob, const std::string& origin,
-                            LoadedRig* out);
+  friend Status LoadRigBlob(std::vector<uint8_t> blob, const std::string& origin, LoadedRig* out);
   friend Status LoadRigFile(const std::string& path, LoadedRig* out);
 
   struct AlignedFree {

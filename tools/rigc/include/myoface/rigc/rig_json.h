@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "myoface/runtime/rig_source.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig_source.h"
 
 namespace myoface::rigc {
 

@@ -4,8 +4,8 @@
 // ../shared/reference/waters-face/README.md; the data itself is never part of this repo.
 #include <string>
 
-#include "myoface/runtime/rig_source.h"
 #include "myoface/core/status.h"
+#include "myoface/runtime/rig_source.h"
 
 namespace myoface::rigc {
 
