@@ -27,6 +27,8 @@ PACKAGES=(
   chromium
   # fuzzing and sanitizers
   clang libclang-rt-14-dev
+  # the formatting check (tools/check-format.sh)
+  clang-format
   # packaging: .deb checks, man pages from the CLI's help, the minimal-root CI stage
   dpkg-dev file lintian help2man debootstrap
 )

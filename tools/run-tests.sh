@@ -8,9 +8,10 @@
 #              as written, then the native stage in there (tools/check-minimal-root.sh; as
 #              root). Meant to replace native in the default run once a whole run of it
 #              has passed and been timed (docs/packaging.md).
-#     native   Release build, warnings as errors, every CTest test (unit, integration,
-#              soak, packaging incl. the .deb), then the .deb installed with apt, checked
-#              and purged (tools/check-deb-install.sh; as root only)
+#     native   the formatting check (tools/check-format.sh), Release build, warnings as
+#              errors, every CTest test (unit, integration, soak, packaging incl. the
+#              .deb), then the .deb installed with apt, checked and purged
+#              (tools/check-deb-install.sh; as root only)
 #     asan     the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer
 #              (-O1 -g1, soak at 20 000 frames, no benchmarks); when fuzz runs too, the
 #              asan build runs in the background during the fuzzing, which uses one core
@@ -57,6 +58,8 @@ run_stage() {
 }
 
 stage_native() {
+  # Formatting is a check: a file .clang-format would change fails the stage (seconds).
+  tools/check-format.sh
   cmake --preset ci -G Ninja
   cmake --build --preset ci -j"$JOBS"
   ctest --preset ci -j"$JOBS" | count_tests
