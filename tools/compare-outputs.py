@@ -8,10 +8,18 @@ and the `eval-solver` tables. The only bytes masked are the ones that carry the 
 clock: an OSC bundle's timetag and the OpenSeeFace packet's time field.
 
   tools/compare-outputs.py OLD_BINARY NEW_BINARY [--data DIR] [--image PNG]
+  tools/compare-outputs.py --write-digest FILE BINARY
+  tools/compare-outputs.py --check-digest FILE BINARY
 
 OLD_BINARY is e.g. a build of the merge base (git worktree add /tmp/base <commit>; build
-it there). Exit status 0 = identical, 1 = a difference (each one is printed), 2 = usage.
+it there). The digest forms keep the outputs' SHA-256 in a file instead of a second
+binary: tests/golden/outputs.sha256 holds them for main, and CI's native stage checks the
+build against it (test `outputs_match_golden_digest`), so a change of what users get is a
+change of that file, reviewed in its commit. Write it again only when an output is meant
+to change. Exit status 0 = identical, 1 = a difference (each one is printed), 2 = usage,
+77 = the development data is missing (--check-digest: the test is skipped).
 """
+import hashlib
 import argparse
 import glob
 import os
@@ -78,16 +86,11 @@ def run_case(binary, args, out_dir, udp):
     return outputs, res.stderr
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("old")
-    ap.add_argument("new")
-    ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..",
-                                                   "shared", "data", "real-expressions"))
-    ap.add_argument("--image", default="/usr/lib/python3/dist-packages/skimage/data/astronaut.png")
-    a = ap.parse_args()
+def cases_for(data, image):
+    """The run cases, and the temporary landmark sequence to delete afterwards (or None)."""
     cases = []
-    files = sorted(glob.glob(os.path.join(a.data, "*.csv")))
+    seq_path = None
+    files = sorted(glob.glob(os.path.join(data, "*.csv")))
     files = [f for f in files if not f.endswith("labels.csv")]
     if files:
         with tempfile.NamedTemporaryFile("w", suffix=".csv", delete=False) as seq:
@@ -106,31 +109,106 @@ def main():
         cases.append(("landmark sequence, calibrated, eq4", common + [
             "--calibrate-neutral", "5", "--method", "eq4", "--smoothing", "off"], True))
         cases.append(("landmark sequence, pipelined", common + ["--threads", "2"], True))
-    if os.path.exists(a.image):
-        cases.append(("image", ["--input", a.image, "--record", "rec.csv", "--fap", "out.fap",
+    if os.path.exists(image):
+        cases.append(("image", ["--input", image, "--record", "rec.csv", "--fap", "out.fap",
                                 "--preview", ".", "--preview-every", "1"], True))
-    diffs = 0
+    return cases, seq_path
+
+
+EVAL_SOLVER = (["--draws", "40", "--noise", "0,1"], ["--draws", "40", "--video"])
+
+
+def collect(binary, cases):
+    """Every output of `binary` on the cases: {"title: output": bytes}, and notes to print."""
+    got = {}
+    notes = []
     for title, args, udp in cases:
-        results = []
-        for binary in (a.old, a.new):
-            with tempfile.TemporaryDirectory() as d:
-                results.append(run_case(os.path.abspath(binary), args, d, udp))
-        (old, old_err), (new, new_err) = results
-        for key in sorted(set(old) | set(new)):
-            if old.get(key) != new.get(key):
-                diffs += 1
-                print(f"DIFF {title}: {key} ({len(old.get(key, b''))} vs {len(new.get(key, b''))} bytes)")
-        print(f"{title}: {len(old)} outputs compared")
-        if old["exit status"] != b"0":
-            print(f"  (old exit {old['exit status'].decode()}: {old_err.strip()[-300:]})")
-    for extra in (["--draws", "40", "--noise", "0,1"], ["--draws", "40", "--video"]):
-        outs = [subprocess.run([os.path.abspath(b), "eval-solver", *extra], capture_output=True,
-                               timeout=900).stdout for b in (a.old, a.new)]
-        same = outs[0] == outs[1]
-        diffs += 0 if same else 1
-        print(f"eval-solver {' '.join(extra)}: {'identical' if same else 'DIFF'}")
-    if files:
-        os.unlink(seq_path)
+        with tempfile.TemporaryDirectory() as d:
+            outputs, err = run_case(os.path.abspath(binary), args, d, udp)
+        for key, value in outputs.items():
+            got[f"{title}: {key}"] = value
+        if outputs["exit status"] != b"0":
+            notes.append(f"{binary} on {title}: exit {outputs['exit status'].decode()}: "
+                         f"{err.strip()[-300:]}")
+    for extra in EVAL_SOLVER:
+        got["eval-solver " + " ".join(extra)] = subprocess.run(
+            [os.path.abspath(binary), "eval-solver", *extra], capture_output=True,
+            timeout=900).stdout
+    return got, notes
+
+
+def read_digest(path):
+    digest = {}
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            line = line.rstrip("\n")
+            if line and not line.startswith("#"):
+                h, name = line.split("  ", 1)
+                digest[name] = h
+    return digest
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("binaries", nargs="+", help="OLD NEW, or one BINARY with a digest option")
+    ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..",
+                                                   "shared", "data", "real-expressions"))
+    ap.add_argument("--image", default="/usr/lib/python3/dist-packages/skimage/data/astronaut.png")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--write-digest", metavar="FILE")
+    g.add_argument("--check-digest", metavar="FILE")
+    a = ap.parse_args()
+    digest_mode = a.write_digest or a.check_digest
+    if len(a.binaries) != (1 if digest_mode else 2):
+        ap.error("give OLD NEW, or one BINARY with --write-digest/--check-digest")
+    if digest_mode and not os.path.exists(os.path.join(a.data, "labels.csv")):
+        print(f"compare-outputs: no development data at {a.data}: nothing to compare")
+        return 77
+    if digest_mode and not os.path.exists(a.image):
+        print(f"compare-outputs: no image at {a.image} (python3-skimage): nothing to compare")
+        return 77
+    cases, seq_path = cases_for(a.data, a.image)
+    try:
+        runs = [collect(b, cases) for b in a.binaries]
+    finally:
+        if seq_path:
+            os.unlink(seq_path)
+    for _, notes in runs:
+        for n in notes:
+            print("  (" + n + ")")
+    if a.write_digest:
+        got = runs[0][0]
+        tmp = a.write_digest + ".tmp"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write("# SHA-256 of what `myoface run` and `eval-solver` write on the cases of\n"
+                    "# tools/compare-outputs.py (development landmarks, the astronaut photo);\n"
+                    "# written by tools/compare-outputs.py --write-digest, checked in CI.\n")
+            for name in sorted(got):
+                f.write(f"{hashlib.sha256(got[name]).hexdigest()}  {name}\n")
+        os.replace(tmp, a.write_digest)
+        print(f"{len(got)} outputs written to {a.write_digest}")
+        return 0
+    if a.check_digest:
+        want = read_digest(a.check_digest)
+        have = {k: hashlib.sha256(v).hexdigest() for k, v in runs[0][0].items()}
+        diffs = [k for k in sorted(set(want) | set(have)) if want.get(k) != have.get(k)]
+        for k in diffs:
+            state = "missing" if k not in have else "new" if k not in want else "changed"
+            print(f"DIFF {k}: {state}")
+        if diffs:
+            print(f"{len(diffs)} of {len(want)} outputs differ from {a.check_digest}. If that "
+                  f"is meant, write it again: tools/compare-outputs.py --write-digest "
+                  f"{a.check_digest} BUILD/tools/myoface, and say why in the commit.")
+            return 1
+        print(f"identical: {len(have)} outputs")
+        return 0
+    (old, _), (new, _) = runs
+    diffs = 0
+    for key in sorted(set(old) | set(new)):
+        if old.get(key) != new.get(key):
+            diffs += 1
+            print(f"DIFF {key} ({len(old.get(key, b''))} vs {len(new.get(key, b''))} bytes)")
+    print(f"{len(old)} outputs compared")
     print("identical" if diffs == 0 else f"{diffs} difference(s)")
     return 0 if diffs == 0 else 1
 

@@ -36,4 +36,16 @@ if(TARGET myoface)
     endif()
     add_dependencies(test_cli_eval_real myoface)
   endif()
+  # What users get, byte for byte, against the digest kept for main (#14: refactors keep
+  # outputs identical). Native builds only: a sanitizer build is slower, and another
+  # architecture (aarch64's fused multiply-add) rounds some floats differently.
+  if(NOT MYOFACE_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+    find_package(Python3 REQUIRED COMPONENTS Interpreter)
+    add_test(NAME outputs_match_golden_digest
+      COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/compare-outputs.py
+              --check-digest ${PROJECT_SOURCE_DIR}/tests/golden/outputs.sha256
+              $<TARGET_FILE:myoface>)
+    set_tests_properties(outputs_match_golden_digest PROPERTIES
+      SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS "tools;cli;golden")
+  endif()
 endif()
