@@ -54,10 +54,12 @@ Json Mode(const Json& j, const std::string& name) {
 
 TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
-#ifdef MYOFACE_TEST_EMULATED
-  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~25 s
-  // natively and over 15 min under qemu; the same code's figures are asserted natively.
-  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow emulated)";
+#if defined(MYOFACE_TEST_EMULATED) || defined(MYOFACE_TEST_SANITIZED)
+  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~8 s
+  // natively, ~10 min under ASan + UBSan and over 15 min under qemu; the same code's
+  // figures are asserted natively, and the sanitizers still run eval-real end to end in
+  // the tests below.
+  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow here)";
 #endif
   const CliRun r = Myoface("eval-real '" + kData.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -101,10 +103,12 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
 
 TEST(EvalReal, FittedReadingBeatsThePrototypeFit) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
-#ifdef MYOFACE_TEST_EMULATED
-  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~25 s
-  // natively and over 15 min under qemu; the same code's figures are asserted natively.
-  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow emulated)";
+#if defined(MYOFACE_TEST_EMULATED) || defined(MYOFACE_TEST_SANITIZED)
+  // The whole leave-one-person-out evaluation, with its nested model choice, takes ~8 s
+  // natively, ~10 min under ASan + UBSan and over 15 min under qemu; the same code's
+  // figures are asserted natively, and the sanitizers still run eval-real end to end in
+  // the tests below.
+  GTEST_SKIP() << "the full real-face evaluation is asserted natively (too slow here)";
 #endif
   const CliRun fitted = Myoface("eval-real '" + kData.string() + "' --json --modes calibrated");
   const CliRun prototypes =
