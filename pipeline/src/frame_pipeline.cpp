@@ -434,9 +434,21 @@ RunEnd FramePipeline::Run(volatile std::sig_atomic_t* stop) {
   return end;
 }
 
+void FramePipeline::RequestStop() {
+  stop_requested_.store(true, std::memory_order_release);
+  if (source_) source_->RequestStop();
+  if (feed_) feed_->RequestStop();
+}
+
 RunEnd FramePipeline::RunSingle(volatile std::sig_atomic_t* stop) {
+  // The read is on this thread, but the signal handler may run on any other that does not
+  // block the signal (a library's), so no EINTR need reach the read: the source looks at
+  // the flag itself between its waits.
+  if (source_) source_->WatchStopFlag(stop);
+  if (feed_) feed_->WatchStopFlag(stop);
+  const StopFlag stopped{stop, &stop_requested_};
   for (;;) {
-    if (stop && *stop) {
+    if (stopped()) {
       FrameDone(true);
       return RunEnd::kSignal;
     }
@@ -454,9 +466,9 @@ RunEnd FramePipeline::RunSingle(volatile std::sig_atomic_t* stop) {
       return RunEnd::kError;
     }
     if (s == StepResult::kLost) {
-      if (!ReopenSource(StopFlag{stop, nullptr}, &counters_)) {
+      if (!ReopenSource(stopped, &counters_)) {
         FrameDone(true);
-        return (stop && *stop) ? RunEnd::kSignal : RunEnd::kSourceLost;
+        return stopped() ? RunEnd::kSignal : RunEnd::kSourceLost;
       }
       continue;
     }

@@ -18,7 +18,8 @@ namespace myoface::pipeline {
 /// See FramePipeline::ReopenSource.
 struct FramePipeline::StopFlag {
   // Has a stop been asked for? The single-threaded loop reads the caller's flag (a signal
-  // handler's); the pipelined stages read the atomic the calling thread forwards it to.
+  // handler's) and RequestStop()'s atomic; the pipelined stages read the atomic the
+  // calling thread forwards both to.
   volatile std::sig_atomic_t* signal = nullptr;
   const std::atomic<bool>* forwarded = nullptr;
   bool operator()() const {

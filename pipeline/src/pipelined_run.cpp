@@ -41,25 +41,6 @@ void CopyFrame(const GrayView& in, uint8_t* pixels, std::size_t capacity, GrayVi
   out->stride_bytes = static_cast<int>(w);
 }
 
-// Stage threads run with the stop signals blocked and are woken out of a blocking read by
-// kWakeSignal (frame_pipeline.h: a no-op handler, installed without SA_RESTART so the read
-// returns EINTR).
-extern "C" void OnPipelineWakeSignal(int) {}
-
-void InstallWakeHandlerIfNone() {
-  // A program that installed its own handler keeps it; the default disposition of SIGURG
-  // is to ignore it, which would not interrupt the read.
-  struct sigaction old;
-  if (sigaction(kWakeSignal, nullptr, &old) != 0) return;
-  if (old.sa_handler != SIG_DFL && old.sa_handler != SIG_IGN) return;
-  struct sigaction sa;
-  std::memset(&sa, 0, sizeof sa);
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;
-  sa.sa_handler = OnPipelineWakeSignal;
-  sigaction(kWakeSignal, &sa, nullptr);
-}
-
 }  // namespace
 
 Status FramePipeline::PreparePipelined() {
@@ -73,7 +54,6 @@ Status FramePipeline::PreparePipelined() {
       slot.pixel_capacity = bytes;
     }
   }
-  InstallWakeHandlerIfNone();
   return Status::Ok();
 }
 
@@ -158,12 +138,16 @@ RunEnd FramePipeline::RunPipelined(volatile std::sig_atomic_t* stop) {
   Pipelined& p = *pipe_;
   p.counters = counters_;  // continue the counts of an earlier Run()
   p.stop_requested.store(false, std::memory_order_release);
-  // The stage threads start with SIGINT/SIGTERM/SIGHUP blocked (a new thread inherits the
-  // mask), so the handler runs on this thread, which forwards the flag to them.
+  // The stage threads start with SIGINT/SIGTERM/SIGHUP/SIGALRM blocked (a new thread
+  // inherits the mask), so the handler never runs on them; this thread forwards its flag.
   sigset_t block, old;
   sigemptyset(&block);
   for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGALRM}) sigaddset(&block, sig);
   pthread_sigmask(SIG_BLOCK, &block, &old);
+  // The capture thread must not read the handler's flag (a data race: TSan); a read of
+  // it that waits for input is ended by RequestStop() below instead.
+  if (source_) source_->WatchStopFlag(nullptr);
+  if (feed_) feed_->WatchStopFlag(nullptr);
   // Frame numbers of a file count from 0 on, one per frame read.
   if (detector_) detector_->BeginPipelinedRun(p.counters.frames);
   std::thread capture([this] { CaptureStage(); });
@@ -171,14 +155,15 @@ RunEnd FramePipeline::RunPipelined(volatile std::sig_atomic_t* stop) {
   if (thread_hook_) thread_hook_(true);
   RunEnd end = RunEnd::kInputEnded;
   for (;;) {
-    if (stop && *stop && !p.stop_requested.load(std::memory_order_relaxed)) {
+    if (((stop && *stop) || stop_requested_.load(std::memory_order_acquire)) &&
+        !p.stop_requested.load(std::memory_order_relaxed)) {
       p.stop_requested.store(true, std::memory_order_release);
       p.bell.Ring();  // a capture thread waiting for a free slot looks again
+      // A capture thread waiting for input (stdin, a FIFO whose writer stalls) gives up
+      // within one of its poll periods.
+      if (source_) source_->RequestStop();
+      if (feed_) feed_->RequestStop();
     }
-    // A capture thread blocked in a read (stdin, a FIFO whose writer stalls) sees the
-    // flag only when the read returns: interrupt it (EINTR), every turn until it ends.
-    if (p.stop_requested.load(std::memory_order_relaxed))
-      pthread_kill(capture.native_handle(), kWakeSignal);
     const uint64_t seen = p.bell.Count();
     PipelineSlot* slot = p.ring.Front();
     if (!slot) {

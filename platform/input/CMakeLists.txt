@@ -24,6 +24,7 @@ add_library(myoface_platform_input
   src/pnm_header_check.cpp
   src/y4m_header.cpp
   src/y4m_source.cpp
+  src/fd_reader.cpp
   src/landmark_pts.cpp
   src/landmark_csv.cpp
   src/camera_frame.cpp

@@ -180,6 +180,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
   if (a.check_config) return PrintCheckedConfig(o);
   if (StoppedDuringStartUp(&stopped_status)) return stopped_status;
   myoface::run::RunLoop loop;
+  loop.set_stop_flag(&g_stop);    // an input that waits for its first bytes gives up on a stop
   st = loop.Init(o, *rig.rig());  // loads the landmark model: seconds
   if (!st.ok()) {
     if (StoppedDuringStartUp(&stopped_status)) return stopped_status;  // e.g. an interrupted open

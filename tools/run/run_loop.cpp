@@ -89,6 +89,8 @@ class RunLoop::LandmarkFeed final : public pipeline::LandmarkFeed {
     return r;
   }
   const char* Describe() const override { return path_.c_str(); }
+  void RequestStop() override { csv_.RequestStop(); }
+  void WatchStopFlag(const volatile std::sig_atomic_t* flag) override { csv_.WatchStopFlag(flag); }
 
  private:
   std::string path_;
@@ -165,6 +167,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig, std::unique_ptr<
   platform::DlibLandmarkDetector* dlib = nullptr;
   if (!opts_.landmarks.empty()) {
     feed_ = std::make_unique<LandmarkFeed>(opts_.landmarks, opts_.camera_fps);
+    feed_->WatchStopFlag(stop_);  // an open waiting for a FIFO's header gives up on a stop
     MYOFACE_RETURN_IF_ERROR(feed_->Open());
   } else {
     if (source) {
@@ -179,6 +182,8 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig, std::unique_ptr<
                              "FILE or --landmarks FILE",
                              spec.c_str());
     }
+    // The pipeline opens the source: an open waiting for a FIFO's header gives up on a stop.
+    source_->WatchStopFlag(stop_);
     pc.fatal_ends_run = !opts_.input.empty() && !IsCameraSpec(opts_.input);
     if (detector) {
       detector_ = std::move(detector);

@@ -48,6 +48,11 @@ class RunLoop {
               std::unique_ptr<FrameSource> source = nullptr,
               std::unique_ptr<LandmarkDetector> detector = nullptr);
 
+  /// The stop flag a signal handler sets, watched from Init() on (before it): an Init()
+  /// whose input waits for its first bytes (a FIFO whose writer has not written yet)
+  /// gives up when it is set. Null = none.
+  void set_stop_flag(volatile std::sig_atomic_t* stop) { stop_ = stop; }
+
   /// Runs until the input ends, max_frames, *stop becomes non-zero, or the source is lost
   /// for good. Prints the status line (unless quiet) to stderr.
   RunEnd Run(volatile std::sig_atomic_t* stop) { return pipeline_.Run(stop); }
@@ -88,6 +93,7 @@ class RunLoop {
 
   RunOptions opts_;
   const Rig* rig_ = nullptr;
+  volatile std::sig_atomic_t* stop_ = nullptr;  // see set_stop_flag
   std::unique_ptr<FrameSource> source_;
   std::unique_ptr<LandmarkDetector> detector_;
   std::unique_ptr<LandmarkFeed> feed_;

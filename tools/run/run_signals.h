@@ -12,10 +12,11 @@
 //                                     and lose the files' buffers).
 //   SIGPIPE                           ignored (a --record FIFO whose reader left fails
 //                                     its writes instead).
-// The handlers are installed without SA_RESTART: a blocking read (stdin, a FIFO) or open
-// (a FIFO output with no reader) returns EINTR, and the run sees the stop flag. A stage
-// thread that blocks those signals is woken by the frame pipeline itself
-// (pipeline::kWakeSignal, installed by FramePipeline::Prepare).
+// The handlers are installed without SA_RESTART: a blocking call of the thread the handler
+// runs on (an open of a FIFO output with no reader) returns EINTR, and the run sees the
+// stop flag. A read of the input (stdin, a FIFO) needs no EINTR: it waits in poll() and
+// looks at the stop flag between waits (FrameSource::WatchStopFlag, RequestStop), on
+// whichever thread it runs.
 #include <csignal>
 
 namespace myoface::run {

@@ -1,11 +1,17 @@
 // Landmark CSV sequences. See landmark_csv.h.
 #include "myoface/platform/input/landmark_csv.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+
+#include "fd_reader.h"
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::platform {
 namespace {
@@ -13,20 +19,14 @@ namespace {
 // Coordinates beyond this are not pixels of any real image: a corrupt value.
 constexpr float kMaxAbsCoordinate = 1.0e6f;
 
-// Strips "\n" / "\r\n". Returns false if the buffer filled without a newline (line too long).
-bool TrimLine(char* buf, std::FILE* f) {
-  size_t n = std::strlen(buf);
+// Strips "\n" / "\r\n" from the `len` bytes read into buf (of `cap`). Returns false if
+// the buffer filled without a newline (line too long).
+bool TrimLine(char* buf, size_t len, size_t cap) {
+  size_t n = len;
   const bool had_newline = n > 0 && buf[n - 1] == '\n';
-  if (!had_newline && !std::feof(f)) return false;
+  if (!had_newline && n + 1 >= cap) return false;
   while (n > 0 && (buf[n - 1] == '\n' || buf[n - 1] == '\r')) buf[--n] = '\0';
   return true;
-}
-
-// Discards the rest of an over-long line.
-void SkipRestOfLine(std::FILE* f) {
-  int c;
-  while ((c = std::fgetc(f)) != EOF && c != '\n') {
-  }
 }
 
 // Parses one CSV value in [begin, end): empty or nan -> NaN (missing). Returns false if
@@ -59,29 +59,40 @@ bool ParseValue(const char* begin, const char* end, float* out) {
 
 // ---------------------------------------------------------------- LandmarkCsvSource
 
-LandmarkCsvSource::LandmarkCsvSource(std::string path) : path_(std::move(path)) {}
+LandmarkCsvSource::LandmarkCsvSource(std::string path)
+    : path_(std::move(path)), reader_(std::make_unique<FdReader>()) {}
 
 LandmarkCsvSource::~LandmarkCsvSource() { Close(); }
 
 Status LandmarkCsvSource::Open() {
   Close();
-  file_ = std::fopen(path_.c_str(), "r");
-  if (file_ == nullptr) {
-    const int err = errno;
-    return Status::Error(err == ENOENT ? StatusCode::kNotFound : StatusCode::kIoError,
-                         "%s: cannot open: %s", path_.c_str(), std::strerror(err));
+  // Opened without blocking and checked on the descriptor: a regular file or a FIFO (a
+  // tracker's output piped in), read through waits a stop ends (fd_reader.h).
+  int fd = -1;
+  std::size_t size = 0;
+  MYOFACE_RETURN_IF_ERROR(OpenInputFile(path_, /*allow_fifo=*/true, SIZE_MAX, &fd, &size));
+  const int err = reader_->Open(fd, /*owns=*/true);
+  if (err != 0) {
+    ::close(fd);
+    return Status::Error(StatusCode::kIoError, "%s: cannot open: %s", path_.c_str(),
+                         std::strerror(err));
   }
   line_ = 0;
   last_frame_ = -1;
-  if (std::fgets(line_buffer_, sizeof line_buffer_, file_) == nullptr) {
+  std::size_t len = 0;
+  const ReadStatus read = reader_->ReadLine(line_buffer_, sizeof line_buffer_, &len);
+  if (read != ReadStatus::kOk) {
     Close();
+    if (read == ReadStatus::kInterrupted)
+      return Status::Error(StatusCode::kUnavailable, "%s: stopped before the header came",
+                           path_.c_str());
     return Status::Error(StatusCode::kParseError,
                          "%s:1: empty file, expected the header "
                          "frame,x0,y0,...",
                          path_.c_str());
   }
   line_ = 1;
-  if (!TrimLine(line_buffer_, file_)) {
+  if (!TrimLine(line_buffer_, len, sizeof line_buffer_)) {
     Close();
     return Status::Error(StatusCode::kParseError, "%s:1: header longer than %d bytes",
                          path_.c_str(), kMaxLandmarkCsvLine);
@@ -128,15 +139,19 @@ Status LandmarkCsvSource::Open() {
 }
 
 FrameResult LandmarkCsvSource::Next(Landmarks* out, Status* why) {
-  if (file_ == nullptr) {
+  if (!reader_->is_open()) {
     if (why) *why = Status::Error(StatusCode::kInvalidArgument, "%s is not open", path_.c_str());
     return FrameResult::kFatal;
   }
   for (;;) {
-    if (std::fgets(line_buffer_, sizeof line_buffer_, file_) == nullptr) return FrameResult::kEnd;
+    // The end of the file, a stop asked for while the read waited (a FIFO), or a read
+    // error: the sequence is over (quietly; a stop's status is the run's).
+    std::size_t len = 0;
+    if (reader_->ReadLine(line_buffer_, sizeof line_buffer_, &len) != ReadStatus::kOk)
+      return FrameResult::kEnd;
     ++line_;
-    if (!TrimLine(line_buffer_, file_)) {
-      SkipRestOfLine(file_);
+    if (!TrimLine(line_buffer_, len, sizeof line_buffer_)) {
+      (void)reader_->SkipLine();
       if (why) {
         *why = Status::Error(StatusCode::kParseError, "%s:%d: row longer than %d bytes",
                              path_.c_str(), line_, kMaxLandmarkCsvLine);
@@ -215,9 +230,12 @@ FrameResult LandmarkCsvSource::Next(Landmarks* out, Status* why) {
   return FrameResult::kFrame;
 }
 
-void LandmarkCsvSource::Close() {
-  if (file_ != nullptr) std::fclose(file_);
-  file_ = nullptr;
+void LandmarkCsvSource::Close() { reader_->Close(); }
+
+void LandmarkCsvSource::RequestStop() { reader_->RequestStop(); }
+
+void LandmarkCsvSource::WatchStopFlag(const volatile std::sig_atomic_t* flag) {
+  reader_->WatchStopFlag(flag);
 }
 
 // ---------------------------------------------------------------- LandmarkFileDetector

@@ -1,11 +1,16 @@
 // iBUG .pts reading and writing. See landmark_pts.h.
 #include "myoface/platform/input/landmark_pts.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
+#include "myoface/runtime/whole_file.h"
 
 namespace myoface::platform {
 namespace {
@@ -42,11 +47,16 @@ class FileCloser {
 }  // namespace
 
 Status ReadPts(const char* path, Landmarks* out, float coordinate_offset) {
-  std::FILE* f = std::fopen(path, "r");
+  // One frame, read once: a regular file only, opened without blocking (a FIFO or a
+  // device named .pts is refused, never an open or a read that waits for ever).
+  int fd = -1;
+  std::size_t size = 0;
+  MYOFACE_RETURN_IF_ERROR(OpenInputFile(path, /*allow_fifo=*/false, SIZE_MAX, &fd, &size));
+  std::FILE* f = ::fdopen(fd, "r");
   if (f == nullptr) {
     const int err = errno;
-    return Status::Error(err == ENOENT ? StatusCode::kNotFound : StatusCode::kIoError,
-                         "%s: cannot open: %s", path, std::strerror(err));
+    ::close(fd);
+    return Status::Error(StatusCode::kIoError, "%s: cannot open: %s", path, std::strerror(err));
   }
   FileCloser closer(f);
   char buf[256];

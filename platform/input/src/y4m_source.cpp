@@ -1,12 +1,14 @@
 // Y4mSource: YUV4MPEG2 reader. See y4m_source.h.
 #include "myoface/platform/input/y4m_source.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
 
+#include "fd_reader.h"
 #include "myoface/runtime/whole_file.h"
 
 namespace myoface::platform {
@@ -17,16 +19,12 @@ namespace {
 constexpr size_t kMaxLine = 1024;
 
 // Reads one '\n'-terminated line into buf (NUL-terminated). Returns its length including
-// the '\n', 0 at clean end of file, or -1 if it is too long / unterminated.
-long ReadLine(std::FILE* file, char* buf, size_t cap) {
+// the '\n', 0 at clean end of file, or -1 if it is too long / unterminated; *status is the
+// reader's (kInterrupted: a stop was asked for while the read waited).
+long ReadLine(FdReader* reader, char* buf, size_t cap, ReadStatus* status) {
   size_t n = 0;
-  int c = 0;
-  while ((c = std::fgetc(file)) != EOF) {
-    if (n + 1 >= cap) return -1;
-    buf[n++] = static_cast<char>(c);
-    if (c == '\n') break;
-  }
-  buf[n] = '\0';
+  *status = reader->ReadLine(buf, cap, &n);
+  if (*status != ReadStatus::kOk && *status != ReadStatus::kEnd) return -1;
   if (n == 0) return 0;
   return buf[n - 1] == '\n' ? static_cast<long>(n) : -1;
 }
@@ -34,36 +32,45 @@ long ReadLine(std::FILE* file, char* buf, size_t cap) {
 }  // namespace
 
 Y4mSource::Y4mSource(std::string path, Y4mSourceOptions options)
-    : path_(std::move(path)), options_(options), describe_(path_) {}
+    : path_(std::move(path)),
+      options_(options),
+      reader_(std::make_unique<FdReader>()),
+      describe_(path_) {
+  // What the source is, known before Open() (the run decides from it whether to read the
+  // input a second time for detections ahead: a pipe cannot be).
+  struct stat st {};
+  live_ = path_ == "-" || (::stat(path_.c_str(), &st) == 0 && S_ISFIFO(st.st_mode));
+}
 
 Y4mSource::~Y4mSource() { Close(); }
 
 Status Y4mSource::Open() {
   Close();
-  if (path_ == "-") {
-    file_ = stdin;
-    owns_file_ = false;
-  } else {
+  int fd = STDIN_FILENO;
+  bool owns = false;
+  if (path_ != "-") {
     // Opened without blocking and checked on the descriptor: a regular file, or a FIFO
     // the user named (a device such as /dev/zero is refused; a FIFO swapped in for a
     // file is still the user's path).
-    int fd = -1;
     std::size_t size = 0;
     Status st = OpenInputFile(path_, /*allow_fifo=*/true, SIZE_MAX, &fd, &size);
     if (!st.ok()) return Status::Error(st.code(), "Y4M %s", st.message());
-    file_ = ::fdopen(fd, "rb");
-    owns_file_ = true;
-    if (file_ == nullptr) {
-      const int err = errno;
-      ::close(fd);
-      return Status::Error(StatusCode::kIoError, "Y4M %s: cannot open: %s", path_.c_str(),
-                           std::strerror(err));
-    }
+    owns = true;
+  }
+  const int err = reader_->Open(fd, owns);
+  if (err != 0) {
+    if (owns) ::close(fd);
+    return Status::Error(StatusCode::kIoError, "Y4M %s: cannot open: %s", path_.c_str(),
+                         std::strerror(err));
   }
   char line[kMaxLine];
-  const long n = ReadLine(file_, line, sizeof line);
+  ReadStatus read = ReadStatus::kOk;
+  const long n = ReadLine(reader_.get(), line, sizeof line, &read);
   if (n <= 0) {
     Close();
+    if (read == ReadStatus::kInterrupted)
+      return Status::Error(StatusCode::kUnavailable, "Y4M %s: stopped before the header came",
+                           path_.c_str());
     return Status::Error(StatusCode::kParseError, "Y4M %s: %s", path_.c_str(),
                          n == 0 ? "empty file" : "header line missing or longer than 1024 bytes");
   }
@@ -80,7 +87,8 @@ Status Y4mSource::Open() {
                          header.width, header.height, options_.max_width, options_.max_height);
   }
   header_ = header;
-  data_start_ = owns_file_ ? std::ftell(file_) : -1;
+  // Only a file of our own is rewound (standard input is never looped).
+  data_start_ = owns && reader_->regular() ? reader_->Tell() : -1;
   frame_buffer_.assign(header_.frame_bytes(), 0);
   frame_ = 0;
   ended_ = false;
@@ -91,22 +99,20 @@ Status Y4mSource::Open() {
 }
 
 FrameResult Y4mSource::Next(GrayView* view, Status* why) {
-  if (file_ == nullptr) {
+  if (!reader_->is_open()) {
     if (why)
       *why = Status::Error(StatusCode::kInvalidArgument, "Y4M %s is not open", path_.c_str());
     return FrameResult::kFatal;
   }
   if (ended_) return FrameResult::kEnd;
   char line[kMaxLine];
-  long n = ReadLine(file_, line, sizeof line);
-  if (n == 0 && options_.loop && data_start_ > 0 && frame_ > 0) {
-    std::fseek(file_, data_start_, SEEK_SET);
-    n = ReadLine(file_, line, sizeof line);
-  }
-  // A read interrupted by a stop signal (stdin, a FIFO): the input ends here, quietly;
+  ReadStatus read = ReadStatus::kOk;
+  long n = ReadLine(reader_.get(), line, sizeof line, &read);
+  if (n == 0 && options_.loop && data_start_ > 0 && frame_ > 0 && reader_->Seek(data_start_))
+    n = ReadLine(reader_.get(), line, sizeof line, &read);
+  // A stop asked for while the read waited (stdin, a FIFO): the input ends here, quietly;
   // the run's status says it was the signal.
-  const bool interrupted = std::ferror(file_) != 0 && errno == EINTR;
-  if (n == 0 || (n < 0 && interrupted)) {
+  if (n == 0 || read == ReadStatus::kInterrupted) {
     ended_ = true;
     return FrameResult::kEnd;
   }
@@ -122,12 +128,13 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
     return FrameResult::kFatal;
   }
   const size_t want = frame_buffer_.size();
-  const size_t got = std::fread(frame_buffer_.data(), 1, want, file_);
-  if (got != want && std::ferror(file_) != 0 && errno == EINTR) {
-    ended_ = true;  // interrupted by a stop signal (above)
+  size_t got = 0;
+  read = reader_->ReadExact(frame_buffer_.data(), want, &got);
+  if (read == ReadStatus::kInterrupted) {
+    ended_ = true;  // stopped while waiting (above)
     return FrameResult::kEnd;
   }
-  if (got != want) {
+  if (read != ReadStatus::kOk) {
     ended_ = true;  // a short read only happens at the end of the stream
     if (why) {
       *why =
@@ -147,10 +154,12 @@ FrameResult Y4mSource::Next(GrayView* view, Status* why) {
   return FrameResult::kFrame;
 }
 
-void Y4mSource::Close() {
-  if (file_ != nullptr && owns_file_) std::fclose(file_);
-  file_ = nullptr;
-  owns_file_ = false;
+void Y4mSource::Close() { reader_->Close(); }
+
+void Y4mSource::RequestStop() { reader_->RequestStop(); }
+
+void Y4mSource::WatchStopFlag(const volatile std::sig_atomic_t* flag) {
+  reader_->WatchStopFlag(flag);
 }
 
 const char* Y4mSource::Describe() const { return describe_.c_str(); }

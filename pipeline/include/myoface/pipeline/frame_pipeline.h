@@ -50,6 +50,9 @@ class LandmarkFeed {
   virtual FrameResult Next(Landmarks* out, Status* why) = 0;
   /// What it reads, for messages.
   virtual const char* Describe() const = 0;
+  /// As FrameSource::RequestStop and WatchStopFlag, for a feed read from a pipe.
+  virtual void RequestStop() {}
+  virtual void WatchStopFlag(const volatile std::sig_atomic_t* flag) { (void)flag; }
 };
 
 /// Counters reported in the status line and the summary.
@@ -118,11 +121,6 @@ using FrameHook = void (*)(void* user, bool final);
 /// after its last (tests turn the per-thread allocation counter on with it).
 using ThreadHook = void (*)(bool running);
 
-/// The signal that wakes the pipelined capture thread out of a blocking read when a stop
-/// is asked for (its stop signals are blocked there). Prepare() gives it a no-op handler
-/// without SA_RESTART, unless the program has installed one of its own.
-constexpr int kWakeSignal = SIGURG;
-
 /// Capacities: outputs and stages one pipeline feeds.
 constexpr int kMaxSinks = 16;
 constexpr int kMaxStages = 4;
@@ -157,9 +155,18 @@ class FramePipeline {
   /// of the caller's own; Run() is the whole loop.
   enum class StepResult { kFrame, kNoFrame, kEnd, kLost, kError };
   StepResult Step();
-  /// Runs until the input ends, max_frames, *stop becomes non-zero, or the source is lost
-  /// for good (see PipelineConfig). `stop` may be null.
+  /// Runs until the input ends, max_frames, *stop becomes non-zero (or RequestStop()), or
+  /// the source is lost for good (see PipelineConfig). `stop` may be null. A read that
+  /// waits for input (a pipe whose writer stalls) sees the stop within one poll period:
+  /// the single-threaded loop has the source (or feed) watch `stop` itself
+  /// (FrameSource::WatchStopFlag), whichever thread the signal handler runs on; the
+  /// pipelined one forwards it from the calling thread with FrameSource::RequestStop.
   RunEnd Run(volatile std::sig_atomic_t* stop);
+  /// Asks Run() to stop, as `*stop` does, and ends a wait for input of the source or feed
+  /// (FrameSource::RequestStop): a Step() or Run() held by a stalled pipe returns within
+  /// one poll period. From any thread, or a signal handler (async-signal-safe). For good:
+  /// a later Run() stops at once, and the source stays stopped.
+  void RequestStop();
 
   void set_log(LogFn fn, void* user) {
     log_fn_ = fn;
@@ -258,6 +265,8 @@ class FramePipeline {
   bool prepared_ = false;
   // A sink's "reset tracking", for the stage running the detector.
   std::atomic<bool> reset_requested_{false};
+  // RequestStop() was called.
+  std::atomic<bool> stop_requested_{false};
 
   // Neutral calibration: frames collected at start, or asked for by a sink.
   std::unique_ptr<Landmarks[]> calib_frames_;

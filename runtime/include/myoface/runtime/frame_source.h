@@ -1,6 +1,8 @@
 #pragma once
 // FrameSource: where frames come from (camera, image files, Y4M video). Implementations
 // live in platform/; the run loop only sees this interface.
+#include <csignal>
+
 #include "myoface/core/status.h"
 #include "myoface/runtime/gray_view.h"
 
@@ -44,6 +46,20 @@ class FrameSource {
   /// its detections on a thread of its own), and a frame's latency is measured from the
   /// moment Next() returned it, not from the start of a Next() that was waiting for it.
   virtual bool live() const { return false; }
+  /// Ends a wait for input (standard input or a FIFO whose writer stalls) within one poll
+  /// period (tens of ms): that Next() or Open() gives up quietly (Next(): kEnd), and so
+  /// does every later wait; a source asked to stop stays stopped. Thread-safe and
+  /// async-signal-safe (it only sets an atomic flag): the pipelined run calls it from the
+  /// emitting thread while the capture thread reads. A source that never waits for long
+  /// (files, a camera with its own timeout) keeps the default, which does nothing.
+  virtual void RequestStop() {}
+  /// A stop flag that a signal handler sets (non-zero = stop), looked at like
+  /// RequestStop()'s by a waiting Next() or Open() between its poll periods, so the stop
+  /// needs no EINTR in the reading thread (the handler may run on any thread that does
+  /// not block the signal). The single-threaded run has the source watch its `stop` flag;
+  /// the pipelined run watches none (its capture thread must not read a handler's flag)
+  /// and calls RequestStop() instead. Null = none; the flag must outlive its use.
+  virtual void WatchStopFlag(const volatile std::sig_atomic_t* flag) { (void)flag; }
   /// Frames the source had to drop (camera queue overrun), cumulative.
   virtual uint64_t dropped_frames() const { return 0; }
 };

@@ -7,9 +7,12 @@
 //   1,,,204.0,119.0,...        <- empty (or "nan") = missing point
 //
 // The header fixes the point count (any count 1..kMaxLandmarks). Frame numbers must
-// increase. Reading goes through a fixed line buffer: no allocation per row. The writer
-// is sinks::LandmarkCsvWriter (platform/sinks/landmark_csv_writer.h).
-#include <cstdio>
+// increase. Reading goes through a fixed line buffer and a reader buffer sized at Open():
+// no allocation per row. A FIFO is read through waits a stop ends (RequestStop,
+// WatchStopFlag; src/fd_reader.h). The writer is sinks::LandmarkCsvWriter
+// (platform/sinks/landmark_csv_writer.h).
+#include <csignal>
+#include <memory>
 #include <string>
 
 #include "myoface/core/landmarks.h"
@@ -18,6 +21,8 @@
 #include "myoface/runtime/landmark_detector.h"
 
 namespace myoface::platform {
+
+class FdReader;
 
 /// Longest CSV row accepted, bytes (128 points x 2 values x ~24 chars fit).
 constexpr int kMaxLandmarkCsvLine = 8192;
@@ -30,10 +35,11 @@ class LandmarkCsvSource {
   LandmarkCsvSource(const LandmarkCsvSource&) = delete;
   LandmarkCsvSource& operator=(const LandmarkCsvSource&) = delete;
 
-  /// Opens the file and validates the header row.
+  /// Opens the file (a regular file or a FIFO) and validates the header row.
   Status Open();
-  /// Next row into `out`: kFrame; kEnd at end of file; kSkipped for a malformed row (`why`
-  /// names file and line; the next call goes on with the next row).
+  /// Next row into `out`: kFrame; kEnd at end of file (and when a stop was asked for
+  /// while the read waited); kSkipped for a malformed row (`why` names file and line; the
+  /// next call goes on with the next row).
   /// A row whose points are all missing gives out->success = false.
   FrameResult Next(Landmarks* out, Status* why);
   /// Closes the file. Safe to call twice.
@@ -44,10 +50,13 @@ class LandmarkCsvSource {
   int line_number() const { return line_; }
   /// The file name.
   const char* path() const { return path_.c_str(); }
+  /// As FrameSource::RequestStop / WatchStopFlag: end a read that waits on a FIFO.
+  void RequestStop();
+  void WatchStopFlag(const volatile std::sig_atomic_t* flag);
 
  private:
   std::string path_;
-  std::FILE* file_ = nullptr;
+  std::unique_ptr<FdReader> reader_;  // made with the source: RequestStop() may come at once
   int point_count_ = 0;
   int line_ = 0;
   long long last_frame_ = -1;

@@ -1,8 +1,11 @@
 #pragma once
 // Y4mSource: YUV4MPEG2 video ("ffmpeg -i clip.mp4 -pix_fmt gray out.y4m"), read frame by
-// frame; the luma plane is the gray view. One frame buffer is sized at Open(); Next()
-// reads into it and never allocates.
-#include <cstdio>
+// frame; the luma plane is the gray view. One frame buffer and the reader's buffer are
+// sized at Open(); Next() reads into them and never allocates. Standard input and FIFOs
+// are read through waits in poll() that RequestStop() or the watched stop flag end
+// (src/fd_reader.h): a writer that stalls never holds a run that was told to stop.
+#include <csignal>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -10,6 +13,8 @@
 #include "myoface/runtime/frame_source.h"
 
 namespace myoface::platform {
+
+class FdReader;
 
 /// Limits and behaviour of a Y4M reader.
 struct Y4mSourceOptions {
@@ -25,13 +30,16 @@ class Y4mSource final : public FrameSource {
   ~Y4mSource() override;
 
   Status Open() override;
-  /// kFrame; kEnd at end of file; kSkipped for a truncated last frame (then kEnd);
+  /// kFrame; kEnd at end of file, and when a stop was asked for while the read waited
+  /// (RequestStop, WatchStopFlag); kSkipped for a truncated last frame (then kEnd);
   /// kFatal when a frame marker is missing (the stream lost sync).
   FrameResult Next(GrayView* view, Status* why) override;
   void Close() override;
   const char* Describe() const override;
-  /// "-" (standard input, a pipe) is live: it cannot be read twice.
-  bool live() const override { return path_ == "-"; }
+  /// "-" (standard input) and a FIFO are live: they cannot be read twice.
+  bool live() const override { return live_; }
+  void RequestStop() override;
+  void WatchStopFlag(const volatile std::sig_atomic_t* flag) override;
 
   /// The stream header (valid after a successful Open()).
   const Y4mHeader& header() const { return header_; }
@@ -40,9 +48,9 @@ class Y4mSource final : public FrameSource {
   std::string path_;
   Y4mSourceOptions options_;
   Y4mHeader header_;
-  std::FILE* file_ = nullptr;
-  bool owns_file_ = false;
-  long data_start_ = 0;                // file offset of the first FRAME line (for loop)
+  bool live_ = false;
+  std::unique_ptr<FdReader> reader_;   // made with the source: RequestStop() may come at once
+  long long data_start_ = -1;          // file offset of the first FRAME line (for loop)
   std::vector<uint8_t> frame_buffer_;  // frame_bytes(), sized at Open()
   uint64_t frame_ = 0;
   bool ended_ = false;
