@@ -459,7 +459,8 @@ RunEnd FramePipeline::RunSingle(volatile std::sig_atomic_t* stop) {
     const StepResult s = Step();
     if (s == StepResult::kEnd) {
       FrameDone(true);
-      return RunEnd::kInputEnded;
+      // A read that waited for input ends as the input does when a stop comes.
+      return stopped() ? RunEnd::kSignal : RunEnd::kInputEnded;
     }
     if (s == StepResult::kError) {
       FrameDone(true);

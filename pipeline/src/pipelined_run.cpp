@@ -74,7 +74,11 @@ void FramePipeline::CaptureStage() {
     }
     double t0 = 0, t_read = 0, t_lmk = 0;
     const StepResult s = ReadAndDetect(&p.view, &p.landmarks, c, &t0, &t_read, &t_lmk);
-    if (s == StepResult::kEnd) break;
+    if (s == StepResult::kEnd) {
+      // A read that waited for input ends as the input does when a stop comes.
+      if (stopped()) end = RunEnd::kSignal;
+      break;
+    }
     if (s == StepResult::kError) {
       end = RunEnd::kError;
       break;

@@ -18,6 +18,11 @@ function(myoface_platform_test name)
 endfunction()
 
 myoface_platform_test(test_y4m_source y4m_source_test.cpp)
+# The stoppable reader is internal to the input library: its header is in src/.
+myoface_platform_test(test_fd_reader fd_reader_test.cpp)
+if(TARGET test_fd_reader)
+  target_include_directories(test_fd_reader PRIVATE ${PROJECT_SOURCE_DIR}/platform/input/src)
+endif()
 myoface_platform_test(test_image_source image_source_test.cpp image_format_test.cpp frame_source_factory_test.cpp)
 myoface_platform_test(test_landmark_files landmark_files_test.cpp)
 myoface_platform_test(test_camera_frame camera_frame_test.cpp frame_recycler_test.cpp camera_source_test.cpp)

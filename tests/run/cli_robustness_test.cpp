@@ -662,6 +662,70 @@ TEST(CliRobustness, SignalsEndTheRunCleanlyWithTheirStatus) {
   EXPECT_EQ(o.status, 143) << "SIGUSR1 must not end the run: " << o.err;
 }
 
+// A named FIFO as the input (a Y4M stream, a tracker's landmark CSV) whose writer stalls
+// after two frames: SIGINT and SIGTERM end the run with 130 / 143 in both thread modes,
+// and the record and the FAP file are whole with both frames. The reads wait in poll()
+// and look at the stop flag between waits, so neither EINTR in the reading thread nor a
+// wake-up signal is needed (the pipelined capture thread has the stop signals blocked).
+TEST(CliRobustness, AFifoInputWhoseWriterStallsEndsOnTheSignalWithWholeFiles) {
+#if defined(MYOFACE_TEST_EMULATED)
+  GTEST_SKIP() << "under an emulator the signal-handler probe sees the emulator's handlers";
+#endif
+  Scratch s;
+  // Two frames at 2 fps with --realtime: frame 1 comes 0.5 s after frame 0, so the status
+  // line ("frame 2 ") says both were handled; then the read of frame 3 waits.
+  std::string y4m = ReadText(Y4m(s, "two.y4m", 2, ""));
+  y4m.replace(y4m.find("F30:1"), 5, "F2:1");
+  const std::string csv = ReadText(NeutralCsv(s, 2));
+  struct Case {
+    int signal;
+    const char* threads;
+    int status;
+  };
+  const Case cases[] = {
+      {SIGINT, "1", 130}, {SIGTERM, "1", 143}, {SIGINT, "2", 130}, {SIGTERM, "2", 143}};
+  for (const bool landmarks : {false, true}) {
+    for (const Case& c : cases) {
+      SCOPED_TRACE(std::string(landmarks ? "landmark CSV" : "Y4M") + ", signal " +
+                   std::to_string(c.signal) + ", threads " + c.threads);
+      // Named as the format it carries: the input is chosen by its extension.
+      const std::string fifo = s.Path(landmarks ? "in.csv" : "in.y4m"), record = s.Path("fifo.csv"),
+                        fap = s.Path("fifo.fap");
+      std::remove(fifo.c_str());
+      std::remove(record.c_str());
+      std::remove(fap.c_str());
+      ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+      // O_RDWR opens a FIFO without waiting for a reader; the bytes wait in the pipe (it
+      // holds 64 KiB) and the end stays open: the writer stalls.
+      const int writer = ::open(fifo.c_str(), O_RDWR | O_CLOEXEC);
+      ASSERT_GE(writer, 0);
+      const std::string& data = landmarks ? csv : y4m;
+      ASSERT_EQ(::write(writer, data.data(), data.size()), static_cast<ssize_t>(data.size()));
+      SpawnOptions opt;
+      opt.signal_when_err_has = "frame 2 ";
+      opt.signal = c.signal;
+      opt.signal_after_s = 0.5;
+      opt.timeout_s = 60;  // a guard: the run ends well within a second of the signal
+      std::vector<std::string> args = {"run",     landmarks ? "--landmarks" : "--input",
+                                       fifo,      "--threads",
+                                       c.threads, "--record",
+                                       record,    "--fap",
+                                       fap,       "--status-every",
+                                       "0.05",    "--realtime"};
+      if (landmarks) args.insert(args.end(), {"--fps", "2"});
+      const Outcome o = RunCli(s, args, opt);
+      ::close(writer);
+      EXPECT_EQ(o.status, c.status) << o.err;
+      EXPECT_FALSE(o.signalled);
+      std::size_t rows = 0, frames = 0;
+      ExpectWholeCsv(record, &rows);
+      ExpectWholeFap(fap, &frames);
+      EXPECT_EQ(rows, 2u);
+      EXPECT_EQ(frames, 2u);
+    }
+  }
+}
+
 // A second stop signal ends the run at once, but first writes what the files had buffered
 // (a best-effort flush from the handler, async-signal-safe): the frames handled so far are
 // on disk, whole, and the FAP header counts them. Without it, the files held their

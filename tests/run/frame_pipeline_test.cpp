@@ -5,10 +5,14 @@
 // single-threaded one, and a sink's requests (calibration, reset tracking).
 #include "myoface/pipeline/frame_pipeline.h"
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -232,6 +236,112 @@ TEST_F(FramePipelineTest, ASinksRequestsCalibrateAndResetTracking) {
   EXPECT_EQ(sink.calib_left_[12], 0) << "the window closed after 8 frames";
   EXPECT_TRUE(p.state().calibrated);
   EXPECT_EQ(detector.resets_, 1) << "the reset request reached the detector once";
+}
+
+/// Gives `frames` frames, then waits as a read of a pipe whose writer stalls does: until
+/// its RequestStop() or the watched flag says stop (then kEnd, as a stopped read).
+class StallingSource final : public FrameSource {
+ public:
+  explicit StallingSource(int frames) : frames_(frames) { pixels_.assign(64 * 48, 128); }
+  Status Open() override { return Status::Ok(); }
+  FrameResult Next(GrayView* view, Status*) override {
+    if (given_ < frames_) {
+      view->data = pixels_.data();
+      view->width = 64;
+      view->height = 48;
+      view->stride_bytes = 64;
+      view->frame = static_cast<uint64_t>(given_);
+      view->time_s = given_ / 30.0;
+      ++given_;
+      return FrameResult::kFrame;
+    }
+    waiting_.store(true);
+    for (;;) {  // one "poll period" per turn
+      if (requested_.load()) {
+        ended_by_request_.store(true);
+        return FrameResult::kEnd;
+      }
+      const volatile std::sig_atomic_t* flag = watched_.load();
+      if (flag != nullptr && *flag != 0) {
+        ended_by_flag_.store(true);
+        return FrameResult::kEnd;
+      }
+      if (guard_.load()) return FrameResult::kEnd;  // the test gave up: no hang
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  void Close() override {}
+  const char* Describe() const override { return "stalling pipe"; }
+  bool live() const override { return true; }
+  void RequestStop() override { requested_.store(true); }
+  void WatchStopFlag(const volatile std::sig_atomic_t* flag) override { watched_.store(flag); }
+
+  void WaitUntilWaiting() const {
+    while (!waiting_.load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  std::atomic<bool> ended_by_request_{false}, ended_by_flag_{false}, guard_{false};
+
+ private:
+  int frames_;
+  int given_ = 0;
+  std::vector<uint8_t> pixels_;
+  std::atomic<bool> waiting_{false}, requested_{false};
+  std::atomic<const volatile std::sig_atomic_t*> watched_{nullptr};
+};
+
+// A stop flag set while the source waits for input, as a signal handler running on
+// another thread sets it (no EINTR in the reading thread): both modes return kSignal.
+// Single-threaded the source watches the run's flag itself; pipelined the capture thread
+// must not read it, and the calling thread forwards it with RequestStop().
+TEST_F(FramePipelineTest, AStopFlagSetElsewhereEndsAReadThatWaitsInBothModes) {
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(threads);
+    StallingSource source(2);
+    ScriptedDetector detector(frames_);
+    RecordingSink sink;
+    PipelineConfig config = config_;
+    config.threads = threads;
+    FramePipeline p;
+    ASSERT_TRUE(p.Init(*rig_.rig(), config, &source, &detector).ok());
+    ASSERT_TRUE(p.AddSink(&sink).ok());
+    ASSERT_TRUE(p.Prepare().ok());
+    static volatile std::sig_atomic_t stop = 0;
+    stop = 0;
+    auto run = std::async(std::launch::async, [&] { return p.Run(&stop); });
+    source.WaitUntilWaiting();
+    stop = SIGTERM;
+    const bool returned = run.wait_for(std::chrono::seconds(30)) == std::future_status::ready;
+    source.guard_.store(true);  // a Run that did not see the stop ends now, failing below
+    EXPECT_TRUE(returned) << "the stop ended the wait";
+    EXPECT_EQ(run.get(), RunEnd::kSignal);
+    EXPECT_EQ(sink.count_, 2) << "the frames before the stall were emitted";
+    if (threads == 1) {
+      EXPECT_TRUE(source.ended_by_flag_.load()) << "single-threaded: the watched flag";
+    } else {
+      EXPECT_TRUE(source.ended_by_request_.load()) << "pipelined: RequestStop()";
+      EXPECT_FALSE(source.ended_by_flag_.load()) << "the capture thread reads no handler's flag";
+    }
+  }
+}
+
+// An embedding program's loop over Step(): RequestStop() from another thread ends a Step()
+// held by a stalled input, and a later Run() stops at once.
+TEST_F(FramePipelineTest, RequestStopEndsAStepThatWaitsAndTheRunsAfterIt) {
+  StallingSource source(1);
+  ScriptedDetector detector(frames_);
+  FramePipeline p;
+  ASSERT_TRUE(p.Init(*rig_.rig(), config_, &source, &detector).ok());
+  ASSERT_TRUE(p.Prepare().ok());
+  ASSERT_EQ(p.Step(), FramePipeline::StepResult::kFrame);
+  auto step = std::async(std::launch::async, [&] { return p.Step(); });
+  source.WaitUntilWaiting();
+  p.RequestStop();
+  const bool returned = step.wait_for(std::chrono::seconds(30)) == std::future_status::ready;
+  source.guard_.store(true);
+  EXPECT_TRUE(returned);
+  EXPECT_EQ(step.get(), FramePipeline::StepResult::kEnd);
+  EXPECT_TRUE(source.ended_by_request_.load());
+  EXPECT_EQ(p.Run(nullptr), RunEnd::kSignal);
 }
 
 }  // namespace

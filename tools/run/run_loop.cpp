@@ -282,10 +282,11 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig, std::unique_ptr<
   pipeline_.CountOpenFailures(open_failures);
 
   // --- pipelined mode: detections ahead -------------------------------------------
-  // Detect ahead from a second reader of the same file (not stdin, not a camera: those
-  // cannot be read twice). Without it the run still pipelines; say why once.
+  // Detect ahead from a second reader of the same file (not stdin, a FIFO or a camera:
+  // those are live and cannot be read twice). Without it the run still pipelines; say why
+  // once.
   if (pc.threads == 2 && opts_.detect_ahead && dlib && !injected_source && !opts_.input.empty() &&
-      opts_.input != "-" && !IsCameraSpec(opts_.input)) {
+      !source_->live() && !IsCameraSpec(opts_.input)) {
     const DlibDetectorOptions dopt = DetectorOptions(opts_);  // the tracker's own
     ahead_ = std::make_unique<DetectAheadStage>();
     Status st = ahead_->Init(MakeFrameSource(opts_.input, SourceOptions(opts_)), opts_.max_width,
