@@ -71,7 +71,26 @@ void ContractionSolver::Impl::ScoreReading(const float* d, float* out) const {
   const ReadingNeutral which = calibration.has_neutral ? ReadingNeutral::kCalibrated
                                : auto_active           ? ReadingNeutral::kAutomatic
                                                        : ReadingNeutral::kModel;
-  ScoreExpression(DefaultExpressionReading().table[static_cast<int>(which)], d, out);
+  ScoreExpression(reading_set->table[static_cast<int>(which)], d, out);
+}
+
+bool ContractionSolver::Impl::ReadExpressionPrior(const float* scores) {
+  float w[kReadingClasses];
+  ExpressionWeights(scores, w);
+  int top = 0;
+  for (int c = 1; c < kReadingClasses; ++c) top = w[c] > w[top] ? c : top;
+  // The expected rate under the reading's posterior over the classes (the neutral class
+  // and a muscle outside a prototype keep the plain rate, factor 1).
+  const float drop = 1.0f - config.expression_prior;
+  for (int m = 0; m < M; ++m) {
+    float share[2] = {0.0f, 0.0f};
+    for (int c = 1; c < kReadingClasses; ++c) {
+      if (proto_side[c][m] != 0) share[proto_side[c][m] > 0 ? 0 : 1] += w[c];
+    }
+    for (int k = 0; k < 2; ++k) read_scale[k][m] = 1.0f - drop * std::min(1.0f, share[k]);
+  }
+  read_scale_valid = top != 0 && drop > 0.0f;
+  return read_scale_valid;
 }
 
 void ContractionSolver::Impl::FillExpressions(const float* scores, FaceState* st) {
@@ -135,6 +154,26 @@ int ContractionSolver::ExpressionFeatures(float* out, int capacity) const {
   return kReadingFeatures;
 }
 
+Status ContractionSolver::SetExpressionReading(const ExpressionReadingSet* set) {
+  if (!impl_) {
+    return Status::Error(StatusCode::kInvalidArgument, "solver: SetExpressionReading before Init");
+  }
+  Impl& s = *impl_;
+  const ExpressionReadingSet* use = set ? set : &DefaultExpressionReading();
+  int class_expression[kReadingClasses];
+  const bool matches =
+      s.reading_ok && ExpressionReadingMatches(use->key, s.model, class_expression);
+  if (set && !matches) {
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "SetExpressionReading: the tables were not fitted for this rig (its "
+                         "reading points or expression prototypes differ)");
+  }
+  s.reading_set = use;
+  s.SetUpReading(matches ? class_expression : nullptr);
+  s.ResetTemporal();
+  return Status::Ok();
+}
+
 SolverStats ContractionSolver::last_stats() const { return impl_ ? impl_->stats : SolverStats(); }
 
 const PersonCalibration& ContractionSolver::calibration() const {
@@ -160,10 +199,27 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   s.has_last_time = true;
   const bool recent = s.has_last_valid && s.has_prev &&
                       (lm.time_s - s.last_valid_time) <= s.config.hold_time_s + 1e-9;
-  const InvalidReason reason = s.SolveFrame(lm, recent);
+  if (!recent) s.read_scale_valid = false;  // no previous reading to warm-start the prior
+  InvalidReason reason = s.SolveFrame(lm, recent);
   if (reason != InvalidReason::kNone) {
+    s.read_scale_valid = false;
     s.Hold(lm, reason, state);
     return Status::Ok();
+  }
+  // The reading, from the landmarks' displacements at the solved pose (not from the
+  // contractions). With the expression-informed prior, a cold frame where an expression
+  // reads is solved once more with the rates it gives (a warm-started frame used the
+  // previous frame's). The reading stays that of the plain solve.
+  if (s.config.method == SolverMethod::kBoundedLeastSquares) s.ComputeDisplacementFeatures();
+  if (s.reading_active) {
+    s.ScoreReading(s.displacement, s.score);
+    if (s.informed) {
+      const bool cold = !recent || s.stats.cold_resolve;
+      if (s.ReadExpressionPrior(s.score) && cold) {
+        s.RefineWithExpressionPrior();
+        s.residual_px = s.Residual();
+      }
+    }
   }
   // The unsmoothed solution is the next frame's prior and pose start.
   for (int m = 0; m < s.M; ++m) s.prev_c[m] = s.c_out[m];
@@ -171,12 +227,10 @@ Status ContractionSolver::Solve(const Landmarks& lm, FaceState* state) {
   s.prev_noise_var = s.noise_var;
   for (int j = 0; j < s.K; ++j) s.prev_identity[j] = s.identity[j];
   s.has_prev = true;
-  if (s.config.method == SolverMethod::kBoundedLeastSquares) s.ComputeDisplacementFeatures();
   if (s.config.auto_neutral && !s.calibration.has_neutral &&
       s.config.method == SolverMethod::kBoundedLeastSquares) {
     s.OfferAutoNeutral(lm.time_s);
   }
-  if (s.reading_active) s.ScoreReading(s.displacement, s.score);
   if (s.config.smoothing.enabled) s.Smooth(dt, !recent);
 
   FaceState& st = *state;

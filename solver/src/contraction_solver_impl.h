@@ -152,6 +152,35 @@ struct ContractionSolver::Impl {
   float held_displacement[kReadingFeatures] = {};
   OneEuroFilter filter_score[kReadingClasses];
 
+  // The reading's tables in use (SetExpressionReading; default: the compiled-in ones).
+  const ExpressionReadingSet* reading_set = nullptr;
+
+  // The expression-informed prior (SolverConfig::expression_prior). proto_side[c][m]: the
+  // side of its range class c's prototype moves muscle m to (+1 above rest, -1 below, 0
+  // not in it). rate_scale[0 / 1][m]: the factor on muscle m's prior rate above / below
+  // rest in the solve under way (1: the plain prior); read_scale: the factors of the last
+  // reading (this frame's after ReadExpressionPrior; the next warm-started frame uses
+  // them), read_scale_valid when they are not all 1.
+  bool informed = false;
+  signed char proto_side[kReadingClasses][kMaxMuscles] = {};
+  float rate_scale[2][kMaxMuscles] = {};
+  float read_scale[2][kMaxMuscles] = {};
+  bool read_scale_valid = false;
+
+  // reading_active, class_expression and the prior's prototype sides for the tables of
+  // reading_set; class_expr null: they do not match the rig (no fitted reading).
+  void SetUpReading(const int* class_expr);
+
+  // read_scale from the reading's class scores `scores`: 1 - (1 - expression_prior) *
+  // sum_e w_e [m in prototype e on that side]. True when an expression reads (the top
+  // class is not neutral) and so lowers some rate.
+  bool ReadExpressionPrior(const float* scores);
+
+  // This frame, solved again from its answer (pose, contractions, identity held) with the
+  // rates of read_scale and the noise estimate of the plain solve: up to `alternations`
+  // Gauss-Newton iterations, each prior linearised at the iterate (majorise-minimise).
+  InvalidReason RefineWithExpressionPrior();
+
   // The automatic neutral (video): in use once settled, unless a calibration is set.
   solver_detail::AutoNeutral auto_neutral;
   bool auto_active = false;
@@ -224,7 +253,8 @@ struct ContractionSolver::Impl {
   // kinds re-linearised) and solves the bounded problem, either for the contractions and a
   // pose increment together (joint Gauss-Newton, the default) or for the contractions
   // alone followed by another pose step (plain alternation). Reads prev_* when use_prev.
-  InvalidReason SolveLeastSquares(bool use_prev);
+  // `refine`: start from the current answer instead (RefineWithExpressionPrior).
+  InvalidReason SolveLeastSquares(bool use_prev, bool refine = false);
 
   // sum_i w_fit ((u_i - t) / s - (R X_i)_xy)^2 at the current pose and xyz: the data term
   // of the contraction step, in model units (as BuildSystem's rss).

@@ -30,6 +30,8 @@ Status ValidateConfig(const SolverConfig& c) {
     return bad("sparsity", c.sparsity, "finite and >= 0");
   if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps))
     return bad("reweight_eps", c.reweight_eps, "finite and >= 0");
+  if (!(c.expression_prior > 0.0f) || !(c.expression_prior <= 1.0f))
+    return bad("expression_prior", c.expression_prior, "in (0, 1] (1 = off)");
   if (c.alternations < 1 || c.alternations > 20)
     return bad("alternations", c.alternations, "1..20");
   if (c.pose_iterations < 1 || c.pose_iterations > 50)
@@ -158,6 +160,23 @@ Status ValidateModel(const SolverModel& m, const SolverConfig& config) {
 
 }  // namespace
 
+void ContractionSolver::Impl::SetUpReading(const int* class_expr) {
+  reading_active = class_expr && config.fitted_expression_reading &&
+                   config.method == SolverMethod::kBoundedLeastSquares;
+  for (int c = 0; c < kReadingClasses; ++c) {
+    class_expression[c] = class_expr ? class_expr[c] : -1;
+    for (int m = 0; m < kMaxMuscles; ++m) proto_side[c][m] = 0;
+    const int e = class_expression[c];
+    if (!reading_active || e < 0) continue;
+    const float* v = model.expression_c + e * M;
+    for (int m = 0; m < M; ++m) proto_side[c][m] = v[m] > rest[m] ? 1 : v[m] < rest[m] ? -1 : 0;
+  }
+  // The expression-informed prior reads the fitted reading (the landmarks' displacements);
+  // the prototype fit reads the contractions themselves, so it cannot inform their prior.
+  informed = reading_active && config.expression_prior < 1.0f && config.sparsity > 0.0f;
+  read_scale_valid = false;
+}
+
 Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& config) {
   MYOFACE_RETURN_IF_ERROR(ValidateConfig(config));
   MYOFACE_RETURN_IF_ERROR(ValidateModel(model, config));
@@ -185,10 +204,13 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   s.K = s.identity_basis.num_modes;
   s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
   s.reading_ok = config.landmark_count == kIbugPoints && ReadingSlots(model, s.reading_slot);
-  s.reading_active =
-      s.reading_ok && config.fitted_expression_reading &&
-      config.method == SolverMethod::kBoundedLeastSquares &&
-      ExpressionReadingMatches(DefaultExpressionReading().key, model, s.class_expression);
+  s.reading_set = &DefaultExpressionReading();
+  {
+    int class_expression[kReadingClasses];
+    const bool matches =
+        s.reading_ok && ExpressionReadingMatches(s.reading_set->key, model, class_expression);
+    s.SetUpReading(matches ? class_expression : nullptr);
+  }
   for (int k = 0; k < s.L; ++k)
     s.rigid_weight[k] = model.rigid_weight ? model.rigid_weight[k] : 1.0f;
   s.calibration.num_points = s.L;

@@ -95,29 +95,44 @@ InvalidReason ContractionSolver::Impl::Gather(const Landmarks& lm) {
   return InvalidReason::kNone;
 }
 
-InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev) {
+InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev, bool refine) {
   stats = SolverStats();
-  for (int m = 0; m < M; ++m) c_out[m] = use_prev ? prev_c[m] : rest[m];
-  if (use_prev) pose = prev_pose;
-  const bool joint = config.joint_pose;
-  solve_identity = IdentityInUse() && joint && !use_prev && !skip_identity;
-  for (int j = 0; j < K; ++j) identity[j] = use_prev && IdentityInUse() ? prev_identity[j] : 0.0f;
-  Evaluate(c_out, true);
-  if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
-    return InvalidReason::kDegenerateLandmarks;
+  // The prior's rates: the plain ones on a cold start, the expression-informed ones of
+  // the last reading when refining this frame or warm-started from the previous one.
+  const bool scaled = informed && read_scale_valid && (refine || use_prev);
+  for (int side_index = 0; side_index < 2; ++side_index) {
+    for (int m = 0; m < M; ++m)
+      rate_scale[side_index][m] = scaled ? read_scale[side_index][m] : 1.0f;
   }
-  // Rigid-weighted pose start. From the previous frame's pose one step suffices: the
-  // joint iterations below refine the pose anyway.
-  solver_detail::RefinePose(PoseInput(w_pose), use_prev ? 1 : config.pose_iterations, &pose);
+  const bool joint = config.joint_pose;
+  if (!refine) {
+    for (int m = 0; m < M; ++m) c_out[m] = use_prev ? prev_c[m] : rest[m];
+    if (use_prev) pose = prev_pose;
+    solve_identity = IdentityInUse() && joint && !use_prev && !skip_identity;
+    for (int j = 0; j < K; ++j) identity[j] = use_prev && IdentityInUse() ? prev_identity[j] : 0.0f;
+  } else {
+    solve_identity = false;  // held at the plain solve's answer
+  }
+  Evaluate(c_out, true);
+  if (!refine) {
+    if (!use_prev && !solver_detail::FitAffinePose(PoseInput(w_pose), &pose)) {
+      return InvalidReason::kDegenerateLandmarks;
+    }
+    // Rigid-weighted pose start. From the previous frame's pose one step suffices: the
+    // joint iterations below refine the pose anyway.
+    solver_detail::RefinePose(PoseInput(w_pose), use_prev ? 1 : config.pose_iterations, &pose);
+  }
   const float mu = use_prev ? config.mu : 0.0f;
   const int id0 = M + solver_detail::kPoseUnknowns;  // first identity unknown
   const int nx = M + (joint ? solver_detail::kPoseUnknowns : 0) + (solve_identity ? K : 0);
   // Sparsity prior weight sparsity * noise variance: from the previous frame's fit when
   // warm-started, else none on the first (plain least-squares) iteration, whose
-  // residual then gives the estimate (rss / (rows - unknowns)).
-  bool have_noise = use_prev && prev_noise_var >= 0.0f;
-  float noise = have_noise ? prev_noise_var : 0.0f;
-  noise_var = have_noise ? prev_noise_var : -1.0f;
+  // residual then gives the estimate (rss / (rows - unknowns)). Refining, the plain
+  // solve's estimate, held.
+  const float known_noise = refine ? noise_var : use_prev ? prev_noise_var : -1.0f;
+  bool have_noise = (refine || use_prev) && known_noise >= 0.0f;
+  float noise = have_noise ? known_noise : 0.0f;
+  noise_var = have_noise ? known_noise : -1.0f;
   for (int j = 0; j < nx; ++j) {
     q_lo[j] = x_lo[j];
     q_hi[j] = x_hi[j];
@@ -143,7 +158,7 @@ InvalidReason ContractionSolver::Impl::SolveLeastSquares(bool use_prev) {
     if (it > 0) {
       // The residual at the last iterate estimates the noise (for the next frame too).
       noise_var = rss / std::max(1, 2 * n_used - nx);
-      if (!use_prev) noise = noise_var;
+      if (!use_prev && !refine) noise = noise_var;
     }
     if (it > 0 || have_noise) {
       penalised = config.sparsity > 0.0f && noise > 0.0f;
@@ -407,7 +422,7 @@ void ContractionSolver::Impl::AddSparsity(float weight, const float* c_ref) {
       else
         q_hi[m] = rest[m];
     }
-    float wm = weight;
+    float wm = weight * rate_scale[sign > 0.0f ? 0 : 1][m];
     if (eps > 0.0f) wm /= 1.0f + std::fabs(c_ref[m] - rest[m]) / (range[m] * eps);
     l1_term[m] = wm * sign / range[m];
     g[m] -= l1_term[m];
@@ -486,6 +501,30 @@ InvalidReason ContractionSolver::Impl::SolveFrame(const Landmarks& lm, bool use_
   bool finite = Finite(residual_px) && Finite(pose.s) && pose.R.allFinite() && pose.t.allFinite();
   for (int m = 0; m < M; ++m) finite = finite && Finite(c_out[m]);
   return finite ? InvalidReason::kNone : InvalidReason::kSolverFailed;
+}
+
+InvalidReason ContractionSolver::Impl::RefineWithExpressionPrior() {
+  const SolverStats plain = stats;
+  // The answer so far, kept in case the refined solve fails.
+  const WeakPose pose_plain = pose;
+  const float noise_plain = noise_var;
+  for (int m = 0; m < M; ++m) saved_c[m] = c_out[m];
+  InvalidReason r = SolveLeastSquares(false, true);
+  stats.iterations += plain.iterations;
+  stats.qp_iterations += plain.qp_iterations;
+  stats.converged = stats.converged && plain.converged;
+  stats.qp_unconverged += plain.qp_unconverged;
+  stats.cold_resolve = plain.cold_resolve;
+  stats.informed_resolve = true;
+  bool finite = r == InvalidReason::kNone && Finite(pose.s) && pose.R.allFinite();
+  for (int m = 0; m < M; ++m) finite = finite && Finite(c_out[m]);
+  if (finite) return InvalidReason::kNone;
+  pose = pose_plain;
+  noise_var = noise_plain;
+  for (int m = 0; m < M; ++m) c_out[m] = saved_c[m];
+  Evaluate(c_out, false);
+  stats.informed_resolve = false;
+  return InvalidReason::kNone;
 }
 
 InvalidReason ContractionSolver::Impl::SolveChoosingIdentity(bool use_prev) {

@@ -25,6 +25,7 @@ void ContractionSolver::Impl::ResetNeutral() {
 
 void ContractionSolver::Impl::ResetTemporal() {
   has_prev = false;
+  read_scale_valid = false;
   has_last_valid = false;
   has_last_time = false;
   filters_primed = false;

@@ -50,5 +50,6 @@ endif()
 # The same accuracy checks on the project's default rig through the core's binding.
 if(TARGET myoface_runtime AND TARGET myoface_default_rig)
   myoface_add_test(test_solver_default_rig solver_default_rig_test.cpp
-                   LIBS myoface_runtime myoface_default_rig myoface_solver LABELS unit)
+                   LIBS myoface_runtime myoface_default_rig myoface_solver myoface_test_alloc
+                   LABELS unit)
 endif()

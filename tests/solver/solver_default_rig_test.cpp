@@ -5,12 +5,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "alloc_counter.h"
 #include "myoface/runtime/arena.h"
 #include "myoface/runtime/default_rig.h"
 #include "myoface/runtime/rig_loader.h"
@@ -363,6 +366,225 @@ TEST_F(DefaultRigReading, ReadsTheRigsOwnFacesFromACalibratedNeutral) {
   ASSERT_TRUE(solver.CalibrateNeutral(&neutral, 1, &cal).ok());
   ASSERT_TRUE(solver.SetCalibration(cal).ok());
   ExpectReadsRight(&solver, "calibrated");
+}
+
+// The expression-informed prior (SolverConfig::expression_prior) against the plain one
+// (expression_prior 1), on the rig's own faces with landmark noise, each frame cold.
+class ExpressionPrior : public DefaultRigReading {
+ protected:
+  static uint32_t Seed() {  // MYOFACE_TEST_SEED replays a failure
+    const char* env = std::getenv("MYOFACE_TEST_SEED");
+    const uint32_t seed = env ? static_cast<uint32_t>(std::strtoul(env, nullptr, 10)) : 2026u;
+    std::printf("seed %u\n", seed);
+    return seed;
+  }
+  void SetUp() override {
+    DefaultRigReading::SetUp();
+    if (IsSkipped() || HasFatalFailure()) return;
+    SolverConfig config;
+    config.smoothing.enabled = false;
+    config.auto_neutral = false;
+    ASSERT_LT(config.expression_prior, 1.0f) << "the informed prior is on by default";
+    ASSERT_TRUE(informed_.Init(binding_->model(), config).ok());
+    config.expression_prior = 1.0f;
+    ASSERT_TRUE(plain_.Init(binding_->model(), config).ok());
+  }
+  Landmarks Noisy(const std::vector<float>& c, float sigma_px, std::mt19937* rng) {
+    Landmarks lm = Frame(c);
+    std::normal_distribution<float> noise(0.0f, sigma_px);
+    for (int i = 0; i < lm.count; ++i) {
+      if (lm.confidence[i] <= 0.0f) continue;
+      lm.x_px[i] += noise(*rng);
+      lm.y_px[i] += noise(*rng);
+    }
+    return lm;
+  }
+  // Normalised contraction of muscle m: its fraction of the range above rest (0..1).
+  float Normalised(int m, float c) const {
+    const SolverModel& model = binding_->model();
+    const float rest = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
+    return std::max(0.0f, (c - rest) / (model.hi[m] - rest));
+  }
+  ContractionSolver plain_, informed_;
+};
+
+TEST_F(ExpressionPrior, FiresAPrototypeMuscleThePlainPriorLeavesAtRest) {
+  // Happiness at half its prototype, 0.7 px noise: orbicularis oculi (AU6) is truly at 25 %
+  // of its range (the prototype's 0.25 of 0.5, read from the rig, not the solver), but its
+  // landmark motion is small against the noise, and the plain prior's slope keeps it at
+  // rest on many frames, as on the development photos. The reading reads happiness from
+  // the displacements on every frame, so the informed prior lowers its rate: it fires
+  // (>= 10 % of range) on a good share of the frames the plain prior left it at rest, and
+  // its mean is closer to the truth. The reading (the plain solve's) is the same in both.
+  const int oculi[2] = {rig_->FindMuscle("orbicularis_oculi_orbital_L"),
+                        rig_->FindMuscle("orbicularis_oculi_orbital_R")};
+  ASSERT_GE(oculi[0], 0);
+  ASSERT_GE(oculi[1], 0);
+  const std::vector<float> truth = Expression("happiness", 0.5f);
+  const float true_level = Normalised(oculi[0], truth[oculi[0]]);
+  ASSERT_NEAR(true_level, 0.25f, 1e-5f);
+  std::mt19937 rng(Seed());
+  constexpr int kFrames = 40;
+  int resolved = 0, plain_fires = 0, informed_fires = 0, plain_rest = 0, woken = 0;
+  double plain_error = 0.0, informed_error = 0.0;
+  for (int f = 0; f < kFrames; ++f) {
+    const Landmarks lm = Noisy(truth, 0.7f, &rng);
+    FaceState a, b;
+    plain_.Reset();
+    informed_.Reset();
+    ASSERT_TRUE(plain_.Solve(lm, &a).ok());
+    ASSERT_TRUE(informed_.Solve(lm, &b).ok());
+    ASSERT_TRUE(a.valid && b.valid);
+    EXPECT_FALSE(plain_.last_stats().informed_resolve);
+    resolved += informed_.last_stats().informed_resolve;
+    EXPECT_EQ(a.top_expression, b.top_expression) << "frame " << f;
+    for (int e = 0; e < a.num_expressions; ++e) {
+      EXPECT_EQ(a.expression_weight[e], b.expression_weight[e]) << "frame " << f;
+    }
+    for (int m : oculi) {
+      const float p = Normalised(m, a.contraction[m]), q = Normalised(m, b.contraction[m]);
+      plain_fires += p >= 0.1f;
+      informed_fires += q >= 0.1f;
+      if (p < 0.1f) {
+        ++plain_rest;
+        woken += q >= 0.1f;
+      }
+      plain_error += std::fabs(p - true_level);
+      informed_error += std::fabs(q - true_level);
+    }
+  }
+  std::printf(
+      "orbicularis oculi (truth %.2f of range), %d frames x 2 sides: fires %d (plain) vs %d "
+      "(informed); of the %d the plain prior left at rest the informed fires %d; mean error "
+      "%.3f vs %.3f; re-solved %d\n",
+      true_level, kFrames, plain_fires, informed_fires, plain_rest, woken,
+      plain_error / (2 * kFrames), informed_error / (2 * kFrames), resolved);
+  EXPECT_GE(resolved, kFrames - 2) << "happiness at half its prototype should read";
+  EXPECT_GE(plain_rest, kFrames / 4) << "the plain prior should leave it at rest often";
+  EXPECT_GE(woken, plain_rest / 4);
+  EXPECT_GE(informed_fires, plain_fires);
+  EXPECT_LT(informed_error, plain_error);
+}
+
+TEST_F(ExpressionPrior, TheInformedResolveDoesNotAllocate) {
+  // A cold frame that reads as an expression is solved twice; the second solve, like the
+  // first, works in the buffers Init sized (the runtime path's contract). Then a
+  // warm-started frame, which takes its rates from the previous frame's reading.
+  if (!test::CountsMalloc()) GTEST_SKIP() << "malloc is not counted under ASan";
+  std::mt19937 rng(Seed());
+  const Landmarks first = Noisy(Expression("happiness", 0.6f), 0.5f, &rng);
+  Landmarks second = Noisy(Expression("happiness", 0.62f), 0.5f, &rng);
+  second.time_s = first.time_s + 1.0 / 30.0;
+  auto state = std::make_unique<FaceState>();
+  informed_.Reset();
+  bool resolved = false;
+  {
+    test::AllocCounter counter;
+    ASSERT_TRUE(informed_.Solve(first, state.get()).ok());
+    resolved = informed_.last_stats().informed_resolve;
+    ASSERT_TRUE(informed_.Solve(second, state.get()).ok());
+    EXPECT_EQ(counter.count(), 0u) << counter.bytes() << " bytes";
+  }
+  EXPECT_TRUE(resolved) << "the cold happiness frame should be solved again";
+  EXPECT_FALSE(informed_.last_stats().informed_resolve) << "a warm frame is solved once";
+  EXPECT_TRUE(state->valid);
+}
+
+TEST_F(ExpressionPrior, OnlyAFaceThatReadsAsAnExpressionIsSolvedAgain) {
+  // Tables of the rig's key that read every face as neutral (a large neutral bias): the
+  // informed solver then never solves again and gives the plain solver's answer exactly;
+  // with the compiled-in tables it solves the same happiness frame again. A set made for
+  // another rig is refused.
+  auto neutral = std::make_unique<ExpressionReadingSet>(DefaultExpressionReading());
+  for (ExpressionReadingTable& t : neutral->table) {
+    t = ExpressionReadingTable();
+    t.bias[0] = 50.0f;
+  }
+  ASSERT_TRUE(informed_.SetExpressionReading(neutral.get()).ok());
+  std::mt19937 rng(Seed());
+  const Landmarks lm = Noisy(Expression("happiness", 0.6f), 0.5f, &rng);
+  FaceState a, b;
+  plain_.Reset();
+  ASSERT_TRUE(plain_.Solve(lm, &a).ok());
+  ASSERT_TRUE(informed_.Solve(lm, &b).ok());
+  EXPECT_FALSE(informed_.last_stats().informed_resolve);
+  for (int m = 0; m < a.num_muscles; ++m) EXPECT_EQ(a.contraction[m], b.contraction[m]) << m;
+  ASSERT_TRUE(informed_.SetExpressionReading(nullptr).ok());
+  ASSERT_TRUE(informed_.Solve(lm, &b).ok());
+  EXPECT_TRUE(informed_.last_stats().informed_resolve);
+  auto other = std::make_unique<ExpressionReadingSet>(DefaultExpressionReading());
+  other->key.neutral_xy[0] += 1.0f;
+  EXPECT_FALSE(informed_.SetExpressionReading(other.get()).ok());
+}
+
+TEST_F(ExpressionPrior, RandomMusclesDoNotFireOutsideThePrototypeRead) {
+  // Random sparse contractions (each muscle active with p = 0.25, uniform up to its far
+  // bound), frontal, 1 px noise: whatever expression the reading reads, the informed
+  // prior lowers only that prototype's rates, so muscles at rest outside it fire (>= 10 %
+  // of range) no more often than with the plain prior, and the contractions' error stays
+  // within 0.2 % of range of the plain prior's.
+  const SolverModel& m = binding_->model();
+  const int M = m.num_muscles;
+  std::mt19937 rng(Seed());
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  int resolved = 0, rest_outside = 0, fired_plain = 0, fired_informed = 0;
+  int rest_inside = 0, inside_plain = 0, inside_informed = 0;
+  double err_plain = 0.0, err_informed = 0.0;
+  constexpr int kDraws = 150;
+  for (int d = 0; d < kDraws; ++d) {
+    std::vector<float> truth(M, 0.0f);
+    for (int k = 0; k < M; ++k) {
+      const float rest = std::max(m.lo[k], std::min(m.hi[k], 0.0f));
+      const float far = m.hi[k] - rest >= rest - m.lo[k] ? m.hi[k] : m.lo[k];
+      truth[k] = u01(rng) < 0.25f ? rest + u01(rng) * (far - rest) : rest;
+    }
+    const Landmarks lm = Noisy(truth, 1.0f, &rng);
+    FaceState a, b;
+    plain_.Reset();
+    informed_.Reset();
+    ASSERT_TRUE(plain_.Solve(lm, &a).ok());
+    ASSERT_TRUE(informed_.Solve(lm, &b).ok());
+    ASSERT_TRUE(a.valid && b.valid);
+    resolved += informed_.last_stats().informed_resolve;
+    // The muscles of the prototype read (the reading is the plain solve's, the same in both).
+    std::vector<bool> in_prototype(M, false);
+    if (b.top_expression >= 0) {
+      for (int k = 0; k < M; ++k) {
+        const float rest = std::max(m.lo[k], std::min(m.hi[k], 0.0f));
+        in_prototype[k] = m.expression_c[b.top_expression * M + k] != rest;
+      }
+    }
+    for (int k = 0; k < M; ++k) {
+      const float range = m.hi[k] - m.lo[k];
+      err_plain += std::fabs(a.contraction[k] - truth[k]) / range;
+      err_informed += std::fabs(b.contraction[k] - truth[k]) / range;
+      const float rest = std::max(m.lo[k], std::min(m.hi[k], 0.0f));
+      if (truth[k] != rest) continue;
+      const bool pa = std::fabs(a.contraction[k] - rest) >=
+                      0.1f * (m.hi[k] - rest > 0 ? m.hi[k] - rest : range);
+      const bool pb = std::fabs(b.contraction[k] - rest) >=
+                      0.1f * (m.hi[k] - rest > 0 ? m.hi[k] - rest : range);
+      if (in_prototype[k]) {
+        ++rest_inside;
+        inside_plain += pa;
+        inside_informed += pb;
+      } else {
+        ++rest_outside;
+        fired_plain += pa;
+        fired_informed += pb;
+      }
+    }
+  }
+  err_plain /= kDraws * M;
+  err_informed /= kDraws * M;
+  std::printf(
+      "re-solved %d of %d draws; muscles at rest outside the prototype read: fired %d / %d "
+      "(plain) vs %d (informed); inside it: %d / %d vs %d; MAE %.4f vs %.4f\n",
+      resolved, kDraws, fired_plain, rest_outside, fired_informed, inside_plain, rest_inside,
+      inside_informed, err_plain, err_informed);
+  EXPECT_GT(resolved, kDraws / 4) << "random faces should often read as an expression";
+  EXPECT_LE(fired_informed, fired_plain);
+  EXPECT_LE(err_informed, err_plain + 0.002);
 }
 
 TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {

@@ -99,6 +99,50 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   EXPECT_GT(disgust["levator_labii_superioris_alaeque_nasi_L"]["mean"].get<double>() +
                 disgust["levator_labii_superioris_alaeque_nasi_R"]["mean"].get<double>(),
             0.0);
+  // With the expression-informed prior (the reading re-fitted without the person), the
+  // prototype muscles the plain prior silenced fire on half the photos of their
+  // expression: happiness's orbicularis oculi and surprise's frontalis.
+  const Json& happiness = calibrated["firing"]["happiness"];
+  const Json& surprise = calibrated["firing"]["surprise"];
+  for (const char* side : {"_L", "_R"}) {
+    const std::string s(side);
+    EXPECT_GE(happiness["orbicularis_oculi_orbital" + s]["fires"].get<double>(), 0.5) << s;
+    EXPECT_GE(surprise["frontalis_medial" + s]["fires"].get<double>(), 0.5) << s;
+    EXPECT_GE(surprise["frontalis_lateral" + s]["fires"].get<double>(), 0.5) << s;
+  }
+}
+
+TEST(EvalReal, TheExpressionInformedPriorFiresMusclesThePlainPriorSilences) {
+  if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
+#ifdef MYOFACE_TEST_EMULATED
+  GTEST_SKIP() << "the real-face evaluation is asserted natively (too slow emulated)";
+#endif
+  // The same photos, calibrated, with the plain prior (expression_prior 1) and the
+  // default: the reading (of the plain solve) and so top-1 are the same; orbicularis oculi
+  // fires on happiness photos far more often, and no prototype muscle of any expression
+  // fires less often on its photos by more than one photo in fifteen.
+  auto run = [](const std::string& extra) {
+    const CliRun r =
+        Myoface("eval-real '" + kData.string() + "' --json --modes calibrated" + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return Mode(Json::parse(r.output), "calibrated");
+  };
+  const Json plain = run(" --expression-prior 1");
+  const Json informed = run("");
+  EXPECT_EQ(plain["top1"], informed["top1"]);
+  EXPECT_EQ(plain["confusion"], informed["confusion"]);
+  const double before =
+      plain["firing"]["happiness"]["orbicularis_oculi_orbital_L"]["fires"].get<double>();
+  const double after =
+      informed["firing"]["happiness"]["orbicularis_oculi_orbital_L"]["fires"].get<double>();
+  EXPECT_GT(after, before + 0.3) << "plain " << before << ", informed " << after;
+  for (auto& [expression, muscles] : plain["firing"].items()) {
+    for (auto& [muscle, f] : muscles.items()) {
+      EXPECT_GE(informed["firing"][expression][muscle]["fires"].get<double>(),
+                f["fires"].get<double>() - 0.07)
+          << expression << " " << muscle;
+    }
+  }
 }
 
 TEST(EvalReal, FittedReadingBeatsThePrototypeFit) {

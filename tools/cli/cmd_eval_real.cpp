@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <set>
@@ -52,6 +53,7 @@ struct Options {
   float sparsity = -1.0f;
   float intensity = -1.0f;
   float noise_cap = -1.0f;
+  float expression_prior = -1.0f;
   bool fit_intensity = false;
   bool no_identity = false;
   bool no_temperature = false;
@@ -174,6 +176,8 @@ struct PhotoResult {
   float top_weight = 0.0f;        // weight of the class read
   std::vector<float> normalised;  // per muscle, fraction of the range from rest
   std::vector<float> features;    // ContractionSolver::ExpressionFeatures
+  // The neutral the photo was solved with (null: the rig's), for the informed re-solve.
+  std::shared_ptr<const myoface::PersonCalibration> calibration;
 };
 
 /// What one mode measured.
@@ -208,7 +212,16 @@ class Evaluator {
     if (o.noise_cap > 0.0f) config_.prior_noise_cap_px = o.noise_cap;
     config_.identity = !o.no_identity;
     config_.fitted_expression_reading = o.reading != "prototypes";
+    // The expression-informed prior reads the reading, which is re-fitted here leave-one-
+    // person-out: the first pass (features, neutrals, the reading) solves with the plain
+    // prior, and each held-out person's photos are solved again by `informed_` with the
+    // reading fitted without them (Resolve).
+    myoface::SolverConfig informed = config_;
+    if (o.expression_prior > 0.0f) informed.expression_prior = o.expression_prior;
+    informed_on_ = o.reading == "fitted" && informed.expression_prior < 1.0f;
+    config_.expression_prior = 1.0f;
     MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), config_));
+    if (informed_on_) MYOFACE_RETURN_IF_ERROR(informed_.Init(binding_.model(), informed));
     const myoface::SolverModel& m = binding_.model();
     for (int c = 0; c < kNumClasses; ++c) class_expression_[c] = rig.FindExpression(kClasses[c]);
     for (int k = 0; k < m.num_muscles; ++k) {
@@ -224,6 +237,45 @@ class Evaluator {
   Status SetIntensity(float intensity) {
     config_.expression_intensity = intensity;
     return solver_.Init(binding_.model(), config_);
+  }
+
+  /// Whether the held-out people's photos are solved again with the informed prior.
+  bool informed_on() const { return informed_on_; }
+
+  /// Solves `held`'s photos again in `mode` with the expression-informed prior reading
+  /// `table` (the reading fitted without them), with the neutral of the first pass; the
+  /// contractions replace the first pass's, the reading (of the plain solve) stays.
+  Status Resolve(const std::string& mode, const std::vector<Photo>& photos, const std::string& held,
+                 const myoface::ExpressionReadingTable& table, std::vector<PhotoResult>* results) {
+    auto set = std::make_unique<myoface::ExpressionReadingSet>();
+    int class_expression[myoface::kReadingClasses];
+    for (int c = 0; c < myoface::kReadingClasses; ++c) {
+      class_expression[c] = c == 0 ? -1 : class_expression_[c];
+    }
+    MYOFACE_RETURN_IF_ERROR(
+        myoface::MakeExpressionReadingKey(model(), class_expression, &set->key));
+    for (myoface::ExpressionReadingTable& t : set->table) t = table;
+    MYOFACE_RETURN_IF_ERROR(informed_.SetExpressionReading(set.get()));
+    const int M = model().num_muscles;
+    for (size_t i = 0; i < photos.size(); ++i) {
+      PhotoResult& r = (*results)[i];
+      if (photos[i].subject != held || !r.solved) continue;
+      if (r.calibration) {
+        MYOFACE_RETURN_IF_ERROR(informed_.SetCalibration(*r.calibration));
+      } else {
+        informed_.ClearCalibration();
+      }
+      informed_.Reset();
+      myoface::FaceState st;
+      if (!informed_.Solve(photos[i].lm, &st).ok() || !st.valid) {
+        return Status::Error(myoface::StatusCode::kInternal,
+                             "%s: solved with the plain prior but not the informed one (%s)",
+                             photos[i].file.c_str(), mode.c_str());
+      }
+      for (int m = 0; m < M; ++m) r.normalised[m] = Normalised(m, st.contraction[m]);
+    }
+    informed_.ClearCalibration();
+    return informed_.SetExpressionReading(nullptr);
   }
   float intensity() const { return config_.expression_intensity; }
 
@@ -300,6 +352,9 @@ class Evaluator {
       for (int m = 0; m < M; ++m) r.normalised[m] = Normalised(m, st.contraction[m]);
       r.features.resize(solver_.ExpressionFeatures(nullptr, 0));
       solver_.ExpressionFeatures(r.features.data(), static_cast<int>(r.features.size()));
+      if (solver_.calibration().has_neutral) {
+        r.calibration = std::make_shared<myoface::PersonCalibration>(solver_.calibration());
+      }
     }
     solver_.ClearCalibration();
     return Status::Ok();
@@ -326,6 +381,8 @@ class Evaluator {
   myoface::RigSolverBinding binding_;
   myoface::SolverConfig config_;
   myoface::ContractionSolver solver_;
+  myoface::ContractionSolver informed_;
+  bool informed_on_ = false;
   int class_expression_[kNumClasses] = {};
   std::vector<float> rest_, hi_, lo_;
   float fire_ = 0.1f;
@@ -702,11 +759,13 @@ Status ChooseFit(const std::vector<Photo>& photos, const std::vector<PhotoResult
 }
 
 /// Replaces each solved photo's reading by the LOPO reading (nested choice of the
-/// regularisation); `chosen[person]` gets the value used for that person.
-Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice model,
-                             const TemperatureFloors* temperature,
-                             std::vector<PhotoResult>* results,
-                             std::map<std::string, std::string>* chosen) {
+/// regularisation); `chosen[person]` gets the value used for that person, and
+/// `held_table` (when set) each held-out person with the table read for them.
+Status ReadLeaveOnePersonOut(
+    const std::vector<Photo>& photos, ReadingChoice model, const TemperatureFloors* temperature,
+    std::vector<PhotoResult>* results, std::map<std::string, std::string>* chosen,
+    const std::function<Status(const std::string&, const myoface::ExpressionReadingTable&)>&
+        held_table) {
   std::set<std::string> people;
   for (const Photo& p : photos) {
     if (!p.synthetic) people.insert(p.subject);
@@ -740,6 +799,7 @@ Status ReadLeaveOnePersonOut(const std::vector<Photo>& photos, ReadingChoice mod
       r.predicted =
           Read(t, r.features, ClassIndex(photos[i].expression), &r.label_weight, &r.top_weight);
     }
+    if (held_table) MYOFACE_RETURN_IF_ERROR(held_table(held, t));
   }
   return Status::Ok();
 }
@@ -977,8 +1037,15 @@ int Execute(const Options& o) {
       models[modes[k]] = ReadingChoiceName(reading_model);
       std::map<std::string, std::string> used;
       const TemperatureFloors floors{o.neutral_floor, o.expression_floor};
-      if (!(st = ReadLeaveOnePersonOut(photos, reading_model, o.no_temperature ? nullptr : &floors,
-                                       &chosen[k], &used))
+      auto resolve = [&](const std::string& held, const myoface::ExpressionReadingTable& t) {
+        return ev.Resolve(modes[k], photos, held, t, &chosen[k]);
+      };
+      if (!(st = ReadLeaveOnePersonOut(
+                photos, reading_model, o.no_temperature ? nullptr : &floors, &chosen[k], &used,
+                ev.informed_on()
+                    ? std::function<Status(const std::string&,
+                                           const myoface::ExpressionReadingTable&)>(resolve)
+                    : nullptr))
                .ok()) {
         std::fprintf(stderr, "myoface eval-real: %s\n", st.message());
         return kExitError;
@@ -1061,6 +1128,10 @@ void Setup(CLI::App& app, int* exit_code) {
                 "the value fitted on the others");
   cmd->add_option("--noise-cap", o->noise_cap,
                   "Override the priors' noise cap, px (SolverConfig::prior_noise_cap_px)");
+  cmd->add_option("--expression-prior", o->expression_prior,
+                  "Override the expression-informed prior's rate factor "
+                  "(SolverConfig::expression_prior, 1 = off)")
+      ->check(CLI::Range(0.01, 1.0));
   cmd->add_flag("--no-identity", o->no_identity,
                 "Solve without the identity modes (SolverConfig::identity = false)");
   cmd->add_flag("--no-temperature", o->no_temperature,

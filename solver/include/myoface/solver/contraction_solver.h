@@ -14,6 +14,8 @@
 
 namespace myoface {
 
+struct ExpressionReadingSet;
+
 /// Work done on the last solved frame (diagnostics, benchmarks).
 struct SolverStats {
   int iterations = 0;     ///< Gauss-Newton / alternation iterations run.
@@ -28,6 +30,9 @@ struct SolverStats {
   /// The frame was warm-started, its answer had jumped from the previous frame's by more
   /// than SolverConfig::jump_tol, and it was solved again cold (iterations include both).
   bool cold_resolve = false;
+  /// The frame was solved again with the expression-informed prior (SolverConfig::
+  /// expression_prior): a cold frame where an expression read (iterations include both).
+  bool informed_resolve = false;
 };
 
 /// Share of a person's frames EstimateNeutral takes as their neutral: the least
@@ -92,6 +97,13 @@ class ContractionSolver {
   /// the neutral in use (model x, y), then each muscle's contraction as a signed fraction
   /// of its range from rest. Writes them to out[0..n) when capacity >= n; returns n.
   int ExpressionFeatures(float* out, int capacity) const;
+
+  /// The fitted reading's tables from now on (the expression weights and the
+  /// expression-informed prior); nullptr: the compiled-in ones (DefaultExpressionReading).
+  /// `set` must be made for this model (ExpressionReadingMatches, else an error and the
+  /// tables in use stay) and outlive its use. For evaluations that re-fit the reading
+  /// (eval-real, leave-one-person-out). Set-up time.
+  Status SetExpressionReading(const ExpressionReadingSet* set);
 
   /// Work done on the last frame.
   SolverStats last_stats() const;

@@ -77,6 +77,15 @@ struct SolverConfig {
   float prior_noise_cap_px = 1.0f;
   /// eps of the log penalty, as a fraction of the range; 0 = plain L1.
   float reweight_eps = 0.04f;
+  /// Expression-informed sparsity prior: the rate of a muscle in the prototype of an
+  /// expression the fitted reading reads with weight w_e is sparsity * (1 - (1 -
+  /// expression_prior) * sum_e w_e [muscle in prototype e]) -- this fraction of it when
+  /// the expression reads surely -- since muscles co-activate by expression. The reading
+  /// comes from the landmarks' displacements, not the contractions; a cold frame where an
+  /// expression reads is solved once more with these rates, a warm-started one takes them
+  /// from the previous frame's reading. 1 = off (also on rigs without a fitted reading).
+  /// docs/solver.md, "Real faces".
+  float expression_prior = 0.03f;
   /// Share of the rig's expression prototypes a typical real posed expression reaches:
   /// the expression weights fit the contractions to the prototypes scaled by it, so such
   /// an expression reads with weight ~1 (the contractions themselves stay physical). 1 =
