@@ -148,7 +148,8 @@ TEST(FdReader, AWatchedSignalFlagSetElsewhereEndsTheWait) {
 extern "C" void IgnoreTheSignal(int) {}
 
 TEST(FdReader, AnEintrDoesNotEndTheReadOnlyAStopDoes) {
-  struct sigaction sa {}, old{};
+  struct sigaction sa {
+  }, old{};
   sigemptyset(&sa.sa_mask);
   sa.sa_flags = 0;  // no SA_RESTART: poll and read return EINTR
   sa.sa_handler = IgnoreTheSignal;
@@ -170,8 +171,7 @@ TEST(FdReader, AnEintrDoesNotEndTheReadOnlyAStopDoes) {
     LetTheReaderWait();
     pthread_kill(reader_thread, SIGUSR2);
   }
-  EXPECT_EQ(read.wait_for(std::chrono::milliseconds(2 * kStopPollMs)),
-            std::future_status::timeout)
+  EXPECT_EQ(read.wait_for(std::chrono::milliseconds(2 * kStopPollMs)), std::future_status::timeout)
       << "an EINTR alone ends nothing";
   const std::string bytes(5000, 'y');
   WriteInPieces(p[1], bytes, 1000);

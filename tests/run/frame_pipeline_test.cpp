@@ -5,6 +5,9 @@
 // single-threaded one, and a sink's requests (calibration, reset tracking).
 #include "myoface/pipeline/frame_pipeline.h"
 
+#include <signal.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -289,11 +292,21 @@ class StallingSource final : public FrameSource {
   std::atomic<const volatile std::sig_atomic_t*> watched_{nullptr};
 };
 
-// A stop flag set while the source waits for input, as a signal handler running on
-// another thread sets it (no EINTR in the reading thread): both modes return kSignal.
-// Single-threaded the source watches the run's flag itself; pipelined the capture thread
-// must not read it, and the calling thread forwards it with RequestStop().
-TEST_F(FramePipelineTest, AStopFlagSetElsewhereEndsAReadThatWaitsInBothModes) {
+volatile std::sig_atomic_t g_signal_stop = 0;
+extern "C" void OnStopSignal(int sig) { g_signal_stop = sig; }
+
+// A real SIGTERM while the source waits for input: both modes return kSignal with the
+// frames before the stall emitted. Single-threaded the source looks at the run's flag
+// itself between its waits (WatchStopFlag: no EINTR needed, wherever the handler ran);
+// pipelined the capture thread never reads that flag, and the calling thread forwards it
+// with RequestStop(). The handler runs on the calling thread here (the sender blocks the
+// signal), so the volatile flag is touched by one thread only, as TSan wants.
+TEST_F(FramePipelineTest, ASignalWhileTheReadWaitsEndsTheRunInBothModes) {
+  struct sigaction sa {
+  }, old{};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  ASSERT_EQ(sigaction(SIGTERM, &sa, &old), 0);
   for (const int threads : {1, 2}) {
     SCOPED_TRACE(threads);
     StallingSource source(2);
@@ -305,15 +318,28 @@ TEST_F(FramePipelineTest, AStopFlagSetElsewhereEndsAReadThatWaitsInBothModes) {
     ASSERT_TRUE(p.Init(*rig_.rig(), config, &source, &detector).ok());
     ASSERT_TRUE(p.AddSink(&sink).ok());
     ASSERT_TRUE(p.Prepare().ok());
-    static volatile std::sig_atomic_t stop = 0;
-    stop = 0;
-    auto run = std::async(std::launch::async, [&] { return p.Run(&stop); });
-    source.WaitUntilWaiting();
-    stop = SIGTERM;
-    const bool returned = run.wait_for(std::chrono::seconds(30)) == std::future_status::ready;
-    source.guard_.store(true);  // a Run that did not see the stop ends now, failing below
-    EXPECT_TRUE(returned) << "the stop ended the wait";
-    EXPECT_EQ(run.get(), RunEnd::kSignal);
+    g_signal_stop = 0;
+    std::atomic<bool> done{false}, gave_up{false};
+    std::thread sender([&] {
+      sigset_t block;  // not this thread: the signal must find the calling thread
+      sigemptyset(&block);
+      sigaddset(&block, SIGTERM);
+      pthread_sigmask(SIG_BLOCK, &block, nullptr);
+      source.WaitUntilWaiting();
+      kill(getpid(), SIGTERM);
+      // A guard, not the assertion: a Run that never saw the stop is ended after 30 s.
+      for (int i = 0; i < 3000 && !done.load(); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (!done.load()) {
+        gave_up.store(true);
+        source.guard_.store(true);
+      }
+    });
+    const RunEnd end = p.Run(&g_signal_stop);
+    done.store(true);
+    sender.join();
+    EXPECT_FALSE(gave_up.load()) << "the stop ended the wait";
+    EXPECT_EQ(end, RunEnd::kSignal);
     EXPECT_EQ(sink.count_, 2) << "the frames before the stall were emitted";
     if (threads == 1) {
       EXPECT_TRUE(source.ended_by_flag_.load()) << "single-threaded: the watched flag";
@@ -322,6 +348,7 @@ TEST_F(FramePipelineTest, AStopFlagSetElsewhereEndsAReadThatWaitsInBothModes) {
       EXPECT_FALSE(source.ended_by_flag_.load()) << "the capture thread reads no handler's flag";
     }
   }
+  sigaction(SIGTERM, &old, nullptr);
 }
 
 // An embedding program's loop over Step(): RequestStop() from another thread ends a Step()
