@@ -583,6 +583,13 @@ TEST_F(SolverTest, InitRejectsBadModelsAndConfigsWithNamedFields) {
   s = solver_.Init(face_.model(), config);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(std::string(s.message()).find("min_cutoff_hz"), std::string::npos) << s.message();
+  for (float bad : {0.0f, 1.5f, NAN}) {
+    config = SolverConfig();
+    config.expression_prior = bad;
+    s = solver_.Init(face_.model(), config);
+    EXPECT_FALSE(s.ok()) << bad;
+    EXPECT_NE(std::string(s.message()).find("expression_prior"), std::string::npos) << s.message();
+  }
   config = SolverConfig();
   config.landmark_count = 20;  // the model maps iBUG points up to 67
   s = solver_.Init(face_.model(), config);
