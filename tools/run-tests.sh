@@ -175,7 +175,7 @@ stage_armhf-full() {
 }
 stage_tsan() {
   cmake --preset tsan -G Ninja
-  cmake --build --preset tsan -j"$JOBS" --target test_run_pipeline test_run_detect_ahead test_dlib_detector
+  cmake --build --preset tsan -j"$JOBS" --target test_run_pipeline test_frame_pipeline test_run_detect_ahead test_dlib_detector
   ctest --preset tsan -j"$JOBS" -R "PipelineTest|DetectAhead|DlibAstronaut" | count_tests
 }
 
