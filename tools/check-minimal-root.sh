@@ -69,6 +69,11 @@ make_root() {
   for f in /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources; do
     [ -f "$f" ] && cp "$f" "$root/etc/apt/sources.list.d/"
   done
+  # How this machine's apt reaches its mirror (Acquire:: settings: proxies, snapshot
+  # validity), so apt inside behaves as apt outside; no package comes with it.
+  for f in /etc/apt/apt.conf.d/*; do
+    [ -f "$f" ] && grep -q '^[[:space:]]*Acquire::' "$f" && cp "$f" "$root/etc/apt/apt.conf.d/"
+  done
   cp /etc/resolv.conf "$root/etc/resolv.conf"
   # No service is started by a package installed in the chroot.
   printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
