@@ -74,6 +74,13 @@ make_root() {
   for f in /etc/apt/apt.conf.d/*; do
     [ -f "$f" ] && grep -q '^[[:space:]]*Acquire::' "$f" && cp "$f" "$root/etc/apt/apt.conf.d/"
   done
+  # Likewise the certificate authorities this machine adds to Debian's (a TLS-inspecting
+  # egress proxy's): ca-certificates, once install-deps installs it, puts them in the
+  # root's bundle, so npm reaches its registry from inside as from outside.
+  if compgen -G '/usr/local/share/ca-certificates/*.crt' >/dev/null; then
+    mkdir -p "$root/usr/local/share/ca-certificates"
+    cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
+  fi
   cp /etc/resolv.conf "$root/etc/resolv.conf"
   # No service is started by a package installed in the chroot.
   printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
@@ -99,6 +106,7 @@ make_root() {
 in_root() {
   chroot "$root" /usr/bin/env -i HOME=/root TERM=dumb LANG=C.UTF-8 \
     PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    ${NODE_EXTRA_CA_CERTS:+NODE_EXTRA_CA_CERTS=$NODE_EXTRA_CA_CERTS} \
     CCACHE_DIR=/root/.ccache CCACHE_IGNOREOPTIONS=-Werror \
     CMAKE_C_COMPILER_LAUNCHER=ccache CMAKE_CXX_COMPILER_LAUNCHER=ccache \
     JOBS="${JOBS:-$(nproc)}" /bin/bash -c "cd /work/myoface && $1"
