@@ -114,8 +114,10 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
 
 TEST(EvalReal, TheExpressionInformedPriorFiresMusclesThePlainPriorSilences) {
   if (!fs::exists(kData / "labels.csv")) GTEST_SKIP() << "no development data at " << kData;
-#ifdef MYOFACE_TEST_EMULATED
-  GTEST_SKIP() << "the real-face evaluation is asserted natively (too slow emulated)";
+#if defined(MYOFACE_TEST_EMULATED) || defined(MYOFACE_TEST_SANITIZED)
+  // Two calibrated leave-one-person-out evaluations: ~20 s natively, many minutes under
+  // ASan + UBSan or qemu (see DevelopmentSetReadsAboveTheMeasuredFloors).
+  GTEST_SKIP() << "the real-face evaluation is asserted natively (too slow here)";
 #endif
   // The same photos, calibrated, with the plain prior (expression_prior 1) and the
   // default: the reading (of the plain solve) and so top-1 are the same; orbicularis oculi
