@@ -2,7 +2,9 @@
 # CTest driver of live_page_test.mjs: makes the clip (ffmpeg, from the astronaut photo
 # python3-skimage ships: 48 s at 5 fps whose face is stretched taller every other 4 s, so
 # the solved face changes), installs playwright-core (npm ci, from package-lock.json) once
-# into the build tree, and runs the browser test. Exit 77 = skipped (CTest SKIP).
+# into the build tree, and runs the browser test. playwright-core is pinned to 1.61.1, the
+# newest that runs on Debian 12's Node.js 18 (1.62 and later need Node 20). Exit 77 =
+# skipped (CTest SKIP).
 #   run_live_page_test.sh MYOFACE SOURCE_DIR WORK_DIR
 set -euo pipefail
 myoface=$(readlink -f "$1") src=$(readlink -f "$2") work=$(readlink -m "$3")
@@ -19,7 +21,9 @@ if [ ! -s "$clip" ]; then
     -pix_fmt gray "$clip.tmp.y4m"
   mv "$clip.tmp.y4m" "$clip"
 fi
-if [ ! -f "$work/node_modules/playwright-core/package.json" ]; then
+# Installed again when the pinned version changed (the lock file differs from the copy).
+if [ ! -f "$work/node_modules/playwright-core/package.json" ] ||
+   ! cmp -s "$src/tests/http/package-lock.json" "$work/package-lock.json"; then
   cp "$src/tests/http/package.json" "$src/tests/http/package-lock.json" "$work/"
   npm ci --prefix "$work" --no-audit --no-fund --loglevel=error
 fi
