@@ -5,9 +5,16 @@
 // (the landmarks back-projected into model space at the frame's pose, minus the rig's
 // neutral) with how expressive it read. A fixed pool keeps the least expressive samples,
 // each one's expressiveness growing slowly with its age so the pool adapts; the neutral
-// is the per-coordinate median of the pool. A held expression is more expressive than
-// the neutral samples already kept, so it does not enter the pool until they have aged
-// by `adapt_time_s` per unit of expressiveness. Fixed capacity, no allocation.
+// is the per-coordinate median of the pool, shrunk towards the rig's neutral by its own
+// standard error se (from the pool's median absolute deviation): m * (1 - se^2 / m^2)+,
+// the plug-in Wiener gain. It replaces the rig's neutral only while the pool supports
+// it: at least `min_support` of the median's offset (sum m^2) must survive a shrinkage
+// at `test` standard errors, m * (1 - (test * se / m)^2)+ (a non-negative garrote).
+// Below that the pool is explaining expression, which differs from sample to sample,
+// not the person's shape, which is the same in every sample. A held expression is more
+// expressive than the neutral samples already kept, so it does not enter the pool until
+// they have aged by `adapt_time_s` per unit of expressiveness. Fixed capacity, no
+// allocation.
 #include "myoface/core/limits.h"
 
 namespace myoface::solver_detail {
@@ -21,6 +28,8 @@ class AutoNeutral {
     float sample_interval_s = 0.2f;  ///< At most one sample per interval.
     int min_samples = 10;            ///< Samples before the estimate is used (~2 s).
     float adapt_time_s = 30.0f;      ///< Age (s) that adds 1 to a sample's expressiveness.
+    float test = 3.0f;               ///< SolverConfig::auto_neutral_test.
+    float min_support = 0.25f;       ///< SolverConfig::auto_neutral_support.
   };
 
   /// `values` = 3 * points floats per sample.
@@ -31,10 +40,14 @@ class AutoNeutral {
   /// Returns true when the estimate changed.
   bool Offer(double time_s, const float* sample, float expressiveness);
 
-  /// True once the pool holds min_samples.
-  bool ready() const { return count_ >= config_.min_samples; }
-  /// 0..1: the share of the pool filled, 1 when full.
-  float confidence() const { return static_cast<float>(count_) / kAutoNeutralPool; }
+  /// True once the pool holds min_samples and supports its offset (support() >=
+  /// min_support): the estimate should then replace the rig's neutral.
+  bool ready() const { return count_ >= config_.min_samples && support_ >= config_.min_support; }
+  /// 0..1: the share of the pool filled times support(), 1 when full and all supported.
+  float confidence() const { return support_ * static_cast<float>(count_) / kAutoNeutralPool; }
+  /// 0..1: the share of the pool median's offset from the rig's neutral (sum m^2) that the
+  /// test's shrinkage keeps; 0 before min_samples.
+  float support() const { return support_; }
   /// The current neutral (offsets from the rig's neutral, model units), valid when ready().
   const float* estimate() const { return estimate_; }
 
@@ -50,6 +63,7 @@ class AutoNeutral {
   float score_[kAutoNeutralPool] = {};
   double time_[kAutoNeutralPool] = {};
   float estimate_[kMaxLandmarks * 3] = {};
+  float support_ = 0.0f;
 };
 
 }  // namespace myoface::solver_detail

@@ -26,6 +26,10 @@ Status ValidateConfig(const SolverConfig& c) {
     return bad("identity_noise_floor", c.identity_noise_floor, "finite and > 0");
   }
   if (!Finite(c.identity_test)) return bad("identity_test", c.identity_test, "finite");
+  if (!(c.auto_neutral_test >= 0.0f) || !Finite(c.auto_neutral_test))
+    return bad("auto_neutral_test", c.auto_neutral_test, "finite and >= 0 (0 = no test)");
+  if (!(c.auto_neutral_support >= 0.0f) || !(c.auto_neutral_support <= 1.0f))
+    return bad("auto_neutral_support", c.auto_neutral_support, "in [0, 1]");
   if (!(c.sparsity >= 0.0f) || !Finite(c.sparsity))
     return bad("sparsity", c.sparsity, "finite and >= 0");
   if (!(c.reweight_eps >= 0.0f) || !Finite(c.reweight_eps))
@@ -202,7 +206,10 @@ Status ContractionSolver::Init(const SolverModel& model, const SolverConfig& con
   }
   solver_detail::BuildIdentityBasis(model, config.landmark_count, &s.identity_basis);
   s.K = s.identity_basis.num_modes;
-  s.auto_neutral.Init(3 * s.L, solver_detail::AutoNeutral::Config());
+  solver_detail::AutoNeutral::Config auto_config;
+  auto_config.test = config.auto_neutral_test;
+  auto_config.min_support = config.auto_neutral_support;
+  s.auto_neutral.Init(3 * s.L, auto_config);
   s.reading_ok = config.landmark_count == kIbugPoints && ReadingSlots(model, s.reading_slot);
   s.reading_set = &DefaultExpressionReading();
   {

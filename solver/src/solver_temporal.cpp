@@ -14,8 +14,9 @@ void ContractionSolver::Impl::OfferAutoNeutral(double time_s) {
   }
   float expressive = 0.0f;
   for (int m = 0; m < M; ++m) expressive += std::fabs(c_out[m] - rest[m]) / range[m];
-  if (auto_neutral.Offer(time_s, auto_sample, expressive) && auto_neutral.ready())
-    auto_active = true;
+  // The estimate replaces the rig's neutral only while the pool supports it (ready()),
+  // so the rig's neutral and its identity modes come back when it stops doing so.
+  if (auto_neutral.Offer(time_s, auto_sample, expressive)) auto_active = auto_neutral.ready();
 }
 
 void ContractionSolver::Impl::ResetNeutral() {

@@ -590,6 +590,21 @@ TEST_F(SolverTest, InitRejectsBadModelsAndConfigsWithNamedFields) {
     EXPECT_FALSE(s.ok()) << bad;
     EXPECT_NE(std::string(s.message()).find("expression_prior"), std::string::npos) << s.message();
   }
+  for (float bad : {-1.0f, NAN}) {
+    config = SolverConfig();
+    config.auto_neutral_test = bad;
+    s = solver_.Init(face_.model(), config);
+    EXPECT_FALSE(s.ok()) << bad;
+    EXPECT_NE(std::string(s.message()).find("auto_neutral_test"), std::string::npos) << s.message();
+  }
+  for (float bad : {-0.1f, 1.5f, NAN}) {
+    config = SolverConfig();
+    config.auto_neutral_support = bad;
+    s = solver_.Init(face_.model(), config);
+    EXPECT_FALSE(s.ok()) << bad;
+    EXPECT_NE(std::string(s.message()).find("auto_neutral_support"), std::string::npos)
+        << s.message();
+  }
   config = SolverConfig();
   config.landmark_count = 20;  // the model maps iBUG points up to 67
   s = solver_.Init(face_.model(), config);

@@ -142,7 +142,7 @@ TEST_F(DefaultRigAccuracy, LeastSquaresBeatsEq4) {
 // not become the neutral), and the face reads neutral again afterwards.
 class StrangerVideo : public DefaultRigAccuracy {
  protected:
-  Landmarks Frame(const float* c, double t, unsigned* seed) {
+  Landmarks Frame(const float* c, double t, unsigned* seed, float noise_px = 0.3f) {
     const SolverModel& m = binding_->model();
     std::vector<float> xyz(3 * m.num_points);
     m.evaluate(m.evaluate_ctx, c, xyz.data(), nullptr);
@@ -151,9 +151,9 @@ class StrangerVideo : public DefaultRigAccuracy {
     lm.success = true;
     lm.time_s = t;
     lm.frame = static_cast<uint64_t>(t * 30.0 + 0.5);
-    auto noise = [seed] {
+    auto noise = [seed, noise_px] {
       *seed = *seed * 1664525u + 1013904223u;  // LCG: fixed frames for a fixed seed
-      return 0.3f * (static_cast<float>(*seed >> 8) / 16777216.0f - 0.5f) * 3.4641f;
+      return noise_px * (static_cast<float>(*seed >> 8) / 16777216.0f - 0.5f) * 3.4641f;
     };
     for (int k = 0; k < m.num_points; ++k) {
       const int li = m.landmark_index[k];
@@ -201,6 +201,56 @@ TEST_F(StrangerVideo, AutomaticNeutralSettlesAndAHeldSmileDoesNotBecomeIt) {
   EXPECT_GT(st.neutral_confidence, 0.5f);
   EXPECT_GE(smile_end_happy, 27) << "of 30 frames in the smile's last second";
   EXPECT_GE(after_neutral, after_frames - 3) << "of " << after_frames << " frames after the smile";
+}
+
+// SolverConfig::auto_neutral_test: a stranger whose every frame carries a different random
+// expression (each muscle active with p = 0.25, as eval-solver draws them; 1 px noise, a
+// new face every 1/30 s) still gets the automatic neutral within 5 s, because the shape
+// offset is the same in every sample while the expressions differ, and it reads the
+// expressions better than the rig's neutral with the identity modes does.
+TEST_F(StrangerVideo, AStrangersShapeIsTakenUpFromFramesThatAllCarryExpression) {
+  const SolverModel& m = binding_->model();
+  SolverConfig with, without;
+  with.smoothing.enabled = without.smoothing.enabled = false;
+  without.auto_neutral = false;
+  ContractionSolver s_with, s_without;
+  ASSERT_TRUE(s_with.Init(m, with).ok());
+  ASSERT_TRUE(s_without.Init(m, without).ok());
+  std::mt19937 rng(15);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<float> c(m.num_muscles);
+  unsigned seed = 3;
+  FaceState a, b;
+  bool automatic_by_5s = false;
+  double err_with = 0.0, err_without = 0.0;
+  int scored = 0;
+  for (int frame = 0; frame < 8 * 30; ++frame) {
+    for (int k = 0; k < m.num_muscles; ++k) {
+      const float rest = std::max(m.lo[k], std::min(m.hi[k], 0.0f));
+      const float far = (m.hi[k] - rest >= rest - m.lo[k]) ? m.hi[k] : m.lo[k];
+      const bool active = unit(rng) < 0.25f;
+      const float pick = unit(rng);
+      c[k] = active ? rest + pick * (far - rest) : rest;
+    }
+    const Landmarks lm = Frame(c.data(), frame / 30.0, &seed, 1.0f);
+    ASSERT_TRUE(s_with.Solve(lm, &a).ok());
+    ASSERT_TRUE(s_without.Solve(lm, &b).ok());
+    ASSERT_TRUE(a.valid && b.valid);
+    if (frame == 5 * 30 - 1) automatic_by_5s = a.neutral_source == NeutralSource::kAutomatic;
+    if (frame < 6 * 30) continue;
+    for (int k = 0; k < m.num_muscles; ++k) {
+      const double range = m.hi[k] - m.lo[k];
+      err_with += std::fabs(a.contraction[k] - c[k]) / range;
+      err_without += std::fabs(b.contraction[k] - c[k]) / range;
+    }
+    scored += m.num_muscles;
+  }
+  EXPECT_TRUE(automatic_by_5s);
+  EXPECT_EQ(a.neutral_source, NeutralSource::kAutomatic);
+  EXPECT_EQ(b.neutral_source, NeutralSource::kModel);
+  std::printf("stranger, random expressions, last 2 s: MAE %.4f automatic, %.4f without\n",
+              err_with / scored, err_without / scored);
+  EXPECT_LT(err_with / scored, err_without / scored - 0.005);
 }
 
 // SolverConfig::identity_test: on the rig's own face (1 px noise) the identity modes only
@@ -606,6 +656,23 @@ TEST_F(DefaultRigAccuracy, VideoOfJumpingFramesIsNoWorseThanColdSolves) {
     EXPECT_EQ(video.invalid, 0);
     EXPECT_LE(video.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;
     EXPECT_GT(unchecked.contraction_mae, cold.contraction_mae + 0.003) << "noise " << noise;
+  }
+}
+
+TEST_F(DefaultRigAccuracy, TheAutomaticNeutralCostsNothingOnTheRigsOwnJumpingFrames) {
+  // The same video with the automatic neutral on (the default): every pool sample is the
+  // rig's own face with a random expression, so the pool's offset from the rig's neutral
+  // is expression, different in every sample, and fails SolverConfig::auto_neutral_test;
+  // the rig's neutral stays in use. Measured: no difference at all at sigma = 0 and 1 px
+  // (with the plain pool median, 0.57 and 0.31 % of range).
+  const float tol = SolverConfig().jump_tol;
+  for (float noise : {0.0f, 1.0f}) {
+    const AccuracyResult off =
+        Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, tol, false);
+    const AccuracyResult on =
+        Eval(SolverMethod::kBoundedLeastSquares, noise, false, 100, true, tol, true);
+    EXPECT_EQ(on.invalid, 0);
+    EXPECT_LE(on.contraction_mae, off.contraction_mae + 0.001) << "noise " << noise;
   }
 }
 

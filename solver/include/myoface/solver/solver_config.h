@@ -116,6 +116,17 @@ struct SolverConfig {
   /// person's neutral from the least expressive frames, used once settled (~2 s of
   /// frames) and adapting slowly; FaceState::neutral_source says which neutral is in use.
   bool auto_neutral = true;
+  /// The automatic neutral replaces the rig's neutral (and its identity modes) only while
+  /// the pool supports it: each coordinate's pool median m is shrunk at this many of its
+  /// standard errors se (from the pool's spread), m * (1 - (t se / m)^2)+, and at least
+  /// auto_neutral_support of sum m^2 must survive. On the rig's own face the pool's
+  /// offset is expression, different in every sample, and fails; a person's shape is the
+  /// same in every sample and passes. 0 = no test. docs/solver.md, "Real faces".
+  float auto_neutral_test = 3.0f;
+  /// The share of the pool median's offset (sum m^2) the test (auto_neutral_test) must
+  /// keep for the automatic neutral to be used: measured, <= 0.08 on the rig's own random
+  /// faces, >= 0.6 on the development photos' people. 0 = used once settled.
+  float auto_neutral_support = 0.25f;
   /// Temporal weight mu * ((c_m - c_prev_m) / range_m)^2 towards the previous frame
   /// (same units as lambda; a muscle's own data term is ~10..1000, so 5 is a mild pull).
   float mu = 5.0f;
