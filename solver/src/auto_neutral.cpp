@@ -73,7 +73,7 @@ void AutoNeutral::Recompute() {
   // The test keeps m * (1 - (t se / m)^2)+ and support_ is the share of sum m^2 it keeps.
   // On the rig's own face every sample's offset is expression, different in each sample,
   // so the spread is as large as the median's offset and the test removes it (support <=
-  // 0.08 measured); a person's shape is the same in every sample and passes (>= 0.6).
+  // 0.15 measured); a person's shape is the same in every sample and passes (>= 0.61).
   const float se_per_mad = 1.2533f * 1.4826f / std::sqrt(static_cast<float>(count_));
   const float t2 = config_.test * config_.test;
   float column[kAutoNeutralPool];

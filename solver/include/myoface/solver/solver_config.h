@@ -124,8 +124,9 @@ struct SolverConfig {
   /// same in every sample and passes. 0 = no test. docs/solver.md, "Real faces".
   float auto_neutral_test = 3.0f;
   /// The share of the pool median's offset (sum m^2) the test (auto_neutral_test) must
-  /// keep for the automatic neutral to be used: measured, <= 0.08 on the rig's own random
-  /// faces, >= 0.6 on the development photos' people. 0 = used once settled.
+  /// keep for the automatic neutral to be used: measured, <= 0.15 on the rig's own random
+  /// faces (sigma 0..2 px), >= 0.61 on the development photos' people. 0 = used once
+  /// settled.
   float auto_neutral_support = 0.25f;
   /// Temporal weight mu * ((c_m - c_prev_m) / range_m)^2 towards the previous frame
   /// (same units as lambda; a muscle's own data term is ~10..1000, so 5 is a mild pull).
