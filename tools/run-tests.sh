@@ -2,12 +2,12 @@
 # Builds and runs the whole myoface test suite, stage by stage, and prints how long each
 # stage took. This is the README's test command and exactly what CI runs (.ci/run).
 #
-#   tools/run-tests.sh [stage...]   (default: native fuzz asan aarch64 armhf)
+#   tools/run-tests.sh [stage...]   (default, as root: minroot fuzz asan aarch64 armhf;
+#                                    not as root: native instead of minroot)
 #     minroot  the README's quick start on a fresh minimal Debian 12 root (debootstrap
 #              minbase): a clone of HEAD, `tools/install-deps.sh && tools/demo.sh` exactly
 #              as written, then the native stage in there (tools/check-minimal-root.sh; as
-#              root). Meant to replace native in the default run once a whole run of it
-#              has passed and been timed (docs/packaging.md).
+#              root; docs/packaging.md)
 #     native   the formatting check (tools/check-format.sh), Release build, warnings as
 #              errors, every CTest test (unit, integration, soak, packaging incl. the
 #              .deb), then the .deb installed with apt, checked and purged
@@ -34,7 +34,18 @@ export JOBS
 # Issue 8 asks for at least 60 s of fuzzing per target per CI run: 12 targets = 12 min.
 FUZZ_SECONDS="${FUZZ_SECONDS:-60}"
 stages=("$@")
-[ "${#stages[@]}" -gt 0 ] || stages=(native fuzz asan aarch64 armhf)
+if [ "${#stages[@]}" -eq 0 ]; then
+  # The default run: as root, the native stage runs inside a minimal Debian 12 root made
+  # for the run, after README command 1 there (minroot), so a step that needs a package
+  # install-deps.sh does not install fails here, not on a newcomer's machine. Not as
+  # root (no debootstrap, no chroot): the native stage on this machine.
+  if [ "$(id -u)" = 0 ]; then
+    stages=(minroot fuzz asan aarch64 armhf)
+  else
+    echo "run-tests: not root: the native stage runs on this machine, not on a minimal root"
+    stages=(native fuzz asan aarch64 armhf)
+  fi
+fi
 
 t_install=$SECONDS
 tools/install-deps.sh
