@@ -55,7 +55,9 @@ struct FaceState {
   InvalidReason reason = InvalidReason::kNone;
   bool calibrated = false;  ///< Displacements are from the person's calibrated neutral.
   NeutralSource neutral_source = NeutralSource::kModel;  ///< kCalibrated iff calibrated.
-  float neutral_confidence = 0;  ///< kAutomatic: 0..1 (how settled the estimate is); else 0 / 1.
+  /// kAutomatic: 0..1, the share of the pool filled times the share of its offset from the
+  /// rig's neutral that the pool supports (docs/solver.md, "Automatic neutral"); else 0 / 1.
+  float neutral_confidence = 0;
 
   HeadPose pose;
   float residual_px = 0;  ///< RMS landmark reprojection error.
