@@ -21,9 +21,11 @@ for a in "${arches[@]}"; do
   for p in libcamera-dev libdlib-dev libstb-dev libtomlplusplus-dev libtinyobjloader-dev \
            libtinygltf-dev libgtest-dev libgmock-dev \
            libjpeg62-turbo-dev libblas-dev liblapack-dev \
-           libwebsockets17 libcap-dev; do
+           libwebsockets17 libcap-dev libssl-dev; do
     # (libjpeg, blas, lapack: dlib's CMake config links them by path; libdlib-dev does
-    # not depend on them. libwebsockets17 + libcap-dev: the live page, see below.)
+    # not depend on them. libwebsockets17 + libcap-dev: the live page, see below;
+    # libssl-dev: libwebsockets.h includes OpenSSL's headers, whose opensslconf.h is
+    # per architecture.)
     pkgs+=("$p:$a")
   done
 done
