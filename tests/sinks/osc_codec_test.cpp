@@ -147,12 +147,15 @@ TEST(OscWriter, BundleElementSizesArePatchedIn) {
   uint8_t buf[256];
   OscWriter w(buf, sizeof buf);
   WriteNested(w);
-  Bytes want = B("#bundle\0\0\0\0\1\0\0\0\2", 16);
-  auto add = [&want](const Bytes& b) { want.insert(want.end(), b.begin(), b.end()); };
-  add(B("\0\0\0\x0c/x\0\0,f\0\0\x40\0\0\0", 16));
-  add(B("\0\0\0\x20#bundle\0\0\0\0\0\0\0\0\1", 20));
-  add(B("\0\0\0\x0c/yy\0,s\0\0s\0\0\0", 16));
-  add(B("\0\0\0\x08/z\0\0,\0\0\0", 12));
+  // One literal, not a vector grown by insert(): GCC 12 at -O3 for armhf warns
+  // (-Warray-bounds, a false positive) on inlined vector inserts of short byte strings.
+  const Bytes want =
+      B("#bundle\0\0\0\0\1\0\0\0\2"            // the outer bundle's header (16)
+        "\0\0\0\x0c/x\0\0,f\0\0\x40\0\0\0"     // its first element, 12 bytes
+        "\0\0\0\x20#bundle\0\0\0\0\0\0\0\0\1"  // the nested bundle, 32 bytes
+        "\0\0\0\x0c/yy\0,s\0\0s\0\0\0"         //   its message
+        "\0\0\0\x08/z\0\0,\0\0\0",             // the outer bundle's last element
+        16 + 16 + 20 + 16 + 12);
   EXPECT_EQ(Hex(Written(w, buf)), Hex(want));
 }
 
