@@ -218,12 +218,17 @@ TEST_F(LiveDetection, TestCameraThroughThePipelinedRunAllocatesNothingPerFrame) 
   std::FILE* devnull = std::fopen("/dev/null", "w");
   loop.PrintSummary(devnull);  // closes (flushes) the record
   std::fclose(devnull);
-  EXPECT_EQ(GapsAfterFirstFace(test::ReadAll(o.record_csv)), 0);
 #if defined(MYOFACE_TEST_EMULATED)
+  // Emulated, tracking is ~10x slower than the camera's clock: the camera drops most
+  // frames, the panning face moves further between the frames read than the tracker
+  // follows, and how many frames go without it until a search comes back depends on the
+  // machine's load (0 to 4 measured under qemu-aarch64). Natively it is 0, asserted below.
+  RecordProperty("gaps_after_first_face", GapsAfterFirstFace(test::ReadAll(o.record_csv)));
   // Emulated, one background search outlasts the 4 s clip: only the first is certain.
   EXPECT_GE(det->stats().detections, 1u);
   EXPECT_GE(det->stats().refreshed + det->stats().restarts, 1u);
 #else
+  EXPECT_EQ(GapsAfterFirstFace(test::ReadAll(o.record_csv)), 0);
   EXPECT_GE(det->stats().detections, 2u) << "the first, then at the ceiling of 10 frames";
   EXPECT_GE(det->stats().refreshed + det->stats().restarts, 2u);
 #endif
