@@ -455,6 +455,14 @@ class ExpressionPrior : public DefaultRigReading {
     const float rest = std::max(model.lo[m], std::min(model.hi[m], 0.0f));
     return std::max(0.0f, (c - rest) / (model.hi[m] - rest));
   }
+  // `lm` solved cold by both solvers, each valid.
+  void SolveBothCold(const Landmarks& lm, FaceState* a, FaceState* b) {
+    plain_.Reset();
+    informed_.Reset();
+    ASSERT_TRUE(plain_.Solve(lm, a).ok());
+    ASSERT_TRUE(informed_.Solve(lm, b).ok());
+    ASSERT_TRUE(a->valid && b->valid);
+  }
   ContractionSolver plain_, informed_;
 };
 
@@ -480,11 +488,7 @@ TEST_F(ExpressionPrior, FiresAPrototypeMuscleThePlainPriorLeavesAtRest) {
   for (int f = 0; f < kFrames; ++f) {
     const Landmarks lm = Noisy(truth, 0.7f, &rng);
     FaceState a, b;
-    plain_.Reset();
-    informed_.Reset();
-    ASSERT_TRUE(plain_.Solve(lm, &a).ok());
-    ASSERT_TRUE(informed_.Solve(lm, &b).ok());
-    ASSERT_TRUE(a.valid && b.valid);
+    ASSERT_NO_FATAL_FAILURE(SolveBothCold(lm, &a, &b));
     EXPECT_FALSE(plain_.last_stats().informed_resolve);
     resolved += informed_.last_stats().informed_resolve;
     EXPECT_EQ(a.top_expression, b.top_expression) << "frame " << f;
@@ -590,11 +594,7 @@ TEST_F(ExpressionPrior, RandomMusclesDoNotFireOutsideThePrototypeRead) {
     }
     const Landmarks lm = Noisy(truth, 1.0f, &rng);
     FaceState a, b;
-    plain_.Reset();
-    informed_.Reset();
-    ASSERT_TRUE(plain_.Solve(lm, &a).ok());
-    ASSERT_TRUE(informed_.Solve(lm, &b).ok());
-    ASSERT_TRUE(a.valid && b.valid);
+    ASSERT_NO_FATAL_FAILURE(SolveBothCold(lm, &a, &b));
     resolved += informed_.last_stats().informed_resolve;
     // The muscles of the prototype read (the reading is the plain solve's, the same in both).
     std::vector<bool> in_prototype(M, false);
