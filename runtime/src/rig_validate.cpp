@@ -31,13 +31,24 @@ Status CheckName(const std::string& name, const char* what, size_t index) {
   return Status::Ok();
 }
 
-Status CheckMuscle(const MuscleSource& m, const std::unordered_map<std::string, size_t>& groups,
+// `group_members`: each vertex group's name and its number of members.
+Status CheckMuscle(const MuscleSource& m,
+                   const std::unordered_map<std::string, size_t>& group_members,
                    const std::unordered_map<std::string, size_t>& muscles) {
   const char* n = m.name.c_str();
   // Kind, range and geometry: the one check the .myo loader makes too (muscle_kernels.h).
-  const Status geometry = CheckMuscleParams(MuscleParamsFrom(m), m.range_lo, m.range_hi,
-                                            m.group_mode, !m.group.empty());
-  if (!geometry.ok()) return Bad("muscle \"%s\": %s", n, geometry.message());
+  // The compiled muscle has a group when its group has members (an empty group compiles
+  // to none), so that is what "has a group" means here too.
+  const auto group = group_members.find(m.group);
+  const bool has_group = !m.group.empty() && group != group_members.end() && group->second > 0;
+  const Status geometry =
+      CheckMuscleParams(MuscleParamsFrom(m), m.range_lo, m.range_hi, m.group_mode, has_group);
+  if (!geometry.ok()) {
+    if (!m.group.empty() && group != group_members.end() && group->second == 0)
+      return Bad("muscle \"%s\": %s; its group \"%s\" has no vertices", n, geometry.message(),
+                 m.group.c_str());
+    return Bad("muscle \"%s\": %s", n, geometry.message());
+  }
   // What only the source form has: action units, names of the twin and of the group.
   if (m.action_units.size() > static_cast<size_t>(kMaxAusPerMuscle))
     return Bad("muscle \"%s\": %zu action units, the limit is %d", n, m.action_units.size(),
@@ -55,7 +66,7 @@ Status CheckMuscle(const MuscleSource& m, const std::unordered_map<std::string, 
       return Bad("muscle \"%s\": mirror_of = \"%s\" names no muscle", n, m.mirror_of.c_str());
     if (m.mirror_of == m.name) return Bad("muscle \"%s\": mirror_of names the muscle itself", n);
   }
-  if (!m.group.empty() && groups.find(m.group) == groups.end())
+  if (!m.group.empty() && group == group_members.end())
     return Bad("muscle \"%s\": group = \"%s\" names no vertex group", n, m.group.c_str());
   if (m.group.empty() && m.group_mode != GroupMode::kNone)
     return Bad("muscle \"%s\": group_mode is set but group is empty", n);
@@ -119,11 +130,11 @@ Status ValidateRigSource(const RigSource& rig) {
     }
   }
 
-  std::unordered_map<std::string, size_t> groups;
+  std::unordered_map<std::string, size_t> group_members;
   for (size_t g = 0; g < rig.groups.size(); ++g) {
     const auto& grp = rig.groups[g];
     MYOFACE_RETURN_IF_ERROR(CheckName(grp.name, "vertex group", g));
-    if (!groups.emplace(grp.name, g).second)
+    if (!group_members.emplace(grp.name, grp.members.size()).second)
       return Bad("vertex group \"%s\": duplicate name", grp.name.c_str());
     std::unordered_set<uint32_t> seen;
     for (size_t k = 0; k < grp.members.size(); ++k) {
@@ -145,7 +156,7 @@ Status ValidateRigSource(const RigSource& rig) {
     if (!muscles.emplace(rig.muscles[i].name, i).second)
       return Bad("muscle \"%s\": duplicate name", rig.muscles[i].name.c_str());
   }
-  for (const auto& m : rig.muscles) MYOFACE_RETURN_IF_ERROR(CheckMuscle(m, groups, muscles));
+  for (const auto& m : rig.muscles) MYOFACE_RETURN_IF_ERROR(CheckMuscle(m, group_members, muscles));
 
   std::unordered_set<std::string> fp_names;
   std::unordered_set<int> ibugs;

@@ -81,6 +81,8 @@ endif()
 if(NOT MYOFACE_FUZZ AND TARGET myoface_rigc)
   myoface_add_test(fuzz_rig_json_regression_test rig_json_regression_test.cpp
                    LIBS myoface_rigc LABELS fuzz-replay)
+  target_compile_definitions(fuzz_rig_json_regression_test
+                             PRIVATE MYOFACE_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")
 endif()
 
 # One target that builds every fuzzer (or replayer) of this configuration.

@@ -112,6 +112,14 @@ TEST(RigValidate, RejectsEachMistakeWithANamedMessage) {
          r->muscles[4].group_mode = GroupMode::kNone;
        },
        {"jaw", "needs a group"}},
+      // An empty group compiles to no group, which the .myo loader refuses for a rotation
+      // (found by fuzz_rig_json: the source used to pass and the compiled rig not load).
+      {"rotation with an empty group",
+       [](RigSource* r) {
+         for (auto& g : r->groups)
+           if (g.name == r->muscles[4].group) g.members.clear();
+       },
+       {"jaw", "needs a group", "no vertices"}},
       {"rotation exclude",
        [](RigSource* r) { r->muscles[4].group_mode = GroupMode::kExclude; },
        {"jaw", "exclude"}},
