@@ -39,16 +39,18 @@ if(TARGET myoface_platform_input)
   pkg_check_modules(FUZZ_STB REQUIRED stb)
   myoface_add_fuzzer(image_source SOURCES fuzz_image_source.cpp stb_image_instrumented.cpp
                      LIBS myoface_platform_input)
-  # Two kinds of UB in Debian's stb_image 2.27 that are not memory errors: a corrupt JPEG
-  # scan consumes more bits than it read (code_bits < 0; later versions return 0s), and
-  # stbi__grow_buffer_unsafe then shifts the 32-bit code buffer by 32 (the shift wraps,
-  # the corrupt image decodes to garbage or fails); a PNG whose first IDAT is empty makes
-  # stbi__getn memcpy 0 bytes to a null buffer. Only those two checks are off, for this
-  # file only; ASan and every other UBSan check stay on (docs/fuzzing.md). GCC 12 ignores
-  # -fno-sanitize=shift-exponent on its own, so the asan (GCC) build turns off the shift
-  # group for this file.
+  # Three kinds of UB in Debian's stb_image 2.27 that are not memory errors: a corrupt
+  # JPEG scan consumes more bits than it read (code_bits < 0; later versions return 0s),
+  # and stbi__grow_buffer_unsafe then shifts the 32-bit code buffer by 32 (the shift
+  # wraps, the corrupt image decodes to garbage or fails); a JPEG's DC coefficient times
+  # its dequantisation factor (a 16-bit table, or a DC summed over many blocks) overflows
+  # an int in stbi__jpeg_decode_block (it wraps to a garbage pixel; 2.28 checks it); a PNG
+  # whose first IDAT is empty makes stbi__getn memcpy 0 bytes to a null buffer. Only those
+  # three checks are off, for this file only; ASan and every other UBSan check stay on
+  # (docs/fuzzing.md). GCC 12 ignores -fno-sanitize=shift-exponent on its own, so the
+  # asan (GCC) build turns off the shift group for this file.
   set_source_files_properties(stb_image_instrumented.cpp PROPERTIES COMPILE_OPTIONS
-      "$<IF:$<CXX_COMPILER_ID:Clang>,-fno-sanitize=shift-exponent,-fno-sanitize=shift>;-fno-sanitize=nonnull-attribute")
+      "$<IF:$<CXX_COMPILER_ID:Clang>,-fno-sanitize=shift-exponent,-fno-sanitize=shift>;-fno-sanitize=nonnull-attribute;-fno-sanitize=signed-integer-overflow")
   set(_image_target fuzz_replay_image_source)
   if(MYOFACE_FUZZ)
     set(_image_target fuzz_image_source)
