@@ -111,12 +111,14 @@ endif()
 set(CPACK_DEBIAN_DEV_DESCRIPTION
 "development files for the myoface landmark-to-muscle libraries
 Static libraries, C++ headers, a CMake package (find_package(myoface)
-with the targets myoface::solver, myoface::runtime, myoface::rig_host,
-myoface::default_rig and myoface::platform) and pkg-config files for
-building programs on myoface: the contraction solver (landmarks to Waters
-muscle contractions, head pose, expression weights), the face-rig runtime
-(compiled rigs, deformation, the compiled-in default rig), the host-only
-rig compiler (source rigs, validation, compilation to .myo) and the
+with the targets myoface::solver, myoface::solver_host, myoface::runtime,
+myoface::rig_host, myoface::default_rig and myoface::platform) and
+pkg-config files for building programs on myoface: the contraction solver
+(landmarks to Waters muscle contractions, head pose, expression weights),
+the host-only solver tools (expression-reading fits, accuracy
+evaluation), the face-rig runtime (compiled rigs, deformation, the
+compiled-in default rig), the host-only rig compiler (source rigs,
+validation, compilation to .myo) and the
 platform adapters (image, Y4M and libcamera frame sources, dlib landmark
 tracking, UDP, CSV and FAP outputs).")
 

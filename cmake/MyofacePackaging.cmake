@@ -8,14 +8,16 @@
 # top-level CMakeLists.txt), so the library folders need not know about packaging.
 
 # --- CMake package --------------------------------------------------------------------
-# Exported names follow the folder: myoface::solver, myoface::runtime, myoface::rig_host
-# (host only: rig source form, validation, compiler, whole-file I/O), myoface::default_rig,
+# Exported names follow the folder: myoface::solver, myoface::solver_host (host only:
+# expression-reading fits, synthetic accuracy evaluation), myoface::runtime,
+# myoface::rig_host (host only: rig source form, validation, compiler, whole-file I/O),
+# myoface::default_rig,
 # myoface::shape_model (the compact landmark model), myoface::platform_input,
 # myoface::platform_sinks (myoface::platform = both), and any
 # later library named myoface_<x> becomes myoface::<x>. myoface_warnings is exported only
 # because static libraries carry their private links; it is build-internal.
 set(MYOFACE_EXPORTED_LIBS "")
-foreach(lib core solver runtime rig_host default_rig pipeline shape_model platform_input platform_sinks
+foreach(lib core solver solver_host runtime rig_host default_rig pipeline shape_model platform_input platform_sinks
             platform)
   if(TARGET myoface_${lib})
     set_target_properties(myoface_${lib} PROPERTIES EXPORT_NAME ${lib})

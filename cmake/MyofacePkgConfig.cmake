@@ -1,6 +1,7 @@
 # pkg-config files for the installed libraries (component `dev`), one per library:
 #   myoface-<lib>.pc   Libs: -lmyoface_<lib>, Requires: the libraries it links
-#                      (myoface-rig-host: the host-only rig library, myoface_rig_host)
+#                      (myoface-solver-host and myoface-rig-host: the host-only
+#                      libraries myoface_solver_host and myoface_rig_host)
 #   myoface.pc         the runtime path with the compiled-in default rig (runtime + solver +
 #                      default_rig): what a program that loads and poses the default rig needs
 # prefix is derived from ${pcfiledir}, so the files stay right wherever the tree is
@@ -43,6 +44,10 @@ endif()
 myoface_pkg_config(myoface-solver
   "myoface solver: landmarks to Waters muscle contractions, head pose, expressions"
   LIBS -lmyoface_solver REQUIRES ${core_req})
+# Host only (never on the board): expression-reading fits, synthetic accuracy evaluation.
+myoface_pkg_config(myoface-solver-host
+  "myoface host solver tools: expression-reading fits, synthetic accuracy evaluation"
+  LIBS -lmyoface_solver_host REQUIRES "myoface-solver ${pc_self}")
 myoface_pkg_config(myoface-runtime
   "myoface runtime: compiled face rigs, influence tables, deformation"
   LIBS -lmyoface_runtime REQUIRES "myoface-solver ${pc_self}")

@@ -15,7 +15,6 @@ add_library(myoface_solver
   src/solver_normal_equations.cpp
   src/solver_temporal.cpp
   src/solver_calibration.cpp
-  src/solver_accuracy.cpp
 )
 add_library(myoface::solver ALIAS myoface_solver)
 target_include_directories(myoface_solver PUBLIC
@@ -27,3 +26,19 @@ target_link_libraries(myoface_solver PUBLIC myoface_core
   PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> myoface_warnings)
 install(TARGETS myoface_solver EXPORT myofaceTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# myoface_solver_host: the host side of the solver, never linked by the board path (core,
+# solver, runtime, pipeline): fitting an expression reading (expression_reading_fit.h) and
+# the synthetic accuracy evaluation (solver_accuracy.h). They allocate, and the fits are
+# most of the reading's code; the board only reads the fitted tables. Linked by
+# `myoface eval-real` / `eval-solver` (the CLI) and tests. Headers stay in
+# include/myoface/solver/ (installed above); tests/solver checks that myoface_solver's
+# archive defines none of this library's symbols.
+add_library(myoface_solver_host
+  src/expression_reading_fit.cpp
+  src/solver_accuracy.cpp
+)
+add_library(myoface::solver_host ALIAS myoface_solver_host)
+target_link_libraries(myoface_solver_host PUBLIC myoface_solver
+  PRIVATE $<BUILD_INTERFACE:Eigen3::Eigen> myoface_warnings)
+install(TARGETS myoface_solver_host EXPORT myofaceTargets)

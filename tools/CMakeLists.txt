@@ -31,7 +31,7 @@ target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}"
 target_include_directories(myoface PRIVATE cli)
 find_package(nlohmann_json 3.9 REQUIRED)
 target_link_libraries(myoface PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json myoface_rig_host
-                                      myoface_warnings)
+                                      myoface_solver_host myoface_warnings)
 # Libraries the subcommands need, linked only when their folder exists in this build.
 foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input myoface_platform_sinks
             myoface_run)

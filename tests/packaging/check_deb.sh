@@ -142,12 +142,15 @@ expect_file myoface-dev /usr/include/myoface/solver/contraction_solver.h
 expect_file myoface-dev "/usr/$libdir/libmyoface_runtime.a"
 expect_file myoface-dev "/usr/$libdir/libmyoface_rig_host.a"
 expect_file myoface-dev "/usr/$libdir/libmyoface_solver.a"
+expect_file myoface-dev "/usr/$libdir/libmyoface_solver_host.a"
+expect_file myoface-dev /usr/include/myoface/solver/expression_reading_fit.h
 expect_file myoface-dev "/usr/$libdir/libmyoface_core.a"
 expect_file myoface-dev /usr/include/myoface/core/status.h
 expect_file myoface-dev "/usr/$libdir/cmake/myoface/myofaceConfig.cmake"
 expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface.pc"
 expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface-solver.pc"
 expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface-rig-host.pc"
+expect_file myoface-dev "/usr/$libdir/pkgconfig/myoface-solver-host.pc"
 ! grep -q '^/usr/bin/' "$scratch/myoface-dev.files" || fail "myoface-dev ships programs"
 # The static libraries' objects must be for the package's architecture too.
 obj_machine=$(cd "$scratch" && ar p "myoface-dev/usr/$libdir/libmyoface_core.a" status.cpp.o \

@@ -41,7 +41,8 @@ if install_into "$dest" "$p"; then
   for f in "$p/etc/myoface/myoface.toml" "$p/lib/systemd/system/myoface.service" \
            "$p/bin/myoface" "$p/share/man/man1/myoface.1.gz" \
            "$p/$libdir/cmake/myoface/myofaceConfig.cmake" "$p/$libdir/pkgconfig/myoface.pc" \
-           "$p/$libdir/libmyoface_rig_host.a" "$p/$libdir/pkgconfig/myoface-rig-host.pc"; do
+           "$p/$libdir/libmyoface_rig_host.a" "$p/$libdir/pkgconfig/myoface-rig-host.pc" \
+           "$p/$libdir/libmyoface_solver_host.a" "$p/$libdir/pkgconfig/myoface-solver-host.pc"; do
     [ -e "$dest$f" ] && ok "installs $f" || fail "does not install $f"
   done
   unit=$dest$p/lib/systemd/system/myoface.service

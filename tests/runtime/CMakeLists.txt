@@ -20,11 +20,14 @@ endif()
 
 # The board path holds no host code. myoface_rig_host (the rig's source form, validation,
 # compiler, whole-file I/O) is for the host: nm proves myoface_runtime's archive defines
-# and calls none of its symbols, and the link closure of every board library is walked
-# here so that linking it from runtime, solver, core or pipeline fails at configure time.
+# and calls none of its symbols (tests/solver does the same for myoface_solver_host), and
+# the link closure of every board library is walked here so that linking either host
+# library from runtime, solver, core or pipeline fails at configure time.
 add_test(NAME runtime_board_has_no_host_code
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_board_symbols.sh ${CMAKE_NM}
-                 $<TARGET_FILE:myoface_runtime> $<TARGET_FILE:myoface_rig_host>)
+                 $<TARGET_FILE:myoface_runtime> $<TARGET_FILE:myoface_rig_host>
+                 CompileRig ValidateRigSource MuscleParamsFrom OpenInputFile ReadWholeFile
+                 WriteWholeFile SameFile)
 set_tests_properties(runtime_board_has_no_host_code PROPERTIES LABELS "unit")
 function(myoface_check_board_links board)
   set(todo ${board})
@@ -40,9 +43,9 @@ function(myoface_check_board_links board)
       list(APPEND todo ${aliased})
       continue()
     endif()
-    if(t STREQUAL "myoface_rig_host")
-      message(FATAL_ERROR "${board} links myoface_rig_host: host code on the board path "
-                          "(runtime/CMakeLists.txt says who may link it)")
+    if(t STREQUAL "myoface_rig_host" OR t STREQUAL "myoface_solver_host")
+      message(FATAL_ERROR "${board} links ${t}: host code on the board path "
+                          "(runtime/CMakeLists.txt and solver/CMakeLists.txt say who may link it)")
     endif()
     get_target_property(type ${t} TYPE)
     set(links "")
@@ -95,7 +98,9 @@ foreach(h IN LISTS MYOFACE_RUNTIME_HEADERS)
 ${_board_check}")
   list(APPEND _lean_sources ${_tu})
 endforeach()
-# The solver's and the frame pipeline's public headers are board headers too.
+# The solver's and the frame pipeline's public headers are held to the board rule too
+# (the solver's two host-only headers, expression_reading_fit.h and solver_accuracy.h,
+# need neither <string> nor <vector> either).
 file(GLOB_RECURSE MYOFACE_SOLVER_HEADERS CONFIGURE_DEPENDS
      RELATIVE ${PROJECT_SOURCE_DIR}/solver/include ${PROJECT_SOURCE_DIR}/solver/include/*.h)
 file(GLOB_RECURSE MYOFACE_PIPELINE_HEADERS CONFIGURE_DEPENDS

@@ -12,14 +12,24 @@ target_include_directories(test_solver_box_qp PRIVATE ${MYOFACE_SOLVER_SRC_DIR})
 myoface_add_test(test_solver_pose weak_perspective_pose_test.cpp LIBS myoface_solver Eigen3::Eigen LABELS unit)
 target_include_directories(test_solver_pose PRIVATE ${MYOFACE_SOLVER_SRC_DIR})
 myoface_add_test(test_one_euro_filter one_euro_filter_test.cpp LIBS myoface_solver LABELS unit)
-myoface_add_test(test_expression_reading expression_reading_test.cpp LIBS myoface_solver LABELS unit)
+myoface_add_test(test_expression_reading expression_reading_test.cpp LIBS myoface_solver_host LABELS unit)
 myoface_add_test(test_person_calibration person_calibration_test.cpp LIBS myoface_solver LABELS unit)
 myoface_add_test(test_contraction_solver contraction_solver_test.cpp solver_test_frames.cpp
                  LIBS myoface_test_synthetic_face Eigen3::Eigen LABELS unit)
 myoface_add_test(test_solver_bad_input solver_bad_input_test.cpp solver_test_frames.cpp
                  LIBS myoface_test_synthetic_face Eigen3::Eigen LABELS unit)
 myoface_add_test(test_solver_accuracy solver_accuracy_test.cpp
-                 LIBS myoface_test_synthetic_face LABELS unit)
+                 LIBS myoface_test_synthetic_face myoface_solver_host LABELS unit)
+
+# The board library holds no host code: nm proves myoface_solver's archive defines and
+# calls none of myoface_solver_host's symbols (the fits, the accuracy evaluation); the
+# script is the runtime's (tests/runtime), which also walks the board libraries' links.
+add_test(NAME solver_board_has_no_host_code
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/runtime/check_board_symbols.sh ${CMAKE_NM}
+                 $<TARGET_FILE:myoface_solver> $<TARGET_FILE:myoface_solver_host>
+                 FitExpressionReading FitReadingTemperature ScaleExpressionReading
+                 MakeExpressionReadingKey ReadingModelName EvaluateSolverAccuracy)
+set_tests_properties(solver_board_has_no_host_code PROPERTIES LABELS "unit")
 
 # Zero-allocation proof: the solver sources compiled again with EIGEN_RUNTIME_NO_MALLOC and
 # assertions on, so Eigen aborts on any heap use while set_is_malloc_allowed(false).
@@ -50,6 +60,6 @@ endif()
 # The same accuracy checks on the project's default rig through the core's binding.
 if(TARGET myoface_runtime AND TARGET myoface_default_rig)
   myoface_add_test(test_solver_default_rig solver_default_rig_test.cpp
-                   LIBS myoface_runtime myoface_default_rig myoface_solver myoface_test_alloc
+                   LIBS myoface_runtime myoface_default_rig myoface_solver_host myoface_test_alloc
                    LABELS unit)
 endif()

@@ -1,6 +1,8 @@
-// The expression reading's fit and read (expression_reading.h) on data whose answer is
-// known by construction: seven well-separated Gaussian clusters, and the key check.
+// The expression reading's fit and read (expression_reading_fit.h, expression_reading.h) on
+// data whose answer is known by construction: seven well-separated Gaussian clusters, and
+// the key check.
 #include "myoface/solver/expression_reading.h"
+#include "myoface/solver/expression_reading_fit.h"
 
 #include <algorithm>
 #include <cmath>

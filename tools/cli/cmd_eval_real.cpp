@@ -35,6 +35,7 @@
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/contraction_solver.h"
 #include "myoface/solver/expression_reading.h"
+#include "myoface/solver/expression_reading_fit.h"
 #include "rig_loading.h"
 
 namespace {

@@ -2,8 +2,9 @@
 // Accuracy evaluation of the solver on synthetic data made from the model itself: seeded
 // random sparse contractions within the muscle ranges, random head poses, a face of a
 // given pixel width, Gaussian landmark noise; the solver runs with the pose unknown.
-// Used by `myoface eval-solver` and the solver's accuracy tests. Set-up-time code: it
-// allocates, and it is not meant for the per-frame path.
+// Used by `myoface eval-solver` and the solver's accuracy tests. Host only (in
+// myoface_solver_host, not the board's myoface_solver): it allocates, and it is not meant
+// for the per-frame path.
 #include <cstdint>
 
 #include "myoface/core/limits.h"
