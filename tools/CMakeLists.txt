@@ -25,7 +25,8 @@ endif()
 if(NOT TARGET myoface_platform_sinks)
   list(FILTER MYOFACE_CLI_COMMANDS EXCLUDE REGEX "cmd_receive\\.cpp$")
 endif()
-add_executable(myoface cli/main.cpp cli/output_paths.cpp ${MYOFACE_CLI_COMMANDS})
+add_executable(myoface cli/main.cpp cli/output_paths.cpp cli/solver_overrides.cpp
+               ${MYOFACE_CLI_COMMANDS})
 target_compile_definitions(myoface PRIVATE MYOFACE_VERSION="${PROJECT_VERSION}"
   MYOFACE_BENCH_PHOTO_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/myoface/bench-face.png")
 target_include_directories(myoface PRIVATE cli)

@@ -37,6 +37,7 @@
 #include "myoface/solver/expression_reading.h"
 #include "myoface/solver/expression_reading_fit.h"
 #include "rig_loading.h"
+#include "solver_overrides.h"
 
 namespace {
 
@@ -51,10 +52,8 @@ struct Options {
   std::string modes = "single,automatic,calibrated";
   std::string dlib_model = "/usr/share/dlib/shape_predictor_68_face_landmarks.dat";
   float fire = 0.1f;
-  float sparsity = -1.0f;
+  myoface::cli::SolverOverrides solver;  // --sparsity, --noise-cap, --expression-prior
   float intensity = -1.0f;
-  float noise_cap = -1.0f;
-  float expression_prior = -1.0f;
   bool fit_intensity = false;
   bool no_identity = false;
   bool no_temperature = false;
@@ -208,17 +207,16 @@ class Evaluator {
     MYOFACE_RETURN_IF_ERROR(binding_.Init(rig, arena_.get()));
     config_.smoothing.enabled = false;  // every photo on its own
     config_.auto_neutral = false;       // photos, not video: the modes set the neutral
-    if (o.sparsity >= 0.0f) config_.sparsity = o.sparsity;
+    o.solver.ApplyTo(&config_);
     if (o.intensity > 0.0f) config_.expression_intensity = o.intensity;
-    if (o.noise_cap > 0.0f) config_.prior_noise_cap_px = o.noise_cap;
     config_.identity = !o.no_identity;
     config_.fitted_expression_reading = o.reading != "prototypes";
     // The expression-informed prior reads the reading, which is re-fitted here leave-one-
     // person-out: the first pass (features, neutrals, the reading) solves with the plain
     // prior, and each held-out person's photos are solved again by `informed_` with the
-    // reading fitted without them (Resolve).
+    // reading fitted without them (Resolve). `informed` keeps --expression-prior's rate
+    // (applied above); the plain solver has the prior off.
     myoface::SolverConfig informed = config_;
-    if (o.expression_prior > 0.0f) informed.expression_prior = o.expression_prior;
     informed_on_ = o.reading == "fitted" && informed.expression_prior < 1.0f;
     config_.expression_prior = 1.0f;
     MYOFACE_RETURN_IF_ERROR(solver_.Init(binding_.model(), config_));
@@ -1119,20 +1117,13 @@ void Setup(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--dlib-model", o->dlib_model, "dlib 68-point shape predictor (for images)")
       ->capture_default_str();
-  cmd->add_option("--sparsity", o->sparsity,
-                  "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
+  o->solver.AddOptions(cmd);
   cmd->add_option("--intensity", o->intensity,
                   "Override the expression intensity (SolverConfig::expression_intensity)")
       ->check(CLI::Range(0.01, 1.0));
   cmd->add_flag("--fit-intensity", o->fit_intensity,
                 "Fit the expression intensity leave-one-person-out and report each person at "
                 "the value fitted on the others");
-  cmd->add_option("--noise-cap", o->noise_cap,
-                  "Override the priors' noise cap, px (SolverConfig::prior_noise_cap_px)");
-  cmd->add_option("--expression-prior", o->expression_prior,
-                  "Override the expression-informed prior's rate factor "
-                  "(SolverConfig::expression_prior, 1 = off)")
-      ->check(CLI::Range(0.01, 1.0));
   cmd->add_flag("--no-identity", o->no_identity,
                 "Solve without the identity modes (SolverConfig::identity = false)");
   cmd->add_flag("--no-temperature", o->no_temperature,

@@ -14,6 +14,7 @@
 #include "myoface/runtime/rig_solver_binding.h"
 #include "myoface/solver/solver_accuracy.h"
 #include "rig_loading.h"
+#include "solver_overrides.h"
 
 namespace {
 
@@ -26,10 +27,8 @@ struct Options {
   float active = 0.25f;
   std::string method = "both";
   float lambda = -1.0f;
-  float sparsity = -1.0f;
+  myoface::cli::SolverOverrides solver;  // --sparsity, --noise-cap, --expression-prior
   float eps = -1.0f;
-  float noise_cap = -1.0f;
-  float expression_prior = -1.0f;
   int alternations = 0;
   bool per_muscle = false;
   bool video = false;
@@ -99,10 +98,8 @@ int Run(const Options& o) {
         SolverConfig config;
         config.method = method;
         if (o.lambda >= 0.0f) config.lambda = o.lambda;
-        if (o.sparsity >= 0.0f) config.sparsity = o.sparsity;
+        o.solver.ApplyTo(&config);
         if (o.eps >= 0.0f) config.reweight_eps = o.eps;
-        if (o.noise_cap > 0.0f) config.prior_noise_cap_px = o.noise_cap;
-        if (o.expression_prior > 0.0f) config.expression_prior = o.expression_prior;
         if (o.alternations > 0) config.alternations = o.alternations;
         if (o.jump_tol >= 0.0f) config.jump_tol = o.jump_tol;
         if (o.no_auto_neutral) config.auto_neutral = false;
@@ -158,15 +155,7 @@ void Setup(CLI::App& app, int* exit_code) {
       ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--method", opts->method, "lsq, eq4 or both");
   cmd->add_option("--lambda", opts->lambda, "Override the ridge weight (SolverConfig::lambda)");
-  cmd->add_option("--sparsity", opts->sparsity,
-                  "Override the sparsity prior's rate (SolverConfig::sparsity, 0 = off)");
-  cmd->add_option("--noise-cap", opts->noise_cap,
-                  "Override the priors' noise cap from the person's own neutral, px "
-                  "(SolverConfig::prior_noise_cap_px)");
-  cmd->add_option("--expression-prior", opts->expression_prior,
-                  "Override the expression-informed prior's rate factor "
-                  "(SolverConfig::expression_prior, 1 = off)")
-      ->check(CLI::Range(0.01, 1.0));
+  opts->solver.AddOptions(cmd);
   cmd->add_option("--eps", opts->eps,
                   "Override the log penalty's eps (SolverConfig::reweight_eps, 0 = plain L1)");
   cmd->add_flag("--per-muscle", opts->per_muscle, "Per muscle: MAE when active and when at rest");
