@@ -69,11 +69,12 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   const Json single = Mode(j, "single"), automatic = Mode(j, "automatic"),
              calibrated = Mode(j, "calibrated");
   EXPECT_EQ(j["reading"], "fitted, leave-one-person-out");
-  // Measured: single 54.6 %, automatic 57.4 % (LDA), calibrated 68.5 % (either model,
-  // chosen nested: logistic in every fold; LDA alone 64.8 %); chance 14 %.
+  // Measured: single 54.6 %, automatic 57.4 % (LDA), calibrated 70.4 % (either model,
+  // chosen nested: logistic in every fold; LDA alone 64.8 %); chance 14 %. The calibrated
+  // bound is the target.
   EXPECT_GE(single["top1"].get<double>(), 0.50);
   EXPECT_GE(automatic["top1"].get<double>(), 0.52);
-  EXPECT_GE(calibrated["top1"].get<double>(), 0.66);
+  EXPECT_GE(calibrated["top1"].get<double>(), 0.70);
   EXPECT_EQ(j["reading_model"]["single"], "lda");
   EXPECT_EQ(j["reading_model"]["calibrated"], "any");
   // Neutral photos read neutral: single 80 %, automatic 87 %, calibrated 93 %.

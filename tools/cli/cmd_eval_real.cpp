@@ -15,6 +15,7 @@
 // the confusion matrix, and per expression the firing rate (normalised contraction >= a
 // threshold) and mean of each muscle of its prototype. `--json` prints the same as JSON.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -726,31 +727,65 @@ Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<Photo
                                         floors.neutral, floors.expression);
 }
 
-/// Photos read right when each person of `people` is read by a fit on the others of it
-/// (and the synthetic people).
-Status LopoCorrect(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
-                   const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
-                   int* correct) {
-  *correct = 0;
-  return ForEachLopoRead(
-      photos, results, people, fit, [&](const myoface::ExpressionReadingTable& t, size_t i) {
-        float w;
-        *correct += Read(t, results[i].features, ClassIndex(photos[i].expression), &w) ==
-                    ClassIndex(photos[i].expression);
-      });
+/// How well `fit` reads the photos of `people`, each read by a fit on the others of it (and
+/// the synthetic people): the photos read right, and the mean cross-entropy of their labels
+/// at the temperature that minimises it (FitReadingTemperature without floors).
+struct LopoMerit {
+  int correct = 0;
+  double cross_entropy = 0.0;
+  /// More right readings; ties: the lower cross-entropy.
+  bool BetterThan(const LopoMerit& o) const {
+    return correct != o.correct ? correct > o.correct : cross_entropy < o.cross_entropy;
+  }
+};
+Status LopoScore(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                 const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                 LopoMerit* merit) {
+  std::vector<float> all;
+  std::vector<bool> scored;
+  MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
+  std::vector<float> s;
+  std::vector<int> y;
+  for (size_t i = 0; i < photos.size(); ++i) {
+    if (!scored[i]) continue;
+    s.insert(s.end(), all.begin() + i * myoface::kReadingClasses,
+             all.begin() + (i + 1) * myoface::kReadingClasses);
+    y.push_back(ClassIndex(photos[i].expression));
+  }
+  const int n = static_cast<int>(y.size());
+  float T = 1.0f;
+  MYOFACE_RETURN_IF_ERROR(myoface::FitReadingTemperature(s.data(), y.data(), n, &T));
+  *merit = LopoMerit();
+  for (int i = 0; i < n; ++i) {
+    float w[myoface::kReadingClasses], scaled[myoface::kReadingClasses];
+    int best = 0;
+    for (int c = 0; c < myoface::kReadingClasses; ++c) {
+      scaled[c] = s[static_cast<size_t>(i) * myoface::kReadingClasses + c] / T;
+      if (scaled[c] > scaled[best]) best = c;
+    }
+    myoface::ExpressionWeights(scaled, w);
+    merit->correct += best == y[i];
+    merit->cross_entropy -= std::log(std::max(w[y[i]], 1e-30f));
+  }
+  if (n > 0) merit->cross_entropy /= n;
+  return Status::Ok();
 }
 
-/// The grid's regularisation with the most right readings, leave-one-person-out within
-/// `people` (ties: the stronger).
+/// The grid's model and regularisation with the most right readings, leave-one-person-out
+/// within `people`; ties (common: a few dozen photos) go to the lower held-out
+/// cross-entropy, which uses how surely each photo is read, not only whether it is read
+/// right.
 Status ChooseFit(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
                  const std::set<std::string>& people, ReadingChoice model,
                  myoface::ReadingFitOptions* fit) {
-  int best = -1;
+  bool first = true;
+  LopoMerit best;
   for (const myoface::ReadingFitOptions& candidate : FitGrid(model)) {
-    int correct = 0;
-    MYOFACE_RETURN_IF_ERROR(LopoCorrect(photos, results, people, candidate, &correct));
-    if (correct >= best) {
-      best = correct;
+    LopoMerit merit;
+    MYOFACE_RETURN_IF_ERROR(LopoScore(photos, results, people, candidate, &merit));
+    if (first || merit.BetterThan(best)) {
+      first = false;
+      best = merit;
       *fit = candidate;
     }
   }
