@@ -40,6 +40,12 @@ foreach(lib myoface_rigc myoface_riggen myoface_render myoface_platform_input my
     target_link_libraries(myoface PRIVATE ${lib})
   endif()
 endforeach()
+# `eval-real`'s units beside its command file (cli/eval_real_*.h are private to it).
+if(TARGET myoface_platform_input)
+  target_sources(myoface PRIVATE cli/eval_real_evaluator.cpp cli/eval_real_photos.cpp
+                 cli/eval_real_reading_fit.cpp cli/eval_real_report.cpp
+                 cli/eval_real_synthetic_people.cpp)
+endif()
 # `bench` counts allocations with this operator new.
 if(TARGET myoface_run)
   target_sources(myoface PRIVATE cli/new_counter.cpp)
