@@ -1,7 +1,7 @@
 // The default rig's expression reading (expression_reading.h). Written by
 //   myoface eval-real DIR --write-reading FILE
 // on 234 photos (5 real people: the development set of docs/solver.md, "Real faces";
-// the rest synthetic people, cmd_eval_real.cpp):
+// the rest synthetic people, eval_real_synthetic_people.cpp):
 // per kind of neutral, fitted on every person with the model, regularisation and
 // temperature chosen leave-one-person-out
 //   rig's neutral: lda 0.5 T 2.34

@@ -318,14 +318,11 @@ Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std
   if (!f) {
     return Status::Error(myoface::StatusCode::kIoError, "cannot write %s", o.write_reading.c_str());
   }
-  // The header still names cmd_eval_real.cpp for the synthetic people (they live in
-  // eval_real_synthetic_people.cpp now): kept so that the checked-in table regenerates
-  // byte for byte.
   std::fprintf(f,
                "// The default rig's expression reading (expression_reading.h). Written by\n"
                "//   myoface eval-real DIR --write-reading FILE\n"
                "// on %zu photos (%zu real people: the development set of docs/solver.md, \"Real "
-               "faces\";\n// the rest synthetic people, cmd_eval_real.cpp):\n"
+               "faces\";\n// the rest synthetic people, eval_real_synthetic_people.cpp):\n"
                "// per kind of neutral, fitted on every person with the model, regularisation and\n"
                "// temperature chosen leave-one-person-out\n"
                "//   rig's neutral: %s\n//   automatic:     %s\n//   calibrated:    %s\n"
