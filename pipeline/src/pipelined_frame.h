@@ -54,6 +54,7 @@ struct FramePipeline::Pipelined {
   RunCounters counters;                     ///< Owned by the capture thread while it runs.
   std::atomic<uint64_t> dropped{0};         ///< Frames dropped (live policy).
   std::atomic<bool> stop_requested{false};  ///< The calling thread saw the stop flag.
+  int capture_policy = 0, capture_priority = 0, capture_error = 0;  ///< Read after join().
 };
 
 }  // namespace myoface::pipeline

@@ -13,6 +13,7 @@
 // EndPipelinedRun: the loop knows no detector by name.
 // No allocation per frame: slots, pixel copies and counters are sized in Prepare().
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 
 #include <algorithm>
@@ -41,6 +42,22 @@ void CopyFrame(const GrayView& in, uint8_t* pixels, std::size_t capacity, GrayVi
   out->stride_bytes = static_cast<int>(w);
 }
 
+/// rt_priority > 0: puts the calling thread under SCHED_FIFO at that priority. Returns 0
+/// or the errno of the refusal (EPERM without CAP_SYS_NICE / RLIMIT_RTPRIO).
+int EnterRealtime(int rt_priority) {
+  if (rt_priority <= 0) return 0;
+  sched_param p{};
+  p.sched_priority = std::min(rt_priority, sched_get_priority_max(SCHED_FIFO));
+  return pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+}
+
+/// The calling thread's policy and priority, as the scheduler has them.
+void ReadScheduling(int* policy, int* priority) {
+  sched_param p{};
+  if (pthread_getschedparam(pthread_self(), policy, &p) != 0) *policy = -1;
+  *priority = p.sched_priority;
+}
+
 }  // namespace
 
 Status FramePipeline::PreparePipelined() {
@@ -60,6 +77,9 @@ Status FramePipeline::PreparePipelined() {
 void FramePipeline::CaptureStage() {
   if (thread_hook_) thread_hook_(true);
   Pipelined& p = *pipe_;
+  // This thread ends with the run: no need to restore its scheduling.
+  p.capture_error = EnterRealtime(config_.rt_priority);
+  ReadScheduling(&p.capture_policy, &p.capture_priority);
   const StopFlag stopped{nullptr, &p.stop_requested};
   RunCounters* c = &p.counters;
   RunEnd end = RunEnd::kInputEnded;
@@ -156,6 +176,17 @@ RunEnd FramePipeline::RunPipelined(volatile std::sig_atomic_t* stop) {
   if (detector_) detector_->BeginPipelinedRun(p.counters.frames);
   std::thread capture([this] { CaptureStage(); });
   pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  // The emitting thread is the caller's: its scheduling is put back after the run.
+  int old_policy = SCHED_OTHER;
+  sched_param old_param{};
+  const bool restore = config_.rt_priority > 0 &&
+                       pthread_getschedparam(pthread_self(), &old_policy, &old_param) == 0;
+  thread_sched_ = FrameThreadScheduling{};
+  thread_sched_.error = EnterRealtime(config_.rt_priority);
+  ReadScheduling(&thread_sched_.emit_policy, &thread_sched_.emit_priority);
+  if (thread_sched_.error != 0)
+    Log("rt_priority %d refused (%s): normal scheduling (CAP_SYS_NICE or LimitRTPRIO= needed)",
+        config_.rt_priority, std::strerror(thread_sched_.error));
   if (thread_hook_) thread_hook_(true);
   RunEnd end = RunEnd::kInputEnded;
   for (;;) {
@@ -204,7 +235,12 @@ RunEnd FramePipeline::RunPipelined(volatile std::sig_atomic_t* stop) {
     FrameDone(false);
   }
   if (thread_hook_) thread_hook_(false);
+  if (restore) pthread_setschedparam(pthread_self(), old_policy, &old_param);
   capture.join();
+  thread_sched_.known = true;
+  thread_sched_.capture_policy = p.capture_policy;
+  thread_sched_.capture_priority = p.capture_priority;
+  if (thread_sched_.error == 0) thread_sched_.error = p.capture_error;
   if (detector_) detector_->EndPipelinedRun();
   counters_.dropped = p.dropped.load(std::memory_order_relaxed);
   FrameDone(true);

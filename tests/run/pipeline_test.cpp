@@ -3,6 +3,7 @@
 // signal, and no heap allocation per frame on either thread.
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include <thread>
 
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -203,6 +205,60 @@ TEST_F(PipelineTest, AFrameAllocatesNothingOnEitherThread) {
   uint64_t allocations = test::AllocationsSoFar() - before;
   EXPECT_EQ(loop.counters().frames, 550u);
   EXPECT_EQ(allocations, 0u) << "heap allocations during 500 pipelined frames (both threads)";
+}
+
+// Whether this process may put a thread under SCHED_FIFO (root, CAP_SYS_NICE or
+// RLIMIT_RTPRIO): tried on a thread of its own, which ends with the answer.
+bool MayUseSchedFifo() {
+  int error = -1;
+  std::thread t([&error] {
+    sched_param p{};
+    p.sched_priority = 1;
+    error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+  });
+  t.join();
+  return error == 0;
+}
+
+TEST_F(PipelineTest, RtPriorityPutsBothStageThreadsUnderSchedFifoAndRestoresTheCaller) {
+  int policy_before = -1;
+  sched_param param_before{};
+  ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy_before, &param_before), 0);
+  const bool may = MayUseSchedFifo();
+  for (int prio : {0, 3}) {
+    SCOPED_TRACE(prio);
+    RunOptions o = opts_;
+    o.threads = 2;
+    o.rt_priority = prio;
+    o.max_frames = 20;
+    RunLoop loop;
+    ASSERT_TRUE(loop.Init(o, *rig_.rig(), std::make_unique<ScriptedSource>(Script(100)),
+                          std::make_unique<ScriptedDetector>(frames_))
+                    .ok());
+    EXPECT_EQ(loop.Run(nullptr), RunEnd::kMaxFrames);
+    EXPECT_EQ(loop.counters().frames, 20u);
+    // Read back by each thread itself during the run.
+    const pipeline::FrameThreadScheduling& s = loop.thread_scheduling();
+    ASSERT_TRUE(s.known);
+    if (prio > 0 && may) {
+      EXPECT_EQ(s.error, 0);
+      EXPECT_EQ(s.capture_policy, SCHED_FIFO);
+      EXPECT_EQ(s.capture_priority, prio);
+      EXPECT_EQ(s.emit_policy, SCHED_FIFO);
+      EXPECT_EQ(s.emit_priority, prio);
+    } else {
+      // Not asked for, or refused (then said, and the run goes on as normal).
+      EXPECT_EQ(s.error, prio > 0 ? EPERM : 0);
+      EXPECT_EQ(s.capture_policy, policy_before);
+      EXPECT_EQ(s.emit_policy, policy_before);
+    }
+    // The emitting thread was this one: its scheduling is back as it was.
+    int policy_after = -1;
+    sched_param param_after{};
+    ASSERT_EQ(pthread_getschedparam(pthread_self(), &policy_after, &param_after), 0);
+    EXPECT_EQ(policy_after, policy_before);
+    EXPECT_EQ(param_after.sched_priority, param_before.sched_priority);
+  }
 }
 
 }  // namespace

@@ -139,6 +139,7 @@ Status RunLoop::Init(const RunOptions& options, const Rig& rig, std::unique_ptr<
   pc.threads = opts_.threads >= 2 ? 2 : 1;
   pc.max_frames = opts_.max_frames;
   pc.realtime = opts_.realtime;
+  pc.rt_priority = opts_.rt_priority;
   pc.max_width = opts_.max_width;
   pc.max_height = opts_.max_height;
   pc.calibrate_neutral_frames = opts_.calibrate_neutral;

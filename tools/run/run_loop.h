@@ -72,6 +72,9 @@ class RunLoop {
   const FaceState& state() const { return pipeline_.state(); }
   const FaceState& last_valid() const { return pipeline_.last_valid(); }
   const RunCounters& counters() const { return pipeline_.counters(); }
+  const pipeline::FrameThreadScheduling& thread_scheduling() const {
+    return pipeline_.thread_scheduling();
+  }
   StageTimes& times() { return pipeline_.times(); }
   const Status& end_status() const { return pipeline_.end_status(); }
   /// Outputs that never opened plus write failures (files, previews): non-zero means a

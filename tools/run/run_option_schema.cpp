@@ -143,6 +143,10 @@ const OptionSpec kSchema[] = {
                 "With --threads 2 on a file: detect scheduled re-detection frames ahead on "
                 "another thread, on|off",
                 detect_ahead),
+    MYOFACE_OPT("--rt-priority", "run.rt_priority", kInt, 0, 99,
+                "With --threads 2: SCHED_FIFO priority 1..99 of the capture and emit threads "
+                "(needs CAP_SYS_NICE or LimitRTPRIO=; 0 = normal scheduling)",
+                rt_priority),
     MYOFACE_OPT("--max-frames", "run.max_frames", kLong, 0, kBig,
                 "Stop after N frames (0 = no limit)", max_frames),
     MYOFACE_OPT("--quiet,-q", "run.quiet", kFlag, kNoRange, kNoRange, "No status line", quiet),

@@ -93,6 +93,9 @@ struct RunOptions {
   /// Pipelined runs on a file input: detect scheduled re-detection frames ahead on
   /// another thread from a second reader of the file (detect_ahead_stage.h).
   bool detect_ahead = true;
+  /// Pipelined runs: SCHED_FIFO priority of the frame path's two threads (0 = normal
+  /// scheduling; PipelineConfig::rt_priority).
+  int rt_priority = 0;
   long max_frames = 0;  ///< 0 = until the input ends / a signal.
   bool quiet = false;
   double status_every_s = 1.0;

@@ -75,6 +75,14 @@ struct RunCounters {
 /// Why Run() returned.
 enum class RunEnd { kInputEnded, kMaxFrames, kSignal, kSourceLost, kError };
 
+/// The scheduling the pipelined run's threads had, as each read it back itself.
+struct FrameThreadScheduling {
+  bool known = false;  ///< A pipelined run ran (the fields below are its last one's).
+  int capture_policy = 0, capture_priority = 0;  ///< SCHED_OTHER, SCHED_FIFO, ...
+  int emit_policy = 0, emit_priority = 0;
+  int error = 0;  ///< errno of a refused rt_priority (0: applied or not asked for).
+};
+
 /// How the loop runs. The solver's defaults are SolverConfig's own.
 struct PipelineConfig {
   SolverConfig solver;
@@ -83,6 +91,12 @@ struct PipelineConfig {
   /// threads == 2: drop frames when the emitting thread is slower (a live camera: the
   /// newest frame wins), else back-pressure (files: every frame, in order, lossless).
   bool drop_when_slow = false;
+  /// threads == 2: SCHED_FIFO priority (1..99) of the capture + landmarks thread and of the
+  /// emitting thread (the caller's, restored when Run() returns), so that other processes'
+  /// work cannot keep a frame waiting for a core; 0 = normal scheduling. Needs
+  /// CAP_SYS_NICE or RLIMIT_RTPRIO (systemd: LimitRTPRIO=); refused, it is logged once and
+  /// the run goes on with normal scheduling. The detector's own threads keep theirs.
+  int rt_priority = 0;
   /// Stop after this many frames read (0 = no limit).
   long max_frames = 0;
   /// Hand a file's frames on no sooner than their time stamps say (as a camera would).
@@ -196,6 +210,8 @@ class FramePipeline {
   /// The landmarks of the last emitted frame.
   const Landmarks& landmarks() const { return landmarks_; }
   const RunCounters& counters() const { return counters_; }
+  /// threads == 2: the stage threads' scheduling during the last Run() (rt_priority).
+  const FrameThreadScheduling& thread_scheduling() const { return thread_sched_; }
   StageTimes& times() { return *times_; }
   /// The error that ended the run (RunEnd::kError / kSourceLost).
   const Status& end_status() const { return end_status_; }
@@ -282,6 +298,7 @@ class FramePipeline {
   RunCounters counters_;
   std::unique_ptr<StageTimes> times_;
   Status end_status_;
+  FrameThreadScheduling thread_sched_;
   double pace_base_s_ = -1;  // realtime: NowSeconds() - time_s of the first frame
 
   LogFn log_fn_ = nullptr;
