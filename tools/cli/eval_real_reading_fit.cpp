@@ -120,22 +120,33 @@ Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResul
                          });
 }
 
+/// LopoScores of the photos of `people`, packed: `scores` holds kReadingClasses scores per
+/// scored photo, `labels` its class, in photo order (what FitReadingTemperature takes).
+Status LopoScoredLabels(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
+                        const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
+                        std::vector<float>* scores, std::vector<int>* labels) {
+  std::vector<float> all;
+  std::vector<bool> scored;
+  MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
+  scores->clear();
+  labels->clear();
+  for (size_t i = 0; i < photos.size(); ++i) {
+    if (!scored[i]) continue;
+    scores->insert(scores->end(), all.begin() + i * myoface::kReadingClasses,
+                   all.begin() + (i + 1) * myoface::kReadingClasses);
+    labels->push_back(ClassIndex(photos[i].expression));
+  }
+  return Status::Ok();
+}
+
 /// The temperature of `fit` (FitReadingTemperature, with the floors) on the photos of
 /// `people`, each scored leave-one-person-out within `people`.
 Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
                        const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
                        const TemperatureFloors& floors, float* temperature) {
-  std::vector<float> all;
-  std::vector<bool> scored;
-  MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
   std::vector<float> s;
   std::vector<int> y;
-  for (size_t i = 0; i < photos.size(); ++i) {
-    if (!scored[i]) continue;
-    s.insert(s.end(), all.begin() + i * myoface::kReadingClasses,
-             all.begin() + (i + 1) * myoface::kReadingClasses);
-    y.push_back(ClassIndex(photos[i].expression));
-  }
+  MYOFACE_RETURN_IF_ERROR(LopoScoredLabels(photos, results, people, fit, &s, &y));
   return myoface::FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()), temperature,
                                         floors.neutral, floors.expression);
 }
@@ -154,17 +165,9 @@ struct LopoMerit {
 Status LopoScore(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
                  const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
                  LopoMerit* merit) {
-  std::vector<float> all;
-  std::vector<bool> scored;
-  MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
   std::vector<float> s;
   std::vector<int> y;
-  for (size_t i = 0; i < photos.size(); ++i) {
-    if (!scored[i]) continue;
-    s.insert(s.end(), all.begin() + i * myoface::kReadingClasses,
-             all.begin() + (i + 1) * myoface::kReadingClasses);
-    y.push_back(ClassIndex(photos[i].expression));
-  }
+  MYOFACE_RETURN_IF_ERROR(LopoScoredLabels(photos, results, people, fit, &s, &y));
   const int n = static_cast<int>(y.size());
   float T = 1.0f;
   MYOFACE_RETURN_IF_ERROR(myoface::FitReadingTemperature(s.data(), y.data(), n, &T));
