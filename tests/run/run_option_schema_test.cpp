@@ -69,6 +69,17 @@ std::string InRangeValue(const OptionSpec& s) {
   return buf;
 }
 
+// What an option needs beside it to do anything (ValidateRunOptions refuses it alone):
+// the command-line arguments and the TOML lines of the same section.
+struct Companion {
+  std::vector<std::string> cli;
+  std::string toml;
+};
+Companion CompanionOf(const OptionSpec& s) {
+  if (std::string(s.key) == "run.rt_priority") return {{"--threads", "2"}, "threads = 2\n"};
+  return {};
+}
+
 std::string TomlFor(const OptionSpec& s, const std::string& value) {
   const std::string key = s.key;
   const std::size_t dot = key.find('.');
@@ -77,7 +88,8 @@ std::string TomlFor(const OptionSpec& s, const std::string& value) {
   if ((s.kind == OptionKind::kFloat || s.kind == OptionKind::kDouble) &&
       v.find_first_of(".e") == std::string::npos)
     v += ".0";
-  return "[" + key.substr(0, dot) + "]\n" + key.substr(dot + 1) + " = " + v + "\n";
+  return "[" + key.substr(0, dot) + "]\n" + key.substr(dot + 1) + " = " + v + "\n" +
+         CompanionOf(s).toml;
 }
 
 std::string WriteToml(const std::string& text) {
@@ -181,7 +193,9 @@ TEST(RunOptionSchema, NumbersInRangeAreTakenAndOutOfRangeRefusedByBoth) {
     if (!Numeric(*s)) continue;
     const std::string cli = PrimaryCliName(*s), key = s->key;
     const std::string good = InRangeValue(*s);
+    const Companion with = CompanionOf(*s);
     std::vector<std::string> args = {"run", "--check-config", cli, good};
+    args.insert(args.end(), with.cli.begin(), with.cli.end());
     args.insert(args.end(), kInput.begin(), kInput.end());
     Result r = Cli(args);
     ASSERT_EQ(r.status, 0) << cli << " " << good << ": " << r.out;
@@ -205,6 +219,7 @@ TEST(RunOptionSchema, NumbersInRangeAreTakenAndOutOfRangeRefusedByBoth) {
         std::snprintf(text, sizeof text, "%g", bad);
       }
       args = {"run", "--check-config", cli, text};
+      args.insert(args.end(), with.cli.begin(), with.cli.end());
       args.insert(args.end(), kInput.begin(), kInput.end());
       r = Cli(args);
       EXPECT_EQ(r.status, 2) << cli << " " << text << ": " << r.out;

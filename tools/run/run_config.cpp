@@ -257,6 +257,13 @@ Status ValidateRunOptions(const RunOptions& o) {
     return Status::Error(StatusCode::kInvalidArgument,
                          "--http-allow-remote / --http-token do nothing without --http HOST:PORT");
   }
+  // Only the pipelined run has the capture and emit threads the priority is for: with one
+  // thread it would be accepted and do nothing.
+  if (o.rt_priority > 0 && o.threads < 2)
+    return Status::Error(StatusCode::kInvalidArgument,
+                         "run.rt_priority (--rt-priority %d) does nothing without run.threads "
+                         "(--threads) 2",
+                         o.rt_priority);
   return Status::Ok();
 }
 
