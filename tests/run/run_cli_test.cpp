@@ -302,23 +302,6 @@ TEST_F(RunCliTest, ProtocolWithoutUdpIsAUsageError) {
   EXPECT_NE(err.find("--protocol needs an --udp"), std::string::npos) << err;
 }
 
-// Options that only qualify another are usage errors without it (status 2, both named),
-// and are taken with it.
-TEST_F(RunCliTest, OptionsThatDoNothingWithoutAnotherAreUsageErrors) {
-  std::string csv = WriteLandmarkCsv(*rig_.rig(), {"neutral"}, 2, dir_ + "/two.csv");
-  std::string out, err;
-  EXPECT_EQ(RunCliSplit({"run", "--landmarks", csv, "--rt-priority", "10"}, &out, &err), 2);
-  EXPECT_NE(err.find("--rt-priority 10"), std::string::npos) << err;
-  EXPECT_NE(err.find("--threads"), std::string::npos) << err;
-  EXPECT_EQ(RunCliSplit({"run", "--landmarks", csv, "--rt-priority", "10", "--threads", "2",
-                         "--check-config"},
-                        &out, &err),
-            0)
-      << err;
-  EXPECT_EQ(RunCliSplit({"run", "--landmarks", csv, "--http-token", "abc"}, &out, &err), 2);
-  EXPECT_NE(err.find("without --http"), std::string::npos) << err;
-}
-
 // --record - writes the record to standard output (no file named "-"), byte for byte the
 // record a file gets, and with --quiet nothing else is printed there.
 TEST_F(RunCliTest, RecordDashIsStandardOutputAndQuietAddsNothing) {

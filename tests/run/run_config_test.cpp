@@ -151,25 +151,6 @@ TEST(RunOptions, ValidationCatchesConflictsAndBadValues) {
   EXPECT_NE(std::string(st.message()).find("osc"), std::string::npos) << st.message();
 }
 
-// An option that does nothing without another is refused, from the file and from a
-// program's RunOptions alike; with the option it needs, it is taken.
-TEST(RunOptions, RtPriorityWithoutThePipelinedRunIsRefused) {
-  RunOptions o;
-  o.landmarks = "a.csv";
-  o.rt_priority = 10;
-  const myoface::Status st = ValidateRunOptions(o);
-  EXPECT_FALSE(st.ok());
-  EXPECT_NE(std::string(st.message()).find("run.threads"), std::string::npos) << st.message();
-  o.threads = 2;
-  EXPECT_TRUE(ValidateRunOptions(o).ok());
-  RunOptions f;
-  f.landmarks = "a.csv";
-  ASSERT_TRUE(LoadRunConfig(WriteTemp("[run]\nrt_priority = 5\n"), &f).ok());
-  EXPECT_FALSE(ValidateRunOptions(f).ok());
-  ASSERT_TRUE(LoadRunConfig(WriteTemp("[run]\nrt_priority = 5\nthreads = 2\n"), &f).ok());
-  EXPECT_TRUE(ValidateRunOptions(f).ok());
-}
-
 TEST(RunConfig, VmcNameSetAndRootPosition) {
   RunOptions o;
   EXPECT_EQ(o.vmc_names, myoface::sinks::VmcNames::kVrm0);

@@ -17,6 +17,7 @@
 #include "myoface/platform/sinks/retarget.h"
 #include "myoface/solver/contraction_solver.h"
 #include "myoface/solver/solver_config.h"
+#include "run_option_needs.h"
 #include "run_option_schema.h"
 #include "run_options.h"
 #include "sink_test_util.h"
@@ -69,14 +70,40 @@ std::string InRangeValue(const OptionSpec& s) {
   return buf;
 }
 
-// What an option needs beside it to do anything (ValidateRunOptions refuses it alone):
-// the command-line arguments and the TOML lines of the same section.
-struct Companion {
-  std::vector<std::string> cli;
-  std::string toml;
+// Per row of the needs table (run_option_needs.h): a value of the option away from its
+// default, the arguments that leave its need unmet, and those that meet it.
+struct NeedCase {
+  const char* key;
+  std::vector<std::string> set, unmet, met;
 };
-Companion CompanionOf(const OptionSpec& s) {
-  if (std::string(s.key) == "run.rt_priority") return {{"--threads", "2"}, "threads = 2\n"};
+std::vector<NeedCase> NeedCases() {
+  const std::string preview = st::TempDir();
+  const std::vector<std::string> http = {"--http", "127.0.0.1:8080"};
+  const std::vector<std::string> myoface_udp = {"--udp", "127.0.0.1:9000"};
+  const std::vector<std::string> vmc_udp = {"--udp", "127.0.0.1:39539", "--protocol", "vmc"};
+  return {
+      {"run.rt_priority", {"--rt-priority", "10"}, {"--threads", "1"}, {"--threads", "2"}},
+      {"http.allow_remote", {"--http-allow-remote"}, {}, http},
+      {"http.token", {"--http-token", "abcdefgh12"}, {}, http},
+      {"http.fps", {"--http-fps", "5"}, {}, http},
+      {"http.max_clients", {"--http-clients", "3"}, {}, http},
+      {"http.calibrate_frames", {"--http-calibrate-frames", "7"}, {}, http},
+      {"preview.every", {"--preview-every", "5"}, {}, {"--preview", preview}},
+      {"solver.min_cutoff", {"--min-cutoff", "2"}, {"--smoothing", "off"}, {"--smoothing", "on"}},
+      {"solver.beta", {"--beta", "0.5"}, {"--smoothing", "off"}, {"--smoothing", "on"}},
+      {"run.retry_max", {"--retry-max", "5"}, {"--on-source-loss", "stop"}, {}},
+      {"run.retry_backoff", {"--retry-backoff", "2"}, {"--on-source-loss", "stop"}, {}},
+      {"stream.landmarks", {"--send-landmarks"}, vmc_udp, myoface_udp},
+      {"stream.normalised_contractions", {"--normalised-contractions"}, vmc_udp, myoface_udp},
+      {"stream.vmc_names", {"--vmc-names", "arkit"}, myoface_udp, vmc_udp},
+      {"stream.vmc_root_position", {"--vmc-root-position"}, myoface_udp, vmc_udp},
+  };
+}
+
+// The arguments a numeric option needs beside it to be taken on the command line.
+std::vector<std::string> CompanionOf(const OptionSpec& s) {
+  for (const NeedCase& c : NeedCases())
+    if (std::string(c.key) == s.key) return c.met;
   return {};
 }
 
@@ -88,8 +115,7 @@ std::string TomlFor(const OptionSpec& s, const std::string& value) {
   if ((s.kind == OptionKind::kFloat || s.kind == OptionKind::kDouble) &&
       v.find_first_of(".e") == std::string::npos)
     v += ".0";
-  return "[" + key.substr(0, dot) + "]\n" + key.substr(dot + 1) + " = " + v + "\n" +
-         CompanionOf(s).toml;
+  return "[" + key.substr(0, dot) + "]\n" + key.substr(dot + 1) + " = " + v + "\n";
 }
 
 std::string WriteToml(const std::string& text) {
@@ -193,9 +219,9 @@ TEST(RunOptionSchema, NumbersInRangeAreTakenAndOutOfRangeRefusedByBoth) {
     if (!Numeric(*s)) continue;
     const std::string cli = PrimaryCliName(*s), key = s->key;
     const std::string good = InRangeValue(*s);
-    const Companion with = CompanionOf(*s);
+    const std::vector<std::string> with = CompanionOf(*s);
     std::vector<std::string> args = {"run", "--check-config", cli, good};
-    args.insert(args.end(), with.cli.begin(), with.cli.end());
+    args.insert(args.end(), with.begin(), with.end());
     args.insert(args.end(), kInput.begin(), kInput.end());
     Result r = Cli(args);
     ASSERT_EQ(r.status, 0) << cli << " " << good << ": " << r.out;
@@ -219,7 +245,7 @@ TEST(RunOptionSchema, NumbersInRangeAreTakenAndOutOfRangeRefusedByBoth) {
         std::snprintf(text, sizeof text, "%g", bad);
       }
       args = {"run", "--check-config", cli, text};
-      args.insert(args.end(), with.cli.begin(), with.cli.end());
+      args.insert(args.end(), with.begin(), with.end());
       args.insert(args.end(), kInput.begin(), kInput.end());
       r = Cli(args);
       EXPECT_EQ(r.status, 2) << cli << " " << text << ": " << r.out;
@@ -277,6 +303,62 @@ TEST(RunOptionSchema, ThreadsBeyondWhatTheRunImplementsAreRefused) {
     const Result r = Cli(args);
     EXPECT_EQ(r.status, 2) << r.out;
     EXPECT_NE(r.out.find("run.threads"), std::string::npos) << r.out;
+  }
+}
+
+// Every option that only qualifies another: given on the command line without what it
+// needs, a usage error naming it and the need; with the need, taken; from a file, taken
+// with a note naming its key. The test's cases and the table name the same options.
+TEST(RunOptionNeeds, RefusedAloneOnTheCommandLineTakenWithItsNeedNotedFromAFile) {
+  std::size_t n = 0;
+  const OptionNeed* needs = RunOptionNeeds(&n);
+  const std::vector<NeedCase> cases = NeedCases();
+  ASSERT_EQ(cases.size(), n) << "a row of the needs table without a case here, or the reverse";
+  for (std::size_t i = 0; i < n; ++i) {
+    const NeedCase* c = nullptr;
+    for (const NeedCase& k : cases)
+      if (std::string(k.key) == needs[i].key) c = &k;
+    ASSERT_NE(c, nullptr) << needs[i].key;
+    const OptionSpec* spec = FindOptionSpec(c->key);
+    ASSERT_NE(spec, nullptr) << c->key;
+    ASSERT_EQ(PrimaryCliName(*spec), c->set[0]) << c->key;
+    auto run = [&](std::vector<std::string> extra, bool with_set) {
+      std::vector<std::string> args = {"run", "--check-config"};
+      if (with_set) args.insert(args.end(), c->set.begin(), c->set.end());
+      args.insert(args.end(), extra.begin(), extra.end());
+      args.insert(args.end(), kInput.begin(), kInput.end());
+      return Cli(args);
+    };
+    Result r = run(c->unmet, true);
+    EXPECT_EQ(r.status, 2) << c->key << ": " << r.out;
+    const std::string refusal = c->set[0] + " does nothing without " + needs[i].needs;
+    EXPECT_NE(r.out.find(refusal), std::string::npos) << refusal << "\n" << r.out;
+    r = run(c->met, true);
+    EXPECT_EQ(r.status, 0) << c->key << ": " << r.out;
+    EXPECT_EQ(r.out.find("does nothing"), std::string::npos) << r.out;
+    // The same value from a file: the value the command line gave, as the file spells it.
+    RunOptions given;
+    std::vector<std::string> argv = {"run", "--check-config", "--config"};
+    const std::string value = c->set.size() > 1 ? c->set[1] : "true";
+    const std::string toml = TomlFor(*spec, value);
+    ASSERT_TRUE(LoadRunConfig(WriteToml(toml), &given).ok()) << toml;
+    ASSERT_TRUE(OptionIsSet(*spec, given)) << toml << " is the default: the case proves nothing";
+    argv.push_back(WriteToml(toml));
+    argv.insert(argv.end(), c->unmet.begin(), c->unmet.end());
+    argv.insert(argv.end(), kInput.begin(), kInput.end());
+    r = Cli(argv);
+    EXPECT_EQ(r.status, 0) << toml << r.out;
+    const std::string note = std::string(c->key) + " in ";
+    EXPECT_NE(r.out.find("note: " + note), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(needs[i].needs), std::string::npos) << r.out;
+    // At its default it does nothing either way, and nothing is lost: taken.
+    const RunOptions defaults;
+    if (spec->kind != OptionKind::kFlag) {
+      std::vector<std::string> at_default = {c->set[0], FormatOption(*spec, defaults)};
+      at_default.insert(at_default.end(), c->unmet.begin(), c->unmet.end());
+      r = run(at_default, false);
+      EXPECT_EQ(r.status, 0) << c->key << " at its default: " << r.out;
+    }
   }
 }
 

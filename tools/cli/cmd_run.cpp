@@ -22,6 +22,7 @@
 #include "output_paths.h"
 #include "rig_loading.h"
 #include "run_loop.h"
+#include "run_option_needs.h"
 #include "run_option_schema.h"
 #include "run_options.h"
 #include "run_signals.h"
@@ -73,6 +74,28 @@ int PrintCheckedConfig(const RunOptions& o) {
                 s.cli ? ")" : "");
   }
   return myoface::cli::kExitOk;
+}
+
+// Options that only qualify another (run_option_needs.h), set away from their default
+// without what they need: given on the command line, a usage error (false); from the
+// config file, a note (a service's file keeps the settings of what is switched off).
+bool CheckOptionNeeds(const RunOptions& o, const std::string& config, const CLI::App* cmd) {
+  std::size_t n = 0;
+  const myoface::run::OptionNeed* needs = myoface::run::RunOptionNeeds(&n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const myoface::run::OptionNeed& need = needs[i];
+    const myoface::run::OptionSpec* spec = myoface::run::FindOptionSpec(need.key);
+    if (spec == nullptr || need.met(o) || !myoface::run::OptionIsSet(*spec, o)) continue;
+    const std::string cli = myoface::run::PrimaryCliName(*spec);
+    if (cmd->count(cli) > 0) {
+      std::fprintf(stderr, "myoface run: %s does nothing without %s\n", cli.c_str(), need.needs);
+      return false;
+    }
+    if (!o.quiet)
+      std::fprintf(stderr, "myoface run: note: %s in %s does nothing without %s\n", need.key,
+                   config.c_str(), need.needs);
+  }
+  return true;
 }
 
 // A signal that arrived during start-up (config, rig, model loading): nothing ran yet.
@@ -143,6 +166,7 @@ int Execute(RunArgs& a, CLI::App* cmd) {
     std::fprintf(stderr, "myoface run: %s\n", st.message());
     return kExitUsage;
   }
+  if (!CheckOptionNeeds(o, a.config, cmd)) return kExitUsage;
   // No input named: camera 0 if there is one, else say how to give an input.
   if (!a.check_config && !o.camera_given && o.input.empty() && o.landmarks.empty()) {
     std::vector<myoface::platform::CameraInfo> cams;

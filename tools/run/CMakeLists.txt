@@ -10,6 +10,7 @@ add_library(myoface_run STATIC
   detect_ahead_stage.cpp
   file_sinks.cpp
   run_option_schema.cpp
+  run_option_needs.cpp
   preview_writer.cpp
 )
 target_include_directories(myoface_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -253,17 +253,10 @@ Status ValidateRunOptions(const RunOptions& o) {
     int port = 0;
     Status st = ParseHostPort(o.http_listen, &host, &port, true);
     if (!st.ok()) return Status::Error(st.code(), "http.listen: %s", st.message());
-  } else if (o.http_allow_remote || !o.http_token.empty()) {
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "--http-allow-remote / --http-token do nothing without --http HOST:PORT");
   }
-  // Only the pipelined run has the capture and emit threads the priority is for: with one
-  // thread it would be accepted and do nothing.
-  if (o.rt_priority > 0 && o.threads < 2)
-    return Status::Error(StatusCode::kInvalidArgument,
-                         "run.rt_priority (--rt-priority %d) does nothing without run.threads "
-                         "(--threads) 2",
-                         o.rt_priority);
+  // Options that only qualify another (--http-token without --http, ...) are the front
+  // end's to judge: only it knows whether the command line or a file gave them
+  // (run_option_needs.h).
   return Status::Ok();
 }
 
