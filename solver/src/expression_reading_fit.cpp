@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -229,12 +230,24 @@ double TemperatureLoss(const float* scores, const int* labels, int n, double bet
   return used ? sum / used : 0.0;
 }
 
-// Whether the weights softmax(beta * score) meet the floors (FitReadingTemperature): the
-// median neutral weight of the neutral samples, and per expression the median weight of
-// its samples read right.
-bool MeetsFloors(const float* scores, const int* labels, int n, double beta, float neutral_floor,
-                 float expression_floor) {
+// The median of `v` (sorted in place); v not empty.
+double Median(std::vector<double>* v) {
+  std::sort(v->begin(), v->end());
+  const size_t m = v->size() / 2;
+  return v->size() % 2 ? (*v)[m] : 0.5 * ((*v)[m - 1] + (*v)[m]);
+}
+
+// Whether the weights softmax(beta * score) meet the floors (FitReadingTemperature): per
+// expression the median weight of its samples read right, and the median neutral weight of
+// the neutral samples — pooled without `groups`, else per group, over the groups most of
+// whose neutral samples are read neutral.
+bool MeetsFloors(const float* scores, const int* labels, const int* groups, int n, double beta,
+                 float neutral_floor, float expression_floor) {
   std::vector<double> right[C];
+  // Per group (0 without groups): its neutral samples' neutral weights, and how many of
+  // them are read neutral.
+  std::map<int, std::vector<double>> neutral;
+  std::map<int, int> neutral_read;
   for (int i = 0; i < n; ++i) {
     const float* s = scores + static_cast<size_t>(i) * C;
     int best = -1;
@@ -249,15 +262,22 @@ bool MeetsFloors(const float* scores, const int* labels, int n, double beta, flo
     for (int c = 0; c < C; ++c) {
       if (std::isfinite(s[c])) z += std::exp(beta * (s[c] - s[w]));
     }
-    right[w].push_back(1.0 / z);
+    if (w == 0) {
+      const int g = groups ? groups[i] : 0;
+      neutral[g].push_back(1.0 / z);
+      neutral_read[g] += best == 0;
+    } else {
+      right[w].push_back(1.0 / z);
+    }
   }
-  for (int c = 0; c < C; ++c) {
-    std::vector<double>& v = right[c];
-    if (v.empty()) continue;
-    std::sort(v.begin(), v.end());
-    const size_t m = v.size() / 2;
-    const double median = v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-    if (median < (c == 0 ? neutral_floor : expression_floor)) return false;
+  for (int c = 1; c < C; ++c) {
+    if (!right[c].empty() && Median(&right[c]) < expression_floor) return false;
+  }
+  for (auto& [g, v] : neutral) {
+    // A group whose neutral samples mostly read as an expression cannot be lifted by the
+    // temperature (their neutral weight falls with it): not a floor on the weights' shape.
+    if (groups && 2 * neutral_read[g] <= static_cast<int>(v.size())) continue;
+    if (Median(&v) < neutral_floor) return false;
   }
   return true;
 }
@@ -265,7 +285,8 @@ bool MeetsFloors(const float* scores, const int* labels, int n, double beta, flo
 }  // namespace
 
 Status FitReadingTemperature(const float* scores, const int* labels, int num_samples,
-                             float* temperature, float neutral_floor, float expression_floor) {
+                             float* temperature, float neutral_floor, float expression_floor,
+                             const int* groups) {
   int used = 0;
   for (int i = 0; i < num_samples; ++i) {
     used += labels[i] >= 0 && labels[i] < C &&
@@ -297,15 +318,15 @@ Status FitReadingTemperature(const float* scores, const int* labels, int num_sam
     }
   }
   double beta = 0.5 * (a + b);
-  if (!MeetsFloors(scores, labels, num_samples, beta, neutral_floor, expression_floor)) {
+  if (!MeetsFloors(scores, labels, groups, num_samples, beta, neutral_floor, expression_floor)) {
     // The smallest beta above the unconstrained one that meets the floors.
     double lo = beta, hi = 20.0;
-    if (!MeetsFloors(scores, labels, num_samples, hi, neutral_floor, expression_floor)) {
+    if (!MeetsFloors(scores, labels, groups, num_samples, hi, neutral_floor, expression_floor)) {
       lo = hi;
     }
     for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
       const double mid = 0.5 * (lo + hi);
-      if (MeetsFloors(scores, labels, num_samples, mid, neutral_floor, expression_floor)) {
+      if (MeetsFloors(scores, labels, groups, num_samples, mid, neutral_floor, expression_floor)) {
         hi = mid;
       } else {
         lo = mid;

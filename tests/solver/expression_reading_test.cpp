@@ -221,6 +221,40 @@ TEST(ExpressionReading, TemperatureWithFloorsIsTheLargestMeetingThem) {
   EXPECT_TRUE(missed);
 }
 
+// With groups (people) the neutral floor holds for each group whose neutral samples mostly
+// read neutral, not only pooled: two groups read surely and two less so meet a pooled
+// median at a higher temperature than the per-group floor allows; a group whose neutral
+// samples read as an expression is left out (its neutral weight falls with the temperature).
+TEST(ExpressionReading, TemperatureNeutralFloorPerGroup) {
+  std::vector<float> s;
+  std::vector<int> y, g;
+  // Neutral score margin over the six expressions per group; group 4 reads as fear.
+  const float margin[5] = {8.0f, 8.0f, 2.0f, 3.0f, -2.0f};
+  for (int group = 0; group < 5; ++group) {
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < kReadingClasses; ++c) {
+        s.push_back(c == 0 ? margin[group] + 0.1f * k : (c == 6 && group == 4 ? 0.5f : 0.0f));
+      }
+      y.push_back(0);
+      g.push_back(group);
+    }
+  }
+  const int n = static_cast<int>(y.size());
+  float pooled = 0.0f, grouped = 0.0f;
+  ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &pooled, 0.8f, 0.5f).ok());
+  ASSERT_TRUE(FitReadingTemperature(s.data(), y.data(), n, &grouped, 0.8f, 0.5f, g.data()).ok());
+  EXPECT_LT(grouped, pooled);
+  for (int group = 0; group < 4; ++group) {
+    std::vector<float> gs(s.begin() + group * 3 * kReadingClasses,
+                          s.begin() + (group + 1) * 3 * kReadingClasses);
+    std::vector<int> gy(3, 0);
+    EXPECT_GE(MedianRightWeight(gs, gy, 0, grouped * 0.999f), 0.8f) << group;
+  }
+  // Met with a margin of 0 by the least sure group read neutral (group 2).
+  std::vector<float> g2(s.begin() + 2 * 3 * kReadingClasses, s.begin() + 3 * 3 * kReadingClasses);
+  EXPECT_LT(MedianRightWeight(g2, std::vector<int>(3, 0), 0, grouped * 1.05f), 0.8f);
+}
+
 TEST(ExpressionReading, TemperatureNeedsASampleWithAFiniteLabelledScore) {
   const float s[kReadingClasses] = {-INFINITY, 0, 0, 0, 0, 0, 0};
   const int y[1] = {0};

@@ -82,10 +82,15 @@ TEST(EvalReal, DevelopmentSetReadsAboveTheMeasuredFloors) {
   EXPECT_GE(automatic["neutral_read_neutral"].get<double>(), 0.8);
   EXPECT_GE(calibrated["neutral_read_neutral"].get<double>(), 0.86);
   // The weights are the posteriors at the temperature fitted on the training people
-  // (softest meeting 0.8 / 0.5 there): neither 0/1 nor flat. Measured, calibrated, median
-  // weight over the photos read right: neutral 0.80, the expressions 0.59-1.00 (fear
-  // lowest); at temperature 1 (--no-temperature) the logistic fit gave 0.36-0.96, LDA
-  // 0.91-1.00.
+  // (softest meeting 0.8 per person for neutral, 0.5 for the expressions there): neither
+  // 0/1 nor flat. Measured, calibrated, median weight over the photos read right: neutral
+  // 0.88, the expressions 0.62-1.00 (fear lowest); at temperature 1 (--no-temperature) the
+  // logistic fit gave 0.36-0.96, LDA 0.91-1.00.
+  // The target for a neutral face, on the held-out people: the median neutral
+  // weight of the 15 neutral photos, measured 0.83 / 0.97 / 0.88.
+  for (const Json* m : {&single, &automatic, &calibrated}) {
+    EXPECT_GE((*m)["median_label_weight"]["neutral"].get<double>(), 0.8) << (*m)["mode"];
+  }
   const Json& right = calibrated["median_weight_read_right"];
   EXPECT_GE(right["neutral"].get<double>(), 0.7);
   EXPECT_LE(right["neutral"].get<double>(), 0.95);

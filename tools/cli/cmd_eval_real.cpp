@@ -151,7 +151,7 @@ Status ReadFitted(const Options& o, Evaluator* ev, const std::vector<std::string
     const ReadingChoice reading_model = ReadingChoiceFor(o.reading_model, modes[k]);
     models[modes[k]] = ReadingChoiceName(reading_model);
     std::map<std::string, std::string> used;
-    const TemperatureFloors floors{o.neutral_floor, o.expression_floor};
+    const TemperatureFloors floors{o.neutral_floor, o.expression_floor, !o.pooled_neutral_floor};
     auto resolve = [&](const std::string& held, const myoface::ExpressionReadingTable& t) {
       return ev->Resolve(modes[k], photos, held, t, &(*chosen)[k]);
     };
@@ -291,10 +291,14 @@ void Setup(CLI::App& app, int* exit_code) {
                 "Fitted reading: keep the fit's own weights (temperature 1) instead of the "
                 "temperature fitted leave-one-person-out on the training people");
   cmd->add_option("--neutral-floor", o->neutral_floor,
-                  "Temperature: the median neutral weight of the training people's neutral "
-                  "photos stays at least this")
+                  "Temperature: the median neutral weight of each training person's neutral "
+                  "photos (of those whose neutral photos mostly read neutral) stays at least "
+                  "this")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_flag("--pooled-neutral-floor", o->pooled_neutral_floor,
+                "Temperature: the neutral floor on the median over all the training people's "
+                "neutral photos pooled instead of per person (before 2026-12-22)");
   cmd->add_option("--expression-floor", o->expression_floor,
                   "Temperature: the median weight of the training people's expressive photos "
                   "read right stays at least this")

@@ -21,6 +21,8 @@ struct Options {
   bool no_temperature = false;
   // The temperature's floors (FitReadingTemperature): the intensity targets.
   float neutral_floor = 0.8f, expression_floor = 0.5f;
+  // The neutral floor pooled over the training people's neutral photos, not per person.
+  bool pooled_neutral_floor = false;
   bool json = false;
   std::string features;
   std::string reading = "fitted";

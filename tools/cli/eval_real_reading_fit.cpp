@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <set>
 
@@ -121,34 +122,45 @@ Status LopoScores(const std::vector<Photo>& photos, const std::vector<PhotoResul
 }
 
 /// LopoScores of the photos of `people`, packed: `scores` holds kReadingClasses scores per
-/// scored photo, `labels` its class, in photo order (what FitReadingTemperature takes).
+/// scored photo, `labels` its class and `person` (when set) its person's index in `people`,
+/// in photo order (what FitReadingTemperature takes).
 Status LopoScoredLabels(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
                         const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
-                        std::vector<float>* scores, std::vector<int>* labels) {
+                        std::vector<float>* scores, std::vector<int>* labels,
+                        std::vector<int>* person = nullptr) {
   std::vector<float> all;
   std::vector<bool> scored;
   MYOFACE_RETURN_IF_ERROR(LopoScores(photos, results, people, fit, &all, &scored));
   scores->clear();
   labels->clear();
+  if (person) person->clear();
   for (size_t i = 0; i < photos.size(); ++i) {
     if (!scored[i]) continue;
     scores->insert(scores->end(), all.begin() + i * myoface::kReadingClasses,
                    all.begin() + (i + 1) * myoface::kReadingClasses);
     labels->push_back(ClassIndex(photos[i].expression));
+    if (person) {
+      person->push_back(
+          static_cast<int>(std::distance(people.begin(), people.find(photos[i].subject))));
+    }
   }
   return Status::Ok();
 }
 
 /// The temperature of `fit` (FitReadingTemperature, with the floors) on the photos of
-/// `people`, each scored leave-one-person-out within `people`.
+/// `people`, each scored leave-one-person-out within `people`. The neutral floor holds for
+/// each of these people (whose neutral photos mostly read neutral), not only pooled over
+/// their photos: the three neutral photos of a person read alike, so a pooled median met
+/// by two people above it and two below left a new person as likely to read below it.
 Status LopoTemperature(const std::vector<Photo>& photos, const std::vector<PhotoResult>& results,
                        const std::set<std::string>& people, const myoface::ReadingFitOptions& fit,
                        const TemperatureFloors& floors, float* temperature) {
   std::vector<float> s;
-  std::vector<int> y;
-  MYOFACE_RETURN_IF_ERROR(LopoScoredLabels(photos, results, people, fit, &s, &y));
+  std::vector<int> y, person;
+  MYOFACE_RETURN_IF_ERROR(LopoScoredLabels(photos, results, people, fit, &s, &y, &person));
   return myoface::FitReadingTemperature(s.data(), y.data(), static_cast<int>(y.size()), temperature,
-                                        floors.neutral, floors.expression);
+                                        floors.neutral, floors.expression,
+                                        floors.per_person ? person.data() : nullptr);
 }
 
 /// How well `fit` reads the photos of `people`, each read by a fit on the others of it (and
@@ -303,8 +315,9 @@ Status WriteReading(const Options& o, const Evaluator& ev, const std::vector<std
         ChooseFit(photos, results[k], people, ReadingChoiceFor(o.reading_model, modes[k]), &fit));
     float T = 1.0f;
     if (!o.no_temperature) {
-      MYOFACE_RETURN_IF_ERROR(LopoTemperature(photos, results[k], people, fit,
-                                              {o.neutral_floor, o.expression_floor}, &T));
+      MYOFACE_RETURN_IF_ERROR(
+          LopoTemperature(photos, results[k], people, fit,
+                          {o.neutral_floor, o.expression_floor, !o.pooled_neutral_floor}, &T));
     }
     fit_name[n] = FitName(fit, T);
     MYOFACE_RETURN_IF_ERROR(FitOn(photos, results[k], all, fit, &set->table[n]));

@@ -36,6 +36,9 @@ const char* ReadingChoiceName(ReadingChoice c);
 /// The floors of the temperature fitted on the training people (FitReadingTemperature).
 struct TemperatureFloors {
   float neutral = 0.0f, expression = 0.0f;
+  /// The neutral floor per training person (of those whose neutral photos mostly read
+  /// neutral) instead of over their neutral photos pooled.
+  bool per_person = true;
 };
 
 /// Replaces each solved photo's reading by the LOPO reading (nested choice of the

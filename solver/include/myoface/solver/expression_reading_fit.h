@@ -48,10 +48,13 @@ struct ReadingFitOptions {
 /// `expression_floor` — the
 /// cross-entropy is minimised subject to them: the top class's weight only grows as T
 /// falls and the loss is convex in 1/T, so that is the largest T <= the unconstrained
-/// one meeting both floors (bisection on 1/T; 0.05 if none does).
+/// one meeting both floors (bisection on 1/T; 0.05 if none does). With `groups` (a group
+/// id per sample, e.g. the person) the neutral floor holds per group instead of pooled:
+/// the median neutral weight of each group's neutral samples, over the groups most of
+/// whose neutral samples are read neutral (the others' neutral weight falls with T).
 Status FitReadingTemperature(const float* scores, const int* labels, int num_samples,
                              float* temperature, float neutral_floor = 0.0f,
-                             float expression_floor = 0.0f);
+                             float expression_floor = 0.0f, const int* groups = nullptr);
 
 /// Divides a table's weights and biases by `temperature` (> 0): its weights become
 /// softmax(score / temperature).
