@@ -63,8 +63,11 @@ if(MYOFACE_TEST_DEB AND MYOFACE_DPKG_DEB AND deb_arch AND CMAKE_LIBRARY_ARCHITEC
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_deb.sh ${CMAKE_BINARY_DIR}
             ${deb_arch} ${CMAKE_LIBRARY_ARCHITECTURE}
             ${CMAKE_INSTALL_LIBDIR} ${with_tools} ${system_prefix})
-  # CPack installs into its own staging directory; keep two runs from sharing anything.
-  set_tests_properties(deb_package PROPERTIES LABELS packaging TIMEOUT 900 RUN_SERIAL ON)
+  # CPack installs into its own staging directory; keep it and install_tree (both install
+  # this build) from running at once. Other tests run beside them: a RUN_SERIAL here left
+  # a core idle for the whole of cpack and lintian.
+  set_tests_properties(deb_package PROPERTIES LABELS packaging TIMEOUT 900
+                       RESOURCE_LOCK myoface_install)
 endif()
 
 # install_tree: `cmake --install` stays inside its prefix (and uses /etc and
@@ -75,7 +78,8 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET myoface AND TARGET myoface_platform)
   add_test(NAME install_tree
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_install.sh ${CMAKE_BINARY_DIR}
             ${PROJECT_SOURCE_DIR} ${CMAKE_INSTALL_LIBDIR})
-  set_tests_properties(install_tree PROPERTIES LABELS packaging TIMEOUT 600 RUN_SERIAL ON)
+  set_tests_properties(install_tree PROPERTIES LABELS packaging TIMEOUT 600
+                       RESOURCE_LOCK myoface_install)
   # A sanitized build installs instrumented static libraries: the consumers must compile
   # and link with the same sanitizers, or they cannot resolve the runtime's symbols.
   if(MYOFACE_SANITIZE)
