@@ -43,6 +43,20 @@ fi
 debs=("$dev")
 [ -z "$prog" ] || debs=("$prog" "$dev")
 
+# lintian (Debian's package checker) takes most of this test's time, on one core: every
+# package is linted at once, in the background, while the other checks run; the results
+# are read after the loop below.
+declare -A lintian_pid=()
+if command -v lintian >/dev/null; then
+  for deb in "${debs[@]}"; do
+    pkg=$(dpkg-deb -f "$deb" Package)
+    # --fail-on makes any error or warning a non-zero exit; every tag it prints (info and
+    # pedantic ones too) is shown.
+    lintian --fail-on error,warning --display-info "$deb" >"$scratch/$pkg.lintian" 2>&1 &
+    lintian_pid[$pkg]=$!
+  done
+fi
+
 # ELF machine names as readelf prints them, per Debian architecture.
 case "$deb_arch" in
   amd64) machine="Advanced Micro Devices X86-64" ;;
@@ -97,7 +111,7 @@ depends_accepts() {
   [ -n "$(provided_by "$1" "$2")" ]
 }
 
-# --- both packages: name, architecture, location of files, copyright, changelog, lintian ---
+# --- both packages: name, architecture, location of files, copyright, changelog ---
 for deb in "${debs[@]}"; do
   pkg=$(dpkg-deb -f "$deb" Package)
   echo "== $pkg: $(basename "$deb")"
@@ -118,19 +132,22 @@ for deb in "${debs[@]}"; do
     grep -qx "/usr/share/doc/$pkg/$f" "$scratch/$pkg.files" && ok "$pkg: /usr/share/doc/$pkg/$f" \
       || fail "$pkg: no /usr/share/doc/$pkg/$f"
   done
-  # lintian: --fail-on makes any error or warning a non-zero exit; every tag it prints
-  # (info and pedantic ones too) is shown.
-  if command -v lintian >/dev/null; then
-    if lintian --fail-on error,warning --display-info "$deb" >"$scratch/$pkg.lintian" 2>&1; then
+done
+# lintian's verdicts (started above).
+if command -v lintian >/dev/null; then
+  for deb in "${debs[@]}"; do
+    pkg=$(dpkg-deb -f "$deb" Package)
+    echo "== $pkg: lintian"
+    if wait "${lintian_pid[$pkg]}"; then
       ok "$pkg: lintian $(lintian --version | awk '{print $2}'): no error, no warning"
     else
       fail "$pkg: lintian reports errors or warnings"
     fi
     sed 's/^/  lintian: /' "$scratch/$pkg.lintian"
-  else
-    fail "lintian not installed (apt-get install lintian)"
-  fi
-done
+  done
+else
+  fail "lintian not installed (apt-get install lintian)"
+fi
 
 expect_file() {  # expect_file PACKAGE PATH
   grep -qx "$2" "$scratch/$1.files" && ok "$1 installs $2" || fail "$1 does not install $2"
