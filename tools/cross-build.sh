@@ -52,11 +52,17 @@ if [ "${INSTALL_DEPS:-0}" = 1 ]; then
 fi
 
 stage_host() {
+  # One build of the host directory at a time: tools/run-tests.sh builds the cross stages
+  # in the background while another runs, and both share HOST_DIR.
+  mkdir -p "$HOST_DIR"
+  exec 9>"$HOST_DIR/.cross-build.lock"
+  flock 9
   cmake -S "$src" -B "$HOST_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release \
     -DMYOFACE_BUILD_TOOLS=OFF -DMYOFACE_BUILD_TESTS=OFF -DMYOFACE_BUILD_BENCHMARKS=OFF \
     -DMYOFACE_BUILD_PLATFORM=OFF -DMYOFACE_WITH_LIBCAMERA=OFF -DMYOFACE_WITH_DLIB=OFF >/dev/null
   cmake --build "$HOST_DIR" -j"$JOBS" --target myoface-rigc
   test -x "$host_rigc"
+  flock -u 9
 }
 
 stage_configure() {
