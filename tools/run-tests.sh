@@ -24,6 +24,9 @@
 #     armhf-full (not in the default run yet) the whole program for 32-bit Raspberry Pi
 #              OS (libcamera + dlib) and its .deb; the suites the 32-bit ABI touches under
 #              qemu-arm (see stage_armhf-full)
+#   The cross stages' builds (aarch64, armhf-full) start in the background at idle
+#   priority when the run does, on the CPU time the stages before them leave unused
+#   (see start_cross_prebuild).
 #     tsan     (not in the default run: ~10 min more) ThreadSanitizer on the threaded
 #              code: the pipelined run, the detect-ahead stage, the dlib detector
 # Environment: JOBS (default nproc), FUZZ_SECONDS.
@@ -62,7 +65,7 @@ count_tests() { tee -a "$LOG_DIR/ctest.log"; }
 run_stage() {
   local name=$1; shift
   local t0=$SECONDS
-  echo "=== stage $name ==="
+  echo "=== stage $name (at $SECONDS s) ==="
   "$@"
   took[$name]=$((SECONDS - t0))
   echo "=== stage $name: ${took[$name]} s ==="
@@ -95,7 +98,7 @@ stop_asan_build() {
     kill "$ASAN_BUILD_PID" 2>/dev/null || true
   fi
 }
-trap stop_asan_build EXIT
+trap 'stop_asan_build; stop_cross_prebuild' EXIT
 stage_asan() {
   # The soak test runs a reduced frame count under ASan (see tests/soak); everything
   # else is the same suite as native. Benchmarks are not built here.
@@ -129,6 +132,31 @@ stage_fuzz() {
   tools/fuzz.sh "$FUZZ_SECONDS" build-fuzz
 }
 
+# The suites each cross stage runs, and what it builds for them (only what runs or ships:
+# install does not depend on "all" for the .deb test).
+AARCH64_SUITES=(common runtime solver platform tools rig run sinks http soak fuzz packaging)
+ARMHF_FULL_SUITES=(common runtime solver platform run sinks fuzz packaging)
+cross_build_suites() {
+  local arch=$1 dir=$2; shift 2
+  BUILD_DIR=$dir tools/cross-build.sh "$arch" host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
+  local targets=(tools/all) d
+  for d in "$@"; do targets+=("tests/$d/all"); done
+  cmake --build "$dir" -j"$JOBS" --target "${targets[@]}"
+}
+# ctest_suites DIR SUITE...: the suites' tests of cross build DIR in one ctest run (a
+# generated CTestTestfile.cmake naming their directories), so that -j keeps both cores
+# busy across suites instead of each suite's last tests running alone.
+ctest_suites() {
+  local dir=$1 d
+  shift
+  mkdir -p "$dir/ci-suites"
+  for d in "$@"; do printf 'subdirs("%s")\n' "$PWD/$dir/tests/$d"; done \
+    >"$dir/ci-suites/CTestTestfile.cmake"
+  MYOFACE_SOAK_FRAMES=20000 ctest --test-dir "$dir/ci-suites" -j"$JOBS" --output-on-failure \
+    --no-tests=error --timeout 900 | count_tests
+}
+build_aarch64() { cross_build_suites aarch64 build-aarch64 "${AARCH64_SUITES[@]}"; }
+build_armhf-full() { cross_build_suites armhf build-armhf-full "${ARMHF_FULL_SUITES[@]}"; }
 # aarch64: the whole project (libcamera + dlib) is cross-built; under qemu-aarch64 run the
 # common, runtime, solver, platform (libcamera: camera tests skip; dlib on the astronaut),
 # tools, rig, run, sinks (OSC encoders/decoders, UDP, oscdump and `myoface receive`),
@@ -144,16 +172,8 @@ stage_fuzz() {
 # compares the embedded rig (compiled by the build machine's rigc) with the target's own
 # compile by structure and to float rounding there: the two libms differ in last bits.
 stage_aarch64() {
-  tools/cross-build.sh aarch64 host configure -- -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
-  # Only what runs or ships is built (install does not depend on "all" for the .deb test).
-  local dirs=(common runtime solver platform tools rig run sinks http soak fuzz packaging)
-  local targets=(tools/all)
-  for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
-  cmake --build build-aarch64 -j"$JOBS" --target "${targets[@]}"
-  for d in "${dirs[@]}"; do
-    MYOFACE_SOAK_FRAMES=20000 ctest --test-dir "build-aarch64/tests/$d" -j"$JOBS" --output-on-failure \
-      --no-tests=error --timeout 900 | count_tests
-  done
+  cross_prebuilt aarch64 || build_aarch64
+  ctest_suites build-aarch64 "${AARCH64_SUITES[@]}"
 }
 # armhf: the runtime and solver suites on the 32-bit ABI under qemu-arm (the core build:
 # tools, platform, libcamera and dlib off).
@@ -173,16 +193,8 @@ stage_armhf() {
 # already exercise: tools and rig (the rig compiler, renderer and glTF export: float code;
 # their parsers are in the fuzz replays) and soak (the run suite's loop 20 000 times).
 stage_armhf-full() {
-  BUILD_DIR=build-armhf-full tools/cross-build.sh armhf host configure -- \
-    -DCMAKE_SKIP_INSTALL_ALL_DEPENDENCY=ON
-  local dirs=(common runtime solver platform run sinks fuzz packaging)
-  local targets=(tools/all)
-  for d in "${dirs[@]}"; do targets+=("tests/$d/all"); done
-  cmake --build build-armhf-full -j"$JOBS" --target "${targets[@]}"
-  for d in "${dirs[@]}"; do
-    ctest --test-dir "build-armhf-full/tests/$d" -j"$JOBS" --output-on-failure --no-tests=error \
-      --timeout 900 | count_tests
-  done
+  cross_prebuilt armhf-full || build_armhf-full
+  ctest_suites build-armhf-full "${ARMHF_FULL_SUITES[@]}"
 }
 stage_tsan() {
   cmake --preset tsan -G Ninja
@@ -190,15 +202,82 @@ stage_tsan() {
   ctest --preset tsan -j"$JOBS" -R "PipelineTest|DetectAhead|DlibAstronaut" | count_tests
 }
 
+# Cross builds at idle priority. The build of every cross stage but a first one starts in
+# the background when the run does, as SCHED_IDLE (nice 19 where that is refused): it gets
+# only the CPU the stages before it leave unused (debootstrap and apt in the minimal root,
+# the one-job ends of builds and ctest runs, the fuzz stage's second core once the asan
+# build is done) and slows none of them. The stage itself then waits for its build, at
+# normal priority meanwhile, and runs its tests. A build that failed here is run again
+# by its stage, in the foreground, where its errors show.
+PREBUILD_PID=""
+PREBUILD_DIR=""
+descendants() {
+  local c
+  for c in $(pgrep -P "$1"); do echo "$c"; descendants "$c"; done
+}
+# set_prebuild_policy idle|other: the background builds' scheduling class.
+set_prebuild_policy() {
+  local p
+  [ -n "$PREBUILD_PID" ] || return 0
+  for p in "$PREBUILD_PID" $(descendants "$PREBUILD_PID"); do
+    chrt "--$1" -p 0 "$p" >/dev/null 2>&1 || true
+  done
+}
+start_cross_prebuild() {
+  local todo=() s
+  for s in "${stages[@]:1}"; do
+    case "$s" in aarch64 | armhf-full) todo+=("$s") ;; esac
+  done
+  [ "${#todo[@]}" -gt 0 ] || return 0
+  PREBUILD_DIR=$LOG_DIR/prebuild
+  mkdir -p "$PREBUILD_DIR"
+  for s in "${todo[@]}"; do touch "$PREBUILD_DIR/$s.queued"; done
+  (
+    chrt --idle -p 0 "$BASHPID" >/dev/null 2>&1 || renice -n 19 -p "$BASHPID" >/dev/null
+    for s in "${todo[@]}"; do
+      t0=$SECONDS rc=0
+      "build_$s" >"$PREBUILD_DIR/$s.log" 2>&1 || rc=$?
+      echo "build $s: rc $rc, $((SECONDS - t0)) s, done at $SECONDS s" >>"$PREBUILD_DIR/$s.log"
+      echo "$rc" >"$PREBUILD_DIR/$s.rc"
+    done
+  ) &
+  PREBUILD_PID=$!
+  echo "run-tests: ${todo[*]} built in the background at idle priority (logs $PREBUILD_DIR)"
+}
+# cross_prebuilt STAGE: waits for STAGE's background build; true if it was built there.
+cross_prebuilt() {
+  local s=$1
+  [ -n "$PREBUILD_DIR" ] && [ -e "$PREBUILD_DIR/$s.queued" ] || return 1
+  if [ ! -e "$PREBUILD_DIR/$s.rc" ]; then
+    echo "waiting for the background build of $s (log $PREBUILD_DIR/$s.log)"
+    set_prebuild_policy other
+    while [ ! -e "$PREBUILD_DIR/$s.rc" ] && kill -0 "$PREBUILD_PID" 2>/dev/null; do sleep 2; done
+    set_prebuild_policy idle
+    set_prebuild_policy idle
+  fi
+  tail -n 2 "$PREBUILD_DIR/$s.log"
+  [ "$(cat "$PREBUILD_DIR/$s.rc" 2>/dev/null)" = 0 ]
+}
+stop_cross_prebuild() {
+  local p
+  if [ -n "$PREBUILD_PID" ] && kill -0 "$PREBUILD_PID" 2>/dev/null; then
+    for p in $(descendants "$PREBUILD_PID") "$PREBUILD_PID"; do kill "$p" 2>/dev/null || true; done
+  fi
+}
+
 for s in "${stages[@]}"; do
   declare -F "stage_$s" > /dev/null || { echo "run-tests: unknown stage '$s'" >&2; exit 2; }
 done
+start_cross_prebuild
 for s in "${stages[@]}"; do
   run_stage "$s" "stage_$s"
 done
 echo "=== stage times (2 cores: $(nproc)) ==="
 printf '%-10s %5d s\n' install "$t_install"
 for s in "${stages[@]}"; do printf '%-10s %5d s\n' "$s" "${took[$s]}"; done
+# The background builds: how long each took, and when (seconds since the run began) it
+# was done; "done at" before its stage began means the stage never waited for it.
+if [ -n "$PREBUILD_DIR" ]; then tail -q -n 1 "$PREBUILD_DIR"/*.log; fi
 # "NN% tests passed, F tests failed out of T" per ctest run -> one closing line.
 awk '/tests passed, [0-9]+ tests? failed out of [0-9]+/ {
        for (i = 1; i <= NF; i++) { if ($i == "failed") f += $(i-2); if ($i == "of") t += $(i+1) }
