@@ -24,11 +24,11 @@
 #     armhf-full (not in the default run yet) the whole program for 32-bit Raspberry Pi
 #              OS (libcamera + dlib) and its .deb; the suites the 32-bit ABI touches under
 #              qemu-arm (see stage_armhf-full)
-#   The cross stages' builds (aarch64, armhf-full) start in the background at idle
-#   priority when the run does, on the CPU time the stages before them leave unused
-#   (see start_cross_prebuild).
 #     tsan     (not in the default run: ~10 min more) ThreadSanitizer on the threaded
 #              code: the pipelined run, the detect-ahead stage, the dlib detector
+#   The builds of the cross stages (aarch64, armhf-full; not a first stage's) start in
+#   the background at idle priority when the run does, on the CPU time the stages before
+#   them leave unused (see start_cross_prebuild).
 # Environment: JOBS (default nproc), FUZZ_SECONDS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
