@@ -2,7 +2,7 @@
 # Builds and runs the whole myoface test suite, stage by stage, and prints how long each
 # stage took. This is the README's test command and exactly what CI runs (.ci/run).
 #
-#   tools/run-tests.sh [stage...]   (default, as root: minroot fuzz asan aarch64 armhf;
+#   tools/run-tests.sh [stage...]   (default, as root: minroot fuzz asan aarch64 armhf-full;
 #                                    not as root: native instead of minroot)
 #     minroot  the README's quick start on a fresh minimal Debian 12 root (debootstrap
 #              minbase): a clone of HEAD, `tools/install-deps.sh && tools/demo.sh` exactly
@@ -19,11 +19,10 @@
 #     aarch64  cross build for 64-bit Raspberry Pi OS (libcamera + dlib) and its .deb;
 #              every suite but the OSC ones (sinks, soak: see stage_aarch64) under
 #              qemu-aarch64
-#     armhf    cross build for 32-bit Raspberry Pi OS (runtime + solver), their tests
-#              under qemu-arm
-#     armhf-full (not in the default run yet) the whole program for 32-bit Raspberry Pi
-#              OS (libcamera + dlib) and its .deb; the suites the 32-bit ABI touches under
-#              qemu-arm (see stage_armhf-full)
+#     armhf-full the whole program for 32-bit Raspberry Pi OS (libcamera + dlib) and its
+#              .deb; the suites the 32-bit ABI touches under qemu-arm (see stage_armhf-full)
+#     armhf    (not in the default run: armhf-full covers it) the core cross build for
+#              32-bit Raspberry Pi OS (runtime + solver), their tests under qemu-arm
 #     tsan     (not in the default run: ~10 min more) ThreadSanitizer on the threaded
 #              code: the pipelined run, the detect-ahead stage, the dlib detector
 #   The builds of the cross stages (aarch64, armhf-full; not a first stage's) start in
@@ -43,10 +42,10 @@ if [ "${#stages[@]}" -eq 0 ]; then
   # install-deps.sh does not install fails here, not on a newcomer's machine. Not as
   # root (no debootstrap, no chroot): the native stage on this machine.
   if [ "$(id -u)" = 0 ]; then
-    stages=(minroot fuzz asan aarch64 armhf)
+    stages=(minroot fuzz asan aarch64 armhf-full)
   else
     echo "run-tests: not root: the native stage runs on this machine, not on a minimal root"
-    stages=(native fuzz asan aarch64 armhf)
+    stages=(native fuzz asan aarch64 armhf-full)
   fi
 fi
 
@@ -181,7 +180,7 @@ stage_armhf() {
   tools/cross-build.sh armhf host configure build test -- -DMYOFACE_BUILD_TOOLS=OFF \
     -DMYOFACE_BUILD_PLATFORM=OFF -DMYOFACE_WITH_LIBCAMERA=OFF -DMYOFACE_WITH_DLIB=OFF | count_tests
 }
-# armhf-full (32-bit Raspberry Pi OS; not in the default run yet, see docs/cross-compiling.md):
+# armhf-full (32-bit Raspberry Pi OS; see docs/cross-compiling.md):
 # the whole program cross-built as for aarch64 (libcamera + dlib from Debian's :armhf
 # multiarch packages) with its .deb; under qemu-arm the suites whose code meets what the
 # 32-bit ABI changes (4-byte size_t, long and pointers in the parsers' and loaders' size
