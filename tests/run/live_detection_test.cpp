@@ -224,9 +224,13 @@ TEST_F(LiveDetection, TestCameraThroughThePipelinedRunAllocatesNothingPerFrame) 
   // follows, and how many frames go without it until a search comes back depends on the
   // machine's load (0 to 4 measured under qemu-aarch64). Natively it is 0, asserted below.
   RecordProperty("gaps_after_first_face", GapsAfterFirstFace(test::ReadAll(o.record_csv)));
-  // Emulated, one background search outlasts the 4 s clip: only the first is certain.
-  EXPECT_GE(det->stats().detections, 1u);
-  EXPECT_GE(det->stats().refreshed + det->stats().restarts, 1u);
+  // Emulated, an HOG search takes seconds, so whether even the first comes back within
+  // the 4 s clip depends on the machine's load (under qemu-arm on a loaded machine none
+  // did): only that searches were handed to the detector's thread is certain. What came
+  // back is recorded; the native run below asserts it.
+  EXPECT_GE(det->stats().searches, 1u);
+  RecordProperty("searches_back", static_cast<int>(det->stats().detections));
+  RecordProperty("reconciled", static_cast<int>(det->stats().refreshed + det->stats().restarts));
 #else
   EXPECT_EQ(GapsAfterFirstFace(test::ReadAll(o.record_csv)), 0);
   EXPECT_GE(det->stats().detections, 2u) << "the first, then at the ceiling of 10 frames";
