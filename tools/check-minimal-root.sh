@@ -82,6 +82,10 @@ make_root() {
     cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
   fi
   cp /etc/resolv.conf "$root/etc/resolv.conf"
+  # dpkg syncs every file it unpacks; this root is thrown away after the run, so that
+  # buys nothing here and costs the install minutes (Debian's own container images turn
+  # it off the same way). README command 1 itself is run unchanged.
+  echo force-unsafe-io >"$root/etc/dpkg/dpkg.cfg.d/02-myoface-ci-unsafe-io"
   # No service is started by a package installed in the chroot.
   printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
   chmod +x "$root/usr/sbin/policy-rc.d"
