@@ -170,9 +170,7 @@ Status LoadRunConfig(const std::string& path, RunOptions* o) {
                            path.c_str(), s.c_str(), s.c_str());
     for (auto&& [key, val] : *t) {
       std::string full = s + "." + std::string(key.str());
-      const OptionSpec* match = nullptr;
-      for (std::size_t i = 0; i < num_keys; ++i)
-        if (keys[i].key != nullptr && full == keys[i].key) match = &keys[i];
+      const OptionSpec* match = FindOptionSpec(full.c_str());
       if (!match)
         return Status::Error(StatusCode::kInvalidArgument, "%s: unknown key '%s'", path.c_str(),
                              full.c_str());

@@ -1,7 +1,5 @@
 #include "run_option_needs.h"
 
-#include <cstring>
-
 namespace myoface::run {
 namespace {
 
@@ -50,14 +48,6 @@ const OptionNeed kNeeds[] = {
 const OptionNeed* RunOptionNeeds(std::size_t* count) {
   *count = sizeof kNeeds / sizeof kNeeds[0];
   return kNeeds;
-}
-
-const OptionSpec* FindOptionSpec(const char* key) {
-  std::size_t n = 0;
-  const OptionSpec* specs = RunOptionSchema(&n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (specs[i].key != nullptr && std::strcmp(specs[i].key, key) == 0) return &specs[i];
-  return nullptr;
 }
 
 bool OptionIsSet(const OptionSpec& spec, const RunOptions& o) {

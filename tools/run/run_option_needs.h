@@ -22,9 +22,6 @@ struct OptionNeed {
 /// The table.
 const OptionNeed* RunOptionNeeds(std::size_t* count);
 
-/// The schema row of `key`, or null.
-const OptionSpec* FindOptionSpec(const char* key);
-
 /// Whether `spec`'s value in `o` differs from RunOptions' default (it was set somewhere).
 bool OptionIsSet(const OptionSpec& spec, const RunOptions& o);
 

@@ -186,6 +186,12 @@ const OptionSpec* RunOptionSchema(std::size_t* count) {
   return kSchema;
 }
 
+const OptionSpec* FindOptionSpec(const char* key) {
+  for (const OptionSpec& s : kSchema)
+    if (s.key != nullptr && std::strcmp(s.key, key) == 0) return &s;
+  return nullptr;
+}
+
 std::string PrimaryCliName(const OptionSpec& spec) {
   if (spec.cli == nullptr) return "";
   std::string s = spec.cli;

@@ -47,6 +47,9 @@ struct OptionSpec {
 /// The table, in the order `--help` lists the options.
 const OptionSpec* RunOptionSchema(std::size_t* count);
 
+/// The row whose TOML key is `key` ("solver.beta"), or null.
+const OptionSpec* FindOptionSpec(const char* key);
+
 /// The first command-line name of a spec ("--landmark-model" of "--landmark-model,--dlib-model").
 std::string PrimaryCliName(const OptionSpec& spec);
 
